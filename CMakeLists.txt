@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.18)
+# C is required: VTK 9.1's CMake config references MPI::MPI_C.
+project(PeduncleStudio VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(PEDUNCLE_BUILD_GUI "Build the Qt/VTK user interface (peduncle_ui, peduncle-studio)" ON)
+option(PEDUNCLE_BUILD_TESTS "Build the tests" ON)
+option(PEDUNCLE_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
+option(PEDUNCLE_WARNINGS_AS_ERRORS "Treat warnings in our code as errors" OFF)
+option(PEDUNCLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+# Warnings for our own targets only; third-party headers come in as system includes.
+add_library(peduncle_warnings INTERFACE)
+target_compile_options(peduncle_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                   -Wnon-virtual-dtor -Wno-unused-parameter)
+if(PEDUNCLE_WARNINGS_AS_ERRORS)
+  target_compile_options(peduncle_warnings INTERFACE -Werror)
+endif()
+if(PEDUNCLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+# PCL through wrapper targets peduncle::pcl_<component> (see core/PclTargets.cmake).
+include(core/PclTargets.cmake)
+
+find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
+find_library(LIBSVM_LIBRARY svm REQUIRED)
+add_library(libsvm::svm UNKNOWN IMPORTED)
+set_target_properties(libsvm::svm PROPERTIES IMPORTED_LOCATION "${LIBSVM_LIBRARY}"
+                                             INTERFACE_INCLUDE_DIRECTORIES "${LIBSVM_INCLUDE_DIR}")
+
+add_subdirectory(core)
+include(core/CheckCoreDependencies.cmake)
+peduncle_check_core_dependencies(peduncle_core)
+
+if(PEDUNCLE_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+
+if(PEDUNCLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

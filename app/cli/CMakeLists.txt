@@ -1,0 +1,9 @@
+find_package(CLI11 REQUIRED)
+add_executable(peduncle
+  main.cpp
+  CliProgress.cpp
+  InfoCommand.cpp
+  ConvertCommand.cpp
+)
+target_link_libraries(peduncle PRIVATE peduncle_core peduncle_warnings CLI11::CLI11
+                                       nlohmann_json::nlohmann_json)

@@ -1,0 +1,20 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace peduncle::cli {
+
+/// Exit codes of the command line (DESIGN §4).
+enum ExitCode : int { kExitOk = 0, kExitUsage = 1, kExitBadInput = 2 };
+
+/// Each subcommand registers itself on the app and sets `run` when it is chosen.
+using Runner = std::function<int()>;
+
+void addInfoCommand(CLI::App& app, Runner& run);
+void addConvertCommand(CLI::App& app, Runner& run);
+
+/// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
+int failInput(const std::string& message);
+
+}  // namespace peduncle::cli

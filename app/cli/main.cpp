@@ -1,0 +1,41 @@
+// peduncle: the command line of Peduncle Studio. Parses, then calls peduncle_core.
+
+#include <iostream>
+
+#include "Commands.h"
+
+int main(int argc, char** argv) {
+  using namespace peduncle::cli;
+  CLI::App app{"peduncle: find the peduncle of a sweet pepper in a fused RGB-D point cloud"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "peduncle 0.1.0");
+  Runner run;
+  addInfoCommand(app, run);
+  addConvertCommand(app, run);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the message and usage hint to stderr
+    return kExitUsage;
+  }
+  if (!run)
+    return kExitUsage;
+  try {
+    return run();
+  } catch (const std::exception& e) {
+    return failInput(e.what());
+  }
+}
+
+namespace peduncle::cli {
+int failInput(const std::string& message) {
+  std::cerr << "peduncle: " << message << "\n";
+  return kExitBadInput;
+}
+}  // namespace peduncle::cli

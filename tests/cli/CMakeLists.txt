@@ -1,0 +1,6 @@
+add_executable(peduncle_cli_tests CliTest.cpp)
+target_link_libraries(peduncle_cli_tests PRIVATE peduncle_core peduncle_test_support peduncle_warnings
+                                                 nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(peduncle_cli_tests PRIVATE PEDUNCLE_CLI="$<TARGET_FILE:peduncle>")
+add_dependencies(peduncle_cli_tests peduncle)
+gtest_discover_tests(peduncle_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)

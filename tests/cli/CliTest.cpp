@@ -1,0 +1,149 @@
+// End-to-end tests of the `peduncle` command line: run the real binary, read stdout, stderr
+// and the exit code.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "TestSupport.h"
+#include "peduncle/core/CloudIO.h"
+
+using namespace peduncle;
+using peduncle::test::TempDir;
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s)
+    q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+CliRun run(const std::string& args) {
+  TempDir dir;
+  const std::string outFile = dir.file("stdout"), errFile = dir.file("stderr");
+  const std::string cmd = quote(PEDUNCLE_CLI) + " " + args + " >" + quote(outFile) + " 2>" +
+                          quote(errFile) + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = test::readBytes(outFile);
+  r.err = test::readBytes(errFile);
+  return r;
+}
+
+TEST(Cli, InfoJsonOnARealCapture) {
+  const std::string path = test::dataFile("table_scene_mug_stereo_textured.pcd");
+  CliRun r = run("info --json " + quote(path));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);  // exactly one JSON object on stdout
+  EXPECT_EQ(j.at("points").get<std::size_t>(), 209280u);
+  EXPECT_EQ(j.at("dropped").get<std::size_t>(), 640u * 480u - 209280u);
+  EXPECT_EQ(j.at("fields"), nlohmann::json({"x", "y", "z", "rgba"}));
+  ASSERT_EQ(j.at("bbox").at("min").size(), 3u);
+  EXPECT_LT(j["bbox"]["min"][2].get<double>(), j["bbox"]["max"][2].get<double>());
+  EXPECT_EQ(j.at("labels").at("unlabelled").get<std::size_t>(), 209280u);
+  EXPECT_EQ(j.at("labels").at("peduncle").get<std::size_t>(), 0u);
+}
+
+TEST(Cli, InfoCountsLabelsIncludingForeignIds) {
+  TempDir dir;
+  auto cloud = test::makeCloud(100, false);  // 25 of each schema id
+  cloud.labels()[0] = 9;
+  ASSERT_TRUE(core::writeCloud(dir.file("c.ply"), cloud).ok());
+  CliRun r = run("info --json " + quote(dir.file("c.ply")));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["labels"]["unlabelled"], 24);
+  EXPECT_EQ(j["labels"]["pepper"], 25);
+  EXPECT_EQ(j["labels"]["peduncle"], 25);
+  EXPECT_EQ(j["labels"]["other"], 25);
+  EXPECT_EQ(j["labels"]["9"], 1);
+  CliRun text = run("info " + quote(dir.file("c.ply")));
+  ASSERT_EQ(text.code, 0);
+  EXPECT_NE(text.out.find("peduncle"), std::string::npos);
+}
+
+TEST(Cli, ConvertRemapsLastStrawClassesAndChangesFormat) {
+  TempDir dir;
+  test::writeBytes(dir.file("straw.xyz"),
+                   "0 0 0.3 200 20 20 1 1\n0 0.01 0.3 40 150 40 2 1\n0 0.02 0.3 30 120 30 3 0\n"
+                   "0 0.03 0.3 30 120 30 5 0\n");
+  CliRun r = run("convert " + quote(dir.file("straw.xyz")) + " " + quote(dir.file("out.pcd")) +
+                 " --map 2=peduncle,3=other,1=pepper");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("keep label id 5"), std::string::npos) << r.err;
+  core::ReadOptions lenient;
+  lenient.validateLabels = false;
+  auto loaded = core::readCloud(dir.file("out.pcd"), lenient);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  EXPECT_EQ(loaded.value().cloud.labels(),
+            (std::vector<uint32_t>{1, 2, 3, 5}));  // 5 passes through
+  EXPECT_EQ(loaded.value().cloud.colours()[1], (core::Rgb{40, 150, 40}));
+
+  CliRun ascii = run("convert " + quote(dir.file("out.pcd")) + " " + quote(dir.file("a.ply")) +
+                     " --ascii --map 5=0");
+  ASSERT_EQ(ascii.code, 0) << ascii.err;
+  EXPECT_NE(test::readBytes(dir.file("a.ply")).find("format ascii 1.0"), std::string::npos);
+  auto strict = core::readCloud(dir.file("a.ply"));
+  ASSERT_TRUE(strict.ok()) << strict.error().message();
+  EXPECT_EQ(strict.value().cloud.labels(), (std::vector<uint32_t>{1, 2, 3, 0}));
+}
+
+TEST(Cli, BadInputExitsTwoAndNamesTheFile) {
+  TempDir dir;
+  CliRun missing = run("info " + quote(dir.file("missing.ply")));
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find(dir.file("missing.ply")), std::string::npos) << missing.err;
+  EXPECT_NE(missing.err.find("no such file"), std::string::npos) << missing.err;
+  EXPECT_TRUE(missing.out.empty());
+
+  test::writeBytes(dir.file("empty.pcd"), "");
+  CliRun empty = run("info --json " + quote(dir.file("empty.pcd")));
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find("empty"), std::string::npos) << empty.err;
+
+  test::writeBytes(dir.file("junk.ply"), "\x01\x02\x03 not a cloud");
+  CliRun junk = run("convert " + quote(dir.file("junk.ply")) + " " + quote(dir.file("o.ply")));
+  EXPECT_EQ(junk.code, 2);
+  EXPECT_NE(junk.err.find("junk.ply"), std::string::npos) << junk.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("o.ply")));
+}
+
+TEST(Cli, UsageErrorsExitOne) {
+  EXPECT_EQ(run("").code, 1);
+  EXPECT_EQ(run("frobnicate").code, 1);
+  EXPECT_EQ(run("info").code, 1);
+  EXPECT_EQ(run("info a.ply --bogus").code, 1);
+  TempDir dir;
+  ASSERT_TRUE(core::writeCloud(dir.file("c.ply"), test::makeCloud(5, false)).ok());
+  CliRun badMap = run("convert " + quote(dir.file("c.ply")) + " " + quote(dir.file("d.ply")) +
+                      " --map 2=stalk");
+  EXPECT_EQ(badMap.code, 1);
+  EXPECT_NE(badMap.err.find("stalk"), std::string::npos);
+  CliRun badExt = run("convert " + quote(dir.file("c.ply")) + " " + quote(dir.file("d.las")));
+  EXPECT_EQ(badExt.code, 1);
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+  for (const char* sub : {"info", "convert"}) {
+    CliRun r = run(std::string(sub) + " --help");
+    EXPECT_EQ(r.code, 0) << sub;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
+  }
+  CliRun top = run("--help");
+  EXPECT_EQ(top.code, 0);
+  EXPECT_NE(top.out.find("info"), std::string::npos);
+  EXPECT_NE(top.out.find("convert"), std::string::npos);
+}
+
+}  // namespace

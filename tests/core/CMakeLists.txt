@@ -1,0 +1,11 @@
+add_executable(peduncle_core_tests
+  AtomicFileTest.cpp
+  CloudIOTest.cpp
+  CloudIOErrorTest.cpp
+  ForeignFormatsTest.cpp
+  LabelSchemaTest.cpp
+  PclInteropTest.cpp
+)
+target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
+  peduncle_warnings peduncle::pcl_io GTest::gtest_main)
+gtest_discover_tests(peduncle_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)

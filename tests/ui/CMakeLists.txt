@@ -1,0 +1,11 @@
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+set(CMAKE_AUTOMOC ON)
+
+# GUI tests run under a display: the README's test command wraps ctest in xvfb-run.
+add_executable(peduncle_ui_tests MainWindowTest.cpp)
+target_link_libraries(peduncle_ui_tests PRIVATE peduncle_ui peduncle_test_support peduncle_warnings
+                                                Qt5::Test GTest::gtest)
+vtk_module_autoinit(TARGETS peduncle_ui_tests MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle)
+add_test(NAME ui.MainWindow COMMAND peduncle_ui_tests)
+set_tests_properties(ui.MainWindow PROPERTIES LABELS ui TIMEOUT 300
+                     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")

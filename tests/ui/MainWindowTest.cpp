@@ -1,0 +1,226 @@
+// GUI tests of the main window under a real (virtual) display: open clouds, render, grab the
+// frame buffer and look at the pixels; bad files give a dialog and keep the open cloud.
+
+#include <QVTKOpenGLNativeWidget.h>
+#include <QMessageBox>
+#include <QMimeData>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QSurfaceFormat>
+#include <QtTest/QtTest>
+#include <set>
+
+#include "TestSupport.h"
+#include "peduncle/core/CloudIO.h"
+#include "peduncle/ui/CloudView.h"
+#include "peduncle/ui/MainWindow.h"
+
+using namespace peduncle;
+
+namespace {
+
+/// Share of pixels that differ from the view's background, and the number of distinct colours.
+struct ImageStats {
+  double foreground = 0;
+  std::size_t colours = 0;
+};
+
+ImageStats statsOf(const QImage& image) {
+  ImageStats s;
+  if (image.isNull())
+    return s;
+  const QRgb background = qRgb(20, 23, 28);  // CloudView's background, 0.08 0.09 0.11
+  std::set<QRgb> colours;
+  std::size_t fg = 0;
+  for (int y = 0; y < image.height(); ++y)
+    for (int x = 0; x < image.width(); ++x) {
+      const QRgb p = image.pixel(x, y) | 0xff000000u;
+      if (std::abs(qRed(p) - qRed(background)) + std::abs(qGreen(p) - qGreen(background)) +
+              std::abs(qBlue(p) - qBlue(background)) >
+          12)
+        ++fg;
+      if (colours.size() < 100000)
+        colours.insert(p);
+    }
+  s.foreground = double(fg) / double(image.width() * image.height());
+  s.colours = colours.size();
+  return s;
+}
+
+QImage grab(ui::MainWindow& w) {
+  QApplication::processEvents();
+  return w.view()->grabFramebuffer();
+}
+
+QString describeCamera(const ui::CloudView& v) {
+  auto p = v.cameraPosition(), d = v.cameraDirection(), u = v.cameraViewUp();
+  return QString("position (%1 %2 %3) direction (%4 %5 %6) up (%7 %8 %9)")
+      .arg(p.x())
+      .arg(p.y())
+      .arg(p.z())
+      .arg(d.x())
+      .arg(d.y())
+      .arg(d.z())
+      .arg(u.x())
+      .arg(u.y())
+      .arg(u.z());
+}
+
+bool waitLoaded(ui::MainWindow& w, QSignalSpy& spy) {
+  return spy.count() > 0 || spy.wait(60000);
+}
+
+}  // namespace
+
+class MainWindowTest : public QObject {
+  Q_OBJECT
+ private slots:
+  void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
+
+  void opensARealCaptureAndRendersIt() {
+    ui::MainWindow w;
+    w.resize(1000, 750);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    w.openFile(QString::fromStdString(test::dataFile("milk_cartoon_all_small_clorox.pcd")));
+    QVERIFY(waitLoaded(w, loaded));
+    QVERIFY(w.current());
+    QCOMPARE(w.current()->cloud.size(), std::size_t(241407));
+    QVERIFY(w.windowTitle().contains("milk_cartoon_all_small_clorox.pcd"));
+    const QImage image = grab(w);
+    const ImageStats s = statsOf(image);
+    if (qEnvironmentVariableIsSet("PEDUNCLE_SCREENSHOT_DIR"))
+      image.save(qEnvironmentVariable("PEDUNCLE_SCREENSHOT_DIR") + "/ui_real_capture.png");
+    // The capture fills much of the view from the sensor position, in its real colours.
+    QVERIFY2(s.foreground > 0.25, qPrintable(QString("foreground %1").arg(s.foreground)));
+    QVERIFY2(s.colours > 500, qPrintable(QString("colours %1").arg(s.colours)));
+  }
+
+  void startsAtTheSensorViewAndRReturnsToIt() {
+    ui::MainWindow w;
+    w.resize(900, 700);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    w.openFile(QString::fromStdString(test::dataFile("milk_cartoon_all_small_clorox.pcd")));
+    QVERIFY(waitLoaded(w, loaded));
+    auto* view = w.view();
+    auto atSensorView = [&] {
+      return view->cameraPosition().isZero(1e-9) &&
+             (view->cameraDirection() - Eigen::Vector3d(0, 0, 1)).norm() < 1e-6 &&
+             (view->cameraViewUp() - Eigen::Vector3d(0, -1, 0)).norm() < 1e-6;
+    };
+    QVERIFY2(atSensorView(), qPrintable(describeCamera(*view)));
+    // Orbit away with the mouse (left drag rotates), then press R.
+    QTest::mousePress(view, Qt::LeftButton, {}, QPoint(450, 350));
+    for (int x = 450; x < 650; x += 20)
+      QTest::mouseMove(view, QPoint(x, 300));
+    QTest::mouseRelease(view, Qt::LeftButton, {}, QPoint(650, 300));
+    const QImage rotated = grab(w);
+    QVERIFY2((view->cameraDirection() - Eigen::Vector3d(0, 0, 1)).norm() > 1e-3,
+             qPrintable(describeCamera(*view)));
+    // No window manager under Xvfb: make the window active so its shortcuts apply.
+    QApplication::setActiveWindow(&w);
+    QTRY_VERIFY(w.isActiveWindow());
+    view->setFocus();
+    QTest::keyClick(view, Qt::Key_R);
+    QVERIFY2(atSensorView(), qPrintable(describeCamera(*view)));
+    QVERIFY(grab(w) != rotated);
+  }
+
+  void colourByLabelChangesThePicture() {
+    test::TempDir dir;
+    auto cloud = test::makeCloud(20000, false);
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      cloud.colours()[i] = {90, 90, 90};
+    const std::string path = dir.file("labelled.ply");
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    ui::MainWindow w;
+    w.resize(800, 600);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    w.openFile(QString::fromStdString(path));
+    QVERIFY(waitLoaded(w, loaded));
+    const ImageStats grey = statsOf(grab(w));
+    w.view()->setColourMode(ui::ColourMode::Labels);
+    const QImage labelled = grab(w);
+    const ImageStats byLabel = statsOf(labelled);
+    // Grey points give a handful of colours; four label colours give more, the yellow of
+    // peduncle points among them.
+    QVERIFY2(byLabel.colours > grey.colours,
+             qPrintable(QString("%1 vs %2").arg(byLabel.colours).arg(grey.colours)));
+    bool sawPeduncleYellow = false;
+    for (int y = 0; y < labelled.height() && !sawPeduncleYellow; ++y)
+      for (int x = 0; x < labelled.width(); ++x) {
+        const QRgb p = labelled.pixel(x, y);
+        if (qRed(p) > 240 && qGreen(p) > 200 && qBlue(p) < 30) {
+          sawPeduncleYellow = true;
+          break;
+        }
+      }
+    QVERIFY(sawPeduncleYellow);
+  }
+
+  void aBadFileGivesADialogAndKeepsTheOpenCloud() {
+    test::TempDir dir;
+    const std::string good = test::dataFile("table_scene_mug_stereo_textured.pcd");
+    const std::string bad = dir.file("broken.ply");
+    test::writeBytes(bad,
+                     "ply\nformat binary_little_endian 1.0\nelement vertex 1000\n"
+                     "property float x\nproperty float y\nproperty float z\nend_header\n"
+                     "short");
+    ui::MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    QSignalSpy failed(&w, &ui::MainWindow::loadFailed);
+    w.openFile(QString::fromStdString(good));
+    QVERIFY(waitLoaded(w, loaded));
+    w.openFile(QString::fromStdString(bad));
+    QVERIFY(failed.count() > 0 || failed.wait(30000));
+    auto* box = w.findChild<QMessageBox*>("loadErrorDialog");
+    QVERIFY(box);
+    QVERIFY(box->isVisible());
+    QVERIFY2(box->text().contains("broken.ply") && box->text().contains("truncated binary body"),
+             qPrintable(box->text()));
+    QCOMPARE(w.currentPath(), QString::fromStdString(good));
+    QVERIFY(w.current() && w.current()->cloud.size() == 209280);
+    box->accept();
+    // A missing file too.
+    w.openFile(QString::fromStdString(dir.file("missing.pcd")));
+    QVERIFY(failed.count() > 1 || failed.wait(30000));
+    QVERIFY(failed.last().at(1).toString().contains("no such file"));
+  }
+
+  void dropAndRecentFiles() {
+    test::TempDir dir;
+    const std::string path = dir.file("dropped.pcd");
+    QVERIFY(core::writeCloud(path, test::makeCloud(500, false)).ok());
+    ui::MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    QMimeData mime;
+    mime.setUrls({QUrl::fromLocalFile(QString::fromStdString(path))});
+    QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &enter);
+    QVERIFY(enter.isAccepted());
+    QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+    QApplication::sendEvent(&w, &drop);
+    QVERIFY(waitLoaded(w, loaded));
+    QCOMPARE(w.current()->cloud.size(), std::size_t(500));
+    QCOMPARE(w.recentFiles().value(0), QFileInfo(QString::fromStdString(path)).absoluteFilePath());
+  }
+};
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("PeduncleStudioTests");
+  MainWindowTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "MainWindowTest.moc"

@@ -1,0 +1,24 @@
+# peduncle_ui: Qt5 Widgets + VTK views, panels and background jobs.
+
+set(CMAKE_AUTOMOC ON)
+set(CMAKE_AUTORCC ON)
+find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Concurrent OpenGL)
+find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 RenderingCore
+                                       InteractionStyle CommonCore CommonDataModel)
+
+add_library(peduncle_ui
+  include/peduncle/ui/CloudView.h
+  include/peduncle/ui/MainWindow.h
+  include/peduncle/ui/CloudLoadJob.h
+  src/CloudView.cpp
+  src/MainWindow.cpp
+  src/CloudLoadJob.cpp
+  "${PROJECT_SOURCE_DIR}/resources/resources.qrc"
+)
+target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(peduncle_ui
+  PUBLIC peduncle_core Qt5::Widgets VTK::GUISupportQt VTK::RenderingCore
+  PRIVATE peduncle_warnings Qt5::Concurrent VTK::RenderingOpenGL2 VTK::InteractionStyle
+          VTK::CommonCore VTK::CommonDataModel)
+vtk_module_autoinit(TARGETS peduncle_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle
+                                                 VTK::GUISupportQt)

@@ -1,0 +1,41 @@
+#pragma once
+
+#include <QFutureWatcher>
+#include <QObject>
+#include <QString>
+#include <memory>
+
+#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/Progress.h"
+
+namespace peduncle::ui {
+
+/// Loads a cloud on a worker thread. Progress and the result come back as queued signals on
+/// the GUI thread; the worker never touches a widget.
+class CloudLoadJob : public QObject {
+  Q_OBJECT
+ public:
+  explicit CloudLoadJob(QObject* parent = nullptr);
+  ~CloudLoadJob() override;
+
+  /// Starts loading; a load already running is cancelled first.
+  void start(const QString& path);
+  void cancel();
+  bool isRunning() const;
+  /// Blocks until the current job (if any) has finished; for shutdown and tests.
+  void wait();
+
+ signals:
+  void progress(double fraction, const QString& message);
+  void loaded(const QString& path, std::shared_ptr<peduncle::core::LoadedCloud> cloud);
+  void failed(const QString& path, const QString& message);
+
+ private:
+  using Outcome = core::Result<core::LoadedCloud>;
+  struct Running;
+  std::shared_ptr<Running> m_running;
+};
+
+}  // namespace peduncle::ui
+
+Q_DECLARE_METATYPE(std::shared_ptr<peduncle::core::LoadedCloud>)

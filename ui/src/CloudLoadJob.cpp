@@ -1,0 +1,84 @@
+#include "peduncle/ui/CloudLoadJob.h"
+
+#include <QMetaObject>
+#include <QPointer>
+#include <QtConcurrent/QtConcurrent>
+
+namespace peduncle::ui {
+
+struct CloudLoadJob::Running {
+  QString path;
+  std::shared_ptr<core::Progress> progress;
+  QFuture<void> future;
+};
+
+CloudLoadJob::CloudLoadJob(QObject* parent) : QObject(parent) {
+  qRegisterMetaType<std::shared_ptr<peduncle::core::LoadedCloud>>();
+}
+
+CloudLoadJob::~CloudLoadJob() {
+  cancel();
+  wait();
+}
+
+bool CloudLoadJob::isRunning() const {
+  return m_running && m_running->future.isRunning();
+}
+
+void CloudLoadJob::cancel() {
+  if (m_running)
+    m_running->progress->cancel();
+}
+
+void CloudLoadJob::wait() {
+  if (m_running)
+    m_running->future.waitForFinished();
+}
+
+void CloudLoadJob::start(const QString& path) {
+  cancel();
+  auto running = std::make_shared<Running>();
+  running->path = path;
+  QPointer<CloudLoadJob> self(this);
+  std::weak_ptr<Running> weak = running;
+  // The sink runs on the worker: it only posts to the GUI thread.
+  running->progress = std::make_shared<core::Progress>([self](double f, const std::string& m) {
+    const QString message = QString::fromStdString(m);
+    if (!self)
+      return;
+    QMetaObject::invokeMethod(
+        self.data(),
+        [self, f, message] {
+          if (self)
+            emit self->progress(f, message);
+        },
+        Qt::QueuedConnection);
+  });
+  auto progress = running->progress;
+  m_running = running;
+  running->future = QtConcurrent::run([self, weak, path, progress] {
+    auto outcome =
+        std::make_shared<Outcome>(core::readCloud(path.toStdString(), {}, progress.get()));
+    if (!self)
+      return;
+    QMetaObject::invokeMethod(
+        self.data(),
+        [self, weak, path, outcome] {
+          auto current = weak.lock();
+          // A superseded or cancelled job reports nothing.
+          if (!self || !current || self->m_running != current)
+            return;
+          if (current->progress->cancelled())
+            return;
+          if (outcome->ok()) {
+            emit self->loaded(path,
+                              std::make_shared<core::LoadedCloud>(std::move(*outcome).value()));
+          } else {
+            emit self->failed(path, QString::fromStdString(outcome->error().message()));
+          }
+        },
+        Qt::QueuedConnection);
+  });
+}
+
+}  // namespace peduncle::ui
