@@ -1,7 +1,9 @@
 #include "FormatCommon.h"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
+#include <cstdio>
 #include <cstdlib>
 
 #include "peduncle/core/LabelSchema.h"
@@ -113,6 +115,49 @@ bool parseNumber(const char* begin, const char* end, double& out) {
     return true;
   }
   return ec == std::errc() && ptr == end;
+}
+
+std::vector<std::string> splitWords(std::string_view line) {
+  std::vector<std::string> words;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i])))
+      ++i;
+    std::size_t j = i;
+    while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j])))
+      ++j;
+    if (j > i)
+      words.emplace_back(line.substr(i, j - i));
+    i = j;
+  }
+  return words;
+}
+
+bool parseSize(const std::string& word, std::size_t& out) {
+  if (word.empty() || word[0] == '-')
+    return false;
+  auto [p, ec] = std::from_chars(word.data(), word.data() + word.size(), out);
+  return ec == std::errc() && p == word.data() + word.size();
+}
+
+void writeAsciiPoints(std::ostream& out, const LabeledCloud& cloud, bool withScores,
+                      bool packedColour) {
+  const auto& pos = cloud.positions();
+  const auto& col = cloud.colours();
+  const auto& lab = cloud.labels();
+  char line[192];
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    int len = packedColour ? std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %u %u", pos[i].x(),
+                                           pos[i].y(), pos[i].z(), packRgb(col[i]), lab[i])
+                           : std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %u %u %u %u",
+                                           pos[i].x(), pos[i].y(), pos[i].z(), unsigned{col[i][0]},
+                                           unsigned{col[i][1]}, unsigned{col[i][2]}, lab[i]);
+    if (withScores)
+      len += std::snprintf(line + len, sizeof(line) - static_cast<std::size_t>(len), " %.9g",
+                           cloud.scores()[i]);
+    line[len++] = '\n';
+    out.write(line, len);
+  }
 }
 
 std::string withCommas(std::size_t n) {

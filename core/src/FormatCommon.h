@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <map>
+#include <ostream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -110,6 +111,16 @@ class CloudBuilder {
   bool m_labelIsNanError = false;
   std::string m_error;
 };
+
+/// Whitespace-separated words of a header line.
+std::vector<std::string> splitWords(std::string_view line);
+/// A non-negative decimal integer, the whole word.
+bool parseSize(const std::string& word, std::size_t& out);
+
+/// One line per point: "x y z r g b label [score]", or "x y z rgb label [score]" with the colour
+/// packed into one integer (PCD). Floats with 9 significant digits, so they read back exactly.
+void writeAsciiPoints(std::ostream& out, const LabeledCloud& cloud, bool withScores,
+                      bool packedColour);
 
 /// Human-readable count with thousands separators: 2,000,000.
 std::string withCommas(std::size_t n);

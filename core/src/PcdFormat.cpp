@@ -37,29 +37,6 @@ struct PcdHeader {
   std::size_t bodyOffset = 0;
 };
 
-std::vector<std::string> words(std::string_view line) {
-  std::vector<std::string> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i])))
-      ++i;
-    std::size_t j = i;
-    while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j])))
-      ++j;
-    if (j > i)
-      out.emplace_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
-
-bool toSize(const std::string& s, std::size_t& out) {
-  if (s.empty() || s[0] == '-')
-    return false;
-  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
-  return ec == std::errc() && p == s.data() + s.size();
-}
-
 bool scalarFor(char type, std::size_t size, ScalarType& out) {
   switch (type) {
     case 'F':
@@ -113,7 +90,7 @@ std::string parseHeader(const char* data, std::size_t size, PcdHeader& h) {
     pos = nl ? end + 1 : size;
     if (line.find('\0') != std::string_view::npos)
       return "PCD header line " + std::to_string(lineNo) + " holds binary data; not a PCD file";
-    const auto w = words(line);
+    const auto w = splitWords(line);
     if (w.empty() || w[0][0] == '#')
       continue;
     const std::string where = " (header line " + std::to_string(lineNo) + ")";
@@ -131,14 +108,14 @@ std::string parseHeader(const char* data, std::size_t size, PcdHeader& h) {
     } else if (key == "COUNT") {
       counts = args;
     } else if (key == "WIDTH") {
-      if (args.size() != 1 || !toSize(args[0], h.width))
+      if (args.size() != 1 || !parseSize(args[0], h.width))
         return "malformed WIDTH" + where;
       h.sawWidth = true;
     } else if (key == "HEIGHT") {
-      if (args.size() != 1 || !toSize(args[0], h.height))
+      if (args.size() != 1 || !parseSize(args[0], h.height))
         return "malformed HEIGHT" + where;
     } else if (key == "POINTS") {
-      if (args.size() != 1 || !toSize(args[0], h.points))
+      if (args.size() != 1 || !parseSize(args[0], h.points))
         return "malformed POINTS" + where;
       h.sawPoints = true;
     } else if (key == "VIEWPOINT") {
@@ -181,11 +158,11 @@ std::string parseHeader(const char* data, std::size_t size, PcdHeader& h) {
   std::size_t offset = 0;
   for (std::size_t i = 0; i < h.fields.size(); ++i) {
     PcdField& f = h.fields[i];
-    if (!toSize(sizes[i], f.size) || types[i].size() != 1 ||
+    if (!parseSize(sizes[i], f.size) || types[i].size() != 1 ||
         !scalarFor(types[i][0], f.size, f.scalar))
       return "PCD field '" + f.name + "' has an unsupported type " + types[i] + sizes[i];
     f.type = types[i][0];
-    if (!counts.empty() && (!toSize(counts[i], f.count) || f.count == 0))
+    if (!counts.empty() && (!parseSize(counts[i], f.count) || f.count == 0))
       return "PCD field '" + f.name + "' has a bad COUNT '" + counts[i] + "'";
     f.offset = offset;
     offset += f.size * f.count;
@@ -449,17 +426,7 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
   return writeFileAtomically(path, [&](std::ostream& out) -> std::string {
     out << header.str();
     if (encoding == PcdEncoding::Ascii) {
-      char line[160];
-      for (std::size_t i = 0; i < n; ++i) {
-        int len = std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %u %u", pos[i].x(), pos[i].y(),
-                                pos[i].z(), packRgb(col[i]), lab[i]);
-        out.write(line, len);
-        if (withScores) {
-          len = std::snprintf(line, sizeof(line), " %.9g", cloud.scores()[i]);
-          out.write(line, len);
-        }
-        out.put('\n');
-      }
+      writeAsciiPoints(out, cloud, withScores, true);
       return {};
     }
     if (encoding == PcdEncoding::Binary) {

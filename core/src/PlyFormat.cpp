@@ -71,29 +71,6 @@ bool parseType(const std::string& word, ScalarType& type) {
   return true;
 }
 
-std::vector<std::string> splitWords(std::string_view line) {
-  std::vector<std::string> words;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i])))
-      ++i;
-    std::size_t j = i;
-    while (j < line.size() && !std::isspace(static_cast<unsigned char>(line[j])))
-      ++j;
-    if (j > i)
-      words.emplace_back(line.substr(i, j - i));
-    i = j;
-  }
-  return words;
-}
-
-bool parseCount(const std::string& word, std::size_t& out) {
-  if (word.empty() || word[0] == '-')
-    return false;
-  auto [ptr, ec] = std::from_chars(word.data(), word.data() + word.size(), out);
-  return ec == std::errc() && ptr == word.data() + word.size();
-}
-
 /// Parses the header; returns an empty string or the reason it is not a valid PLY header.
 std::string parseHeader(const char* data, std::size_t size, PlyHeader& header) {
   std::size_t pos = 0;
@@ -140,7 +117,7 @@ std::string parseHeader(const char* data, std::size_t size, PlyHeader& header) {
       sawFormat = true;
     } else if (key == "element") {
       PlyElement e;
-      if (words.size() != 3 || !parseCount(words[2], e.count))
+      if (words.size() != 3 || !parseSize(words[2], e.count))
         return "malformed element line '" + std::string(line) + "'" + where;
       e.name = words[1];
       header.elements.push_back(std::move(e));
@@ -565,18 +542,7 @@ Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteO
     const auto& col = cloud.colours();
     const auto& lab = cloud.labels();
     if (options.ascii) {
-      char line[160];
-      for (std::size_t i = 0; i < cloud.size(); ++i) {
-        int n = std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %u %u %u %u", pos[i].x(),
-                              pos[i].y(), pos[i].z(), unsigned{col[i][0]}, unsigned{col[i][1]},
-                              unsigned{col[i][2]}, lab[i]);
-        out.write(line, n);
-        if (withScores) {
-          n = std::snprintf(line, sizeof(line), " %.9g", cloud.scores()[i]);
-          out.write(line, n);
-        }
-        out.put('\n');
-      }
+      writeAsciiPoints(out, cloud, withScores, false);
       if (withCamera) {
         out.precision(9);
         for (float v : camera)

@@ -245,21 +245,7 @@ Status writeText(const std::string& path, const LabeledCloud& cloud, const Write
   const bool withScores = options.writeScores && cloud.hasScores();
   return writeFileAtomically(path, [&](std::ostream& out) -> std::string {
     out << "//X Y Z R G B label" << (withScores ? " score" : "") << "\n";
-    const auto& pos = cloud.positions();
-    const auto& col = cloud.colours();
-    const auto& lab = cloud.labels();
-    char line[160];
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      int len = std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %u %u %u %u", pos[i].x(),
-                              pos[i].y(), pos[i].z(), unsigned{col[i][0]}, unsigned{col[i][1]},
-                              unsigned{col[i][2]}, lab[i]);
-      out.write(line, len);
-      if (withScores) {
-        len = std::snprintf(line, sizeof(line), " %.9g", cloud.scores()[i]);
-        out.write(line, len);
-      }
-      out.put('\n');
-    }
+    writeAsciiPoints(out, cloud, withScores, false);
     return {};
   });
 }
