@@ -7,14 +7,21 @@ configure_file(src/LabelSchemaData.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/LabelSche
 
 add_library(peduncle_core
   src/AtomicFile.cpp
+  src/BatchPredictor.cpp
   src/CloudIO.cpp
+  src/Evaluate.cpp
+  src/Features.cpp
   src/FormatCommon.cpp
   src/LabeledCloud.cpp
   src/LabelMap.cpp
   src/LabelSchema.cpp
   src/MappedFile.cpp
+  src/Model.cpp
   src/PcdFormat.cpp
   src/PlyFormat.cpp
+  src/RbfKernelAvx2.cpp
+  src/RbfKernelGeneric.cpp
+  src/Preprocess.cpp
   src/TextFormat.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp"
 )
@@ -22,7 +29,11 @@ target_include_directories(peduncle_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/inc
                                          PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(peduncle_core
   PUBLIC Eigen3::Eigen
-  PRIVATE peduncle_warnings nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io
+  PRIVATE peduncle_warnings nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
+          peduncle::pcl_filters peduncle::pcl_search peduncle::pcl_kdtree
           libsvm::svm
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The RBF kernel is built twice and chosen at run time (BatchPredictor checks the CPU).
+set_source_files_properties(src/RbfKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
+set_source_files_properties(src/RbfKernelGeneric.cpp PROPERTIES COMPILE_OPTIONS "-O3")

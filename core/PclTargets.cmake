@@ -3,7 +3,8 @@
 # each PCL library we use in a target of our own whose interface keeps PCL's own libraries,
 # Boost, FLANN, Eigen and VTK's non-rendering modules, and drops the rest.
 
-set(PEDUNCLE_PCL_COMPONENTS common io octree kdtree search features filters sample_consensus
+# In dependency order: each wrapper refers to the wrappers of PCL libraries it depends on.
+set(PEDUNCLE_PCL_COMPONENTS common 2d geometry ml io octree kdtree search sample_consensus features filters
                             segmentation)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PEDUNCLE_PCL_COMPONENTS})
 
@@ -21,7 +22,9 @@ foreach(component IN LISTS PEDUNCLE_PCL_COMPONENTS)
   set(wrapped "peduncle_pcl_${component}")
   add_library(${wrapped} INTERFACE)
   add_library(peduncle::pcl_${component} ALIAS ${wrapped})
-  target_link_libraries(${wrapped} INTERFACE "${PCL_${COMPONENT}_LIBRARY}")
+  if(PCL_${COMPONENT}_LIBRARY)
+    target_link_libraries(${wrapped} INTERFACE "${PCL_${COMPONENT}_LIBRARY}")
+  endif()
   target_include_directories(${wrapped} SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
   set(kept "")
   foreach(dep IN LISTS PCL_${COMPONENT}_LINK_LIBRARIES)
@@ -29,8 +32,13 @@ foreach(component IN LISTS PEDUNCLE_PCL_COMPONENTS)
     if(bad)
       continue()
     endif()
-    if(dep MATCHES "^pcl_(.*)$" AND TARGET peduncle_pcl_${CMAKE_MATCH_1})
-      set(dep peduncle_pcl_${CMAKE_MATCH_1})
+    if(dep MATCHES "^pcl_(.*)$")
+      if(TARGET peduncle_pcl_${CMAKE_MATCH_1})
+        set(dep peduncle_pcl_${CMAKE_MATCH_1})
+      else()
+        message(FATAL_ERROR "PCL library ${dep} (needed by pcl_${component}) has no wrapper; "
+                            "add it to PEDUNCLE_PCL_COMPONENTS before ${component}")
+      endif()
     endif()
     list(APPEND kept ${dep})
   endforeach()

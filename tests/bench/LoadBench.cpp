@@ -40,16 +40,23 @@ const Files& files() {
 void ours(benchmark::State& state, const std::string& path) {
   for (auto _ : state) {
     auto r = core::readCloud(path);
-    if (!r.ok() || r.value().cloud.size() != kPoints) state.SkipWithError("load failed");
+    if (!r.ok() || r.value().cloud.size() != kPoints)
+      state.SkipWithError("load failed");
     benchmark::DoNotOptimize(r);
   }
   state.counters["points/s"] =
       benchmark::Counter(double(kPoints), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void BM_OursPly(benchmark::State& s) { ours(s, files().ply); }
-void BM_OursPcd(benchmark::State& s) { ours(s, files().pcd); }
-void BM_OursPcdCompressed(benchmark::State& s) { ours(s, files().pcdCompressed); }
+void BM_OursPly(benchmark::State& s) {
+  ours(s, files().ply);
+}
+void BM_OursPcd(benchmark::State& s) {
+  ours(s, files().pcd);
+}
+void BM_OursPcdCompressed(benchmark::State& s) {
+  ours(s, files().pcdCompressed);
+}
 
 void BM_PclPly(benchmark::State& state) {
   for (auto _ : state) {
@@ -72,8 +79,12 @@ void pclPcd(benchmark::State& state, const std::string& path) {
   state.counters["points/s"] =
       benchmark::Counter(double(kPoints), benchmark::Counter::kIsIterationInvariantRate);
 }
-void BM_PclPcd(benchmark::State& s) { pclPcd(s, files().pcd); }
-void BM_PclPcdCompressed(benchmark::State& s) { pclPcd(s, files().pcdCompressed); }
+void BM_PclPcd(benchmark::State& s) {
+  pclPcd(s, files().pcd);
+}
+void BM_PclPcdCompressed(benchmark::State& s) {
+  pclPcd(s, files().pcdCompressed);
+}
 
 BENCHMARK(BM_OursPly)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_PclPly)->Unit(benchmark::kMillisecond)->MinTime(2.0);

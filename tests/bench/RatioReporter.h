@@ -30,7 +30,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("\nratios (ours / reference, real time, same run):\n");
     for (const auto& [ours, reference] : m_pairs) {
       auto a = m_seconds.find(ours), b = m_seconds.find(reference);
-      if (a == m_seconds.end() || b == m_seconds.end()) continue;
+      if (a == m_seconds.end() || b == m_seconds.end())
+        continue;
       std::printf("  %-40s / %-40s = %.3f\n", ours.c_str(), reference.c_str(),
                   a->second / b->second);
     }

@@ -4,7 +4,12 @@ add_executable(peduncle_core_tests
   CloudIOErrorTest.cpp
   ForeignFormatsTest.cpp
   LabelSchemaTest.cpp
+  BatchPredictorTest.cpp
+  EvaluateTest.cpp
+  FeaturesTest.cpp
+  ModelTest.cpp
   PclInteropTest.cpp
+  PreprocessTest.cpp
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)

@@ -1,0 +1,2 @@
+#define RBF_KERNEL_NAMESPACE generic
+#include "RbfKernel.inc"
