@@ -10,7 +10,6 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(PEDUNCLE_BUILD_GUI "Build the Qt/VTK user interface (peduncle_ui, peduncle-studio)" ON)
 option(PEDUNCLE_BUILD_TESTS "Build the tests" ON)
 option(PEDUNCLE_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(PEDUNCLE_WARNINGS_AS_ERRORS "Treat warnings in our code as errors" OFF)
@@ -44,9 +43,7 @@ add_subdirectory(core)
 include(core/CheckCoreDependencies.cmake)
 peduncle_check_core_dependencies(peduncle_core)
 
-if(PEDUNCLE_BUILD_GUI)
-  add_subdirectory(ui)
-endif()
+add_subdirectory(ui)
 add_subdirectory(app)
 
 if(PEDUNCLE_BUILD_TESTS)

@@ -1,4 +1,2 @@
 add_subdirectory(cli)
-if(PEDUNCLE_BUILD_GUI)
-  add_subdirectory(gui)
-endif()
+add_subdirectory(gui)

@@ -21,6 +21,7 @@ add_library(peduncle_core
   src/PlyFormat.cpp
   src/RbfKernelAvx2.cpp
   src/RbfKernelGeneric.cpp
+  src/Pipeline.cpp
   src/Preprocess.cpp
   src/TextFormat.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp"

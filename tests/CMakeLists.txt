@@ -11,9 +11,7 @@ target_compile_definitions(peduncle_test_support INTERFACE
 
 add_subdirectory(core)
 add_subdirectory(cli)
-if(PEDUNCLE_BUILD_GUI)
-  add_subdirectory(ui)
-endif()
+add_subdirectory(ui)
 if(PEDUNCLE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

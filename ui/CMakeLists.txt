@@ -2,9 +2,17 @@
 
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)
-find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets Concurrent OpenGL)
+find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Concurrent OpenGL)
 find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 RenderingCore
                                        InteractionStyle CommonCore CommonDataModel)
+
+# Charts as PNG (QPainter on QImage, no widgets, no display): used by the CLI and the GUI.
+add_library(peduncle_plot
+  include/peduncle/ui/PlotRenderer.h
+  src/PlotRenderer.cpp
+)
+target_include_directories(peduncle_plot PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(peduncle_plot PUBLIC peduncle_core PRIVATE peduncle_warnings Qt5::Gui)
 
 add_library(peduncle_ui
   include/peduncle/ui/CloudView.h
@@ -17,7 +25,7 @@ add_library(peduncle_ui
 )
 target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(peduncle_ui
-  PUBLIC peduncle_core Qt5::Widgets VTK::GUISupportQt VTK::RenderingCore
+  PUBLIC peduncle_core peduncle_plot Qt5::Widgets VTK::GUISupportQt VTK::RenderingCore
   PRIVATE peduncle_warnings Qt5::Concurrent VTK::RenderingOpenGL2 VTK::InteractionStyle
           VTK::CommonCore VTK::CommonDataModel)
 vtk_module_autoinit(TARGETS peduncle_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle

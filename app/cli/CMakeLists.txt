@@ -4,6 +4,11 @@ add_executable(peduncle
   CliProgress.cpp
   InfoCommand.cpp
   ConvertCommand.cpp
+  EvaluateCommand.cpp
+  FeaturesCommand.cpp
+  PipelineOptions.cpp
+  PredictCommand.cpp
+  TrainCommand.cpp
 )
-target_link_libraries(peduncle PRIVATE peduncle_core peduncle_warnings CLI11::CLI11
+target_link_libraries(peduncle PRIVATE peduncle_core peduncle_plot peduncle_warnings CLI11::CLI11
                                        nlohmann_json::nlohmann_json)

@@ -13,6 +13,10 @@ using Runner = std::function<int()>;
 
 void addInfoCommand(CLI::App& app, Runner& run);
 void addConvertCommand(CLI::App& app, Runner& run);
+void addFeaturesCommand(CLI::App& app, Runner& run);
+void addTrainCommand(CLI::App& app, Runner& run);
+void addPredictCommand(CLI::App& app, Runner& run);
+void addEvaluateCommand(CLI::App& app, Runner& run);
 
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);

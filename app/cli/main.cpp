@@ -12,6 +12,10 @@ int main(int argc, char** argv) {
   Runner run;
   addInfoCommand(app, run);
   addConvertCommand(app, run);
+  addFeaturesCommand(app, run);
+  addTrainCommand(app, run);
+  addPredictCommand(app, run);
+  addEvaluateCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -141,11 +141,11 @@ bool parseSize(const std::string& word, std::size_t& out) {
 }
 
 void writeAsciiPoints(std::ostream& out, const LabeledCloud& cloud, bool withScores,
-                      bool packedColour) {
+                      bool packedColour, const std::vector<WriteOptions::ExtraField>& extras) {
   const auto& pos = cloud.positions();
   const auto& col = cloud.colours();
   const auto& lab = cloud.labels();
-  char line[192];
+  char line[256];
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     int len = packedColour ? std::snprintf(line, sizeof(line), "%.9g %.9g %.9g %u %u", pos[i].x(),
                                            pos[i].y(), pos[i].z(), packRgb(col[i]), lab[i])
@@ -155,6 +155,9 @@ void writeAsciiPoints(std::ostream& out, const LabeledCloud& cloud, bool withSco
     if (withScores)
       len += std::snprintf(line + len, sizeof(line) - static_cast<std::size_t>(len), " %.9g",
                            cloud.scores()[i]);
+    for (const auto& extra : extras)
+      len += std::snprintf(line + len, sizeof(line) - static_cast<std::size_t>(len), " %u",
+                           (*extra.values)[i]);
     line[len++] = '\n';
     out.write(line, len);
   }

@@ -120,7 +120,7 @@ bool parseSize(const std::string& word, std::size_t& out);
 /// One line per point: "x y z r g b label [score]", or "x y z rgb label [score]" with the colour
 /// packed into one integer (PCD). Floats with 9 significant digits, so they read back exactly.
 void writeAsciiPoints(std::ostream& out, const LabeledCloud& cloud, bool withScores,
-                      bool packedColour);
+                      bool packedColour, const std::vector<WriteOptions::ExtraField>& extras);
 
 /// Human-readable count with thousands separators: 2,000,000.
 std::string withCommas(std::size_t n);

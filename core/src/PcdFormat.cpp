@@ -400,14 +400,26 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
   const PcdEncoding encoding = options.ascii ? PcdEncoding::Ascii : options.pcdEncoding;
   const std::size_t n = cloud.size();
   const auto& pose = cloud.sensorPose();
+  const auto& extras = options.extraFields;
+  std::string names = "x y z rgb label", sizes = "4 4 4 4 4", types = "F F F U U",
+              counts = "1 1 1 1 1";
+  if (withScores) {
+    names += " score";
+    sizes += " 4";
+    types += " F";
+    counts += " 1";
+  }
+  for (const auto& extra : extras) {
+    names += " " + extra.name;
+    sizes += " 4";
+    types += " U";
+    counts += " 1";
+  }
   std::ostringstream header;
   header << "# .PCD v0.7 - Point Cloud Data file format (written by Peduncle Studio)\n"
          << "VERSION 0.7\n"
-         << "FIELDS x y z rgb label" << (withScores ? " score" : "") << "\n"
-         << "SIZE 4 4 4 4 4" << (withScores ? " 4" : "") << "\n"
-         << "TYPE F F F U U" << (withScores ? " F" : "") << "\n"
-         << "COUNT 1 1 1 1 1" << (withScores ? " 1" : "") << "\n"
-         << "WIDTH " << n << "\nHEIGHT 1\n";
+         << "FIELDS " << names << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts
+         << "\nWIDTH " << n << "\nHEIGHT 1\n";
   header.precision(9);
   header << "VIEWPOINT " << pose.origin.x() << " " << pose.origin.y() << " " << pose.origin.z()
          << " " << pose.orientation.w() << " " << pose.orientation.x() << " "
@@ -418,7 +430,8 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
              : encoding == PcdEncoding::Binary ? "binary"
                                                : "binary_compressed")
          << "\n";
-  const std::size_t record = withScores ? 24 : 20;
+  const std::size_t scalars = withScores ? 24 : 20;
+  const std::size_t record = scalars + 4 * extras.size();
   const auto& pos = cloud.positions();
   const auto& col = cloud.colours();
   const auto& lab = cloud.labels();
@@ -426,7 +439,7 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
   return writeFileAtomically(path, [&](std::ostream& out) -> std::string {
     out << header.str();
     if (encoding == PcdEncoding::Ascii) {
-      writeAsciiPoints(out, cloud, withScores, true);
+      writeAsciiPoints(out, cloud, withScores, true, extras);
       return {};
     }
     if (encoding == PcdEncoding::Binary) {
@@ -443,6 +456,8 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
           std::memcpy(p + 16, &lab[i], 4);
           if (withScores)
             std::memcpy(p + 20, &cloud.scores()[i], 4);
+          for (std::size_t e = 0; e < extras.size(); ++e)
+            std::memcpy(p + scalars + 4 * e, &(*extras[e].values)[i], 4);
           p += record;
         }
         out.write(buffer.data(), static_cast<std::streamsize>(m * record));
@@ -460,6 +475,8 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
       std::memcpy(raw.data() + 4 * (4 * n + i), &lab[i], 4);
       if (withScores)
         std::memcpy(raw.data() + 4 * (5 * n + i), &cloud.scores()[i], 4);
+      for (std::size_t e = 0; e < extras.size(); ++e)
+        std::memcpy(raw.data() + scalars * n + 4 * (e * n + i), &(*extras[e].values)[i], 4);
     }
     if (raw.size() > std::numeric_limits<uint32_t>::max() / 2)
       return "cloud too large for binary_compressed PCD";
@@ -472,8 +489,8 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
       if (packedSize == 0)
         return "LZF compression failed";
     }
-    const uint32_t sizes[2] = {packedSize, static_cast<uint32_t>(raw.size())};
-    out.write(reinterpret_cast<const char*>(sizes), 8);
+    const uint32_t sizeWords[2] = {packedSize, static_cast<uint32_t>(raw.size())};
+    out.write(reinterpret_cast<const char*>(sizeWords), 8);
     out.write(packed.data(), packedSize);
     return {};
   });

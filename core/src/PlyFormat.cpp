@@ -513,6 +513,8 @@ Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteO
          << "property uint label\n";
   if (withScores)
     header << "property float score\n";
+  for (const auto& extra : options.extraFields)
+    header << "property uint " << extra.name << "\n";
   // The camera element as PCL's PLY writer lays it out (PCL's reader expects every property).
   static const char* kCameraFloats[] = {"view_px", "view_py", "view_pz", "x_axisx", "x_axisy",
                                         "x_axisz", "y_axisx", "y_axisy", "y_axisz", "z_axisx",
@@ -542,7 +544,7 @@ Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteO
     const auto& col = cloud.colours();
     const auto& lab = cloud.labels();
     if (options.ascii) {
-      writeAsciiPoints(out, cloud, withScores, false);
+      writeAsciiPoints(out, cloud, withScores, false, options.extraFields);
       if (withCamera) {
         out.precision(9);
         for (float v : camera)
@@ -550,7 +552,8 @@ Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteO
         out << viewport[0] << " " << viewport[1] << " 0 0\n";
       }
     } else {
-      const std::size_t stride = 19 + (withScores ? 4 : 0);
+      const std::size_t scalars = 19 + (withScores ? 4 : 0);
+      const std::size_t stride = scalars + 4 * options.extraFields.size();
       std::vector<char> buffer;
       const std::size_t chunk = 1 << 16;
       buffer.resize(chunk * stride);
@@ -563,6 +566,8 @@ Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteO
           std::memcpy(p + 15, &lab[i], 4);
           if (withScores)
             std::memcpy(p + 19, &cloud.scores()[i], 4);
+          for (std::size_t e = 0; e < options.extraFields.size(); ++e)
+            std::memcpy(p + scalars + 4 * e, &(*options.extraFields[e].values)[i], 4);
           p += stride;
         }
         out.write(buffer.data(), static_cast<std::streamsize>(n * stride));

@@ -244,8 +244,11 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
 Status writeText(const std::string& path, const LabeledCloud& cloud, const WriteOptions& options) {
   const bool withScores = options.writeScores && cloud.hasScores();
   return writeFileAtomically(path, [&](std::ostream& out) -> std::string {
-    out << "//X Y Z R G B label" << (withScores ? " score" : "") << "\n";
-    writeAsciiPoints(out, cloud, withScores, false);
+    out << "//X Y Z R G B label" << (withScores ? " score" : "");
+    for (const auto& extra : options.extraFields)
+      out << " " << extra.name;
+    out << "\n";
+    writeAsciiPoints(out, cloud, withScores, false, options.extraFields);
     return {};
   });
 }

@@ -2,12 +2,12 @@
 // and the exit code.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "CliRunner.h"
 #include "TestSupport.h"
 #include "peduncle/core/CloudIO.h"
 
@@ -16,29 +16,11 @@ using peduncle::test::TempDir;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s)
-    q += (c == '\'') ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using test::CliRun;
+using test::quote;
 
 CliRun run(const std::string& args) {
-  TempDir dir;
-  const std::string outFile = dir.file("stdout"), errFile = dir.file("stderr");
-  const std::string cmd = quote(PEDUNCLE_CLI) + " " + args + " >" + quote(outFile) + " 2>" +
-                          quote(errFile) + " </dev/null";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = test::readBytes(outFile);
-  r.err = test::readBytes(errFile);
-  return r;
+  return test::runCli(args);
 }
 
 TEST(Cli, InfoJsonOnARealCapture) {

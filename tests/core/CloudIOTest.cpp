@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "TestSupport.h"
@@ -43,6 +44,38 @@ TEST_P(RoundTrip, KeepsPositionsColoursLabelsAndScores) {
     EXPECT_EQ(loaded.value().info.labelField, "label");
     EXPECT_EQ(loaded.value().info.dropped, 0u);
     EXPECT_EQ(loaded.value().info.hasScores, withScores);
+  }
+}
+
+TEST_P(RoundTrip, WritesExtraUnsignedFieldsThatPclAndWeCanRead) {
+  const Encoding e = GetParam();
+  TempDir dir;
+  auto cloud = test::makeCloud(300, true);
+  std::vector<uint32_t> predicted(cloud.size()), truth = cloud.labels();
+  for (std::size_t i = 0; i < predicted.size(); ++i)
+    predicted[i] = cloud.scores()[i] > 0 ? 2 : 0;
+  core::WriteOptions options;
+  options.ascii = e.ascii;
+  options.pcdEncoding = e.pcd;
+  options.extraFields = {{"guess", &predicted}, {"truth", &truth}};
+  const std::string path = dir.file(std::string("extra") + e.extension);
+  ASSERT_TRUE(core::writeCloud(path, cloud, options).ok());
+  auto loaded = core::readCloud(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  EXPECT_TRUE(test::cloudsEqual(cloud, loaded.value().cloud));
+  const auto& fields = loaded.value().info.fields;
+  EXPECT_NE(std::find(fields.begin(), fields.end(), "guess"), fields.end());
+  EXPECT_NE(std::find(fields.begin(), fields.end(), "truth"), fields.end());
+  // Read each extra field back as the label by renaming header words of the same length.
+  for (const auto& [name, values] :
+       {std::pair{std::string("guess"), &predicted}, std::pair{std::string("truth"), &truth}}) {
+    std::string bytes = test::readBytes(path);
+    bytes.replace(bytes.find("label"), 5, "xxxxx");
+    bytes.replace(bytes.find(name), 5, "label");
+    test::writeBytes(dir.file(std::string("renamed") + e.extension), bytes);
+    auto renamed = core::readCloud(dir.file(std::string("renamed") + e.extension));
+    ASSERT_TRUE(renamed.ok()) << renamed.error().message();
+    EXPECT_EQ(renamed.value().cloud.labels(), *values) << name;
   }
 }
 

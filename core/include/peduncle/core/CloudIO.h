@@ -59,6 +59,13 @@ struct WriteOptions {
   PcdEncoding pcdEncoding = PcdEncoding::Binary;
   /// Write the score field when the cloud has scores.
   bool writeScores = true;
+  /// Extra per-point unsigned fields written after the score (for example `predicted` and
+  /// `truth` from `peduncle predict`); each vector must have one value per point.
+  struct ExtraField {
+    std::string name;
+    const std::vector<uint32_t>* values = nullptr;
+  };
+  std::vector<ExtraField> extraFields;
 };
 
 /// Writes x y z colour label [score] atomically (temporary file in the same folder, then

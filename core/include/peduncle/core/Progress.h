@@ -17,7 +17,8 @@ class Progress {
   using Sink = std::function<void(double fraction, const std::string& message)>;
 
   Progress() = default;
-  explicit Progress(Sink sink) : m_sink(std::move(sink)) {}
+  explicit Progress(Sink sink, const Progress* parent = nullptr)
+      : m_sink(std::move(sink)), m_parent(parent) {}
 
   void report(double fraction, const std::string& message) {
     if (!m_sink)
@@ -26,10 +27,12 @@ class Progress {
     m_sink(fraction, message);
   }
   void cancel() { m_cancelled.store(true); }
-  bool cancelled() const { return m_cancelled.load(); }
+  /// True once cancel() was called here or on the parent this Progress reports into.
+  bool cancelled() const { return m_cancelled.load() || (m_parent && m_parent->cancelled()); }
 
  private:
   Sink m_sink;
+  const Progress* m_parent = nullptr;
   std::mutex m_mutex;
   std::atomic<bool> m_cancelled{false};
 };

@@ -1,0 +1,135 @@
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "CliProgress.h"
+#include "Commands.h"
+#include "PipelineOptions.h"
+#include "peduncle/core/Pipeline.h"
+#include "peduncle/ui/PlotRenderer.h"
+
+namespace peduncle::cli {
+
+namespace {
+
+struct EvaluateOptions {
+  std::string model;
+  std::vector<std::string> clouds;
+  std::string by;
+  std::string report;
+  PreprocessFlags pre;
+  bool json = false;
+};
+
+nlohmann::ordered_json summaryJson(const core::EvaluationSummary& s) {
+  nlohmann::ordered_json j;
+  j["auc_pr"] = s.curve.aucPr;
+  j["average_precision"] = s.curve.averagePrecision;
+  j["points"] = s.points;
+  j["positives"] = s.positives;
+  j["best_f1"] = s.curve.bestF1;
+  j["threshold_at_best_f1"] = s.curve.thresholdAtBestF1;
+  return j;
+}
+
+int runEvaluate(const EvaluateOptions& o) {
+  CliProgress bar(o.json);
+  auto model = core::Model::load(o.model);
+  if (!model.ok())
+    return failInput(model.error().message());
+  const auto& m = model.value();
+  core::PreprocessConfig pre = m.preprocess;
+  if (auto why = o.pre.apply(pre); !why.empty()) {
+    std::cerr << "peduncle evaluate: " << why << "\n";
+    return kExitUsage;
+  }
+  core::BatchPredictor predictor(m);
+  core::LabelledScores all;
+  std::vector<std::pair<std::string, core::LabelledScores>> groups;
+  for (std::size_t c = 0; c < o.clouds.size(); ++c) {
+    core::SubProgress sub(&bar.progress(), double(c) / double(o.clouds.size()),
+                          double(c + 1) / double(o.clouds.size()));
+    auto p = core::prepareCloud(o.clouds[c], pre, m.features, sub.get());
+    if (!p.ok())
+      return failInput(p.error().message());
+    const auto scores = predictor.decision(p.value().features);
+    all.append(scores, p.value().cloud.labels());
+    if (o.by == "cloud") {
+      core::LabelledScores g;
+      g.append(scores, p.value().cloud.labels());
+      groups.emplace_back(p.value().name, std::move(g));
+    }
+  }
+  auto overall = core::summarise(all);
+  if (!overall.ok()) {
+    std::string clouds;
+    for (const auto& c : o.clouds)
+      clouds += (clouds.empty() ? "" : ", ") + c;
+    return failInput(clouds + ": " + overall.error().reason);
+  }
+  nlohmann::ordered_json j = summaryJson(overall.value());
+  std::vector<std::pair<std::string, core::EvaluationSummary>> groupSummaries;
+  if (!o.by.empty()) {
+    j["groups"] = nlohmann::ordered_json::object();
+    for (const auto& [name, scores] : groups) {
+      auto s = core::summarise(scores);
+      if (!s.ok())
+        continue;  // a cloud without labelled points has nothing to report
+      j["groups"][name] = summaryJson(s.value());
+      groupSummaries.emplace_back(name, std::move(s).value());
+    }
+  }
+  if (!o.report.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.report, ec);
+    if (ec)
+      return failInput(o.report + ": cannot create the report folder: " + ec.message());
+    if (auto st = core::writePrCsv(o.report + "/pr.csv", overall.value().curve); !st.ok())
+      return failInput(st.error().message());
+    std::vector<ui::PrSeries> series{{"all", &overall.value().curve}};
+    for (const auto& [name, s] : groupSummaries)
+      series.push_back({name, &s.curve});
+    if (auto st = ui::renderPrChart(o.report + "/pr.png",
+                                    "Peduncle precision-recall (" +
+                                        std::filesystem::path(o.model).filename().string() + ")",
+                                    series);
+        !st.ok())
+      return failInput(st.error().message());
+  }
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+    return kExitOk;
+  }
+  auto line = [](const std::string& name, const core::EvaluationSummary& s) {
+    std::cout << std::left << std::setw(28) << name << std::right << std::fixed
+              << std::setprecision(4) << " AUC-PR (trapezoid) " << s.curve.aucPr << "  AP "
+              << s.curve.averagePrecision << "  best F1 " << s.curve.bestF1 << " at "
+              << s.curve.thresholdAtBestF1 << "  (" << s.points << " points, " << s.positives
+              << " peduncle)\n";
+  };
+  line("all", overall.value());
+  for (const auto& [name, s] : groupSummaries)
+    line("  " + name, s);
+  if (!o.report.empty())
+    std::cout << "wrote " << o.report << "/pr.csv and pr.png\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void addEvaluateCommand(CLI::App& app, Runner& run) {
+  auto opts = std::make_shared<EvaluateOptions>();
+  auto* sub = app.add_subcommand(
+      "evaluate", "Precision-recall of a model on labelled clouds: AUC (trapezoid) and AP");
+  sub->add_option("--model", opts->model, "model file")->required();
+  sub->add_option("CLOUD", opts->clouds, "labelled clouds")->required();
+  sub->add_option("--by", opts->by, "also report per group: cloud")
+      ->check(CLI::IsMember({"cloud"}));
+  sub->add_option("--report", opts->report, "folder for pr.csv and pr.png");
+  opts->pre.add(sub);
+  sub->add_flag("--json", opts->json, "print one JSON object to stdout");
+  sub->callback([&run, opts] { run = [opts] { return runEvaluate(*opts); }; });
+}
+
+}  // namespace peduncle::cli

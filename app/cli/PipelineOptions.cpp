@@ -1,0 +1,52 @@
+#include "PipelineOptions.h"
+
+namespace peduncle::cli {
+
+void PreprocessFlags::add(CLI::App* sub) {
+  sub->add_option("--voxel", voxel, "voxel-grid leaf in metres, 0 disables (default 0.003)");
+  sub->add_option("--sor", sor, "statistical outlier removal K:STD, or off (default 50:1.0)");
+}
+
+std::string PreprocessFlags::apply(core::PreprocessConfig& config) const {
+  if (voxel) {
+    if (*voxel < 0)
+      return "--voxel must be >= 0";
+    config.voxelLeaf = *voxel;
+  }
+  if (sor) {
+    if (auto st = core::parseSorOption(*sor, config); !st.ok())
+      return st.error().reason;
+  }
+  return {};
+}
+
+void FeatureFlags::add(CLI::App* sub) {
+  sub->add_option("--features", features, "feature list: hsv, fpfh, pfh (default hsv,fpfh)");
+  sub->add_option("--rn", rn, "normal radius r_N in metres (default 0.01)");
+  sub->add_option("--ri", ri, "feature influence radius r_I in metres (default 0.01)");
+}
+
+std::string FeatureFlags::apply(core::FeatureConfig& config) const {
+  if (features) {
+    auto parsed = core::FeatureConfig::fromList(*features);
+    if (!parsed.ok())
+      return parsed.error().reason;
+    const double keepRn = config.normalRadius, keepRi = config.featureRadius;
+    config = parsed.value();
+    config.normalRadius = keepRn;
+    config.featureRadius = keepRi;
+  }
+  if (rn) {
+    if (!(*rn > 0))
+      return "--rn must be > 0";
+    config.normalRadius = *rn;
+  }
+  if (ri) {
+    if (!(*ri > 0))
+      return "--ri must be > 0";
+    config.featureRadius = *ri;
+  }
+  return {};
+}
+
+}  // namespace peduncle::cli

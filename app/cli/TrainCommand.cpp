@@ -1,0 +1,152 @@
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "CliProgress.h"
+#include "Commands.h"
+#include "PipelineOptions.h"
+#include "peduncle/core/Pipeline.h"
+
+namespace peduncle::cli {
+
+namespace {
+
+struct TrainCliOptions {
+  std::string out;
+  std::vector<std::string> clouds;
+  std::string config = "paper";
+  PreprocessFlags pre;
+  FeatureFlags feat;
+  std::optional<std::string> kernel;
+  std::optional<double> gamma, C, coef0;
+  std::optional<int> degree;
+  std::size_t maxSamples = 0;
+  uint32_t seed = 1;
+  bool balance = false, probability = false, standardise = false, json = false;
+};
+
+int runTrain(const TrainCliOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  core::PreprocessConfig pre;
+  core::FeatureConfig feat;
+  core::TrainOptions train;
+  for (const std::string& why : {o.pre.apply(pre), o.feat.apply(feat)})
+    if (!why.empty()) {
+      std::cerr << "peduncle train: " << why << "\n";
+      return kExitUsage;
+    }
+  if (o.kernel) {
+    auto k = core::kernelFromName(*o.kernel);
+    if (!k.ok()) {
+      std::cerr << "peduncle train: " << k.error().reason << "\n";
+      return kExitUsage;
+    }
+    train.svm.kernel = k.value();
+  }
+  if (o.gamma)
+    train.svm.gamma = *o.gamma;
+  if (o.C)
+    train.svm.C = *o.C;
+  if (o.degree)
+    train.svm.degree = *o.degree;
+  if (o.coef0)
+    train.svm.coef0 = *o.coef0;
+  train.svm.balance = o.balance;
+  train.svm.probability = o.probability;
+  train.standardise = o.standardise;
+  train.maxSamples = o.maxSamples;
+  train.seed = o.seed;
+
+  CliProgress bar(o.json);
+  core::TrainingSet set;
+  set.dimension = feat.dimension();
+  std::vector<core::PreparedCloud> prepared;
+  for (std::size_t c = 0; c < o.clouds.size(); ++c) {
+    core::SubProgress sub(&bar.progress(), 0.5 * double(c) / double(o.clouds.size()),
+                          0.5 * double(c + 1) / double(o.clouds.size()));
+    auto p = core::prepareCloud(o.clouds[c], pre, feat, sub.get());
+    if (!p.ok())
+      return failInput(p.error().message());
+    set.append(p.value().features, p.value().cloud.labels(), p.value().name);
+    prepared.push_back(std::move(p).value());
+  }
+  core::SubProgress fit(&bar.progress(), 0.5, 0.95);
+  auto model = core::trainModel(set, feat, pre, train, fit.get());
+  if (!model.ok()) {
+    std::string clouds;
+    for (const auto& c : o.clouds)
+      clouds += (clouds.empty() ? "" : ", ") + c;
+    return failInput(clouds + ": " + model.error().reason);
+  }
+  auto& m = model.value();
+  // Fit quality on every labelled training point (not only the --max-samples subset).
+  core::BatchPredictor predictor(m);
+  core::LabelledScores scores;
+  for (const auto& p : prepared)
+    scores.append(predictor.decision(p.features), p.cloud.labels());
+  if (auto s = core::summarise(scores); s.ok()) {
+    m.training.trainAucPr = s.value().curve.aucPr;
+    m.training.trainAveragePrecision = s.value().curve.averagePrecision;
+  }
+  if (auto st = m.save(o.out); !st.ok())
+    return failInput(st.error().message());
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::ordered_json j;
+  j["model"] = o.out;
+  j["support_vectors"] = m.supportVectors();
+  j["train_points"] = m.training.points;
+  j["train_positives"] = m.training.positives;
+  j["available_points"] = m.training.available;
+  j["seconds"] = m.training.seconds;
+  j["total_seconds"] = total;
+  j["kernel"] = core::kernelName(m.params.kernel);
+  j["gamma"] = m.params.gamma;
+  j["C"] = m.params.C;
+  j["features"] = feat.toList();
+  j["train_auc_pr"] = m.training.trainAucPr;
+  j["train_average_precision"] = m.training.trainAveragePrecision;
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "trained " << j["kernel"].get<std::string>() << " SVM (gamma " << m.params.gamma
+              << ", C " << m.params.C << ") on " << m.training.points << " points ("
+              << m.training.positives << " peduncle) from " << o.clouds.size() << " cloud(s) in "
+              << m.training.seconds << " s: " << m.supportVectors() << " support vectors; "
+              << "training-set AUC " << m.training.trainAucPr << ", AP "
+              << m.training.trainAveragePrecision << "\nwrote " << o.out << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addTrainCommand(CLI::App& app, Runner& run) {
+  auto opts = std::make_shared<TrainCliOptions>();
+  auto* sub = app.add_subcommand("train", "Train the peduncle detector (C-SVC) on labelled clouds");
+  sub->add_option("--out", opts->out, "model file to write")->required();
+  sub->add_option("CLOUD", opts->clouds,
+                  "labelled clouds (peduncle = 2; pepper 1 and other 3 "
+                  "are negatives; unlabelled points are ignored)")
+      ->required();
+  sub->add_option("--config", opts->config, "paper: HSV+FPFH-33, RBF gamma 0.01, C 100")
+      ->check(CLI::IsMember({"paper"}));
+  opts->feat.add(sub);
+  opts->pre.add(sub);
+  sub->add_option("--kernel", opts->kernel, "rbf, linear, poly or sigmoid (default rbf)");
+  sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)");
+  sub->add_option("--C", opts->C, "soft-margin C (default 100)");
+  sub->add_option("--degree", opts->degree, "poly degree (default 3)");
+  sub->add_option("--coef0", opts->coef0, "poly/sigmoid coef0 (default 0)");
+  sub->add_option("--max-samples", opts->maxSamples,
+                  "train on at most N points, a stratified sample (0 = all)");
+  sub->add_option("--seed", opts->seed, "seed of the --max-samples sample (default 1)");
+  sub->add_flag("--balance", opts->balance, "weight classes by n/(2 n_class)");
+  sub->add_flag("--probability", opts->probability, "also fit Platt probabilities");
+  sub->add_flag("--standardise", opts->standardise,
+                "standardise each feature (stored in the model)");
+  sub->add_flag("--json", opts->json, "print one JSON object to stdout");
+  sub->callback([&run, opts] { run = [opts] { return runTrain(*opts); }; });
+}
+
+}  // namespace peduncle::cli

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "peduncle/core/Error.h"
+#include "peduncle/core/Evaluate.h"
+
+namespace peduncle::ui {
+
+/// One precision-recall curve for a chart; the legend shows the name with AUC and AP.
+struct PrSeries {
+  std::string name;
+  const core::PrCurve* curve = nullptr;
+};
+
+/// Draws precision-recall curves (recall on x, precision on y) into a PNG, written atomically.
+/// Works without a display: it creates an offscreen QGuiApplication when none exists.
+core::Status renderPrChart(const std::string& path, const std::string& title,
+                           const std::vector<PrSeries>& series, int width = 900, int height = 700);
+
+/// A heat map: rows x cols values in [lo, hi] (NaN = not computed), labelled axes, the cell
+/// `best` (row, col) outlined. Used by `peduncle tune` and the GUI's tuning panel export.
+struct HeatmapSpec {
+  std::string title, xLabel, yLabel;
+  std::vector<std::string> xTicks, yTicks;
+  std::vector<std::vector<double>> values;  ///< [row][col]
+  double lo = 0, hi = 1;
+  int bestRow = -1, bestCol = -1;
+};
+core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSpec>& maps);
+
+/// Colour of series `index` in charts (shared with the GUI's Qt Charts views).
+std::array<int, 3> seriesColour(std::size_t index);
+
+}  // namespace peduncle::ui
