@@ -13,7 +13,7 @@ PACKAGES=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-sklearn
   # GUI tests and screenshots without a display
-  xvfb xauth xdotool x11-utils imagemagick libgl1-mesa-dri
+  xvfb xauth xdotool x11-utils imagemagick libgl1-mesa-dri fonts-dejavu-core time
 )
 
 if [ "$(id -u)" -ne 0 ]; then

@@ -1,3 +1,4 @@
+#include <chrono>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -28,6 +29,7 @@ int runPredict(const PredictOptions& o) {
     std::cerr << "peduncle predict: " << why << "\n";
     return kExitUsage;
   }
+  const auto t0 = std::chrono::steady_clock::now();
   core::SubProgress prep(&bar.progress(), 0.0, 0.6);
   auto prepared = core::prepareCloud(o.in, pre, m.features, prep.get());
   if (!prepared.ok())
@@ -35,7 +37,9 @@ int runPredict(const PredictOptions& o) {
   auto& p = prepared.value();
   core::SubProgress scoring(&bar.progress(), 0.6, 0.95);
   core::BatchPredictor predictor(m);
+  const auto t1 = std::chrono::steady_clock::now();
   const auto scores = predictor.decision(p.features, scoring.get());
+  const auto t2 = std::chrono::steady_clock::now();
   std::vector<uint32_t> predicted(scores.size());
   std::size_t positives = 0;
   for (std::size_t i = 0; i < scores.size(); ++i) {
@@ -53,6 +57,9 @@ int runPredict(const PredictOptions& o) {
   j["predicted_peduncle"] = positives;
   j["threshold"] = o.threshold;
   j["predictor"] = predictor.path();
+  j["support_vectors"] = m.supportVectors();
+  j["seconds_prepare"] = std::chrono::duration<double>(t1 - t0).count();
+  j["seconds_scoring"] = std::chrono::duration<double>(t2 - t1).count();
   j["out"] = o.out;
   if (o.json)
     std::cout << j.dump() << "\n";

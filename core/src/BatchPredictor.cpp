@@ -38,7 +38,8 @@ BatchPredictor::BatchPredictor(const Model& model) : m_model(model) {
   if (svm->param.kernel_type == RBF) {
     m_kind = Kind::Rbf;
     m_gamma = svm->param.gamma;
-    m_svPadded = (m_svCount + kSvChunk - 1) / kSvChunk * kSvChunk;
+    constexpr std::size_t tile = detail::kRbfTileCols;
+    m_svPadded = (m_svCount + tile - 1) / tile * tile;
     m_svT.assign(d * m_svPadded, 0.0);
     m_svNorm.assign(m_svPadded, 0.0);
     m_coef.assign(m_svPadded, 0.0);

@@ -1,0 +1,116 @@
+// Prediction speed: the batched predictor against a loop over libsvm's svm_predict_values, on
+// the same paper-config model (RBF, gamma 0.01, >= 12,000 support vectors), the same points and
+// in the same run. The paper: 40 s for 6,094 points. Goal: >= 30x on 2 cores.
+//
+//   ./build/tests/bench/peduncle_bench_predict
+//
+// The model's support vectors and the points are drawn around the same feature clusters with
+// paper-config magnitudes (H in degrees, S and V in 0..1, FPFH blocks summing to 100), so the
+// kernel values are spread as in a trained model; the cost depends only on the counts.
+
+#include <omp.h>
+
+#include <random>
+
+#include "RatioReporter.h"
+#include "SyntheticModel.h"
+#include "peduncle/core/BatchPredictor.h"
+
+using namespace peduncle;
+
+namespace {
+
+constexpr int kSupportVectors = 12500;
+
+struct Fixture {
+  test::FeatureClusters clusters{60};
+  core::Model model;
+  core::FeatureMatrix small, large;
+  Fixture() {
+    auto m =
+        core::Model::fromLibsvmText(test::syntheticRbfModel(clusters, kSupportVectors, 0.01, 100.0),
+                                    core::FeatureConfig{}, core::SvmParams{});
+    if (!m.ok())
+      std::abort();
+    model = std::move(m).value();
+    small = rows(6094, 1);
+    large = rows(100000, 2);
+  }
+  core::FeatureMatrix rows(Eigen::Index n, uint32_t seed) const {
+    std::mt19937 rng(seed);
+    core::FeatureMatrix f;
+    f.values.resize(n, 36);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const auto x = clusters.sample(rng() % clusters.centres.size(), 2.0, rng);
+      for (int k = 0; k < 36; ++k)
+        f.values(i, k) = x[k];
+    }
+    return f;
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+void libsvmLoop(benchmark::State& state, const core::FeatureMatrix& rows) {
+  const auto& m = fixture().model;
+  for (auto _ : state) {
+    double sum = 0;
+    for (Eigen::Index i = 0; i < rows.rows(); ++i)
+      sum += m.decisionLibsvm(rows.values.row(i).data());
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["points/s"] =
+      benchmark::Counter(double(rows.rows()), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void batched(benchmark::State& state, const core::FeatureMatrix& rows, int threads) {
+  core::BatchPredictor p(fixture().model);
+  p.setThreads(threads);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(p.decision(rows));
+  state.SetLabel(p.path());
+  state.counters["points/s"] =
+      benchmark::Counter(double(rows.rows()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = threads > 0 ? threads : omp_get_max_threads();
+}
+
+void BM_Libsvm6094(benchmark::State& s) {
+  libsvmLoop(s, fixture().small);
+}
+void BM_Libsvm100k(benchmark::State& s) {
+  libsvmLoop(s, fixture().large);
+}
+void BM_Batched6094(benchmark::State& s) {
+  batched(s, fixture().small, 0);
+}
+void BM_Batched100k(benchmark::State& s) {
+  batched(s, fixture().large, 0);
+}
+void BM_Batched6094OneCore(benchmark::State& s) {
+  batched(s, fixture().small, 1);
+}
+void BM_Batched100kOneCore(benchmark::State& s) {
+  batched(s, fixture().large, 1);
+}
+
+BENCHMARK(BM_Libsvm6094)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Batched6094)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Batched6094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Libsvm100k)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_Batched100k)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_Batched100kOneCore)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::printf("model: %zu support vectors, %d features, RBF gamma 0.01\n",
+              fixture().model.supportVectors(), fixture().model.dimension());
+  return bench::runWithRatios(argc, argv,
+                              {{"BM_Batched6094", "BM_Libsvm6094"},
+                               {"BM_Batched6094OneCore", "BM_Libsvm6094"},
+                               {"BM_Batched100k", "BM_Libsvm100k"},
+                               {"BM_Batched100kOneCore", "BM_Libsvm100k"}});
+}
