@@ -25,6 +25,10 @@ endif()
 if(PEDUNCLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Eigen stops trusting glibc's malloc alignment under ASan, but Debian's PCL was built without
+  # it; keep both sides' allocators the same or Eigen frees PCL's memory the wrong way.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+  set(PEDUNCLE_TEST_ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -9,6 +9,7 @@ add_library(peduncle_core
   src/AtomicFile.cpp
   src/BatchPredictor.cpp
   src/CloudIO.cpp
+  src/Dataset.cpp
   src/Evaluate.cpp
   src/Features.cpp
   src/FormatCommon.cpp
@@ -21,6 +22,8 @@ add_library(peduncle_core
   src/PlyFormat.cpp
   src/RbfKernelAvx2.cpp
   src/RbfKernelGeneric.cpp
+  src/Synth.cpp
+  src/SynthDataset.cpp
   src/Pipeline.cpp
   src/Preprocess.cpp
   src/TextFormat.cpp

@@ -2,10 +2,12 @@ find_package(CLI11 REQUIRED)
 add_executable(peduncle
   main.cpp
   CliProgress.cpp
+  CloudSelection.cpp
   InfoCommand.cpp
   ConvertCommand.cpp
   EvaluateCommand.cpp
   FeaturesCommand.cpp
+  GenerateCommand.cpp
   PipelineOptions.cpp
   PredictCommand.cpp
   TrainCommand.cpp

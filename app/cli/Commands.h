@@ -17,6 +17,7 @@ void addFeaturesCommand(CLI::App& app, Runner& run);
 void addTrainCommand(CLI::App& app, Runner& run);
 void addPredictCommand(CLI::App& app, Runner& run);
 void addEvaluateCommand(CLI::App& app, Runner& run);
+void addGenerateCommand(CLI::App& app, Runner& run);
 
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);

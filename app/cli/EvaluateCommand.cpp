@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "CliProgress.h"
+#include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/Pipeline.h"
@@ -15,7 +17,7 @@ namespace {
 
 struct EvaluateOptions {
   std::string model;
-  std::vector<std::string> clouds;
+  CloudSelection clouds;
   std::string by;
   std::string report;
   PreprocessFlags pre;
@@ -44,29 +46,56 @@ int runEvaluate(const EvaluateOptions& o) {
     std::cerr << "peduncle evaluate: " << why << "\n";
     return kExitUsage;
   }
+  auto selected = o.clouds.resolve();
+  if (!selected.ok()) {
+    if (!selected.error().file.empty())
+      return failInput(selected.error().message());
+    std::cerr << "peduncle evaluate: " << selected.error().reason << "\n";
+    return kExitUsage;
+  }
+  const auto& clouds = selected.value();
+  if ((o.by == "colour" || o.by == "trip") && o.clouds.dataset.empty()) {
+    std::cerr << "peduncle evaluate: --by " << o.by << " needs --dataset (the manifest has the "
+              << o.by << " of each cloud)\n";
+    return kExitUsage;
+  }
   core::BatchPredictor predictor(m);
   core::LabelledScores all;
   std::vector<std::pair<std::string, core::LabelledScores>> groups;
-  for (std::size_t c = 0; c < o.clouds.size(); ++c) {
-    core::SubProgress sub(&bar.progress(), double(c) / double(o.clouds.size()),
-                          double(c + 1) / double(o.clouds.size()));
-    auto p = core::prepareCloud(o.clouds[c], pre, m.features, sub.get());
+  auto groupOf = [&](const CloudRef& c) -> std::string {
+    if (o.by == "cloud")
+      return c.id;
+    if (o.by == "colour")
+      return c.colour;
+    if (o.by == "trip")
+      return "trip" + std::to_string(c.trip);
+    return {};
+  };
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    core::SubProgress sub(&bar.progress(), double(c) / double(clouds.size()),
+                          double(c + 1) / double(clouds.size()));
+    auto p = core::prepareCloud(clouds[c].path, pre, m.features, sub.get());
     if (!p.ok())
       return failInput(p.error().message());
     const auto scores = predictor.decision(p.value().features);
     all.append(scores, p.value().cloud.labels());
-    if (o.by == "cloud") {
-      core::LabelledScores g;
-      g.append(scores, p.value().cloud.labels());
-      groups.emplace_back(p.value().name, std::move(g));
+    if (!o.by.empty()) {
+      const std::string name = groupOf(clouds[c]);
+      auto it = std::find_if(groups.begin(), groups.end(),
+                             [&](const auto& g) { return g.first == name; });
+      if (it == groups.end()) {
+        groups.emplace_back(name, core::LabelledScores{});
+        it = groups.end() - 1;
+      }
+      it->second.append(scores, p.value().cloud.labels());
     }
   }
   auto overall = core::summarise(all);
   if (!overall.ok()) {
-    std::string clouds;
-    for (const auto& c : o.clouds)
-      clouds += (clouds.empty() ? "" : ", ") + c;
-    return failInput(clouds + ": " + overall.error().reason);
+    std::string names;
+    for (const auto& c : clouds)
+      names += (names.empty() ? "" : ", ") + c.path;
+    return failInput(names + ": " + overall.error().reason);
   }
   nlohmann::ordered_json j = summaryJson(overall.value());
   std::vector<std::pair<std::string, core::EvaluationSummary>> groupSummaries;
@@ -123,9 +152,9 @@ void addEvaluateCommand(CLI::App& app, Runner& run) {
   auto* sub = app.add_subcommand(
       "evaluate", "Precision-recall of a model on labelled clouds: AUC (trapezoid) and AP");
   sub->add_option("--model", opts->model, "model file")->required();
-  sub->add_option("CLOUD", opts->clouds, "labelled clouds")->required();
-  sub->add_option("--by", opts->by, "also report per group: cloud")
-      ->check(CLI::IsMember({"cloud"}));
+  opts->clouds.add(sub, "test");
+  sub->add_option("--by", opts->by, "also report per group: colour, trip (with --dataset) or cloud")
+      ->check(CLI::IsMember({"colour", "trip", "cloud"}));
   sub->add_option("--report", opts->report, "folder for pr.csv and pr.png");
   opts->pre.add(sub);
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");

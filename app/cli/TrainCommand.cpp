@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "CliProgress.h"
+#include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/Pipeline.h"
@@ -13,7 +14,7 @@ namespace {
 
 struct TrainCliOptions {
   std::string out;
-  std::vector<std::string> clouds;
+  CloudSelection clouds;
   std::string config = "paper";
   PreprocessFlags pre;
   FeatureFlags feat;
@@ -57,26 +58,34 @@ int runTrain(const TrainCliOptions& o) {
   train.maxSamples = o.maxSamples;
   train.seed = o.seed;
 
+  auto selected = o.clouds.resolve();
+  if (!selected.ok()) {
+    if (!selected.error().file.empty())
+      return failInput(selected.error().message());
+    std::cerr << "peduncle train: " << selected.error().reason << "\n";
+    return kExitUsage;
+  }
+  const auto& clouds = selected.value();
   CliProgress bar(o.json);
   core::TrainingSet set;
   set.dimension = feat.dimension();
   std::vector<core::PreparedCloud> prepared;
-  for (std::size_t c = 0; c < o.clouds.size(); ++c) {
-    core::SubProgress sub(&bar.progress(), 0.5 * double(c) / double(o.clouds.size()),
-                          0.5 * double(c + 1) / double(o.clouds.size()));
-    auto p = core::prepareCloud(o.clouds[c], pre, feat, sub.get());
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    core::SubProgress sub(&bar.progress(), 0.5 * double(c) / double(clouds.size()),
+                          0.5 * double(c + 1) / double(clouds.size()));
+    auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get());
     if (!p.ok())
       return failInput(p.error().message());
-    set.append(p.value().features, p.value().cloud.labels(), p.value().name);
+    set.append(p.value().features, p.value().cloud.labels(), clouds[c].id);
     prepared.push_back(std::move(p).value());
   }
   core::SubProgress fit(&bar.progress(), 0.5, 0.95);
   auto model = core::trainModel(set, feat, pre, train, fit.get());
   if (!model.ok()) {
-    std::string clouds;
-    for (const auto& c : o.clouds)
-      clouds += (clouds.empty() ? "" : ", ") + c;
-    return failInput(clouds + ": " + model.error().reason);
+    std::string names;
+    for (const auto& c : clouds)
+      names += (names.empty() ? "" : ", ") + c.path;
+    return failInput(names + ": " + model.error().reason);
   }
   auto& m = model.value();
   // Fit quality on every labelled training point (not only the --max-samples subset).
@@ -111,7 +120,7 @@ int runTrain(const TrainCliOptions& o) {
   } else {
     std::cout << "trained " << j["kernel"].get<std::string>() << " SVM (gamma " << m.params.gamma
               << ", C " << m.params.C << ") on " << m.training.points << " points ("
-              << m.training.positives << " peduncle) from " << o.clouds.size() << " cloud(s) in "
+              << m.training.positives << " peduncle) from " << clouds.size() << " cloud(s) in "
               << m.training.seconds << " s: " << m.supportVectors() << " support vectors; "
               << "training-set AUC " << m.training.trainAucPr << ", AP "
               << m.training.trainAveragePrecision << "\nwrote " << o.out << "\n";
@@ -125,10 +134,7 @@ void addTrainCommand(CLI::App& app, Runner& run) {
   auto opts = std::make_shared<TrainCliOptions>();
   auto* sub = app.add_subcommand("train", "Train the peduncle detector (C-SVC) on labelled clouds");
   sub->add_option("--out", opts->out, "model file to write")->required();
-  sub->add_option("CLOUD", opts->clouds,
-                  "labelled clouds (peduncle = 2; pepper 1 and other 3 "
-                  "are negatives; unlabelled points are ignored)")
-      ->required();
+  opts->clouds.add(sub, "train");
   sub->add_option("--config", opts->config, "paper: HSV+FPFH-33, RBF gamma 0.01, C 100")
       ->check(CLI::IsMember({"paper"}));
   opts->feat.add(sub);

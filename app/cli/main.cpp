@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   addTrainCommand(app, run);
   addPredictCommand(app, run);
   addEvaluateCommand(app, run);
+  addGenerateCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

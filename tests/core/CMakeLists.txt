@@ -10,7 +10,9 @@ add_executable(peduncle_core_tests
   ModelTest.cpp
   PclInteropTest.cpp
   PreprocessTest.cpp
+  SynthTest.cpp
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)
-gtest_discover_tests(peduncle_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(peduncle_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60
+                     ENVIRONMENT "${PEDUNCLE_TEST_ENVIRONMENT}")

@@ -1,0 +1,47 @@
+#include "CloudSelection.h"
+
+#include <filesystem>
+
+#include "peduncle/core/Dataset.h"
+
+namespace peduncle::cli {
+
+void CloudSelection::add(CLI::App* sub, const std::string& defaultSubset) {
+  m_defaultSubset = defaultSubset;
+  sub->add_option("CLOUD", clouds, "labelled clouds (or use --dataset)");
+  sub->add_option("--dataset", dataset, "dataset manifest.json");
+  sub->add_option("--split", split, "split of the manifest, for example 50-50 or 79-21");
+  sub->add_option("--subset", subset, "train or test (default " + defaultSubset + ")")
+      ->check(CLI::IsMember({"train", "test"}));
+}
+
+core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
+  std::vector<CloudRef> out;
+  if (dataset.empty()) {
+    if (!split.empty() || !subset.empty())
+      return core::Error{"", "--split and --subset need --dataset"};
+    if (clouds.empty())
+      return core::Error{"", "give clouds, or --dataset MANIFEST --split NAME"};
+    for (const auto& c : clouds)
+      out.push_back({c, std::filesystem::path(c).filename().string(), 0, ""});
+    return out;
+  }
+  if (!clouds.empty())
+    return core::Error{"", "give clouds or --dataset, not both"};
+  if (split.empty())
+    return core::Error{"", "--dataset needs --split NAME"};
+  auto d = core::loadManifest(dataset);
+  if (!d.ok())
+    return d.error();  // carries the file: bad input
+  auto chosen = d.value().subset(split, subset.empty() ? m_defaultSubset : subset);
+  if (!chosen.ok())
+    return chosen.error();
+  for (const auto* c : chosen.value())
+    out.push_back({c->resolvedPath, c->id, c->trip, c->colour});
+  if (out.empty())
+    return core::Error{dataset, "split '" + split + "' has no " +
+                                    (subset.empty() ? m_defaultSubset : subset) + " clouds"};
+  return out;
+}
+
+}  // namespace peduncle::cli

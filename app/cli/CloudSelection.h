@@ -1,0 +1,31 @@
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "peduncle/core/Error.h"
+
+namespace peduncle::cli {
+
+/// A cloud to work on, with the manifest metadata used by --by.
+struct CloudRef {
+  std::string path, id;
+  int trip = 0;
+  std::string colour;
+};
+
+/// CLOUD... or --dataset MANIFEST --split NAME [--subset train|test] (train and evaluate).
+struct CloudSelection {
+  std::vector<std::string> clouds;
+  std::string dataset, split, subset;
+  void add(CLI::App* sub, const std::string& defaultSubset);
+  /// The clouds; a usage error (exit 1) or bad input (exit 2) as an Error with `file` set for
+  /// bad input only.
+  core::Result<std::vector<CloudRef>> resolve() const;
+
+ private:
+  std::string m_defaultSubset;
+};
+
+}  // namespace peduncle::cli

@@ -1,0 +1,82 @@
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "CliProgress.h"
+#include "Commands.h"
+#include "peduncle/core/SynthDataset.h"
+
+namespace peduncle::cli {
+
+namespace {
+
+struct GenerateOptions {
+  std::string preset, out, colour = "red", clutter = "low";
+  int count = 0, trip = 1;
+  uint64_t seed = 1;
+  bool json = false;
+};
+
+int runGenerate(const GenerateOptions& o) {
+  core::SynthDatasetSpec spec;
+  if (o.preset == "paper") {
+    spec = core::paperPreset();
+  } else if (o.preset == "sample") {
+    spec = core::samplePreset();
+  } else {
+    if (o.count <= 0) {
+      std::cerr << "peduncle generate: give --preset paper|sample, or --count N (N > 0)\n";
+      return kExitUsage;
+    }
+    const auto colour = o.colour == "green"   ? core::PepperColour::Green
+                        : o.colour == "mixed" ? core::PepperColour::Mixed
+                                              : core::PepperColour::Red;
+    const auto clutter = o.clutter == "none"   ? core::Clutter::None
+                         : o.clutter == "high" ? core::Clutter::High
+                                               : core::Clutter::Low;
+    spec = core::customPreset(o.count, o.seed, colour, clutter, o.trip);
+  }
+  CliProgress bar(o.json);
+  auto d = core::writeSynthDataset(spec, o.out, &bar.progress());
+  if (!d.ok())
+    return failInput(d.error().message());
+  std::size_t points = 0;
+  for (const auto& c : d.value().clouds) {
+    const auto extra = nlohmann::json::parse(c.extraJson);
+    points += extra.value("points", std::size_t{0});
+  }
+  if (o.json) {
+    nlohmann::ordered_json j;
+    j["manifest"] = d.value().manifestPath;
+    j["clouds"] = d.value().clouds.size();
+    j["points"] = points;
+    j["splits"] = d.value().splitNames();
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "wrote " << d.value().clouds.size() << " clouds (" << points << " points) and "
+              << d.value().manifestPath << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addGenerateCommand(CLI::App& app, Runner& run) {
+  auto opts = std::make_shared<GenerateOptions>();
+  auto* sub = app.add_subcommand(
+      "generate", "Generate synthetic labelled pepper clouds and a manifest (deterministic)");
+  sub->add_option("--preset", opts->preset, "paper (72 clouds, the paper's splits) or sample")
+      ->check(CLI::IsMember({"paper", "sample"}));
+  sub->add_option("--out", opts->out, "output folder")->required();
+  sub->add_option("--count", opts->count, "number of clouds (without --preset)");
+  sub->add_option("--seed", opts->seed, "seed (without --preset; default 1)");
+  sub->add_option("--colour", opts->colour, "red, green or mixed (default red)")
+      ->check(CLI::IsMember({"red", "green", "mixed"}));
+  sub->add_option("--clutter", opts->clutter, "none, low or high (default low)")
+      ->check(CLI::IsMember({"none", "low", "high"}));
+  sub->add_option("--trip", opts->trip, "1, or 2 for the harsher lighting of field trip 2")
+      ->check(CLI::Range(1, 2));
+  sub->add_flag("--json", opts->json, "print one JSON object to stdout");
+  sub->callback([&run, opts] { run = [opts] { return runGenerate(*opts); }; });
+}
+
+}  // namespace peduncle::cli
