@@ -10,6 +10,7 @@ add_library(peduncle_core
   src/BatchPredictor.cpp
   src/CloudIO.cpp
   src/Dataset.cpp
+  src/DatasetStats.cpp
   src/Evaluate.cpp
   src/Features.cpp
   src/FormatCommon.cpp

@@ -4,7 +4,7 @@ set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)
 find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Concurrent OpenGL)
 find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 RenderingCore
-                                       InteractionStyle CommonCore CommonDataModel)
+                                       InteractionStyle CommonCore CommonDataModel IOImage)
 
 # Charts as PNG (QPainter on QImage, no widgets, no display): used by the CLI and the GUI.
 add_library(peduncle_plot
@@ -18,6 +18,8 @@ add_library(peduncle_ui
   include/peduncle/ui/CloudView.h
   include/peduncle/ui/MainWindow.h
   include/peduncle/ui/CloudLoadJob.h
+  include/peduncle/ui/ContactSheet.h
+  src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp
   src/CloudLoadJob.cpp
@@ -27,6 +29,6 @@ target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(peduncle_ui
   PUBLIC peduncle_core peduncle_plot Qt5::Widgets VTK::GUISupportQt VTK::RenderingCore
   PRIVATE peduncle_warnings Qt5::Concurrent VTK::RenderingOpenGL2 VTK::InteractionStyle
-          VTK::CommonCore VTK::CommonDataModel)
+          VTK::CommonCore VTK::CommonDataModel VTK::IOImage)
 vtk_module_autoinit(TARGETS peduncle_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle
                                                  VTK::GUISupportQt)

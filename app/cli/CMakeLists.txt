@@ -10,6 +10,7 @@ add_executable(peduncle
   GenerateCommand.cpp
   PipelineOptions.cpp
   PredictCommand.cpp
+  StatsCommand.cpp
   TrainCommand.cpp
 )
 target_link_libraries(peduncle PRIVATE peduncle_core peduncle_plot peduncle_warnings CLI11::CLI11

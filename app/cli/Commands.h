@@ -18,6 +18,7 @@ void addTrainCommand(CLI::App& app, Runner& run);
 void addPredictCommand(CLI::App& app, Runner& run);
 void addEvaluateCommand(CLI::App& app, Runner& run);
 void addGenerateCommand(CLI::App& app, Runner& run);
+void addStatsCommand(CLI::App& app, Runner& run);
 
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);

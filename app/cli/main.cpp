@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   addPredictCommand(app, run);
   addEvaluateCommand(app, run);
   addGenerateCommand(app, run);
+  addStatsCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

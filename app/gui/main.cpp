@@ -5,6 +5,11 @@
 #include <QCommandLineParser>
 #include <QSurfaceFormat>
 
+#include <QFileInfo>
+#include <cstdio>
+
+#include "peduncle/core/Dataset.h"
+#include "peduncle/ui/ContactSheet.h"
 #include "peduncle/ui/MainWindow.h"
 
 int main(int argc, char** argv) {
@@ -20,7 +25,36 @@ int main(int argc, char** argv) {
   parser.addHelpOption();
   parser.addVersionOption();
   parser.addPositionalArgument("CLOUD", "Clouds to open (PLY, PCD, .xyz/.txt)", "[CLOUD...]");
+  QCommandLineOption contactSheet(
+      "contact-sheet",
+      "Render the clouds (or the --dataset's clouds) offscreen into a PNG grid and exit.",
+      "OUT.png");
+  QCommandLineOption dataset("dataset", "Dataset manifest (for --contact-sheet).", "MANIFEST");
+  parser.addOption(contactSheet);
+  parser.addOption(dataset);
   parser.process(app);
+
+  if (parser.isSet(contactSheet)) {
+    std::vector<peduncle::ui::ContactSheetEntry> entries;
+    if (parser.isSet(dataset)) {
+      auto d = peduncle::core::loadManifest(parser.value(dataset).toStdString());
+      if (!d.ok()) {
+        std::fprintf(stderr, "peduncle-studio: %s\n", d.error().message().c_str());
+        return 2;
+      }
+      for (const auto& c : d.value().clouds)
+        entries.push_back(
+            {c.resolvedPath, c.id + "  trip " + std::to_string(c.trip) + "  " + c.colour});
+    }
+    for (const QString& c : parser.positionalArguments())
+      entries.push_back({c.toStdString(), QFileInfo(c).fileName().toStdString()});
+    auto st = peduncle::ui::renderContactSheet(parser.value(contactSheet).toStdString(), entries);
+    if (!st.ok()) {
+      std::fprintf(stderr, "peduncle-studio: %s\n", st.error().message().c_str());
+      return 2;
+    }
+    return 0;
+  }
 
   peduncle::ui::MainWindow window;
   window.show();

@@ -1,0 +1,81 @@
+// generate, stats and the --dataset forms of train and evaluate, end to end.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "CliRunner.h"
+#include "TestSupport.h"
+#include "peduncle/core/Dataset.h"
+#include "peduncle/core/Model.h"
+
+using namespace peduncle;
+using peduncle::test::TempDir;
+
+namespace {
+
+TEST(DatasetCli, GenerateIsByteIdenticalAcrossRuns) {
+  TempDir a, b;
+  for (const auto* dir : {&a, &b}) {
+    auto r = test::runCli("generate --json --out " + test::quote(dir->path().string()) +
+                          " --count 3 --seed 5 --colour mixed --clutter high --trip 2");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(nlohmann::json::parse(r.out)["clouds"], 3);
+  }
+  for (const char* f : {"cloud_001.ply", "cloud_002.ply", "cloud_003.ply", "manifest.json"})
+    EXPECT_TRUE(test::readBytes(a.file(f)) == test::readBytes(b.file(f))) << f;
+  auto d = core::loadManifest(a.file("manifest.json"));
+  ASSERT_TRUE(d.ok()) << d.error().message();
+  for (const auto& c : d.value().clouds) {
+    EXPECT_EQ(c.colour, "mixed");
+    EXPECT_EQ(c.trip, 2);
+  }
+}
+
+TEST(DatasetCli, TrainAndEvaluateOnTheSampleSplit) {
+  TempDir dir;
+  const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
+  const std::string model = dir.file("m.model");
+  auto train = test::runCli("train --json --dataset " + test::quote(manifest) +
+                            " --split 50-50 --max-samples 3000 --out " + test::quote(model));
+  ASSERT_EQ(train.code, 0) << train.err;
+  EXPECT_EQ(nlohmann::json::parse(train.out)["train_points"], 3000);
+  auto m = core::Model::load(model);
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m.value().training.clouds.size(), 3u);  // the train half, by id
+  auto eval = test::runCli("evaluate --json --by colour --dataset " + test::quote(manifest) +
+                           " --split 50-50 --model " + test::quote(model));
+  ASSERT_EQ(eval.code, 0) << eval.err;
+  const auto j = nlohmann::json::parse(eval.out);
+  for (const char* g : {"red", "green", "mixed"})
+    EXPECT_TRUE(j["groups"].contains(g)) << g;
+  std::size_t groupPoints = 0;
+  for (const auto& [k, v] : j["groups"].items())
+    groupPoints += v["points"].get<std::size_t>();
+  EXPECT_EQ(groupPoints, j["points"].get<std::size_t>());
+
+  auto byTrip = test::runCli("evaluate --json --by trip --dataset " + test::quote(manifest) +
+                             " --split 50-50 --subset train --model " + test::quote(model));
+  ASSERT_EQ(byTrip.code, 0) << byTrip.err;
+  EXPECT_TRUE(nlohmann::json::parse(byTrip.out)["groups"].contains("trip1"));
+
+  auto badSplit = test::runCli("evaluate --dataset " + test::quote(manifest) +
+                               " --split 79-21 --model " + test::quote(model));
+  EXPECT_EQ(badSplit.code, 2);
+  EXPECT_NE(badSplit.err.find("unknown split '79-21'"), std::string::npos) << badSplit.err;
+  EXPECT_EQ(test::runCli("evaluate --by colour --model " + test::quote(model) + " x.ply").code, 1);
+}
+
+TEST(DatasetCli, StatsReportsHueOverlap) {
+  const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
+  auto r = test::runCli("stats --json --dataset " + test::quote(manifest));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["clouds"], 6);
+  EXPECT_GT(j["peduncle_fraction"].get<double>(), 0.0);
+  // Peduncles look like green peppers, not like red ones.
+  EXPECT_GT(j["peduncle_body_hue_overlap"]["green"].get<double>(),
+            j["peduncle_body_hue_overlap"]["red"].get<double>() + 0.3);
+}
+
+}  // namespace

@@ -1,0 +1,140 @@
+#include "peduncle/ui/ContactSheet.h"
+
+#include <vtkActor.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkFloatArray.h>
+#include <vtkIdTypeArray.h>
+#include <vtkImageData.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkProperty.h>
+#include <vtkRenderWindow.h>
+#include <vtkRenderer.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkWindowToImageFilter.h>
+
+#include <QBuffer>
+#include <QImage>
+#include <QPainter>
+#include <numeric>
+
+#include "peduncle/core/AtomicFile.h"
+#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/LabelSchema.h"
+
+namespace peduncle::ui {
+
+namespace {
+
+QImage renderCloud(const core::LabeledCloud& cloud, bool labels, int size) {
+  const vtkIdType n = static_cast<vtkIdType>(cloud.size());
+  auto coords = vtkSmartPointer<vtkFloatArray>::New();
+  coords->SetNumberOfComponents(3);
+  coords->SetNumberOfTuples(n);
+  std::memcpy(coords->GetPointer(0), cloud.positions().data(),
+              sizeof(float) * 3 * static_cast<std::size_t>(n));
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetData(coords);
+  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+  offsets->SetNumberOfValues(n + 1);
+  std::iota(offsets->GetPointer(0), offsets->GetPointer(0) + n + 1, vtkIdType{0});
+  auto conn = vtkSmartPointer<vtkIdTypeArray>::New();
+  conn->SetNumberOfValues(n);
+  std::iota(conn->GetPointer(0), conn->GetPointer(0) + n, vtkIdType{0});
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  verts->SetData(offsets, conn);
+  auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  colours->SetNumberOfComponents(3);
+  colours->SetNumberOfTuples(n);
+  const auto& schema = core::LabelSchema::instance();
+  for (vtkIdType i = 0; i < n; ++i) {
+    const auto* c = schema.find(cloud.labels()[static_cast<std::size_t>(i)]);
+    const core::Rgb rgb = labels ? (c ? c->colour : core::Rgb{255, 0, 255})
+                                 : cloud.colours()[static_cast<std::size_t>(i)];
+    colours->SetTypedTuple(i, rgb.data());
+  }
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
+  poly->SetPoints(points);
+  poly->SetVerts(verts);
+  poly->GetPointData()->SetScalars(colours);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(poly);
+  mapper->SetColorModeToDirectScalars();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetPointSize(2.0f);
+  actor->GetProperty()->LightingOff();
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->AddActor(actor);
+  renderer->SetBackground(0.08, 0.09, 0.11);
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
+  window->SetOffScreenRendering(1);
+  window->AddRenderer(renderer);
+  window->SetSize(size, size);
+  // The sensor view, framed on the cloud: from the origin along +z, -y up.
+  vtkCamera* cam = renderer->GetActiveCamera();
+  const Eigen::Vector3f centre = cloud.bounds().center();
+  cam->SetPosition(0, 0, 0);
+  cam->SetFocalPoint(centre.x(), centre.y(), centre.z());
+  cam->SetViewUp(0, -1, 0);
+  const float extent = cloud.bounds().sizes().head<2>().maxCoeff();
+  cam->SetViewAngle(
+      std::clamp(2.2 * std::atan2(0.5 * extent, centre.z()) * 180.0 / 3.14159265, 10.0, 70.0));
+  renderer->ResetCameraClippingRange();
+  window->Render();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
+  grab->SetInput(window);
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  vtkImageData* img = grab->GetOutput();
+  int dims[3];
+  img->GetDimensions(dims);
+  QImage out(dims[0], dims[1], QImage::Format_RGB888);
+  const auto* src = static_cast<const unsigned char*>(img->GetScalarPointer());
+  for (int y = 0; y < dims[1]; ++y)  // VTK's rows run bottom to top
+    std::memcpy(out.scanLine(dims[1] - 1 - y), src + static_cast<std::size_t>(y) * dims[0] * 3,
+                static_cast<std::size_t>(dims[0]) * 3);
+  return out;
+}
+
+}  // namespace
+
+core::Status renderContactSheet(const std::string& outPng,
+                                const std::vector<ContactSheetEntry>& clouds, int columns,
+                                int tile) {
+  if (clouds.empty())
+    return core::Error{outPng, "no clouds for the contact sheet"};
+  const int rows = (static_cast<int>(clouds.size()) + columns - 1) / columns;
+  const int cellW = 2 * tile, cellH = tile + 24;
+  QImage sheet(columns * cellW, rows * cellH, QImage::Format_RGB32);
+  sheet.fill(QColor(20, 23, 28));
+  QPainter p(&sheet);
+  QFont f = p.font();
+  f.setPixelSize(13);
+  p.setFont(f);
+  for (std::size_t k = 0; k < clouds.size(); ++k) {
+    auto loaded = core::readCloud(clouds[k].path);
+    if (!loaded.ok())
+      return loaded.error();
+    const int x = static_cast<int>(k % columns) * cellW, y = static_cast<int>(k / columns) * cellH;
+    p.drawImage(x, y, renderCloud(loaded.value().cloud, false, tile));
+    p.drawImage(x + tile, y, renderCloud(loaded.value().cloud, true, tile));
+    p.setPen(QColor(230, 230, 230));
+    p.drawText(QRect(x + 6, y + tile, cellW - 12, 24), Qt::AlignLeft | Qt::AlignVCenter,
+               QString::fromStdString(clouds[k].caption));
+  }
+  p.end();
+  QByteArray bytes;
+  QBuffer buffer(&bytes);
+  buffer.open(QIODevice::WriteOnly);
+  sheet.save(&buffer, "PNG");
+  return core::writeFileAtomically(
+      outPng, std::string(bytes.constData(), static_cast<std::size_t>(bytes.size())));
+}
+
+}  // namespace peduncle::ui
