@@ -1,7 +1,6 @@
-// The RBF scoring kernel, compiled twice: once for the baseline x86-64 target and once with
-// AVX2+FMA (RbfKernelAvx2.cpp), chosen at run time. Plain loops over fixed-size tiles that the
-// compiler keeps in registers and vectorises; no Eigen or other templates here, so the two
-// compilations cannot be mixed up by the linker. Include with RBF_KERNEL_NAMESPACE defined.
+// The portable RBF scoring kernel (baseline x86-64, any CPU); RbfKernelAvx2.cpp is the same
+// arithmetic with AVX2+FMA intrinsics, chosen at run time. No Eigen or other shared templates
+// here, so code built for different targets cannot be mixed up by the linker.
 
 #include <cstdint>
 #include <cstring>

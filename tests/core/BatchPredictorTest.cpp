@@ -15,7 +15,9 @@ using namespace peduncle;
 
 namespace {
 
-TEST(BatchPredictor, AgreesWithLibsvm) {
+class BatchPredictorAgreement : public ::testing::TestWithParam<bool> {};
+
+TEST_P(BatchPredictorAgreement, AgreesWithLibsvm) {
   test::FeatureClusters clusters(40);
   auto model = core::Model::fromLibsvmText(test::syntheticRbfModel(clusters, 5200, 0.01, 100.0),
                                            core::FeatureConfig{}, core::SvmParams{});
@@ -35,6 +37,8 @@ TEST(BatchPredictor, AgreesWithLibsvm) {
     positive[i] = c % 4 == 0;
   }
   core::BatchPredictor predictor(model.value());
+  if (GetParam())
+    predictor.usePortableKernel();
   ASSERT_TRUE(predictor.batched());
   const auto fast = predictor.decision(rows);
   std::vector<float> reference(n);
@@ -65,6 +69,9 @@ TEST(BatchPredictor, AgreesWithLibsvm) {
   std::printf("batched path %s; worst |df|/tolerance %.3g at point %zu\n", predictor.path(),
               worstRatio, worst);
 }
+
+INSTANTIATE_TEST_SUITE_P(Kernels, BatchPredictorAgreement, ::testing::Values(false, true),
+                         [](const auto& p) { return p.param ? "portable" : "fastest"; });
 
 TEST(BatchPredictor, ThreadCountDoesNotChangeScores) {
   test::FeatureClusters clusters(10);

@@ -28,6 +28,8 @@ class BatchPredictor {
   const char* path() const;
   /// Limit the threads used (0 = all cores).
   void setThreads(int threads) { m_threads = threads; }
+  /// Use the portable RBF kernel even where AVX2+FMA is available (tests, comparisons).
+  void usePortableKernel() { m_avx2 = false; }
 
  private:
   enum class Kind { Rbf, Linear, Libsvm };
