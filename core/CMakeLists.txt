@@ -28,6 +28,7 @@ add_library(peduncle_core
   src/Pipeline.cpp
   src/Preprocess.cpp
   src/TextFormat.cpp
+  src/Tune.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp"
 )
 target_include_directories(peduncle_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"

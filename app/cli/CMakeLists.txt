@@ -12,6 +12,7 @@ add_executable(peduncle
   PredictCommand.cpp
   StatsCommand.cpp
   TrainCommand.cpp
+  TuneCommand.cpp
 )
 target_link_libraries(peduncle PRIVATE peduncle_core peduncle_plot peduncle_warnings CLI11::CLI11
                                        nlohmann_json::nlohmann_json)

@@ -19,6 +19,7 @@ void addPredictCommand(CLI::App& app, Runner& run);
 void addEvaluateCommand(CLI::App& app, Runner& run);
 void addGenerateCommand(CLI::App& app, Runner& run);
 void addStatsCommand(CLI::App& app, Runner& run);
+void addTuneCommand(CLI::App& app, Runner& run);
 
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   addEvaluateCommand(app, run);
   addGenerateCommand(app, run);
   addStatsCommand(app, run);
+  addTuneCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

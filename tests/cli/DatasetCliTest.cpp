@@ -66,6 +66,28 @@ TEST(DatasetCli, TrainAndEvaluateOnTheSampleSplit) {
   EXPECT_EQ(test::runCli("evaluate --by colour --model " + test::quote(model) + " x.ply").code, 1);
 }
 
+TEST(DatasetCli, TuneWritesTableHeatmapAndBestModelAndResumes) {
+  TempDir dir;
+  const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
+  const std::string args = "tune --json --out " + test::quote(dir.path().string()) + " --dataset " +
+                           test::quote(manifest) +
+                           " --split 50-50 --kernels rbf,linear --gammas 0.01,0.1 "
+                           "--Cs 1,10 --folds 3 --max-samples 2000 --standardise";
+  auto r = test::runCli(args);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key :
+       {"kernel", "gamma", "C", "mean_auc_pr", "mean_average_precision", "best_model"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["cells"], 6);
+  EXPECT_EQ(j["rows"], 18);
+  EXPECT_EQ(test::readBytes(dir.file("heatmap.png")).substr(1, 3), "PNG");
+  EXPECT_TRUE(core::Model::load(dir.file("best.model")).ok());
+  auto again = test::runCli(args);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(nlohmann::json::parse(again.out)["resumed_rows"], 18);
+}
+
 TEST(DatasetCli, StatsReportsHueOverlap) {
   const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
   auto r = test::runCli("stats --json --dataset " + test::quote(manifest));

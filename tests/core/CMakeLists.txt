@@ -11,6 +11,7 @@ add_executable(peduncle_core_tests
   PclInteropTest.cpp
   PreprocessTest.cpp
   SynthTest.cpp
+  TuneTest.cpp
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)

@@ -147,14 +147,17 @@ core::Status renderPrChart(const std::string& path, const std::string& title,
 
 core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSpec>& maps) {
   ensureGuiApplication();
-  const int cell = 46, left = 90, top = 60, gap = 70;
-  int width = left + 20, height = 0;
-  for (const auto& m : maps) {
+  const int cell = 50, left = 120, top = 70, gap = 110, minPanel = 200;
+  auto panelWidth = [&](const HeatmapSpec& m) {
     const int cols = m.values.empty() ? 0 : static_cast<int>(m.values.front().size());
-    width += cols * cell + gap;
-    height = std::max(height, top + static_cast<int>(m.values.size()) * cell + 90);
+    return std::max(cols * cell, minPanel);
+  };
+  int width = left, height = 0;
+  for (const auto& m : maps) {
+    width += panelWidth(m) + gap;
+    height = std::max(height, top + static_cast<int>(m.values.size()) * cell + 70);
   }
-  width = std::max(width + 80, 400);
+  width = std::max(width, 400);
   QImage image(width, height, QImage::Format_RGB32);
   image.fill(Qt::white);
   QPainter p(&image);
@@ -166,12 +169,14 @@ core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSp
   for (const auto& m : maps) {
     const int rows = static_cast<int>(m.values.size());
     const int cols = rows ? static_cast<int>(m.values.front().size()) : 0;
+    const int panel = panelWidth(m);
     QFont bold = font;
     bold.setBold(true);
     bold.setPixelSize(14);
     p.setFont(bold);
     p.setPen(Qt::black);
-    p.drawText(QRect(x0, 16, cols * cell, 24), Qt::AlignHCenter, QString::fromStdString(m.title));
+    p.drawText(QRect(x0 - 40, 12, panel + 80, 22), Qt::AlignHCenter,
+               QString::fromStdString(m.title));
     p.setFont(font);
     for (int r = 0; r < rows; ++r) {
       for (int c = 0; c < cols; ++c) {
@@ -181,7 +186,7 @@ core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSp
           p.fillRect(rect, QColor(235, 235, 235));
         } else {
           const double t = m.hi > m.lo ? std::clamp((v - m.lo) / (m.hi - m.lo), 0.0, 1.0) : 0.5;
-          // Dark blue -> teal -> yellow, readable in greyscale.
+          // Dark blue -> green -> yellow, readable in greyscale.
           const QColor colour = QColor::fromHsvF(0.66 - 0.5 * t, 0.85, 0.35 + 0.6 * t);
           p.fillRect(rect, colour);
           p.setPen(t > 0.6 ? Qt::black : Qt::white);
@@ -202,15 +207,15 @@ core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSp
       p.drawText(QRect(x0 - 60, top + (rows - 1 - r) * cell, 56, cell),
                  Qt::AlignRight | Qt::AlignVCenter,
                  QString::fromStdString(m.yTicks[static_cast<std::size_t>(r)]));
-    p.drawText(QRect(x0, top + rows * cell + 24, cols * cell, 20), Qt::AlignHCenter,
+    p.drawText(QRect(x0, top + rows * cell + 24, std::max(cols * cell, 60), 20), Qt::AlignHCenter,
                QString::fromStdString(m.xLabel));
     p.save();
-    p.translate(x0 - 72, top + rows * cell / 2);
+    p.translate(x0 - 80, top + rows * cell / 2);
     p.rotate(-90);
-    p.drawText(QRect(-rows * cell / 2, -10, rows * cell, 20), Qt::AlignHCenter,
+    p.drawText(QRect(-rows * cell / 2 - 40, -10, rows * cell + 80, 20), Qt::AlignHCenter,
                QString::fromStdString(m.yLabel));
     p.restore();
-    x0 += cols * cell + gap + 20;
+    x0 += panel + gap;
   }
   p.end();
   return savePng(path, image);

@@ -1,0 +1,208 @@
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "CliProgress.h"
+#include "CloudSelection.h"
+#include "Commands.h"
+#include "PipelineOptions.h"
+#include "peduncle/core/Dataset.h"
+#include "peduncle/core/Tune.h"
+#include "peduncle/ui/PlotRenderer.h"
+
+namespace peduncle::cli {
+
+namespace {
+
+struct TuneCliOptions {
+  std::string out;
+  CloudSelection clouds;
+  bool validate = false;
+  std::string kernels = "linear,rbf,poly";
+  std::string grid = "paper";
+  std::vector<double> gammas, Cs;
+  std::vector<int> degrees;
+  int folds = 3, threads = 0;
+  std::size_t maxSamples = 0;
+  uint32_t seed = 1;
+  PreprocessFlags pre;
+  FeatureFlags feat;
+  bool standardise = false, balance = false, json = false;
+};
+
+std::string log2Label(double v) {
+  const double l = std::log2(v);
+  std::ostringstream s;
+  s.precision(3);
+  s << l;
+  return s.str();
+}
+
+core::Status writeHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
+                           const std::vector<core::TuneRow>& rows, const core::TuneCell& best) {
+  const auto means = core::meanAucPerCell(cells, rows);
+  std::map<std::pair<int, int>, std::vector<std::size_t>> byKernel;  // (kernel, degree)
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    byKernel[{static_cast<int>(cells[c].kernel),
+              cells[c].kernel == core::Kernel::Poly ? cells[c].degree : 0}]
+        .push_back(c);
+  double lo = 1, hi = 0;
+  for (double m : means)
+    if (!std::isnan(m)) {
+      lo = std::min(lo, m);
+      hi = std::max(hi, m);
+    }
+  std::vector<ui::HeatmapSpec> maps;
+  for (const auto& [key, indices] : byKernel) {
+    std::set<double> gammas, Cs;
+    for (std::size_t c : indices) {
+      gammas.insert(cells[c].gamma);
+      Cs.insert(cells[c].C);
+    }
+    ui::HeatmapSpec m;
+    const auto kernel = static_cast<core::Kernel>(key.first);
+    m.title = std::string(core::kernelName(kernel)) +
+              (kernel == core::Kernel::Poly ? " (degree " + std::to_string(key.second) + ")" : "") +
+              ": mean validation AUC";
+    m.xLabel = "log2 C";
+    m.yLabel = kernel == core::Kernel::Linear ? "(no gamma)" : "log2 gamma";
+    for (double C : Cs)
+      m.xTicks.push_back(log2Label(C));
+    for (double g : gammas)
+      m.yTicks.push_back(kernel == core::Kernel::Linear ? "" : log2Label(g));
+    m.values.assign(gammas.size(), std::vector<double>(Cs.size(), std::nan("")));
+    m.lo = lo;
+    m.hi = hi;
+    for (std::size_t c : indices) {
+      const int r = static_cast<int>(std::distance(gammas.begin(), gammas.find(cells[c].gamma)));
+      const int col = static_cast<int>(std::distance(Cs.begin(), Cs.find(cells[c].C)));
+      m.values[static_cast<std::size_t>(r)][static_cast<std::size_t>(col)] = means[c];
+      if (cells[c] == best) {
+        m.bestRow = r;
+        m.bestCol = col;
+      }
+    }
+    maps.push_back(std::move(m));
+  }
+  return ui::renderHeatmaps(path, maps);
+}
+
+int runTuneCommand(const TuneCliOptions& o) {
+  core::TuneOptions t;
+  for (const std::string& why : {o.pre.apply(t.preprocess), o.feat.apply(t.features)})
+    if (!why.empty()) {
+      std::cerr << "peduncle tune: " << why << "\n";
+      return kExitUsage;
+    }
+  std::vector<core::Kernel> kernels;
+  std::stringstream ks(o.kernels);
+  std::string k;
+  while (std::getline(ks, k, ',')) {
+    auto kernel = core::kernelFromName(k);
+    if (!kernel.ok()) {
+      std::cerr << "peduncle tune: " << kernel.error().reason << "\n";
+      return kExitUsage;
+    }
+    kernels.push_back(kernel.value());
+  }
+  if (!o.gammas.empty() || !o.Cs.empty() || !o.degrees.empty())
+    t.cells = core::customGrid(kernels, o.gammas, o.Cs, o.degrees);
+  else
+    t.cells = o.grid == "libsvm" ? core::libsvmGrid(kernels) : core::paperGrid(kernels);
+  auto selected = o.clouds.resolve();
+  if (!selected.ok()) {
+    if (!selected.error().file.empty())
+      return failInput(selected.error().message());
+    std::cerr << "peduncle tune: " << selected.error().reason << "\n";
+    return kExitUsage;
+  }
+  for (const auto& c : selected.value())
+    t.train.push_back({c.id, c.path});
+  if (o.validate) {
+    if (o.clouds.dataset.empty()) {
+      std::cerr << "peduncle tune: --validate needs --dataset and --split\n";
+      return kExitUsage;
+    }
+    auto d = core::loadManifest(o.clouds.dataset);
+    auto test = d.value().subset(o.clouds.split, "test");
+    if (!test.ok())
+      return failInput(test.error().message());
+    for (const auto* c : test.value())
+      t.validation.push_back({c->id, c->resolvedPath});
+  }
+  t.folds = o.folds;
+  t.threads = o.threads;
+  t.maxSamples = o.maxSamples;
+  t.seed = o.seed;
+  t.standardise = o.standardise;
+  t.balance = o.balance;
+  t.outDir = o.out;
+  CliProgress bar(o.json);
+  auto r = core::runTune(t, &bar.progress());
+  if (!r.ok()) {
+    if (!r.error().file.empty())
+      return failInput(r.error().message());
+    return failInput(o.out + ": " + r.error().reason);
+  }
+  const auto& res = r.value();
+  if (auto st = writeHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best); !st.ok())
+    return failInput(st.error().message());
+  nlohmann::ordered_json j;
+  j["kernel"] = core::kernelName(res.best.kernel);
+  j["gamma"] = res.best.gamma;
+  j["C"] = res.best.C;
+  j["degree"] = res.best.degree;
+  j["mean_auc_pr"] = res.bestMeanAucPr;
+  j["mean_average_precision"] = res.bestMeanAveragePrecision;
+  j["cells"] = t.cells.size();
+  j["rows"] = res.rows.size();
+  j["resumed_rows"] = res.resumed;
+  j["folds"] = t.validation.empty()
+                   ? std::min<int>(std::max(2, t.folds), static_cast<int>(t.train.size()))
+                   : 1;
+  j["best_model"] = res.bestModelPath;
+  if (o.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "best: " << j["kernel"].get<std::string>() << " gamma " << res.best.gamma << " C "
+              << res.best.C << ": mean validation AUC " << res.bestMeanAucPr << ", AP "
+              << res.bestMeanAveragePrecision << " (" << res.rows.size() << " fits, " << res.resumed
+              << " resumed)\nwrote " << o.out << "/tune.csv, heatmap.png, best.model\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void addTuneCommand(CLI::App& app, Runner& run) {
+  auto opts = std::make_shared<TuneCliOptions>();
+  auto* sub = app.add_subcommand("tune",
+                                 "Grid search over kernels x gamma x C with cross-validation "
+                                 "grouped by cloud; writes tune.csv, heatmap.png, best.model");
+  sub->add_option("--out", opts->out, "output folder (rerun into it to resume)")->required();
+  opts->clouds.add(sub, "train");
+  sub->add_flag("--validate", opts->validate,
+                "validate on the split's test clouds instead of folds");
+  sub->add_option("--kernels", opts->kernels, "kernels to sweep (default linear,rbf,poly)");
+  sub->add_option("--grid", opts->grid,
+                  "paper (16 settings per kernel) or libsvm (grid.py's log2 ranges)")
+      ->check(CLI::IsMember({"paper", "libsvm"}));
+  sub->add_option("--gammas", opts->gammas, "explicit gamma values")->delimiter(',');
+  sub->add_option("--Cs", opts->Cs, "explicit C values")->delimiter(',');
+  sub->add_option("--degrees", opts->degrees, "poly degrees (default 3)")->delimiter(',');
+  sub->add_option("--folds", opts->folds, "folds grouped by cloud (default 3)");
+  sub->add_option("--max-samples", opts->maxSamples, "cap fitting points per fit (stratified)");
+  sub->add_option("--seed", opts->seed, "seed of folds and samples (default 1)");
+  sub->add_option("--threads", opts->threads, "grid cells in parallel (default: all cores)");
+  opts->feat.add(sub);
+  opts->pre.add(sub);
+  sub->add_flag("--standardise", opts->standardise, "standardise each feature");
+  sub->add_flag("--balance", opts->balance, "class weights n/(2 n_class)");
+  sub->add_flag("--json", opts->json, "print the best setting as one JSON object");
+  sub->callback([&run, opts] { run = [opts] { return runTuneCommand(*opts); }; });
+}
+
+}  // namespace peduncle::cli

@@ -1,0 +1,86 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "peduncle/core/Error.h"
+#include "peduncle/core/Features.h"
+#include "peduncle/core/Model.h"
+#include "peduncle/core/Preprocess.h"
+#include "peduncle/core/Progress.h"
+
+namespace peduncle::core {
+
+/// One setting of the grid.
+struct TuneCell {
+  Kernel kernel = Kernel::Rbf;
+  double gamma = 0.01, C = 100;
+  int degree = 3;
+  bool operator==(const TuneCell& o) const {
+    return kernel == o.kernel && gamma == o.gamma && C == o.C && degree == o.degree;
+  }
+};
+
+/// The paper's sweep: 16 settings per kernel (gamma 1e-3..1 x C 1..1000 for rbf, poly and
+/// sigmoid; 16 values of C from 1e-3 to 1e4 for linear, where gamma plays no part).
+std::vector<TuneCell> paperGrid(const std::vector<Kernel>& kernels);
+/// libsvm grid.py's ranges: log2 C = -5..15 step 2, log2 gamma = 3..-15 step -2.
+std::vector<TuneCell> libsvmGrid(const std::vector<Kernel>& kernels);
+/// Explicit lists (any of them may be empty for the defaults of the paper's sweep).
+std::vector<TuneCell> customGrid(const std::vector<Kernel>& kernels,
+                                 const std::vector<double>& gammas, const std::vector<double>& Cs,
+                                 const std::vector<int>& degrees);
+
+struct TuneCloud {
+  std::string id, path;
+};
+
+struct TuneOptions {
+  std::vector<TuneCell> cells;
+  int folds = 3;                      ///< grouped by cloud; ignored with a validation set
+  std::vector<TuneCloud> train;       ///< the clouds to fit (and cross-validate) on
+  std::vector<TuneCloud> validation;  ///< optional fixed validation clouds (no folds then)
+  FeatureConfig features;
+  PreprocessConfig preprocess;
+  bool standardise = false;
+  bool balance = false;
+  std::size_t maxSamples = 0;  ///< cap on fitting points per cell and fold (stratified)
+  uint32_t seed = 1;
+  int threads = 0;     ///< grid cells in parallel (0 = all cores)
+  std::string outDir;  ///< tune.csv, heatmap.png, best.model, cache/
+};
+
+struct TuneRow {
+  TuneCell cell;
+  int fold = 0;
+  double aucPr = 0, averagePrecision = 0, fitSeconds = 0;
+  std::size_t supportVectors = 0;
+};
+
+struct TuneResult {
+  std::vector<TuneRow> rows;  ///< every cell x fold, finished or resumed
+  std::size_t resumed = 0;    ///< rows read back from an earlier tune.csv
+  TuneCell best;
+  double bestMeanAucPr = 0, bestMeanAveragePrecision = 0;
+  std::string bestModelPath;
+};
+
+/// Folds grouped by cloud: cloud i goes to fold assignment[i]; every fold gets clouds when
+/// there are at least `folds` clouds. Deterministic in `seed`.
+std::vector<int> groupedFolds(std::size_t clouds, int folds, uint32_t seed);
+
+/// Grid search with grouped K-fold cross-validation (or a fixed validation set). Features are
+/// computed once per cloud and configuration and cached in outDir/cache keyed by the file's
+/// content hash and the configuration; cells run in parallel; tune.csv is rewritten (atomically)
+/// as results arrive, and rerunning into the same folder skips the finished rows. `onRow` (may
+/// be empty) is called for each finished row, from worker threads. Writes best.model (the best
+/// cell trained on all training clouds).
+using TuneRowCallback = std::function<void(const TuneRow&)>;
+Result<TuneResult> runTune(const TuneOptions& options, Progress* progress = nullptr,
+                           const TuneRowCallback& onRow = {});
+
+/// Mean validation AUC per distinct cell, in the order of `cells`.
+std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
+                                   const std::vector<TuneRow>& rows);
+
+}  // namespace peduncle::core

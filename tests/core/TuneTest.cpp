@@ -1,0 +1,136 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "TestSupport.h"
+#include "ToyPepper.h"
+#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/Tune.h"
+
+using namespace peduncle;
+using peduncle::test::TempDir;
+
+namespace {
+
+std::size_t cacheFiles(const std::string& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir + "/cache"))
+    ++n;
+  return n;
+}
+
+class Tuning : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (uint32_t s = 1; s <= 4; ++s) {
+      const std::string path = dir.file("toy" + std::to_string(s) + ".ply");
+      ASSERT_TRUE(core::writeCloud(path, test::toyPepper(s, s == 4)).ok());
+      options.train.push_back({"toy" + std::to_string(s), path});
+    }
+    options.cells =
+        core::customGrid({core::Kernel::Rbf, core::Kernel::Linear}, {0.01, 0.1}, {1, 10}, {});
+    options.folds = 2;
+    options.maxSamples = 1500;
+    options.outDir = dir.file("tune");
+  }
+  TempDir dir;
+  core::TuneOptions options;
+};
+
+TEST(TuneGrid, PaperAndLibsvmGrids) {
+  EXPECT_EQ(core::paperGrid({core::Kernel::Rbf}).size(), 16u);
+  EXPECT_EQ(core::paperGrid({core::Kernel::Linear}).size(), 16u);
+  EXPECT_EQ(core::paperGrid({core::Kernel::Linear, core::Kernel::Rbf, core::Kernel::Poly}).size(),
+            48u);
+  bool hasPaperSetting = false;
+  for (const auto& c : core::paperGrid({core::Kernel::Rbf}))
+    hasPaperSetting = hasPaperSetting || (c.gamma == 0.01 && c.C == 100);
+  EXPECT_TRUE(hasPaperSetting);
+  EXPECT_EQ(core::libsvmGrid({core::Kernel::Rbf}).size(), 110u);  // 10 gammas x 11 Cs
+}
+
+TEST(TuneGrid, GroupedFoldsKeepEachCloudInOneFold) {
+  for (std::size_t clouds : {2u, 5u, 36u})
+    for (int folds : {2, 3, 5}) {
+      const auto f = core::groupedFolds(clouds, folds, 7);
+      ASSERT_EQ(f.size(), clouds);
+      std::set<int> used(f.begin(), f.end());
+      EXPECT_EQ(used.size(), std::min<std::size_t>(clouds, static_cast<std::size_t>(folds)));
+      EXPECT_EQ(f, core::groupedFolds(clouds, folds, 7));  // deterministic
+    }
+}
+
+TEST_F(Tuning, WritesEveryRowAndTheBestModelThenResumes) {
+  auto r = core::runTune(options);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r.value().rows.size(), 6u * 2u);  // 4 rbf + 2 linear cells, 2 folds
+  EXPECT_EQ(r.value().resumed, 0u);
+  EXPECT_TRUE(std::filesystem::exists(options.outDir + "/best.model"));
+  auto best = core::Model::load(options.outDir + "/best.model");
+  ASSERT_TRUE(best.ok()) << best.error().message();
+  EXPECT_EQ(best.value().params.kernel, r.value().best.kernel);
+  EXPECT_EQ(best.value().training.clouds.size(), 4u);
+  const std::string csv = test::readBytes(options.outDir + "/tune.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 13);
+  // Rerun: everything resumes, nothing is refitted, the table is the same.
+  int refits = 0;
+  auto again = core::runTune(options, nullptr, [&](const core::TuneRow&) { ++refits; });
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again.value().resumed, 12u);
+  EXPECT_EQ(refits, 0);
+  EXPECT_EQ(test::readBytes(options.outDir + "/tune.csv"), csv);
+  // A grown grid fits only the new cells.
+  options.cells.push_back({core::Kernel::Rbf, 1.0, 1, 3});
+  auto grown = core::runTune(options, nullptr, [&](const core::TuneRow&) { ++refits; });
+  ASSERT_TRUE(grown.ok());
+  EXPECT_EQ(refits, 2);
+}
+
+TEST_F(Tuning, FeatureCacheFollowsFileContentAndConfiguration) {
+  options.cells = {{core::Kernel::Linear, 0.0, 1, 3}};
+  ASSERT_TRUE(core::runTune(options).ok());
+  EXPECT_EQ(cacheFiles(options.outDir), 4u);
+  ASSERT_TRUE(core::runTune(options).ok());
+  EXPECT_EQ(cacheFiles(options.outDir), 4u);  // reused
+  // Changing one file's content makes a new entry for it alone.
+  ASSERT_TRUE(core::writeCloud(options.train[0].path, test::toyPepper(99)).ok());
+  std::filesystem::remove(options.outDir + "/tune.csv");
+  ASSERT_TRUE(core::runTune(options).ok());
+  EXPECT_EQ(cacheFiles(options.outDir), 5u);
+  // Changing the feature configuration makes new entries for all.
+  options.features.featureRadius = 0.015;
+  std::filesystem::remove(options.outDir + "/tune.csv");
+  ASSERT_TRUE(core::runTune(options).ok());
+  EXPECT_EQ(cacheFiles(options.outDir), 9u);
+}
+
+TEST_F(Tuning, FixedValidationSetUsesOneFold) {
+  options.validation = {options.train.back()};
+  options.train.pop_back();
+  auto r = core::runTune(options);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r.value().rows.size(), 6u);
+  for (const auto& row : r.value().rows)
+    EXPECT_EQ(row.fold, 0);
+  auto best = core::Model::load(options.outDir + "/best.model").value();
+  EXPECT_EQ(best.training.clouds.size(), 3u);  // the validation cloud is not trained on
+}
+
+TEST_F(Tuning, CancelKeepsFinishedRowsForTheNextRun) {
+  options.threads = 1;
+  core::Progress progress;
+  int seen = 0;
+  auto r = core::runTune(options, &progress, [&](const core::TuneRow&) {
+    if (++seen == 3)
+      progress.cancel();
+  });
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().reason, "cancelled");
+  auto resumed = core::runTune(options);
+  ASSERT_TRUE(resumed.ok()) << resumed.error().message();
+  EXPECT_EQ(resumed.value().resumed, 3u);
+  EXPECT_EQ(resumed.value().rows.size(), 12u);
+}
+
+}  // namespace
