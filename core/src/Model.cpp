@@ -104,6 +104,13 @@ void libsvmPrint(const char* text) {
   t_progress->report(fraction, "libsvm: " + std::to_string(t_dots * 1000) + " iterations");
 }
 
+/// libsvm's svm_save_model and svm_load_model switch the process locale with setlocale(), which
+/// is not thread-safe; parallel training (the tuning grid) must not call them concurrently.
+std::mutex& libsvmFileMutex() {
+  static std::mutex m;
+  return m;
+}
+
 void installPrintHook() {
   static std::once_flag once;
   std::call_once(once, [] { svm_set_print_string_function(&libsvmPrint); });
@@ -188,7 +195,11 @@ Status Model::adopt(const std::string& text) {
     if (!out)
       return Error{"", "cannot write a temporary file for libsvm"};
   }
-  svm_model* model = svm_load_model(tmp.path().c_str());
+  svm_model* model = nullptr;
+  {
+    std::lock_guard<std::mutex> lock(libsvmFileMutex());
+    model = svm_load_model(tmp.path().c_str());
+  }
   if (!model)
     return Error{"", "the libsvm model section is malformed"};
   auto reject = [&](const std::string& why) -> Status {
@@ -560,7 +571,12 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   // Round-trip through libsvm's text format: the model becomes self-contained (it no longer
   // points into `nodes`) and is exactly what a saved file will hold.
   TempFile tmp;
-  if (!tmp.ok() || svm_save_model(tmp.path().c_str(), trained) != 0) {
+  int saved = -1;
+  if (tmp.ok()) {
+    std::lock_guard<std::mutex> lock(libsvmFileMutex());
+    saved = svm_save_model(tmp.path().c_str(), trained);
+  }
+  if (saved != 0) {
     svm_free_and_destroy_model(&trained);
     return Error{"", "cannot write libsvm's model to a temporary file"};
   }
