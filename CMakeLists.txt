@@ -28,7 +28,8 @@ if(PEDUNCLE_SANITIZE)
   # Eigen stops trusting glibc's malloc alignment under ASan, but Debian's PCL was built without
   # it; keep both sides' allocators the same or Eigen frees PCL's memory the wrong way.
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
-  set(PEDUNCLE_TEST_ENVIRONMENT "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+  set(PEDUNCLE_TEST_PROPERTIES ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -37,6 +37,7 @@ target_link_libraries(peduncle_core
   PUBLIC Eigen3::Eigen
   PRIVATE peduncle_warnings nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
           peduncle::pcl_filters peduncle::pcl_search peduncle::pcl_kdtree
+          peduncle::pcl_sample_consensus
           libsvm::svm
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -3,5 +3,5 @@ target_link_libraries(peduncle_cli_tests PRIVATE peduncle_core peduncle_test_sup
                                                  nlohmann_json::nlohmann_json GTest::gtest_main)
 target_compile_definitions(peduncle_cli_tests PRIVATE PEDUNCLE_CLI="$<TARGET_FILE:peduncle>")
 add_dependencies(peduncle_cli_tests peduncle)
-gtest_discover_tests(peduncle_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60
-                     ENVIRONMENT "${PEDUNCLE_TEST_ENVIRONMENT}")
+gtest_discover_tests(peduncle_cli_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS cli ${PEDUNCLE_TEST_PROPERTIES})

@@ -15,5 +15,5 @@ add_executable(peduncle_core_tests
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)
-gtest_discover_tests(peduncle_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60
-                     ENVIRONMENT "${PEDUNCLE_TEST_ENVIRONMENT}")
+gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS core ${PEDUNCLE_TEST_PROPERTIES})

@@ -7,6 +7,8 @@
 
 #include "TestSupport.h"
 #include "peduncle/core/Features.h"
+#include "peduncle/core/Preprocess.h"
+#include "peduncle/core/Synth.h"
 
 using namespace peduncle;
 
@@ -145,6 +147,52 @@ TEST(Features, SparsePointsGetDefinedFallbacksAndNoNaN) {
     const auto lone = f.value().values.row(static_cast<Eigen::Index>(c.size() - 3));
     EXPECT_EQ(lone.tail(cfg.dimension() - 3).sum(), 0.0f) << list;
   }
+}
+
+TEST(Features, CircularHueMakesRedsNeighbours) {
+  core::LabeledCloud c;
+  c.addPoint({0, 0, 0.4f}, {255, 0, 8});   // hue ~358
+  c.addPoint({0, 0, 0.41f}, {255, 8, 0});  // hue ~2
+  auto cfg = core::FeatureConfig::fromList("hue2").value();
+  EXPECT_EQ(cfg.dimension(), 4);
+  auto f = core::computeFeatures(c, cfg).value();
+  const Eigen::Vector4f a = f.values.row(0), b = f.values.row(1);
+  EXPECT_LT((a - b).head<2>().norm(), 0.1f);  // 4 degrees apart, not 356
+  EXPECT_NEAR(a.head<2>().norm(), 1.0f, 1e-5f);
+  EXPECT_EQ(f.columns.front(), "cos_h");
+}
+
+TEST(Features, MultiScaleFpfhHasThreeHistograms) {
+  auto cfg = core::FeatureConfig::fromList("hsv,fpfh-ms").value();
+  EXPECT_EQ(cfg.dimension(), 3 + 99);
+  const auto s = sphere(0.03f);
+  auto f = core::computeFeatures(s, cfg).value();
+  for (Eigen::Index i = 0; i < f.rows(); i += 211)
+    for (int block = 0; block < 9; ++block)
+      EXPECT_NEAR(f.values.row(i).segment(3 + 11 * block, 11).sum(), 100.0f, 0.05f);
+  // The scales see different neighbourhoods: the histograms are not copies.
+  EXPECT_GT((f.values.block(0, 3, f.rows(), 33) - f.values.block(0, 69, f.rows(), 33)).norm(),
+            1.0f);
+}
+
+TEST(Features, ContextFindsTheFruitWithoutLabels) {
+  int found = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    core::SynthParams p;
+    p.seed = seed;
+    core::SynthTruth truth;
+    auto cloud = core::generatePepperCloud(p, &truth);
+    for (auto& l : cloud.labels())
+      l = 0;  // no ground truth reaches the features
+    auto cleaned = core::preprocess(cloud, core::PreprocessConfig{}).value().cloud;
+    auto cfg = core::FeatureConfig::fromList("hsv,context").value();
+    auto f = core::computeFeatures(cleaned, cfg);
+    ASSERT_TRUE(f.ok()) << f.error().message();
+    EXPECT_TRUE(f.value().values.allFinite());
+    if (f.value().fruitFound && (f.value().fruitCentre - truth.fruitCentre).norm() < 0.025f)
+      ++found;
+  }
+  EXPECT_GE(found, 4) << "the sphere fit should find the fruit in most scenes";
 }
 
 }  // namespace
