@@ -19,6 +19,7 @@ add_library(peduncle_ui
   include/peduncle/ui/MainWindow.h
   include/peduncle/ui/CloudLoadJob.h
   include/peduncle/ui/ContactSheet.h
+  src/PointPolyData.h
   src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp

@@ -1,6 +1,9 @@
 #include "CloudSelection.h"
 
 #include <filesystem>
+#include <iostream>
+
+#include "Commands.h"
 
 #include "peduncle/core/Dataset.h"
 
@@ -13,6 +16,13 @@ void CloudSelection::add(CLI::App* sub, const std::string& defaultSubset) {
   sub->add_option("--split", split, "split of the manifest, for example 50-50 or 79-21");
   sub->add_option("--subset", subset, "train or test (default " + defaultSubset + ")")
       ->check(CLI::IsMember({"train", "test"}));
+}
+
+int CloudSelection::fail(const char* command, const core::Error& error) {
+  if (!error.file.empty())
+    return failInput(error.message());
+  std::cerr << "peduncle " << command << ": " << error.reason << "\n";
+  return kExitUsage;
 }
 
 core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {

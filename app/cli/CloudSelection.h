@@ -23,6 +23,9 @@ struct CloudSelection {
   /// The clouds; a usage error (exit 1) or bad input (exit 2) as an Error with `file` set for
   /// bad input only.
   core::Result<std::vector<CloudRef>> resolve() const;
+  /// How `command` reports a resolve() error: bad input (exit 2) when it names a file, else a
+  /// usage error (exit 1).
+  static int fail(const char* command, const core::Error& error);
 
  private:
   std::string m_defaultSubset;

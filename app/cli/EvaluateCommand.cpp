@@ -47,12 +47,8 @@ int runEvaluate(const EvaluateOptions& o) {
     return kExitUsage;
   }
   auto selected = o.clouds.resolve();
-  if (!selected.ok()) {
-    if (!selected.error().file.empty())
-      return failInput(selected.error().message());
-    std::cerr << "peduncle evaluate: " << selected.error().reason << "\n";
-    return kExitUsage;
-  }
+  if (!selected.ok())
+    return CloudSelection::fail("evaluate", selected.error());
   const auto& clouds = selected.value();
   if ((o.by == "colour" || o.by == "trip") && o.clouds.dataset.empty()) {
     std::cerr << "peduncle evaluate: --by " << o.by << " needs --dataset (the manifest has the "

@@ -59,12 +59,8 @@ int runTrain(const TrainCliOptions& o) {
   train.seed = o.seed;
 
   auto selected = o.clouds.resolve();
-  if (!selected.ok()) {
-    if (!selected.error().file.empty())
-      return failInput(selected.error().message());
-    std::cerr << "peduncle train: " << selected.error().reason << "\n";
-    return kExitUsage;
-  }
+  if (!selected.ok())
+    return CloudSelection::fail("train", selected.error());
   const auto& clouds = selected.value();
   CliProgress bar(o.json);
   core::TrainingSet set;

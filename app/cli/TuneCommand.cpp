@@ -113,12 +113,8 @@ int runTuneCommand(const TuneCliOptions& o) {
   else
     t.cells = o.grid == "libsvm" ? core::libsvmGrid(kernels) : core::paperGrid(kernels);
   auto selected = o.clouds.resolve();
-  if (!selected.ok()) {
-    if (!selected.error().file.empty())
-      return failInput(selected.error().message());
-    std::cerr << "peduncle tune: " << selected.error().reason << "\n";
-    return kExitUsage;
-  }
+  if (!selected.ok())
+    return CloudSelection::fail("tune", selected.error());
   for (const auto& c : selected.value())
     t.train.push_back({c.id, c.path});
   if (o.validate) {

@@ -3,14 +3,9 @@
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
-#include <vtkCellArray.h>
-#include <vtkFloatArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
-#include <vtkIdTypeArray.h>
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkObjectFactory.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
@@ -18,8 +13,7 @@
 #include <vtkRenderer.h>
 #include <vtkUnsignedCharArray.h>
 
-#include <numeric>
-
+#include "PointPolyData.h"
 #include "peduncle/core/LabelSchema.h"
 
 namespace peduncle::ui {
@@ -70,33 +64,7 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   m_cloud = std::move(cloud);
   const vtkIdType n = m_cloud ? static_cast<vtkIdType>(m_cloud->size()) : 0;
 
-  auto coords = vtkSmartPointer<vtkFloatArray>::New();
-  coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(n);
-  if (n)
-    std::memcpy(coords->GetPointer(0), m_cloud->positions().data(), sizeof(float) * 3 * n);
-  auto points = vtkSmartPointer<vtkPoints>::New();
-  points->SetData(coords);
-
-  // One vertex cell per point, built directly as offsets + connectivity.
-  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
-  offsets->SetNumberOfValues(n + 1);
-  std::iota(offsets->GetPointer(0), offsets->GetPointer(0) + n + 1, vtkIdType{0});
-  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
-  connectivity->SetNumberOfValues(n);
-  std::iota(connectivity->GetPointer(0), connectivity->GetPointer(0) + n, vtkIdType{0});
-  auto verts = vtkSmartPointer<vtkCellArray>::New();
-  verts->SetData(offsets, connectivity);
-
-  m_colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  m_colours->SetName("colours");
-  m_colours->SetNumberOfComponents(3);
-  m_colours->SetNumberOfTuples(n);
-
-  m_polyData->Initialize();
-  m_polyData->SetPoints(points);
-  m_polyData->SetVerts(verts);
-  m_polyData->GetPointData()->SetScalars(m_colours);
+  m_colours = detail::setPointGeometry(m_polyData, m_cloud.get());
   m_actor->SetVisibility(n > 0);
   refreshColours();
   resetToSensorView();

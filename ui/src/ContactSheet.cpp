@@ -2,12 +2,7 @@
 
 #include <vtkActor.h>
 #include <vtkCamera.h>
-#include <vtkCellArray.h>
-#include <vtkFloatArray.h>
-#include <vtkIdTypeArray.h>
 #include <vtkImageData.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
@@ -20,8 +15,8 @@
 #include <QBuffer>
 #include <QImage>
 #include <QPainter>
-#include <numeric>
 
+#include "PointPolyData.h"
 #include "peduncle/core/AtomicFile.h"
 #include "peduncle/core/CloudIO.h"
 #include "peduncle/core/LabelSchema.h"
@@ -31,36 +26,14 @@ namespace peduncle::ui {
 namespace {
 
 QImage renderCloud(const core::LabeledCloud& cloud, bool labels, int size) {
-  const vtkIdType n = static_cast<vtkIdType>(cloud.size());
-  auto coords = vtkSmartPointer<vtkFloatArray>::New();
-  coords->SetNumberOfComponents(3);
-  coords->SetNumberOfTuples(n);
-  std::memcpy(coords->GetPointer(0), cloud.positions().data(),
-              sizeof(float) * 3 * static_cast<std::size_t>(n));
-  auto points = vtkSmartPointer<vtkPoints>::New();
-  points->SetData(coords);
-  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
-  offsets->SetNumberOfValues(n + 1);
-  std::iota(offsets->GetPointer(0), offsets->GetPointer(0) + n + 1, vtkIdType{0});
-  auto conn = vtkSmartPointer<vtkIdTypeArray>::New();
-  conn->SetNumberOfValues(n);
-  std::iota(conn->GetPointer(0), conn->GetPointer(0) + n, vtkIdType{0});
-  auto verts = vtkSmartPointer<vtkCellArray>::New();
-  verts->SetData(offsets, conn);
-  auto colours = vtkSmartPointer<vtkUnsignedCharArray>::New();
-  colours->SetNumberOfComponents(3);
-  colours->SetNumberOfTuples(n);
-  const auto& schema = core::LabelSchema::instance();
-  for (vtkIdType i = 0; i < n; ++i) {
-    const auto* c = schema.find(cloud.labels()[static_cast<std::size_t>(i)]);
-    const core::Rgb rgb = labels ? (c ? c->colour : core::Rgb{255, 0, 255})
-                                 : cloud.colours()[static_cast<std::size_t>(i)];
-    colours->SetTypedTuple(i, rgb.data());
-  }
   auto poly = vtkSmartPointer<vtkPolyData>::New();
-  poly->SetPoints(points);
-  poly->SetVerts(verts);
-  poly->GetPointData()->SetScalars(colours);
+  auto colours = detail::setPointGeometry(poly, &cloud);
+  const auto& schema = core::LabelSchema::instance();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto* c = schema.find(cloud.labels()[i]);
+    const core::Rgb rgb = labels ? (c ? c->colour : core::Rgb{255, 0, 255}) : cloud.colours()[i];
+    colours->SetTypedTuple(static_cast<vtkIdType>(i), rgb.data());
+  }
   auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
   mapper->SetInputData(poly);
   mapper->SetColorModeToDirectScalars();
