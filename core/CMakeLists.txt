@@ -18,6 +18,7 @@ add_library(peduncle_core
   src/LabelMap.cpp
   src/LabelSchema.cpp
   src/MappedFile.cpp
+  src/NamedConfig.cpp
   src/Model.cpp
   src/PcdFormat.cpp
   src/PlyFormat.cpp

@@ -6,6 +6,7 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "peduncle/core/NamedConfig.h"
 #include "peduncle/core/Pipeline.h"
 
 namespace peduncle::cli {
@@ -23,14 +24,21 @@ struct TrainCliOptions {
   std::optional<int> degree;
   std::size_t maxSamples = 0;
   uint32_t seed = 1;
-  bool balance = false, probability = false, standardise = false, json = false;
+  bool standardise = false, noStandardise = false;
+  bool balance = false, probability = false, json = false;
 };
 
 int runTrain(const TrainCliOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  core::PreprocessConfig pre;
-  core::FeatureConfig feat;
-  core::TrainOptions train;
+  // The named configuration first; explicit flags override it.
+  auto named = core::namedConfig(o.config);
+  if (!named.ok()) {
+    std::cerr << "peduncle train: " << named.error().reason << "\n";
+    return kExitUsage;
+  }
+  core::PreprocessConfig pre = named.value().preprocess;
+  core::FeatureConfig feat = named.value().features;
+  core::TrainOptions train = named.value().train;
   for (const std::string& why : {o.pre.apply(pre), o.feat.apply(feat)})
     if (!why.empty()) {
       std::cerr << "peduncle train: " << why << "\n";
@@ -54,7 +62,10 @@ int runTrain(const TrainCliOptions& o) {
     train.svm.coef0 = *o.coef0;
   train.svm.balance = o.balance;
   train.svm.probability = o.probability;
-  train.standardise = o.standardise;
+  if (o.standardise)
+    train.standardise = true;
+  if (o.noStandardise)
+    train.standardise = false;
   train.maxSamples = o.maxSamples;
   train.seed = o.seed;
 
@@ -131,8 +142,11 @@ void addTrainCommand(CLI::App& app, Runner& run) {
   auto* sub = app.add_subcommand("train", "Train the peduncle detector (C-SVC) on labelled clouds");
   sub->add_option("--out", opts->out, "model file to write")->required();
   opts->clouds.add(sub, "train");
-  sub->add_option("--config", opts->config, "paper: HSV+FPFH-33, RBF gamma 0.01, C 100")
-      ->check(CLI::IsMember({"paper"}));
+  sub->add_option(
+         "--config", opts->config,
+         "paper: HSV+FPFH-33, RBF gamma 0.01, C 100 (default); best: hue2+fpfh-ms+context, "
+         "standardised, RBF gamma 0.002, C 10")
+      ->check(CLI::IsMember({"paper", "best"}));
   opts->feat.add(sub);
   opts->pre.add(sub);
   sub->add_option("--kernel", opts->kernel, "rbf, linear, poly or sigmoid (default rbf)");
@@ -147,6 +161,8 @@ void addTrainCommand(CLI::App& app, Runner& run) {
   sub->add_flag("--probability", opts->probability, "also fit Platt probabilities");
   sub->add_flag("--standardise", opts->standardise,
                 "standardise each feature (stored in the model)");
+  sub->add_flag("--no-standardise", opts->noStandardise, "do not standardise (overrides --config)")
+      ->excludes("--standardise");
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");
   sub->callback([&run, opts] { run = [opts] { return runTrain(*opts); }; });
 }

@@ -88,6 +88,37 @@ TEST(DatasetCli, TuneWritesTableHeatmapAndBestModelAndResumes) {
   EXPECT_EQ(nlohmann::json::parse(again.out)["resumed_rows"], 18);
 }
 
+TEST(DatasetCli, ConfigBestAndExplicitFlagsOverrideIt) {
+  TempDir dir;
+  const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
+  const std::string base = "train --json --dataset " + test::quote(manifest) +
+                           " --split 50-50 --max-samples 2000 --config best --out ";
+  auto best = test::runCli(base + test::quote(dir.file("best.model")));
+  ASSERT_EQ(best.code, 0) << best.err;
+  EXPECT_EQ(nlohmann::json::parse(best.out)["features"], "hue2,fpfh-ms,context");
+  auto m = core::Model::load(dir.file("best.model")).value();
+  EXPECT_TRUE(m.scaling.enabled());
+  EXPECT_DOUBLE_EQ(m.params.gamma, 0.002);
+  EXPECT_DOUBLE_EQ(m.params.C, 10.0);
+  EXPECT_EQ(m.dimension(), 4 + 99 + 5);
+  auto overridden = test::runCli(base + test::quote(dir.file("o.model")) +
+                                 " --no-standardise --gamma 0.05 --features hsv,fpfh");
+  ASSERT_EQ(overridden.code, 0) << overridden.err;
+  auto o = core::Model::load(dir.file("o.model")).value();
+  EXPECT_FALSE(o.scaling.enabled());
+  EXPECT_DOUBLE_EQ(o.params.gamma, 0.05);
+  EXPECT_DOUBLE_EQ(o.params.C, 10.0);  // still from --config best
+  EXPECT_EQ(o.dimension(), 36);
+  auto paper =
+      test::runCli("train --json --dataset " + test::quote(manifest) +
+                   " --split 50-50 --max-samples 2000 --out " + test::quote(dir.file("p.model")));
+  ASSERT_EQ(paper.code, 0) << paper.err;
+  auto p = core::Model::load(dir.file("p.model")).value();
+  EXPECT_FALSE(p.scaling.enabled());
+  EXPECT_DOUBLE_EQ(p.params.gamma, 0.01);
+  EXPECT_DOUBLE_EQ(p.params.C, 100.0);
+}
+
 TEST(DatasetCli, StatsReportsHueOverlap) {
   const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
   auto r = test::runCli("stats --json --dataset " + test::quote(manifest));
