@@ -10,9 +10,10 @@ add_executable(peduncle
   GenerateCommand.cpp
   PipelineOptions.cpp
   PredictCommand.cpp
+  ReproduceCommand.cpp
   StatsCommand.cpp
   TrainCommand.cpp
   TuneCommand.cpp
 )
 target_link_libraries(peduncle PRIVATE peduncle_core peduncle_plot peduncle_warnings CLI11::CLI11
-                                       nlohmann_json::nlohmann_json)
+                                       nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)

@@ -41,8 +41,10 @@ std::string log2Label(double v) {
   return s.str();
 }
 
-core::Status writeHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
-                           const std::vector<core::TuneRow>& rows, const core::TuneCell& best) {
+}  // namespace
+
+core::Status writeTuneHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
+                               const std::vector<core::TuneRow>& rows, const core::TuneCell& best) {
   const auto means = core::meanAucPerCell(cells, rows);
   std::map<std::pair<int, int>, std::vector<std::size_t>> byKernel;  // (kernel, degree)
   for (std::size_t c = 0; c < cells.size(); ++c)
@@ -89,6 +91,8 @@ core::Status writeHeatmaps(const std::string& path, const std::vector<core::Tune
   }
   return ui::renderHeatmaps(path, maps);
 }
+
+namespace {
 
 int runTuneCommand(const TuneCliOptions& o) {
   core::TuneOptions t;
@@ -144,7 +148,7 @@ int runTuneCommand(const TuneCliOptions& o) {
     return failInput(o.out + ": " + r.error().reason);
   }
   const auto& res = r.value();
-  if (auto st = writeHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best); !st.ok())
+  if (auto st = writeTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best); !st.ok())
     return failInput(st.error().message());
   nlohmann::ordered_json j;
   j["kernel"] = core::kernelName(res.best.kernel);

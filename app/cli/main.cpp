@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   addGenerateCommand(app, run);
   addStatsCommand(app, run);
   addTuneCommand(app, run);
+  addReproduceCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -95,11 +95,6 @@ std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
 
 namespace {
 
-struct CachedFeatures {
-  FeatureMatrix features;
-  std::vector<uint32_t> labels;
-};
-
 uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : s) {
     h ^= c;
@@ -111,52 +106,6 @@ uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull) {
 std::string readFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-/// Features of one cloud, from the cache when the file's bytes and the configuration match.
-Result<CachedFeatures> cachedFeatures(const TuneCloud& cloud, const TuneOptions& o,
-                                      const std::string& cacheDir) {
-  const std::string bytes = readFile(cloud.path);
-  if (bytes.empty())
-    return Error{cloud.path, "cannot read the cloud (missing or empty)"};
-  const std::string config = o.features.toJson() + "|" + describe(o.preprocess);
-  char name[40];
-  std::snprintf(name, sizeof(name), "%016llx.features",
-                static_cast<unsigned long long>(fnv1a(config, fnv1a(bytes))));
-  const std::string path = cacheDir + "/" + name;
-  const std::string cached = readFile(path);
-  CachedFeatures out;
-  if (cached.size() >= 16 && cached.compare(0, 8, "PDFEAT1\n") == 0) {
-    uint32_t rows, cols;
-    std::memcpy(&rows, cached.data() + 8, 4);
-    std::memcpy(&cols, cached.data() + 12, 4);
-    const std::size_t need = 16 + std::size_t(rows) * cols * 4 + std::size_t(rows) * 4;
-    if (cached.size() == need && static_cast<int>(cols) == o.features.dimension()) {
-      out.features.values.resize(rows, cols);
-      std::memcpy(out.features.values.data(), cached.data() + 16, std::size_t(rows) * cols * 4);
-      out.labels.resize(rows);
-      std::memcpy(out.labels.data(), cached.data() + 16 + std::size_t(rows) * cols * 4,
-                  std::size_t(rows) * 4);
-      out.features.columns = o.features.columnNames();
-      return out;
-    }
-  }
-  auto p = prepareCloud(cloud.path, o.preprocess, o.features);
-  if (!p.ok())
-    return p.error();
-  out.features = std::move(p.value().features);
-  out.labels = p.value().cloud.labels();
-  const auto rows = static_cast<uint32_t>(out.features.rows()),
-             cols = static_cast<uint32_t>(out.features.cols());
-  std::string blob = "PDFEAT1\n";
-  blob.append(reinterpret_cast<const char*>(&rows), 4);
-  blob.append(reinterpret_cast<const char*>(&cols), 4);
-  blob.append(reinterpret_cast<const char*>(out.features.values.data()),
-              std::size_t(rows) * cols * 4);
-  blob.append(reinterpret_cast<const char*>(out.labels.data()), std::size_t(rows) * 4);
-  if (auto st = writeFileAtomically(path, blob); !st.ok())
-    return st.error();
-  return out;
 }
 
 std::string rowKey(const TuneCell& c, int fold) {
@@ -235,6 +184,53 @@ TrainOptions trainOptionsFor(const TuneCell& c, const TuneOptions& o) {
 
 }  // namespace
 
+Result<CloudFeatures> cachedFeatures(const std::string& cloudPath,
+                                     const FeatureConfig& featureConfig,
+                                     const PreprocessConfig& preprocess,
+                                     const std::string& cacheDir) {
+  const std::string bytes = readFile(cloudPath);
+  if (bytes.empty())
+    return Error{cloudPath, "cannot read the cloud (missing or empty)"};
+  const std::string config = featureConfig.toJson() + "|" + core::describe(preprocess);
+  char name[40];
+  std::snprintf(name, sizeof(name), "%016llx.features",
+                static_cast<unsigned long long>(fnv1a(config, fnv1a(bytes))));
+  const std::string path = cacheDir + "/" + name;
+  const std::string cached = readFile(path);
+  CloudFeatures out;
+  if (cached.size() >= 16 && cached.compare(0, 8, "PDFEAT1\n") == 0) {
+    uint32_t rows, cols;
+    std::memcpy(&rows, cached.data() + 8, 4);
+    std::memcpy(&cols, cached.data() + 12, 4);
+    const std::size_t need = 16 + std::size_t(rows) * cols * 4 + std::size_t(rows) * 4;
+    if (cached.size() == need && static_cast<int>(cols) == featureConfig.dimension()) {
+      out.features.values.resize(rows, cols);
+      std::memcpy(out.features.values.data(), cached.data() + 16, std::size_t(rows) * cols * 4);
+      out.labels.resize(rows);
+      std::memcpy(out.labels.data(), cached.data() + 16 + std::size_t(rows) * cols * 4,
+                  std::size_t(rows) * 4);
+      out.features.columns = featureConfig.columnNames();
+      return out;
+    }
+  }
+  auto p = core::prepareCloud(cloudPath, preprocess, featureConfig);
+  if (!p.ok())
+    return p.error();
+  out.features = std::move(p.value().features);
+  out.labels = p.value().cloud.labels();
+  const auto rows = static_cast<uint32_t>(out.features.rows()),
+             cols = static_cast<uint32_t>(out.features.cols());
+  std::string blob = "PDFEAT1\n";
+  blob.append(reinterpret_cast<const char*>(&rows), 4);
+  blob.append(reinterpret_cast<const char*>(&cols), 4);
+  blob.append(reinterpret_cast<const char*>(out.features.values.data()),
+              std::size_t(rows) * cols * 4);
+  blob.append(reinterpret_cast<const char*>(out.labels.data()), std::size_t(rows) * 4);
+  if (auto st = writeFileAtomically(path, blob); !st.ok())
+    return st.error();
+  return out;
+}
+
 Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
   namespace fs = std::filesystem;
   if (o.cells.empty())
@@ -255,12 +251,12 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   // Features, once per cloud (cached on disk).
   std::vector<TuneCloud> all = o.train;
   all.insert(all.end(), o.validation.begin(), o.validation.end());
-  std::vector<CachedFeatures> features(all.size());
+  std::vector<CloudFeatures> features(all.size());
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (isCancelled(progress))
       return Error{"", "cancelled"};
     reportProgress(progress, 0.2 * double(i) / double(all.size()), "Features " + all[i].id);
-    auto f = cachedFeatures(all[i], o, cacheDir);
+    auto f = cachedFeatures(all[i].path, o.features, o.preprocess, cacheDir);
     if (!f.ok())
       return f.error();
     features[i] = std::move(f).value();

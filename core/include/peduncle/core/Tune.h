@@ -79,6 +79,16 @@ using TuneRowCallback = std::function<void(const TuneRow&)>;
 Result<TuneResult> runTune(const TuneOptions& options, Progress* progress = nullptr,
                            const TuneRowCallback& onRow = {});
 
+/// Features of one cloud (after preprocessing) with its labels, read from `cacheDir` when the
+/// file's bytes and the configuration match an earlier computation, else computed and cached.
+struct CloudFeatures {
+  FeatureMatrix features;
+  std::vector<uint32_t> labels;
+};
+Result<CloudFeatures> cachedFeatures(const std::string& path, const FeatureConfig& features,
+                                     const PreprocessConfig& preprocess,
+                                     const std::string& cacheDir);
+
 /// Mean validation AUC per distinct cell, in the order of `cells`.
 std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
                                    const std::vector<TuneRow>& rows);

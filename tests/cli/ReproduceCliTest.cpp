@@ -1,0 +1,73 @@
+// A tiny reproduce run: a few clouds with both of the paper's split names, two settings in the
+// model-selection sweep; the report has every section and the JSON every number.
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <set>
+#include "CliRunner.h"
+#include "TestSupport.h"
+
+#include "peduncle/core/SynthDataset.h"
+
+using namespace peduncle;
+using peduncle::test::TempDir;
+
+namespace {
+
+TEST(ReproduceCli, TinyRunWritesEverySection) {
+  TempDir dir;
+  core::SynthDatasetSpec spec;
+  spec.name = "tiny";
+  const std::pair<core::PepperColour, int> kinds[] = {
+      {core::PepperColour::Red, 1},   {core::PepperColour::Red, 1},
+      {core::PepperColour::Red, 2},   {core::PepperColour::Red, 2},
+      {core::PepperColour::Green, 2}, {core::PepperColour::Green, 2},
+      {core::PepperColour::Mixed, 2}, {core::PepperColour::Mixed, 2}};
+  int i = 0;
+  for (const auto& [colour, trip] : kinds) {
+    core::SynthCloudSpec c;
+    c.id = "c" + std::to_string(i);
+    c.params.seed = 500 + static_cast<uint64_t>(i);
+    c.params.colour = colour;
+    c.params.redFraction = colour == core::PepperColour::Mixed ? 0.5
+                           : colour == core::PepperColour::Red ? 1
+                                                               : 0;
+    c.params.trip = trip;
+    spec.clouds.push_back(c);
+    ++i;
+  }
+  spec.splits["50-50"] = {{"c0", "c2", "c4", "c6"}, {"c1", "c3", "c5", "c7"}};
+  spec.splits["79-21"] = {{"c0", "c1", "c2", "c4", "c6", "c7"}, {"c3", "c5"}};
+  ASSERT_TRUE(core::writeSynthDataset(spec, dir.file("data")).ok());
+  auto r = test::runCli(
+      "reproduce --json --dataset " + test::quote(dir.file("data/manifest.json")) + " --report " +
+      test::quote(dir.file("report")) +
+      " --max-samples 1500 --selection-samples 800 --selection-gammas 0.01 --selection-Cs 1,100");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"model_selection", "features_red", "speed", "ablation"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["features_red"].size(), 4u);
+  std::set<std::string> configs, groups;
+  for (const auto& a : j["ablation"]) {
+    configs.insert(a["config"].get<std::string>());
+    groups.insert(a["group"].get<std::string>());
+    EXPECT_TRUE(a.contains("auc_pr") && a.contains("average_precision") && a.contains("split"));
+  }
+  EXPECT_EQ(configs, (std::set<std::string>{"paper", "paper+hue2", "paper+fpfh-ms", "paper+context",
+                                            "best"}));
+  for (const char* g : {"all", "trip1", "trip2", "red", "green", "mixed"})
+    EXPECT_TRUE(groups.count(g)) << g;
+  const std::string md = test::readBytes(dir.file("report/report.md"));
+  for (const char* section :
+       {"## 1. Model selection", "## 2. Features on red", "## 3. The 50-50 and 79-21",
+        "## 4. Per colour", "## 5. Speed", "## 6. Ablation", "0.971", "0.52"})
+    EXPECT_NE(md.find(section), std::string::npos) << section;
+  for (const char* fig : {"fig_features_red.png", "fig_split_50-50.png", "fig_split_79-21.png",
+                          "fig_colour.png", "model_selection/heatmap.png"})
+    EXPECT_EQ(test::readBytes(dir.file(std::string("report/") + fig)).substr(1, 3), "PNG") << fig;
+}
+
+}  // namespace
