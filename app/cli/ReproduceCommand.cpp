@@ -9,6 +9,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "CliProgress.h"
@@ -244,6 +245,7 @@ int runReproduce(const ReproduceOptions& o) {
   }
   configs.emplace_back("best", best);
   double trainSeconds5050 = 0;
+  std::optional<core::Model> paperSplitModel;  // reused for the speed section
   std::size_t step = 0;
   for (const auto& [name, cfg] : configs)
     for (const char* split : {"50-50", "79-21"}) {
@@ -262,6 +264,8 @@ int runReproduce(const ReproduceOptions& o) {
         ablation.push_back({name, split, group, s.curve.aucPr, s.curve.averagePrecision});
       if (name == "paper")
         paperResults[split] = g.value();
+      if (name == "paper" && std::string(split) == "50-50")
+        paperSplitModel = std::move(m).value();
     }
   const std::map<std::string, std::string> paperNumbers = {
       {"all", "0.71"},   {"trip1", "0.73"}, {"trip2", "0.54-0.67"},
@@ -316,9 +320,7 @@ int runReproduce(const ReproduceOptions& o) {
 
   // 5. Speed.
   bar.progress().report(0.92, "Speed");
-  auto speedModel = trainOn(ctx, train5050, paper, o.maxSamples);
-  if (!speedModel.ok())
-    return failInput(speedModel.error().reason);
+  const core::Model& speedModel = *paperSplitModel;
   core::FeatureMatrix rows;
   {
     std::vector<float> values;
@@ -335,7 +337,7 @@ int runReproduce(const ReproduceOptions& o) {
             values.data(), static_cast<Eigen::Index>(values.size() / 36), 36);
   }
   auto timeIt = [&](int threads) {
-    core::BatchPredictor p(speedModel.value());
+    core::BatchPredictor p(speedModel);
     p.setThreads(threads);
     const auto t0 = std::chrono::steady_clock::now();
     auto s = p.decision(rows);
@@ -343,14 +345,14 @@ int runReproduce(const ReproduceOptions& o) {
   };
   const double one = timeIt(1), all = timeIt(0);
   md << "## 5. Speed\n\nPredicting " << rows.rows() << " points with the 50-50 paper-config model ("
-     << speedModel.value().supportVectors()
+     << speedModel.supportVectors()
      << " support vectors):\n\n| | seconds | paper |\n|---|---|---|\n"
      << "| one core | " << fmt(one, 4) << " | 40 s (one process) |\n| all cores ("
      << omp_get_max_threads() << ") | " << fmt(all, 4)
      << " | 10 s (4 processes) |\n| training the 50-50 model (" << o.maxSamples << " points) | "
      << fmt(trainSeconds5050, 2) << " | about 10 h for a linear SVM on 50K points |\n\n";
   j["speed"] = {{"points", rows.rows()},
-                {"support_vectors", speedModel.value().supportVectors()},
+                {"support_vectors", speedModel.supportVectors()},
                 {"predict_seconds_one_core", one},
                 {"predict_seconds_all_cores", all},
                 {"train_seconds_50_50", trainSeconds5050}};
