@@ -10,6 +10,7 @@
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/Dataset.h"
+#include "peduncle/core/NamedConfig.h"
 #include "peduncle/core/Tune.h"
 #include "peduncle/ui/PlotRenderer.h"
 
@@ -21,6 +22,7 @@ struct TuneCliOptions {
   std::string out;
   CloudSelection clouds;
   bool validate = false;
+  std::string config = "paper";
   std::string kernels = "linear,rbf,poly";
   std::string grid = "paper";
   std::vector<double> gammas, Cs;
@@ -96,6 +98,11 @@ namespace {
 
 int runTuneCommand(const TuneCliOptions& o) {
   core::TuneOptions t;
+  // The named configuration's preprocessing, features and scaling; explicit flags override.
+  const auto named = core::namedConfig(o.config).value();
+  t.preprocess = named.preprocess;
+  t.features = named.features;
+  t.standardise = named.train.standardise || o.standardise;
   for (const std::string& why : {o.pre.apply(t.preprocess), o.feat.apply(t.features)})
     if (!why.empty()) {
       std::cerr << "peduncle tune: " << why << "\n";
@@ -137,7 +144,6 @@ int runTuneCommand(const TuneCliOptions& o) {
   t.threads = o.threads;
   t.maxSamples = o.maxSamples;
   t.seed = o.seed;
-  t.standardise = o.standardise;
   t.balance = o.balance;
   t.outDir = o.out;
   CliProgress bar(o.json);
@@ -184,6 +190,10 @@ void addTuneCommand(CLI::App& app, Runner& run) {
                                  "grouped by cloud; writes tune.csv, heatmap.png, best.model");
   sub->add_option("--out", opts->out, "output folder (rerun into it to resume)")->required();
   opts->clouds.add(sub, "train");
+  sub->add_option("--config", opts->config,
+                  "features, preprocessing and scaling of paper (default) or best; the grid "
+                  "replaces the kernel settings")
+      ->check(CLI::IsMember({"paper", "best"}));
   sub->add_flag("--validate", opts->validate,
                 "validate on the split's test clouds instead of folds");
   sub->add_option("--kernels", opts->kernels, "kernels to sweep (default linear,rbf,poly)");

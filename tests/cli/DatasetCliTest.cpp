@@ -119,6 +119,20 @@ TEST(DatasetCli, ConfigBestAndExplicitFlagsOverrideIt) {
   EXPECT_DOUBLE_EQ(p.params.C, 100.0);
 }
 
+TEST(DatasetCli, TuneWithConfigBestUsesItsFeaturesAndScaling) {
+  TempDir dir;
+  const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
+  auto r = test::runCli(
+      "tune --json --config best --out " + test::quote(dir.path().string()) + " --dataset " +
+      test::quote(manifest) +
+      " --split 50-50 --kernels rbf --gammas 0.002 --Cs 10 --folds 3 --max-samples 1500");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto m = core::Model::load(dir.file("best.model"));
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  EXPECT_EQ(m.value().features.toList(), "hue2,fpfh-ms,context");
+  EXPECT_TRUE(m.value().scaling.enabled());
+}
+
 TEST(DatasetCli, StatsReportsHueOverlap) {
   const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
   auto r = test::runCli("stats --json --dataset " + test::quote(manifest));
