@@ -313,6 +313,9 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
       TuneRow row;
       row.cell = cell;
       row.fold = task.fold;
+      row.fitClouds = fit.clouds;
+      for (std::size_t i : validate)
+        row.validationClouds.push_back(all[i].id);
       if (!model.ok()) {
         std::lock_guard<std::mutex> lock(mutex);
         if (model.error().reason != "cancelled" && firstError.empty())

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <mutex>
 #include <set>
 
 #include "TestSupport.h"
@@ -85,6 +86,25 @@ TEST_F(Tuning, WritesEveryRowAndTheBestModelThenResumes) {
   auto grown = core::runTune(options, nullptr, [&](const core::TuneRow&) { ++refits; });
   ASSERT_TRUE(grown.ok());
   EXPECT_EQ(refits, 2);
+}
+
+TEST_F(Tuning, NoCloudIsBothFittedAndValidatedOn) {
+  options.folds = 3;
+  std::vector<core::TuneRow> rows;
+  std::mutex m;
+  auto r = core::runTune(options, nullptr, [&](const core::TuneRow& row) {
+    std::lock_guard<std::mutex> lock(m);
+    rows.push_back(row);
+  });
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  ASSERT_EQ(rows.size(), 6u * 3u);
+  for (const auto& row : rows) {
+    std::set<std::string> fit(row.fitClouds.begin(), row.fitClouds.end());
+    ASSERT_FALSE(row.validationClouds.empty());
+    for (const auto& id : row.validationClouds)
+      EXPECT_FALSE(fit.count(id)) << id << " leaked";
+    EXPECT_EQ(fit.size() + row.validationClouds.size(), options.train.size());
+  }
 }
 
 TEST_F(Tuning, FeatureCacheFollowsFileContentAndConfiguration) {

@@ -55,6 +55,8 @@ struct TuneRow {
   int fold = 0;
   double aucPr = 0, averagePrecision = 0, fitSeconds = 0;
   std::size_t supportVectors = 0;
+  /// Cloud ids fitted on and validated on (rows computed in this run; not stored in tune.csv).
+  std::vector<std::string> fitClouds, validationClouds;
 };
 
 struct TuneResult {
