@@ -135,6 +135,13 @@ int runReproduce(const ReproduceOptions& o) {
   // 1. Model selection on red peppers only.
   bar.progress().report(0.02, "Model selection (red peppers)");
   const Clouds redTrain = filter(train5050, isRed);
+  const Clouds redTest = filter(test5050, isRed);
+  if (redTrain.size() < 2 || redTest.empty())
+    return failInput(
+        o.dataset +
+        ": the 50-50 split needs at least 2 red training clouds and 1 red "
+        "test cloud (model selection and the feature study use red peppers only); it has " +
+        std::to_string(redTrain.size()) + " and " + std::to_string(redTest.size()));
   core::TuneOptions tune;
   tune.cells = o.selectionGammas.empty() && o.selectionCs.empty()
                    ? core::paperGrid({core::Kernel::Linear, core::Kernel::Rbf, core::Kernel::Poly})
@@ -187,7 +194,6 @@ int runReproduce(const ReproduceOptions& o) {
 
   // 2. Features on red peppers: HSV vs HSV+FPFH x linear vs RBF.
   bar.progress().report(0.42, "Features on red peppers");
-  const Clouds redTest = filter(test5050, isRed);
   std::vector<std::pair<std::string, core::PrCurve>> featureCurves;
   md << "## 2. Features on red peppers\n\nTrained on the red clouds of the 50-50 training set, "
         "tested on its red test clouds. RBF: gamma 0.01, C 100; linear: C 100.\n\n"
@@ -204,7 +210,11 @@ int runReproduce(const ReproduceOptions& o) {
       auto g = evaluateGroups(ctx, m.value(), redTest, cfg);
       if (!g.ok())
         return failInput(g.error().message());
-      const auto& s = g.value().at("all");
+      auto all = g.value().find("all");
+      if (all == g.value().end())
+        return failInput(o.dataset +
+                         ": the red test clouds of the 50-50 split have no labelled points");
+      const auto& s = all->second;
       const std::string name = std::string(list) + " " + core::kernelName(k);
       featureCurves.emplace_back(name, s.curve);
       md << "| " << list << " | " << core::kernelName(k) << " | " << fmt(s.curve.aucPr) << " | "

@@ -70,4 +70,27 @@ TEST(ReproduceCli, TinyRunWritesEverySection) {
     EXPECT_EQ(test::readBytes(dir.file(std::string("report/") + fig)).substr(1, 3), "PNG") << fig;
 }
 
+TEST(ReproduceCli, ASplitWithoutRedTestCloudsIsRefusedWithTheReason) {
+  TempDir dir;
+  core::SynthDatasetSpec spec;
+  spec.name = "no-red-test";
+  for (int i = 0; i < 4; ++i) {
+    core::SynthCloudSpec c;
+    c.id = "c" + std::to_string(i);
+    c.params.seed = 600 + static_cast<uint64_t>(i);
+    c.params.colour = i < 2 ? core::PepperColour::Red : core::PepperColour::Green;
+    c.params.redFraction = i < 2 ? 1 : 0;
+    spec.clouds.push_back(c);
+  }
+  spec.splits["50-50"] = {{"c0", "c1", "c2"}, {"c3"}};
+  spec.splits["79-21"] = {{"c0", "c1", "c2"}, {"c3"}};
+  ASSERT_TRUE(core::writeSynthDataset(spec, dir.file("data")).ok());
+  auto r = test::runCli("reproduce --dataset " + test::quote(dir.file("data/manifest.json")) +
+                        " --report " + test::quote(dir.file("report")));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("needs at least 2 red training clouds and 1 red test cloud"),
+            std::string::npos)
+      << r.err;
+}
+
 }  // namespace
