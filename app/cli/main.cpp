@@ -1,6 +1,7 @@
 // peduncle: the command line of Peduncle Studio. Parses, then calls peduncle_core.
 
 #include <iostream>
+#include <new>
 
 #include "Commands.h"
 
@@ -36,8 +37,11 @@ int main(int argc, char** argv) {
     return kExitUsage;
   try {
     return run();
+  } catch (const std::bad_alloc&) {
+    return failInput("not enough memory for this input (try a larger --voxel or --max-samples)");
   } catch (const std::exception& e) {
-    return failInput(e.what());
+    // Every expected failure is reported by the command with its file and reason; this is a bug.
+    return failInput(std::string("internal error: ") + e.what() + " (please report it)");
   }
 }
 
