@@ -5,6 +5,7 @@
 #include <QCoreApplication>
 #include <QDir>
 #include <QFile>
+#include <QFontMetrics>
 #include <QGuiApplication>
 #include <QImage>
 #include <QPainter>
@@ -121,25 +122,32 @@ core::Status renderPrChart(const std::string& path, const std::string& title,
     p.setPen(QPen(colourOf(s), 2.2));
     p.drawPath(path2);
   }
-  // Legend with AUC (trapezoidal) and AP.
+  // Legend with AUC (trapezoidal) and AP, sized to its longest line.
+  std::vector<QString> texts;
+  for (const auto& entry : series) {
+    const core::PrCurve* c = entry.curve;
+    texts.push_back(c ? QString("%1  AUC %2  AP %3  (%4 pts, %5 peduncle)")
+                            .arg(QString::fromStdString(entry.name))
+                            .arg(c->aucPr, 0, 'f', 3)
+                            .arg(c->averagePrecision, 0, 'f', 3)
+                            .arg(c->points)
+                            .arg(c->positives)
+                      : QString::fromStdString(entry.name));
+  }
+  int textWidth = 0;
+  const QFontMetrics metrics(font);
+  for (const auto& t : texts)
+    textWidth = std::max(textWidth, metrics.horizontalAdvance(t));
   const double lx = plot.left() + 14, ly0 = plot.bottom() - 22.0 * double(series.size()) - 8;
   p.setPen(Qt::NoPen);
   p.setBrush(QColor(255, 255, 255, 230));
-  p.drawRect(QRectF(lx - 6, ly0 - 6, 470, 22.0 * double(series.size()) + 10));
+  p.drawRect(QRectF(lx - 6, ly0 - 6, textWidth + 52, 22.0 * double(series.size()) + 10));
   for (std::size_t s = 0; s < series.size(); ++s) {
-    const core::PrCurve* c = series[s].curve;
     const double y = ly0 + 22.0 * double(s);
     p.setPen(QPen(colourOf(s), 3));
     p.drawLine(QPointF(lx, y + 9), QPointF(lx + 26, y + 9));
     p.setPen(Qt::black);
-    const QString text = c ? QString("%1  AUC %2  AP %3  (%4 pts, %5 peduncle)")
-                                 .arg(QString::fromStdString(series[s].name))
-                                 .arg(c->aucPr, 0, 'f', 3)
-                                 .arg(c->averagePrecision, 0, 'f', 3)
-                                 .arg(c->points)
-                                 .arg(c->positives)
-                           : QString::fromStdString(series[s].name);
-    p.drawText(QRectF(lx + 34, y, 430, 20), Qt::AlignLeft | Qt::AlignVCenter, text);
+    p.drawText(QRectF(lx + 34, y, textWidth + 10, 20), Qt::AlignLeft | Qt::AlignVCenter, texts[s]);
   }
   p.end();
   return savePng(path, image);
