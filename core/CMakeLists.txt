@@ -15,6 +15,7 @@ add_library(peduncle_core
   src/Features.cpp
   src/FormatCommon.cpp
   src/LabeledCloud.cpp
+  src/LabelHistory.cpp
   src/LabelMap.cpp
   src/LabelSchema.cpp
   src/MappedFile.cpp

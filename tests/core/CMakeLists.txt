@@ -3,6 +3,7 @@ add_executable(peduncle_core_tests
   CloudIOTest.cpp
   CloudIOErrorTest.cpp
   ForeignFormatsTest.cpp
+  LabelHistoryTest.cpp
   LabelSchemaTest.cpp
   BatchPredictorTest.cpp
   EvaluateTest.cpp
