@@ -24,6 +24,7 @@ add_library(peduncle_core
   src/PcdFormat.cpp
   src/PlyFormat.cpp
   src/RbfKernelAvx2.cpp
+  src/ScreenSelector.cpp
   src/RbfKernelGeneric.cpp
   src/Synth.cpp
   src/SynthDataset.cpp

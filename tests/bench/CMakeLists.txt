@@ -32,3 +32,7 @@ endif()
 add_executable(peduncle_bench_toyclouds ToyClouds.cpp)
 target_link_libraries(peduncle_bench_toyclouds PRIVATE peduncle_core peduncle_test_support
                                                        peduncle_warnings)
+
+add_executable(peduncle_bench_selection SelectionBench.cpp)
+target_link_libraries(peduncle_bench_selection PRIVATE peduncle_core peduncle_bench_support
+                                                       peduncle_warnings)

@@ -11,6 +11,7 @@ add_executable(peduncle_core_tests
   ModelTest.cpp
   PclInteropTest.cpp
   PreprocessTest.cpp
+  ScreenSelectorTest.cpp
   SynthTest.cpp
   TuneTest.cpp
 )

@@ -1,0 +1,48 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace peduncle::core {
+
+/// Screen-space selection of cloud points for the labelling tools: the points under a brush
+/// circle or inside a lasso polygon, by default only those on the visible surface.
+///
+/// setView() projects every point once per camera pose and builds a point z-buffer (each point
+/// splatted over a small square) and a per-pixel index of points; a query then looks only at
+/// the pixels it covers, so a brush move costs little even on millions of points. A point is
+/// visible when its depth is within `depthTolerance` of the nearest depth at its pixel.
+class ScreenSelector {
+ public:
+  /// `viewProjection` maps world points to clip space (OpenGL convention); pixel (0, 0) is the
+  /// top-left corner of a `width` x `height` viewport.
+  void setView(const std::vector<Eigen::Vector3f>& positions, const Eigen::Matrix4f& viewProjection,
+               int width, int height, int splatRadius = 1, float depthTolerance = 0.01f);
+
+  /// Points within `radius` pixels of (cx, cy); with `throughSurface` hidden points too.
+  std::vector<uint32_t> selectCircle(float cx, float cy, float radius,
+                                     bool throughSurface = false) const;
+  /// Points inside the polygon (pixel coordinates, closed implicitly).
+  std::vector<uint32_t> selectPolygon(const std::vector<Eigen::Vector2f>& polygon,
+                                      bool throughSurface = false) const;
+  /// The visible point nearest to (cx, cy) within `radius` pixels, or -1.
+  int64_t pick(float cx, float cy, float radius = 4.0f) const;
+
+  int width() const { return m_width; }
+  int height() const { return m_height; }
+
+ private:
+  template <typename Inside>
+  std::vector<uint32_t> select(int x0, int y0, int x1, int y1, bool through, Inside&& inside) const;
+
+  int m_width = 0, m_height = 0;
+  float m_tolerance = 0.01f;
+  std::vector<float> m_depth;          ///< z-buffer, view depth per pixel (splatted)
+  std::vector<uint32_t> m_pixelStart;  ///< CSR over pixels: points whose centre falls in it
+  std::vector<uint32_t> m_pixelPoints;
+  std::vector<float> m_pointDepth;       ///< per point (NaN when behind the camera or off screen)
+  std::vector<Eigen::Vector2f> m_pixel;  ///< per point, sub-pixel position
+};
+
+}  // namespace peduncle::core

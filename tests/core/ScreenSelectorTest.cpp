@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include "peduncle/core/ScreenSelector.h"
+
+using namespace peduncle;
+
+namespace {
+
+/// A pinhole camera at the origin looking along +z with -y up (the sensor view), as an OpenGL
+/// view-projection matrix for a width x height viewport with a 45-degree vertical field of view.
+Eigen::Matrix4f sensorViewProjection(int width, int height) {
+  const float f = 1.0f / std::tan(0.5f * 45.0f * 3.14159265f / 180.0f);
+  const float aspect = float(width) / float(height), n = 0.01f, fa = 10.0f;
+  Eigen::Matrix4f proj = Eigen::Matrix4f::Zero();
+  proj(0, 0) = f / aspect;
+  proj(1, 1) = f;
+  proj(2, 2) = (fa + n) / (n - fa);
+  proj(2, 3) = 2 * fa * n / (n - fa);
+  proj(3, 2) = -1;
+  // Camera looks along +z with -y up: OpenGL eye space looks along -z with +y up.
+  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
+  view(1, 1) = -1;
+  view(2, 2) = -1;
+  return proj * view;
+}
+
+/// Two parallel 10 x 10 cm grids of points, 2 mm apart: a front one at z = 0.4 m and a hidden
+/// one behind it at z = 0.5 m.
+std::vector<Eigen::Vector3f> twoLayers(std::size_t& frontCount) {
+  std::vector<Eigen::Vector3f> p;
+  for (float z : {0.4f, 0.5f}) {
+    for (float x = -0.05f; x <= 0.05f; x += 0.002f)
+      for (float y = -0.05f; y <= 0.05f; y += 0.002f)
+        p.emplace_back(x, y, z);
+    if (z == 0.4f)
+      frontCount = p.size();
+  }
+  return p;
+}
+
+TEST(ScreenSelector, BrushTakesTheVisibleSurfaceOnly) {
+  std::size_t front = 0;
+  const auto points = twoLayers(front);
+  core::ScreenSelector s;
+  s.setView(points, sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
+  const auto visible = s.selectCircle(400, 300, 30);
+  ASSERT_FALSE(visible.empty());
+  for (uint32_t i : visible)
+    EXPECT_LT(i, front) << "a hidden point was selected";
+  const auto through = s.selectCircle(400, 300, 30, true);
+  std::size_t hidden = 0;
+  for (uint32_t i : through)
+    hidden += i >= front;
+  EXPECT_GT(hidden, visible.size() / 3);  // paint-through reaches the back layer
+  // Everything selected lies inside the circle on screen (about 30 px = 2.4 cm at 0.4 m).
+  for (uint32_t i : visible)
+    EXPECT_LT(points[i].head<2>().norm(), 0.03f);
+}
+
+TEST(ScreenSelector, LassoAndPick) {
+  std::size_t front = 0;
+  const auto points = twoLayers(front);
+  core::ScreenSelector s;
+  s.setView(points, sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
+  const auto lasso = s.selectPolygon({{300, 200}, {500, 200}, {500, 400}, {300, 400}});
+  ASSERT_FALSE(lasso.empty());
+  for (uint32_t i : lasso)
+    EXPECT_LT(i, front);
+  const auto triangle = s.selectPolygon({{300, 200}, {500, 200}, {300, 400}});
+  EXPECT_LT(triangle.size(), lasso.size());
+  EXPECT_GT(triangle.size(), lasso.size() / 3);
+  const int64_t picked = s.pick(400, 300);
+  ASSERT_GE(picked, 0);
+  EXPECT_LT(static_cast<std::size_t>(picked), front);
+  EXPECT_LT(points[static_cast<std::size_t>(picked)].head<2>().norm(), 0.003f);
+  EXPECT_EQ(s.pick(5, 5), -1);  // nothing there
+}
+
+}  // namespace
