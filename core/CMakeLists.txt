@@ -12,6 +12,7 @@ add_library(peduncle_core
   src/Dataset.cpp
   src/DatasetStats.cpp
   src/Evaluate.cpp
+  src/FileBytes.h
   src/Features.cpp
   src/FormatCommon.cpp
   src/LabeledCloud.cpp

@@ -16,6 +16,7 @@
 #include <random>
 #include <sstream>
 
+#include "FileBytes.h"
 #include "peduncle/core/AtomicFile.h"
 #include "peduncle/core/Evaluate.h"
 #include "peduncle/core/LabelSchema.h"
@@ -25,15 +26,6 @@ namespace peduncle::core {
 namespace {
 
 constexpr const char* kMagic = "peduncle-model";
-
-uint64_t fnv1a64(const std::string& s) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 std::string hex64(uint64_t v) {
   char buf[17];
@@ -65,11 +57,6 @@ class TempFile {
  private:
   std::string m_path;
 };
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 int libsvmKernel(Kernel k) {
   switch (k) {
@@ -292,7 +279,7 @@ Status Model::save(const std::string& path) const {
   h["labels"] = {{"positive", LabelSchema::instance().nameOf(kPeduncle)},
                  {"negative", {"pepper", "other"}}};
   h["libsvm_bytes"] = m_libsvmText.size();
-  h["libsvm_fnv1a64"] = hex64(fnv1a64(m_libsvmText));
+  h["libsvm_fnv1a64"] = hex64(detail::fnv1a64(m_libsvmText));
   const std::string contents = std::string(kMagic) + " " + std::to_string(kFormatVersion) + "\n" +
                                h.dump() + "\n" + m_libsvmText;
   return writeFileAtomically(path, contents);
@@ -304,7 +291,7 @@ Result<Model> Model::load(const std::string& path) {
     return Error{path, "no such file"};
   if (std::filesystem::is_directory(path, ec))
     return Error{path, "is a directory, not a model"};
-  const std::string bytes = readAll(path);
+  const std::string bytes = detail::readFileBytes(path);
   if (bytes.empty())
     return Error{path, "the model file is empty"};
   const auto firstEnd = bytes.find('\n');
@@ -396,7 +383,7 @@ Result<Model> Model::load(const std::string& path) {
     if (body.size() > expected)
       return Error{path, "model has " + std::to_string(body.size() - expected) +
                              " unexpected bytes after its libsvm model"};
-    if (hex64(fnv1a64(body)) != checksum)
+    if (hex64(detail::fnv1a64(body)) != checksum)
       return Error{path, "model checksum mismatch: the libsvm section was modified or damaged"};
     if (Status st = m.adopt(body); !st.ok())
       return Error{path, st.error().reason};
@@ -581,7 +568,7 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
     return Error{"", "cannot write libsvm's model to a temporary file"};
   }
   svm_free_and_destroy_model(&trained);
-  auto adopted = Model::fromLibsvmText(readAll(tmp.path()), features, options.svm);
+  auto adopted = Model::fromLibsvmText(detail::readFileBytes(tmp.path()), features, options.svm);
   if (!adopted.ok())
     return adopted.error();
   Scaling scaling = std::move(model.scaling);

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "FileBytes.h"
 #include "peduncle/core/AtomicFile.h"
 #include "peduncle/core/BatchPredictor.h"
 #include "peduncle/core/Pipeline.h"
@@ -95,19 +96,6 @@ std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
 
 namespace {
 
-uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : s) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 std::string rowKey(const TuneCell& c, int fold) {
   char buf[128];
   std::snprintf(buf, sizeof(buf), "%s,%.17g,%.17g,%d,%d", kernelName(c.kernel), c.gamma, c.C,
@@ -188,15 +176,15 @@ Result<CloudFeatures> cachedFeatures(const std::string& cloudPath,
                                      const FeatureConfig& featureConfig,
                                      const PreprocessConfig& preprocess,
                                      const std::string& cacheDir) {
-  const std::string bytes = readFile(cloudPath);
+  const std::string bytes = detail::readFileBytes(cloudPath);
   if (bytes.empty())
     return Error{cloudPath, "cannot read the cloud (missing or empty)"};
   const std::string config = featureConfig.toJson() + "|" + core::describe(preprocess);
   char name[40];
   std::snprintf(name, sizeof(name), "%016llx.features",
-                static_cast<unsigned long long>(fnv1a(config, fnv1a(bytes))));
+                static_cast<unsigned long long>(detail::fnv1a64(config, detail::fnv1a64(bytes))));
   const std::string path = cacheDir + "/" + name;
-  const std::string cached = readFile(path);
+  const std::string cached = detail::readFileBytes(path);
   CloudFeatures out;
   if (cached.size() >= 16 && cached.compare(0, 8, "PDFEAT1\n") == 0) {
     uint32_t rows, cols;

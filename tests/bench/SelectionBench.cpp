@@ -6,27 +6,13 @@
 #include <Eigen/Geometry>
 
 #include "RatioReporter.h"
+#include "SensorCamera.h"
 #include "TestSupport.h"
 #include "peduncle/core/ScreenSelector.h"
 
 using namespace peduncle;
 
 namespace {
-
-Eigen::Matrix4f sensorViewProjection(int width, int height) {
-  const float f = 1.0f / std::tan(0.5f * 45.0f * 3.14159265f / 180.0f);
-  const float aspect = float(width) / float(height), n = 0.01f, fa = 10.0f;
-  Eigen::Matrix4f proj = Eigen::Matrix4f::Zero();
-  proj(0, 0) = f / aspect;
-  proj(1, 1) = f;
-  proj(2, 2) = (fa + n) / (n - fa);
-  proj(2, 3) = 2 * fa * n / (n - fa);
-  proj(3, 2) = -1;
-  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
-  view(1, 1) = -1;
-  view(2, 2) = -1;
-  return proj * view;
-}
 
 const std::vector<Eigen::Vector3f>& million() {
   static const auto points = test::makeCloud(1'000'000, false).positions();
@@ -36,12 +22,12 @@ const std::vector<Eigen::Vector3f>& million() {
 void BM_SetView1M(benchmark::State& state) {
   core::ScreenSelector s;
   for (auto _ : state)
-    s.setView(million(), sensorViewProjection(1280, 960), 1280, 960, 1, 0.01f);
+    s.setView(million(), test::sensorViewProjection(1280, 960), 1280, 960, 1, 0.01f);
 }
 
 void BM_BrushQuery1M(benchmark::State& state) {
   core::ScreenSelector s;
-  s.setView(million(), sensorViewProjection(1280, 960), 1280, 960, 1, 0.01f);
+  s.setView(million(), test::sensorViewProjection(1280, 960), 1280, 960, 1, 0.01f);
   std::size_t selected = 0;
   float x = 500;
   for (auto _ : state) {

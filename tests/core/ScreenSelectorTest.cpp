@@ -2,29 +2,12 @@
 
 #include <Eigen/Geometry>
 
+#include "SensorCamera.h"
 #include "peduncle/core/ScreenSelector.h"
 
 using namespace peduncle;
 
 namespace {
-
-/// A pinhole camera at the origin looking along +z with -y up (the sensor view), as an OpenGL
-/// view-projection matrix for a width x height viewport with a 45-degree vertical field of view.
-Eigen::Matrix4f sensorViewProjection(int width, int height) {
-  const float f = 1.0f / std::tan(0.5f * 45.0f * 3.14159265f / 180.0f);
-  const float aspect = float(width) / float(height), n = 0.01f, fa = 10.0f;
-  Eigen::Matrix4f proj = Eigen::Matrix4f::Zero();
-  proj(0, 0) = f / aspect;
-  proj(1, 1) = f;
-  proj(2, 2) = (fa + n) / (n - fa);
-  proj(2, 3) = 2 * fa * n / (n - fa);
-  proj(3, 2) = -1;
-  // Camera looks along +z with -y up: OpenGL eye space looks along -z with +y up.
-  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();
-  view(1, 1) = -1;
-  view(2, 2) = -1;
-  return proj * view;
-}
 
 /// Two parallel 10 x 10 cm grids of points, 2 mm apart: a front one at z = 0.4 m and a hidden
 /// one behind it at z = 0.5 m.
@@ -44,7 +27,7 @@ TEST(ScreenSelector, BrushTakesTheVisibleSurfaceOnly) {
   std::size_t front = 0;
   const auto points = twoLayers(front);
   core::ScreenSelector s;
-  s.setView(points, sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
+  s.setView(points, test::sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
   const auto visible = s.selectCircle(400, 300, 30);
   ASSERT_FALSE(visible.empty());
   for (uint32_t i : visible)
@@ -63,7 +46,7 @@ TEST(ScreenSelector, LassoAndPick) {
   std::size_t front = 0;
   const auto points = twoLayers(front);
   core::ScreenSelector s;
-  s.setView(points, sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
+  s.setView(points, test::sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
   const auto lasso = s.selectPolygon({{300, 200}, {500, 200}, {500, 400}, {300, 400}});
   ASSERT_FALSE(lasso.empty());
   for (uint32_t i : lasso)
