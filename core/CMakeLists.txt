@@ -19,6 +19,7 @@ add_library(peduncle_core
   src/LabelHistory.cpp
   src/LabelMap.cpp
   src/LabelSchema.cpp
+  src/LabelSidecar.cpp
   src/MappedFile.cpp
   src/NamedConfig.cpp
   src/Model.cpp

@@ -2,6 +2,7 @@
 
 // Small helpers shared inside peduncle_core: whole-file reads and a content hash.
 
+#include <cstddef>
 #include <cstdint>
 #include <fstream>
 #include <iterator>
@@ -15,13 +16,25 @@ inline std::string readFileBytes(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-/// 64-bit FNV-1a of `s`, continuing from `h` (chain calls to hash several strings).
-inline uint64_t fnv1a64(const std::string& s, uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : s) {
-    h ^= c;
+/// The offset basis of standard FNV-1a 64. Note that fnv1a64's default start value below is
+/// not it (a digit short): model files and tune caches store hashes made with that value, so
+/// it stays; new formats that promise "FNV-1a 64" pass this one.
+constexpr uint64_t kFnv1a64OffsetBasis = 14695981039346656037ull;
+
+/// 64-bit FNV-1a of `size` bytes at `data`, continuing from `h` (chain calls to hash several
+/// buffers).
+inline uint64_t fnv1a64(const void* data, std::size_t size, uint64_t h = 1469598103934665603ull) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    h ^= bytes[i];
     h *= 1099511628211ull;
   }
   return h;
+}
+
+/// 64-bit FNV-1a of `s`, continuing from `h` (chain calls to hash several strings).
+inline uint64_t fnv1a64(const std::string& s, uint64_t h = 1469598103934665603ull) {
+  return fnv1a64(s.data(), s.size(), h);
 }
 
 }  // namespace peduncle::core::detail

@@ -5,6 +5,7 @@ add_executable(peduncle_core_tests
   ForeignFormatsTest.cpp
   LabelHistoryTest.cpp
   LabelSchemaTest.cpp
+  LabelSidecarTest.cpp
   BatchPredictorTest.cpp
   EvaluateTest.cpp
   FeaturesTest.cpp
