@@ -25,6 +25,7 @@ add_library(peduncle_core
   src/Model.cpp
   src/PcdFormat.cpp
   src/PlyFormat.cpp
+  src/RegionGrow.cpp
   src/RbfKernelAvx2.cpp
   src/ScreenSelector.cpp
   src/RbfKernelGeneric.cpp

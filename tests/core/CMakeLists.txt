@@ -12,6 +12,7 @@ add_executable(peduncle_core_tests
   ModelTest.cpp
   PclInteropTest.cpp
   PreprocessTest.cpp
+  RegionGrowTest.cpp
   ScreenSelectorTest.cpp
   SynthTest.cpp
   TuneTest.cpp
