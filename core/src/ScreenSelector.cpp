@@ -9,7 +9,8 @@ namespace peduncle::core {
 
 void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
                              const Eigen::Matrix4f& viewProjection, int width, int height,
-                             int splatRadius, float depthTolerance) {
+                             int splatRadius, float depthTolerance,
+                             const std::vector<uint8_t>* shown) {
   m_width = std::max(1, width);
   m_height = std::max(1, height);
   m_tolerance = depthTolerance;
@@ -21,7 +22,10 @@ void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
   m_depth.assign(pixels, std::numeric_limits<float>::infinity());
   std::vector<uint32_t> pixelOf(n, UINT32_MAX);
   std::vector<uint32_t> counts(pixels + 1, 0);
+  const bool masked = shown && shown->size() == n;
   for (std::size_t i = 0; i < n; ++i) {
+    if (masked && !(*shown)[i])
+      continue;
     const Eigen::Vector4f c = viewProjection * positions[i].homogeneous();
     if (c.w() <= 1e-9f)
       continue;  // behind the camera

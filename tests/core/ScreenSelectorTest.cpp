@@ -62,3 +62,19 @@ TEST(ScreenSelector, LassoAndPick) {
 }
 
 }  // namespace
+
+TEST(ScreenSelector, HiddenPointsNeitherSelectNorOcclude) {
+  std::size_t front = 0;
+  const auto points = twoLayers(front);
+  std::vector<uint8_t> shown(points.size(), 1);
+  std::fill(shown.begin(), shown.begin() + static_cast<std::ptrdiff_t>(front), 0);
+  core::ScreenSelector s;
+  s.setView(points, test::sensorViewProjection(800, 600), 800, 600, 2, 0.01f, &shown);
+  const auto visible = s.selectCircle(400, 300, 30);
+  ASSERT_FALSE(visible.empty());
+  for (uint32_t i : visible)
+    EXPECT_GE(i, front) << "a hidden front point was selected";
+  const int64_t picked = s.pick(400, 300);
+  ASSERT_GE(picked, 0);
+  EXPECT_GE(static_cast<std::size_t>(picked), front);  // the back layer is now the surface
+}

@@ -16,9 +16,11 @@ namespace peduncle::core {
 class ScreenSelector {
  public:
   /// `viewProjection` maps world points to clip space (OpenGL convention); pixel (0, 0) is the
-  /// top-left corner of a `width` x `height` viewport.
+  /// top-left corner of a `width` x `height` viewport. With `shown`, points whose entry is 0
+  /// (hidden classes in the view) are neither selected nor occlude others.
   void setView(const std::vector<Eigen::Vector3f>& positions, const Eigen::Matrix4f& viewProjection,
-               int width, int height, int splatRadius = 1, float depthTolerance = 0.01f);
+               int width, int height, int splatRadius = 1, float depthTolerance = 0.01f,
+               const std::vector<uint8_t>* shown = nullptr);
 
   /// Points within `radius` pixels of (cx, cy); with `throughSurface` hidden points too.
   std::vector<uint32_t> selectCircle(float cx, float cy, float radius,
