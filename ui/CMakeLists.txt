@@ -19,7 +19,13 @@ add_library(peduncle_ui
   include/peduncle/ui/MainWindow.h
   include/peduncle/ui/CloudLoadJob.h
   include/peduncle/ui/ContactSheet.h
+  include/peduncle/ui/CloudListPanel.h
+  include/peduncle/ui/LabelDocument.h
+  include/peduncle/ui/LabelPanel.h
   src/PointPolyData.h
+  src/CloudListPanel.cpp
+  src/LabelDocument.cpp
+  src/LabelPanel.cpp
   src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp

@@ -29,7 +29,10 @@ int main(int argc, char** argv) {
       "contact-sheet",
       "Render the clouds (or the --dataset's clouds) offscreen into a PNG grid and exit.",
       "OUT.png");
-  QCommandLineOption dataset("dataset", "Dataset manifest (for --contact-sheet).", "MANIFEST");
+  QCommandLineOption dataset("dataset",
+                             "Dataset manifest: lists its clouds and opens the first (or, with "
+                             "--contact-sheet, renders them).",
+                             "MANIFEST");
   parser.addOption(contactSheet);
   parser.addOption(dataset);
   parser.process(app);
@@ -59,7 +62,10 @@ int main(int argc, char** argv) {
   peduncle::ui::MainWindow window;
   window.show();
   const QStringList clouds = parser.positionalArguments();
+  if (parser.isSet(dataset))
+    window.openDataset(parser.value(dataset));  // a bad manifest gets a dialog
   if (!clouds.isEmpty())
     window.openFiles(clouds);
+  window.checkRecovery();
   return QApplication::exec();
 }

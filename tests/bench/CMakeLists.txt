@@ -36,3 +36,10 @@ target_link_libraries(peduncle_bench_toyclouds PRIVATE peduncle_core peduncle_te
 add_executable(peduncle_bench_selection SelectionBench.cpp)
 target_link_libraries(peduncle_bench_selection PRIVATE peduncle_core peduncle_bench_support
                                                        peduncle_warnings)
+
+# Needs a display (xvfb-run): the labelling view's stroke update, frame time and Open to frame.
+add_executable(peduncle_bench_view ViewBench.cpp)
+target_link_libraries(peduncle_bench_view PRIVATE peduncle_ui peduncle_bench_support
+                                                  peduncle_warnings peduncle::pcl_io)
+vtk_module_autoinit(TARGETS peduncle_bench_view MODULES VTK::RenderingOpenGL2
+                                                        VTK::InteractionStyle)

@@ -9,3 +9,14 @@ vtk_module_autoinit(TARGETS peduncle_ui_tests MODULES VTK::RenderingOpenGL2 VTK:
 add_test(NAME ui.MainWindow COMMAND peduncle_ui_tests)
 set_tests_properties(ui.MainWindow PROPERTIES LABELS ui TIMEOUT 300
                      ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+
+add_executable(peduncle_ui_labelling_tests LabellingTest.cpp)
+target_link_libraries(peduncle_ui_labelling_tests PRIVATE peduncle_ui peduncle_test_support
+                                                          peduncle_warnings Qt5::Test GTest::gtest)
+target_compile_definitions(peduncle_ui_labelling_tests
+                           PRIVATE PEDUNCLE_UI_BASELINES="${CMAKE_CURRENT_SOURCE_DIR}/baselines")
+vtk_module_autoinit(TARGETS peduncle_ui_labelling_tests MODULES VTK::RenderingOpenGL2
+                                                                VTK::InteractionStyle)
+add_test(NAME ui.Labelling COMMAND peduncle_ui_labelling_tests)
+set_tests_properties(ui.Labelling PROPERTIES LABELS ui TIMEOUT 600
+                     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")

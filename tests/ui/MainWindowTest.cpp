@@ -113,10 +113,11 @@ class MainWindowTest : public QObject {
     };
     QVERIFY2(atSensorView(), qPrintable(describeCamera(*view)));
     // Orbit away with the mouse (left drag rotates), then press R.
-    QTest::mousePress(view, Qt::LeftButton, {}, QPoint(450, 350));
-    for (int x = 450; x < 650; x += 20)
-      QTest::mouseMove(view, QPoint(x, 300));
-    QTest::mouseRelease(view, Qt::LeftButton, {}, QPoint(650, 300));
+    const QPoint c(view->width() / 2, view->height() / 2);
+    QTest::mousePress(view, Qt::LeftButton, {}, c);
+    for (int dx = 0; dx < 150; dx += 15)
+      QTest::mouseMove(view, c + QPoint(dx, -30));
+    QTest::mouseRelease(view, Qt::LeftButton, {}, c + QPoint(150, -30));
     const QImage rotated = grab(w);
     QVERIFY2((view->cameraDirection() - Eigen::Vector3d(0, 0, 1)).norm() > 1e-3,
              qPrintable(describeCamera(*view)));
@@ -143,6 +144,7 @@ class MainWindowTest : public QObject {
     QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
     w.openFile(QString::fromStdString(path));
     QVERIFY(waitLoaded(w, loaded));
+    w.view()->setColourMode(ui::ColourMode::Rgb);
     const ImageStats grey = statsOf(grab(w));
     w.view()->setColourMode(ui::ColourMode::Labels);
     const QImage labelled = grab(w);

@@ -1,17 +1,26 @@
 #include "peduncle/ui/CloudView.h"
 
 #include <vtkActor.h>
-#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
+#include <vtkEDLShading.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkIdTypeArray.h>
 #include <vtkInteractorStyleTrackballCamera.h>
+#include <vtkMatrix4x4.h>
 #include <vtkObjectFactory.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
+#include <vtkRenderStepsPass.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
 #include <vtkUnsignedCharArray.h>
+
+#include <QMouseEvent>
+#include <QPainter>
+#include <QTimer>
+#include <algorithm>
+#include <cmath>
 
 #include "PointPolyData.h"
 #include "peduncle/core/LabelSchema.h"
@@ -20,18 +29,93 @@ namespace peduncle::ui {
 
 namespace {
 
-/// Trackball camera that leaves every key to Qt: VTK's default style would otherwise reset
-/// the camera on 'r', switch to wireframe on 'w' or quit on 'q'.
+/// Trackball camera that leaves every key to Qt (VTK's default style would reset the camera on
+/// 'r', switch to wireframe on 'w' or quit on 'q'). While a labelling tool is active the left
+/// button belongs to the tool and the right button rotates.
 class QuietTrackballStyle : public vtkInteractorStyleTrackballCamera {
  public:
   static QuietTrackballStyle* New();
   vtkTypeMacro(QuietTrackballStyle, vtkInteractorStyleTrackballCamera) void OnChar() override {}
   void OnKeyPress() override {}
   void OnKeyRelease() override {}
+  void OnLeftButtonDown() override {
+    if (!toolActive)
+      vtkInteractorStyleTrackballCamera::OnLeftButtonDown();
+  }
+  void OnLeftButtonUp() override {
+    if (!toolActive)
+      vtkInteractorStyleTrackballCamera::OnLeftButtonUp();
+  }
+  void OnRightButtonDown() override {
+    if (toolActive)
+      vtkInteractorStyleTrackballCamera::OnLeftButtonDown();  // rotate
+    else
+      vtkInteractorStyleTrackballCamera::OnRightButtonDown();
+  }
+  void OnRightButtonUp() override {
+    if (toolActive)
+      vtkInteractorStyleTrackballCamera::OnLeftButtonUp();
+    else
+      vtkInteractorStyleTrackballCamera::OnRightButtonUp();
+  }
+  bool toolActive = false;
 };
 vtkStandardNewMacro(QuietTrackballStyle)
 
+    /// Diverging blue - grey - red map for scores in [-1, 1].
+    core::Rgb divergingColour(float t) {
+  t = std::clamp(t, -1.0f, 1.0f);
+  const float grey = 200.0f;
+  const float r = t >= 0 ? grey + (220.0f - grey) * t : grey + (40.0f - grey) * -t;
+  const float g = t >= 0 ? grey + (40.0f - grey) * t : grey + (90.0f - grey) * -t;
+  const float b = t >= 0 ? grey + (30.0f - grey) * t : grey + (230.0f - grey) * -t;
+  return {static_cast<uint8_t>(r), static_cast<uint8_t>(g), static_cast<uint8_t>(b)};
+}
+
 }  // namespace
+
+/// Draws the brush circle under the cursor and the lasso being drawn, on top of the 3D view
+/// without re-rendering it. Transparent to the mouse.
+class BrushOverlay : public QWidget {
+ public:
+  explicit BrushOverlay(QWidget* parent) : QWidget(parent) {
+    setAttribute(Qt::WA_TransparentForMouseEvents);
+    setAttribute(Qt::WA_NoSystemBackground);
+    setAttribute(Qt::WA_TranslucentBackground);
+  }
+  void setCircle(const QPoint& centre, int radius, bool visible) {
+    m_centre = centre;
+    m_radius = radius;
+    m_circle = visible;
+    update();
+  }
+  void setLasso(const QVector<QPoint>& lasso) {
+    m_lasso = lasso;
+    update();
+  }
+
+ protected:
+  void paintEvent(QPaintEvent*) override {
+    QPainter p(this);
+    p.setRenderHint(QPainter::Antialiasing);
+    if (m_circle) {
+      p.setPen(QPen(QColor(0, 0, 0, 160), 3));
+      p.drawEllipse(m_centre, m_radius, m_radius);
+      p.setPen(QPen(QColor(255, 255, 255, 230), 1));
+      p.drawEllipse(m_centre, m_radius, m_radius);
+    }
+    if (m_lasso.size() > 1) {
+      p.setPen(QPen(QColor(255, 255, 255, 230), 1, Qt::DashLine));
+      p.drawPolygon(m_lasso.data(), m_lasso.size());
+    }
+  }
+
+ private:
+  QPoint m_centre;
+  int m_radius = 0;
+  bool m_circle = false;
+  QVector<QPoint> m_lasso;
+};
 
 CloudView::CloudView(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
   auto window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
@@ -56,16 +140,26 @@ CloudView::CloudView(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
   m_actor->VisibilityOff();
   m_renderer->AddActor(m_actor);
   setFocusPolicy(Qt::StrongFocus);
+  setMouseTracking(true);
+  m_overlay = new BrushOverlay(this);
+  m_overlay->resize(size());
 }
 
 CloudView::~CloudView() = default;
 
 void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
+  cancelStroke();
   m_cloud = std::move(cloud);
   const vtkIdType n = m_cloud ? static_cast<vtkIdType>(m_cloud->size()) : 0;
-
   m_colours = detail::setPointGeometry(m_polyData, m_cloud.get());
+  m_allVerts = m_polyData->GetVerts();
   m_actor->SetVisibility(n > 0);
+  m_hovered = -1;
+  m_selectorDirty = true;
+  updateScoreRange();
+  if (m_mode == ColourMode::Score && !(m_cloud && m_cloud->hasScores()))
+    m_mode = ColourMode::Rgb;
+  rebuildVisibility();
   refreshColours();
   resetToSensorView();
 }
@@ -78,33 +172,165 @@ void CloudView::setColourMode(ColourMode mode) {
   emit colourModeChanged(mode);
 }
 
+void CloudView::setLabelOpacity(float opacity) {
+  m_opacity = std::clamp(opacity, 0.0f, 1.0f);
+  if (m_mode == ColourMode::LabelsOverRgb)
+    refreshColours();
+}
+
+void CloudView::setClassVisible(uint32_t label, bool visible) {
+  if (visible == isClassVisible(label))
+    return;
+  if (visible)
+    m_hidden.erase(label);
+  else
+    m_hidden.insert(label);
+  rebuildVisibility();
+  scheduleRender();
+}
+
+void CloudView::rebuildVisibility() {
+  m_selectorDirty = true;
+  if (!m_cloud || m_hidden.empty()) {
+    m_shown.clear();
+    if (m_allVerts && m_polyData->GetVerts() != m_allVerts) {
+      m_polyData->SetVerts(m_allVerts);
+      m_polyData->Modified();
+    }
+    return;
+  }
+  const auto& labels = m_cloud->labels();
+  const std::size_t n = labels.size();
+  m_shown.assign(n, 1);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    m_shown[i] = m_hidden.count(labels[i]) == 0;
+    count += m_shown[i];
+  }
+  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+  offsets->SetNumberOfValues(static_cast<vtkIdType>(count + 1));
+  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
+  connectivity->SetNumberOfValues(static_cast<vtkIdType>(count));
+  vtkIdType* off = offsets->GetPointer(0);
+  vtkIdType* con = connectivity->GetPointer(0);
+  vtkIdType k = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (m_shown[i]) {
+      off[k] = k;
+      con[k++] = static_cast<vtkIdType>(i);
+    }
+  off[k] = k;
+  auto verts = vtkSmartPointer<vtkCellArray>::New();
+  verts->SetData(offsets, connectivity);
+  m_polyData->SetVerts(verts);
+  m_polyData->Modified();
+}
+
+void CloudView::updateScoreRange() {
+  m_scoreLow = -1.0f;
+  m_scoreHigh = 1.0f;
+  if (!m_cloud || !m_cloud->hasScores())
+    return;
+  // Symmetric around the decision boundary, at the 98th percentile of |score|.
+  std::vector<float> magnitude;
+  magnitude.reserve(m_cloud->size());
+  for (float s : m_cloud->scores())
+    if (std::isfinite(s))
+      magnitude.push_back(std::abs(s));
+  if (magnitude.empty())
+    return;
+  const std::size_t k = std::min(magnitude.size() - 1, magnitude.size() * 98 / 100);
+  std::nth_element(magnitude.begin(), magnitude.begin() + static_cast<std::ptrdiff_t>(k),
+                   magnitude.end());
+  const float m = std::max(magnitude[k], 1e-6f);
+  m_scoreLow = -m;
+  m_scoreHigh = m;
+}
+
+core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
+  const core::Rgb& rgb = m_cloud->colours()[i];
+  const auto& schema = core::LabelSchema::instance();
+  const core::LabelClass* c = schema.find(label);
+  static const core::Rgb kUnknown{255, 0, 255};
+  switch (m_mode) {
+    case ColourMode::Rgb:
+      return rgb;
+    case ColourMode::Labels:
+      return c ? c->colour : kUnknown;
+    case ColourMode::LabelsOverRgb: {
+      if (label == core::kUnlabelled)
+        return rgb;
+      const core::Rgb& lc = c ? c->colour : kUnknown;
+      core::Rgb out;
+      for (int k = 0; k < 3; ++k)
+        out[k] = static_cast<uint8_t>(std::lround(rgb[k] * (1.0f - m_opacity) + lc[k] * m_opacity));
+      return out;
+    }
+    case ColourMode::Score: {
+      if (!m_cloud->hasScores())
+        return rgb;
+      const float s = m_cloud->scores()[i];
+      return divergingColour(s / m_scoreHigh);
+    }
+  }
+  return rgb;
+}
+
+void CloudView::writeColour(std::size_t i, const core::Rgb& c) {
+  unsigned char* out = m_colours->GetPointer(0) + 3 * i;
+  out[0] = c[0];
+  out[1] = c[1];
+  out[2] = c[2];
+}
+
 void CloudView::refreshColours() {
   if (!m_cloud || !m_colours) {
-    render();
+    scheduleRender();
     return;
   }
   const std::size_t n = m_cloud->size();
-  unsigned char* out = m_colours->GetPointer(0);
   if (m_mode == ColourMode::Rgb) {
-    std::memcpy(out, m_cloud->colours().data(), 3 * n);
+    std::memcpy(m_colours->GetPointer(0), m_cloud->colours().data(), 3 * n);
   } else {
-    const auto& schema = core::LabelSchema::instance();
     const auto& labels = m_cloud->labels();
-    const core::Rgb unknown{255, 0, 255};
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto* c = schema.find(labels[i]);
-      const core::Rgb& rgb = c ? c->colour : unknown;
-      std::memcpy(out + 3 * i, rgb.data(), 3);
-    }
+    for (std::size_t i = 0; i < n; ++i)
+      writeColour(i, colourFor(i, labels[i]));
   }
   m_colours->Modified();  // in place: the mapper re-uploads colours only
-  render();
+  scheduleRender();
+}
+
+void CloudView::refreshColours(const std::vector<uint32_t>& indices) {
+  if (!m_cloud || !m_colours)
+    return;
+  const auto& labels = m_cloud->labels();
+  const std::size_t n = m_cloud->size();
+  for (uint32_t i : indices)
+    if (i < n)
+      writeColour(i, colourFor(i, labels[i]));
+  m_colours->Modified();
+  // A label change can move points into or out of a hidden class.
+  if (!m_hidden.empty())
+    rebuildVisibility();
+  scheduleRender();
+}
+
+void CloudView::showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour) {
+  if (!m_cloud || !m_colours)
+    return;
+  const std::size_t n = m_cloud->size();
+  for (uint32_t i : indices)
+    if (i < n)
+      writeColour(i, colour);
+  m_colours->Modified();
+  scheduleRender();
 }
 
 void CloudView::setPointSize(float size) {
   m_pointSize = std::clamp(size, 1.0f, 20.0f);
   m_actor->GetProperty()->SetPointSize(m_pointSize);
-  render();
+  m_selectorDirty = true;
+  scheduleRender();
 }
 
 void CloudView::resetToSensorView() {
@@ -131,7 +357,279 @@ void CloudView::resetToSensorView() {
   camera->SetViewUp(up.x(), up.y(), up.z());
   camera->SetViewAngle(45.0);  // about a RealSense/Kinect vertical field of view
   m_renderer->ResetCameraClippingRange();
-  render();
+  scheduleRender();
+}
+
+void CloudView::setStandardView(StandardView view) {
+  if (!m_cloud || m_cloud->empty())
+    return;
+  const Eigen::Matrix3f r = m_cloud->sensorPose().orientation.toRotationMatrix();
+  Eigen::Vector3f direction = r * Eigen::Vector3f::UnitZ();
+  Eigen::Vector3f up = r * -Eigen::Vector3f::UnitY();
+  switch (view) {
+    case StandardView::Front:
+      break;
+    case StandardView::Top:  // looking down: the sensor's "down" is +y
+      direction = r * Eigen::Vector3f::UnitY();
+      up = r * Eigen::Vector3f::UnitZ();
+      break;
+    case StandardView::Side:  // from the sensor's right, looking left
+      direction = r * -Eigen::Vector3f::UnitX();
+      up = r * -Eigen::Vector3f::UnitY();
+      break;
+  }
+  const Eigen::Vector3f centre = m_cloud->bounds().center();
+  const Eigen::Vector3f from = centre - direction;
+  vtkCamera* camera = m_renderer->GetActiveCamera();
+  camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+  camera->SetPosition(from.x(), from.y(), from.z());
+  camera->SetViewUp(up.x(), up.y(), up.z());
+  m_renderer->ResetCamera();  // keeps the direction, fits the cloud
+  scheduleRender();
+}
+
+void CloudView::focusOnPoint(uint32_t index) {
+  if (!m_cloud || index >= m_cloud->size())
+    return;
+  vtkCamera* camera = m_renderer->GetActiveCamera();
+  const Eigen::Vector3d p = m_cloud->positions()[index].cast<double>();
+  const Eigen::Vector3d eye = cameraPosition(), dir = cameraDirection();
+  const double depth = std::max(1e-3, (p - eye).dot(dir));
+  const Eigen::Vector3d from = p - depth * dir;
+  camera->SetFocalPoint(p.x(), p.y(), p.z());
+  camera->SetPosition(from.x(), from.y(), from.z());
+  m_renderer->ResetCameraClippingRange();
+  scheduleRender();
+}
+
+void CloudView::setEyeDomeLighting(bool on) {
+  if (on == m_edl)
+    return;
+  m_edl = on;
+  if (on) {
+    auto steps = vtkSmartPointer<vtkRenderStepsPass>::New();
+    auto edl = vtkSmartPointer<vtkEDLShading>::New();
+    edl->SetDelegatePass(steps);
+    m_renderer->SetPass(edl);
+  } else {
+    m_renderer->SetPass(nullptr);
+  }
+  scheduleRender();
+}
+
+void CloudView::setTool(Tool tool) {
+  if (tool == m_tool)
+    return;
+  cancelStroke();
+  m_tool = tool;
+  auto* style =
+      QuietTrackballStyle::SafeDownCast(renderWindow()->GetInteractor()->GetInteractorStyle());
+  if (style)
+    style->toolActive = tool != Tool::Navigate;
+  m_overlay->setCircle(m_lastPos, m_brushRadius, tool == Tool::Brush && underMouse());
+  setCursor(tool == Tool::Navigate ? Qt::ArrowCursor : Qt::CrossCursor);
+  emit toolChanged(tool);
+}
+
+void CloudView::setBrushRadius(int pixels) {
+  pixels = std::clamp(pixels, 1, 400);
+  if (pixels == m_brushRadius)
+    return;
+  m_brushRadius = pixels;
+  m_overlay->setCircle(m_lastPos, m_brushRadius, m_tool == Tool::Brush && underMouse());
+  emit brushRadiusChanged(pixels);
+}
+
+bool CloudView::toolUsesLeftButton() const {
+  return m_tool != Tool::Navigate && m_cloud && !m_cloud->empty();
+}
+
+Eigen::Matrix4f CloudView::viewProjection() const {
+  const double aspect = height() > 0 ? double(width()) / double(height()) : 1.0;
+  vtkMatrix4x4* m =
+      m_renderer->GetActiveCamera()->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+  Eigen::Matrix4f out;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c)
+      out(r, c) = static_cast<float>(m->GetElement(r, c));
+  return out;
+}
+
+const core::ScreenSelector& CloudView::selector() {
+  vtkCamera* camera = m_renderer->GetActiveCamera();
+  if (m_selectorDirty || camera->GetMTime() != m_selectorCameraTime || size() != m_selectorSize) {
+    static const std::vector<Eigen::Vector3f> kNone;
+    const auto& positions = m_cloud ? m_cloud->positions() : kNone;
+    // Points are drawn as squares of pointSize device pixels; splat the z-buffer alike.
+    const double ratio = devicePixelRatioF();
+    const int splat = std::max(1, static_cast<int>(std::lround(m_pointSize / ratio / 2.0)));
+    // Depth tolerance: a small share of the viewing distance (a surface, not what lies behind).
+    const double distance = camera->GetDistance();
+    const float tolerance = static_cast<float>(std::max(0.001, 0.006 * distance));
+    m_selector.setView(positions, viewProjection(), width(), height(), splat, tolerance,
+                       m_shown.empty() ? nullptr : &m_shown);
+    m_selectorCameraTime = camera->GetMTime();
+    m_selectorSize = size();
+    m_selectorDirty = false;
+  }
+  return m_selector;
+}
+
+int64_t CloudView::pointAt(const QPoint& pos) {
+  if (!m_cloud || m_cloud->empty())
+    return -1;
+  return selector().pick(float(pos.x()) + 0.5f, float(pos.y()) + 0.5f, 4.0f);
+}
+
+std::vector<uint32_t> CloudView::brushSelection(const QPoint& pos) {
+  if (!m_cloud || m_cloud->empty())
+    return {};
+  return selector().selectCircle(float(pos.x()) + 0.5f, float(pos.y()) + 0.5f, float(m_brushRadius),
+                                 m_paintThrough);
+}
+
+void CloudView::takeIntoStroke(const std::vector<uint32_t>& indices) {
+  const auto& labels = m_cloud->labels();
+  const auto* cls = core::LabelSchema::instance().find(m_paintLabel);
+  bool any = false;
+  for (uint32_t i : indices) {
+    if (m_strokeMark[i] || m_locked.count(labels[i]))
+      continue;
+    m_strokeMark[i] = 1;
+    m_strokeIndices.push_back(i);
+    any = true;
+    if (m_mode == ColourMode::Rgb && cls && m_paintLabel != core::kUnlabelled) {
+      // Plain RGB shows no labels: preview the stroke half blended so it can be seen.
+      const core::Rgb& rgb = m_cloud->colours()[i];
+      core::Rgb c;
+      for (int k = 0; k < 3; ++k)
+        c[k] = static_cast<uint8_t>((rgb[k] + cls->colour[k]) / 2);
+      writeColour(i, c);
+    } else {
+      writeColour(i, colourFor(i, m_paintLabel));
+    }
+  }
+  if (any) {
+    m_colours->Modified();
+    scheduleRender();
+  }
+}
+
+void CloudView::brushAt(const QPoint& pos) {
+  takeIntoStroke(brushSelection(pos));
+}
+
+void CloudView::brushAlong(const QPoint& from, const QPoint& to) {
+  // Fast drags skip pixels between events: stamp along the segment at half-radius steps.
+  const QPoint d = to - from;
+  const double length = std::hypot(d.x(), d.y());
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil(length / std::max(1.0, m_brushRadius * 0.5))));
+  for (int s = 1; s <= steps; ++s)
+    brushAt(from + d * (double(s) / steps));
+}
+
+bool CloudView::cancelStroke() {
+  if (!m_stroking)
+    return false;
+  m_stroking = false;
+  const std::vector<uint32_t> undo = std::move(m_strokeIndices);
+  m_strokeIndices.clear();
+  m_strokeMark.clear();
+  m_lasso.clear();
+  m_overlay->setLasso(m_lasso);
+  refreshColours(undo);
+  return true;
+}
+
+void CloudView::mousePressEvent(QMouseEvent* event) {
+  QVTKOpenGLNativeWidget::mousePressEvent(event);
+  if (event->button() != Qt::LeftButton || !toolUsesLeftButton())
+    return;
+  m_lastPos = event->pos();
+  if (m_tool == Tool::RegionGrow) {
+    const int64_t seed = pointAt(event->pos());
+    if (seed >= 0)
+      emit seedPicked(static_cast<uint32_t>(seed));
+    return;
+  }
+  m_stroking = true;
+  m_strokeMark.assign(m_cloud->size(), 0);
+  m_strokeIndices.clear();
+  if (m_tool == Tool::Brush) {
+    brushAt(event->pos());
+  } else {
+    m_lasso = {event->pos()};
+    m_overlay->setLasso(m_lasso);
+  }
+}
+
+void CloudView::mouseMoveEvent(QMouseEvent* event) {
+  QVTKOpenGLNativeWidget::mouseMoveEvent(event);
+  const QPoint pos = event->pos();
+  if (m_stroking && m_tool == Tool::Brush) {
+    brushAlong(m_lastPos, pos);
+  } else if (m_stroking && m_tool == Tool::Lasso) {
+    if ((pos - m_lasso.back()).manhattanLength() >= 2) {
+      m_lasso.push_back(pos);
+      m_overlay->setLasso(m_lasso);
+    }
+  } else if (event->buttons() == Qt::NoButton) {
+    const int64_t hovered = pointAt(pos);
+    if (hovered != m_hovered) {
+      m_hovered = hovered;
+      emit hoveredPoint(hovered);
+    }
+  }
+  m_lastPos = pos;
+  if (m_tool == Tool::Brush)
+    m_overlay->setCircle(pos, m_brushRadius, true);
+}
+
+void CloudView::mouseReleaseEvent(QMouseEvent* event) {
+  QVTKOpenGLNativeWidget::mouseReleaseEvent(event);
+  if (event->button() != Qt::LeftButton || !m_stroking)
+    return;
+  if (m_tool == Tool::Lasso) {
+    std::vector<Eigen::Vector2f> polygon;
+    for (const QPoint& p : m_lasso)
+      polygon.emplace_back(float(p.x()) + 0.5f, float(p.y()) + 0.5f);
+    m_lasso.clear();
+    m_overlay->setLasso(m_lasso);
+    if (polygon.size() >= 3)
+      takeIntoStroke(selector().selectPolygon(polygon, m_paintThrough));
+  }
+  m_stroking = false;
+  std::vector<uint32_t> stroke = std::move(m_strokeIndices);
+  m_strokeIndices.clear();
+  m_strokeMark.clear();
+  std::sort(stroke.begin(), stroke.end());
+  if (!stroke.empty())
+    emit strokeFinished(stroke);
+}
+
+void CloudView::mouseDoubleClickEvent(QMouseEvent* event) {
+  QVTKOpenGLNativeWidget::mouseDoubleClickEvent(event);
+  if (event->button() != Qt::LeftButton || m_tool != Tool::Navigate)
+    return;
+  const int64_t i = pointAt(event->pos());
+  if (i >= 0)
+    focusOnPoint(static_cast<uint32_t>(i));
+}
+
+void CloudView::leaveEvent(QEvent* event) {
+  QVTKOpenGLNativeWidget::leaveEvent(event);
+  m_overlay->setCircle(m_lastPos, m_brushRadius, false);
+  if (m_hovered != -1) {
+    m_hovered = -1;
+    emit hoveredPoint(-1);
+  }
+}
+
+void CloudView::resizeEvent(QResizeEvent* event) {
+  QVTKOpenGLNativeWidget::resizeEvent(event);
+  m_overlay->resize(size());
+  m_selectorDirty = true;
 }
 
 Eigen::Vector3d CloudView::cameraPosition() const {
@@ -152,7 +650,28 @@ Eigen::Vector3d CloudView::cameraViewUp() const {
   return {u[0], u[1], u[2]};
 }
 
-void CloudView::render() {
+QPoint CloudView::projectPoint(const Eigen::Vector3f& p) const {
+  const Eigen::Vector4f c = viewProjection() * p.homogeneous();
+  if (c.w() <= 1e-9f)
+    return {-1, -1};
+  const float x = (c.x() / c.w() * 0.5f + 0.5f) * float(width());
+  const float y = (0.5f - c.y() / c.w() * 0.5f) * float(height());
+  if (x < 0 || y < 0 || x >= float(width()) || y >= float(height()))
+    return {-1, -1};
+  return {static_cast<int>(x), static_cast<int>(y)};
+}
+
+void CloudView::scheduleRender() {
+  // Coalesce: several colour or camera changes in one event-loop turn cost one frame.
+  if (m_renderPending)
+    return;
+  m_renderPending = true;
+  QTimer::singleShot(0, this, [this] { renderNow(); });
+}
+
+void CloudView::renderNow() {
+  m_renderPending = false;
+  m_renderer->ResetCameraClippingRange();
   if (renderWindow())
     renderWindow()->Render();
 }

@@ -4,33 +4,52 @@
 #include <QActionGroup>
 #include <QApplication>
 #include <QCloseEvent>
+#include <QDir>
 #include <QDockWidget>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QLabel>
-#include <QListWidget>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QPointer>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
 #include <QSpinBox>
 #include <QStatusBar>
+#include <QTimer>
 #include <QToolBar>
 #include <QUrl>
+#include <QtConcurrent/QtConcurrent>
 
+#include "peduncle/core/Dataset.h"
 #include "peduncle/core/LabelSchema.h"
-#include "peduncle/ui/CloudLoadJob.h"
+#include "peduncle/core/LabelSidecar.h"
+#include "peduncle/core/RegionGrow.h"
+#include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
+#include "peduncle/ui/LabelDocument.h"
+#include "peduncle/ui/LabelPanel.h"
 
 namespace peduncle::ui {
 
 namespace {
 constexpr int kMaxRecent = 10;
 const char* kCloudFilter = "Point clouds (*.ply *.pcd *.xyz *.txt *.pts);;All files (*)";
+
+ColourMode modeFromSetting(int v) {
+  switch (v) {
+    case 1:
+      return ColourMode::LabelsOverRgb;
+    case 2:
+      return ColourMode::Labels;
+    default:
+      return ColourMode::Rgb;
+  }
+}
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -42,11 +61,295 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(m_loader, &CloudLoadJob::loaded, this, &MainWindow::onLoaded);
   connect(m_loader, &CloudLoadJob::failed, this, &MainWindow::onFailed);
   connect(m_loader, &CloudLoadJob::progress, this, &MainWindow::onProgress);
+  connect(m_view, &CloudView::strokeFinished, this, &MainWindow::onStroke);
+  connect(m_view, &CloudView::hoveredPoint, this, &MainWindow::onHover);
+  connect(m_view, &CloudView::seedPicked, this, &MainWindow::growFrom);
 
-  buildMenus();
   buildDocks();
+  buildMenus();
+  buildStatusBar();
 
+  m_autosaveTimer = new QTimer(this);
+  connect(m_autosaveTimer, &QTimer::timeout, this, [this] {
+    if (m_doc && m_doc->strokesSinceRecovery() > 0)
+      autosaveNow();
+  });
+  // Annotation progress in the cloud list follows the strokes, at most twice a second.
+  m_countsTimer = new QTimer(this);
+  m_countsTimer->setSingleShot(true);
+  m_countsTimer->setInterval(500);
+  connect(m_countsTimer, &QTimer::timeout, this, [this] {
+    if (m_doc)
+      m_cloudList->setCounts(m_doc->path(), m_doc->cloud().labelCounts());
+  });
+  restoreSettings();
+  updateEditActions();
+}
+
+MainWindow::~MainWindow() = default;
+
+void MainWindow::restoreSettings() {
+  QSettings settings;
+  restoreGeometry(settings.value("window/geometry").toByteArray());
+  restoreState(settings.value("window/state").toByteArray());
+  m_view->setPointSize(settings.value("view/pointSize", 2.0).toFloat());
+  m_pointSize->setValue(static_cast<int>(m_view->pointSize()));
+  m_labelPanel->setBrushRadius(settings.value("tools/brushRadius", 20).toInt());
+  m_labelPanel->setOpacity(settings.value("view/labelOpacity", 0.6).toFloat());
+  const ColourMode mode = modeFromSetting(settings.value("view/colourMode", 1).toInt());
+  m_view->setColourMode(mode);
+  for (QAction* a : {m_colourRgb, m_colourOverlay, m_colourLabels})
+    a->setChecked(false);
+  (mode == ColourMode::Rgb      ? m_colourRgb
+   : mode == ColourMode::Labels ? m_colourLabels
+                                : m_colourOverlay)
+      ->setChecked(true);
+  m_labelPanel->setAutosaveSeconds(settings.value("autosave/seconds", 30).toInt());
+  m_autosaveStrokes = std::max(1, settings.value("autosave/strokes", 10).toInt());
+  m_autosaveTimer->start(m_labelPanel->autosaveSeconds() * 1000);
+  if (settings.value("view/eyeDomeLighting", false).toBool())
+    m_edl->trigger();
+  if (geometry().width() < 400)
+    resize(1280, 860);
+}
+
+void MainWindow::buildMenus() {
+  QMenu* file = menuBar()->addMenu("&File");
+  QAction* open = file->addAction("&Open...", this, [this] {
+    QSettings settings;
+    const QStringList paths = QFileDialog::getOpenFileNames(
+        this, "Open point clouds", settings.value("lastFolder").toString(), kCloudFilter);
+    if (!paths.isEmpty()) {
+      settings.setValue("lastFolder", QFileInfo(paths.first()).absolutePath());
+      openFiles(paths);
+    }
+  });
+  open->setShortcut(QKeySequence::Open);
+  file->addAction("Open &Dataset...", this, [this] {
+    QSettings settings;
+    const QString path = QFileDialog::getOpenFileName(
+        this, "Open dataset manifest", settings.value("lastFolder").toString(),
+        "Dataset manifest (manifest.json *.json);;All files (*)");
+    if (!path.isEmpty()) {
+      settings.setValue("lastFolder", QFileInfo(path).absolutePath());
+      openDataset(path);
+    }
+  });
+  m_recentMenu = file->addMenu("Open &Recent");
+  rebuildRecentMenu();
+  file->addSeparator();
+  m_save = file->addAction("&Save labels", this, &MainWindow::saveLabels);
+  m_save->setShortcut(QKeySequence::Save);
+  m_save->setObjectName("actionSave");
+  m_saveAs = file->addAction("Save &As...", this, &MainWindow::saveAs);
+  m_saveAs->setShortcut(QKeySequence("Ctrl+Shift+S"));
+  file->addSeparator();
+  QAction* next = file->addAction("&Next cloud", this, [this] { stepCloud(1); });
+  next->setShortcut(QKeySequence(Qt::Key_PageDown));
+  next->setObjectName("actionNextCloud");
+  QAction* previous = file->addAction("&Previous cloud", this, [this] { stepCloud(-1); });
+  previous->setShortcut(QKeySequence(Qt::Key_PageUp));
+  file->addSeparator();
+  QAction* quit = file->addAction("&Quit", this, &QWidget::close);
+  quit->setShortcut(QKeySequence::Quit);
+
+  QMenu* edit = menuBar()->addMenu("&Edit");
+  m_undo = edit->addAction("&Undo stroke", this, [this] {
+    if (m_doc && !m_view->isStroking())
+      m_doc->undo();
+  });
+  m_undo->setShortcut(QKeySequence::Undo);
+  m_undo->setObjectName("actionUndo");
+  m_redo = edit->addAction("&Redo stroke", this, [this] {
+    if (m_doc && !m_view->isStroking())
+      m_doc->redo();
+  });
+  m_redo->setShortcuts({QKeySequence("Ctrl+Shift+Z"), QKeySequence("Ctrl+Y")});
+  m_redo->setObjectName("actionRedo");
+  edit->addSeparator();
+  edit->addAction("&Fill unlabelled with the current class", this, [this] {
+    if (m_doc)
+      m_doc->fillUnlabelled(m_labelPanel->currentClass());
+  });
+
+  QMenu* viewMenu = menuBar()->addMenu("&View");
+  m_colourGroup = new QActionGroup(this);
+  m_colourRgb = viewMenu->addAction("Colour by &RGB");
+  m_colourOverlay = viewMenu->addAction("Labels &over RGB");
+  m_colourLabels = viewMenu->addAction("Colour by &label");
+  m_colourScore = viewMenu->addAction("Colour by &score");
+  const std::pair<QAction*, ColourMode> modes[] = {{m_colourRgb, ColourMode::Rgb},
+                                                   {m_colourOverlay, ColourMode::LabelsOverRgb},
+                                                   {m_colourLabels, ColourMode::Labels},
+                                                   {m_colourScore, ColourMode::Score}};
+  for (const auto& [action, mode] : modes) {
+    action->setCheckable(true);
+    m_colourGroup->addAction(action);
+    const ColourMode m = mode;
+    connect(action, &QAction::triggered, this, [this, m] {
+      m_view->setColourMode(m);
+      if (m != ColourMode::Score)
+        QSettings().setValue("view/colourMode", static_cast<int>(m));
+    });
+  }
+  m_colourScore->setEnabled(false);
+  m_colourRgb->setShortcut(QKeySequence("C"));
+  m_colourLabels->setShortcut(QKeySequence("Shift+C"));
+  m_colourOverlay->setShortcut(QKeySequence("O"));
+  m_colourScore->setShortcut(QKeySequence("Shift+S"));
+  viewMenu->addSeparator();
+  QAction* reset = viewMenu->addAction("&Sensor view", m_view, &CloudView::resetToSensorView);
+  reset->setShortcut(QKeySequence("R"));
+  reset->setObjectName("actionSensorView");
+  const std::tuple<const char*, const char*, StandardView> views[] = {
+      {"&Front view", "F", StandardView::Front},
+      {"&Top view", "T", StandardView::Top},
+      {"Si&de view", "S", StandardView::Side}};
+  for (const auto& [name, key, which] : views) {
+    const StandardView v = which;
+    QAction* a = viewMenu->addAction(name, this, [this, v] { m_view->setStandardView(v); });
+    a->setShortcut(QKeySequence(key));
+  }
+  m_edl = viewMenu->addAction("&Eye-dome lighting");
+  m_edl->setCheckable(true);
+  m_edl->setShortcut(QKeySequence("E"));
+  m_edl->setObjectName("actionEyeDome");
+  connect(m_edl, &QAction::toggled, this, [this](bool on) {
+    m_view->setEyeDomeLighting(on);
+    QSettings().setValue("view/eyeDomeLighting", on);
+  });
+  viewMenu->addSeparator();
+  QAction* bigger = viewMenu->addAction(
+      "Larger points", this, [this] { m_pointSize->setValue(m_pointSize->value() + 1); });
+  bigger->setShortcut(QKeySequence("+"));
+  QAction* smaller = viewMenu->addAction(
+      "Smaller points", this, [this] { m_pointSize->setValue(m_pointSize->value() - 1); });
+  smaller->setShortcut(QKeySequence("-"));
+  viewMenu->addSeparator();
+  for (QDockWidget* dock : findChildren<QDockWidget*>())
+    viewMenu->addAction(dock->toggleViewAction());
+
+  QMenu* tools = menuBar()->addMenu("&Tools");
+  m_toolGroup = new QActionGroup(this);
+  const std::tuple<QAction**, const char*, const char*, Tool> toolDefs[] = {
+      {&m_toolNavigate, "&Navigate", "Esc", Tool::Navigate},
+      {&m_toolBrush, "&Brush", "B", Tool::Brush},
+      {&m_toolLasso, "&Lasso", "L", Tool::Lasso},
+      {&m_toolGrow, "Region &grow", "W", Tool::RegionGrow}};
+  for (const auto& [slot, name, key, which] : toolDefs) {
+    const Tool t = which;
+    QAction* a = tools->addAction(name);
+    a->setCheckable(true);
+    m_toolGroup->addAction(a);
+    *slot = a;
+    if (t == Tool::Navigate) {
+      a->setShortcut(QKeySequence(Qt::Key_Escape));
+      connect(a, &QAction::triggered, this, &MainWindow::escape);
+    } else {
+      a->setShortcut(QKeySequence(key));
+      connect(a, &QAction::triggered, this, [this, t] { setTool(t); });
+    }
+  }
+  m_toolNavigate->setChecked(true);
+  tools->addSeparator();
+  for (const auto& c : core::LabelSchema::instance().classes()) {
+    const uint32_t id = c.id;
+    QAction* a = tools->addAction(
+        id == core::kUnlabelled ? QString("Eraser") : QString::fromStdString(c.display), this,
+        [this, id] { setPaintClass(id); });
+    a->setShortcut(QKeySequence(QString::fromStdString(c.key)));
+  }
+  tools->addSeparator();
+  QAction* grow = tools->addAction("Larger brush", this, [this] {
+    m_labelPanel->setBrushRadius(
+        std::max(m_labelPanel->brushRadius() + 1, m_labelPanel->brushRadius() * 5 / 4));
+  });
+  grow->setShortcut(QKeySequence("]"));
+  QAction* shrink = tools->addAction("Smaller brush", this, [this] {
+    m_labelPanel->setBrushRadius(
+        std::min(m_labelPanel->brushRadius() - 1, m_labelPanel->brushRadius() * 4 / 5));
+  });
+  shrink->setShortcut(QKeySequence("["));
+  QAction* through = tools->addAction("Paint through", this, [this] {
+    m_labelPanel->setPaintThrough(!m_labelPanel->paintThrough());
+  });
+  through->setShortcut(QKeySequence("X"));
+  QAction* applyGrow = tools->addAction("Apply region", this, &MainWindow::applyRegion);
+  applyGrow->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
+
+  QToolBar* bar = addToolBar("View");
+  bar->setObjectName("viewToolBar");
+  bar->addAction(m_colourRgb);
+  bar->addAction(m_colourOverlay);
+  bar->addAction(m_colourLabels);
+  bar->addAction(m_colourScore);
+  bar->addAction(reset);
+  bar->addAction(m_edl);
+  bar->addWidget(new QLabel(" Point size "));
+  m_pointSize = new QSpinBox;
+  m_pointSize->setObjectName("pointSize");
+  m_pointSize->setRange(1, 20);
+  connect(m_pointSize, qOverload<int>(&QSpinBox::valueChanged), this, [this](int v) {
+    m_view->setPointSize(static_cast<float>(v));
+    QSettings().setValue("view/pointSize", v);
+  });
+  bar->addWidget(m_pointSize);
+  QToolBar* toolBar = addToolBar("Tools");
+  toolBar->setObjectName("toolsToolBar");
+  for (QAction* a : {m_toolNavigate, m_toolBrush, m_toolLasso, m_toolGrow})
+    toolBar->addAction(a);
+  toolBar->addSeparator();
+  toolBar->addAction(m_undo);
+  toolBar->addAction(m_redo);
+  toolBar->addAction(m_save);
+}
+
+void MainWindow::buildDocks() {
+  auto* dock = new QDockWidget("Clouds", this);
+  dock->setObjectName("cloudsDock");
+  m_cloudList = new CloudListPanel(dock);
+  connect(m_cloudList, &CloudListPanel::activated, this,
+          [this](const QString& path) { openFile(path); });
+  dock->setWidget(m_cloudList);
+  addDockWidget(Qt::LeftDockWidgetArea, dock);
+
+  auto* labels = new QDockWidget("Labels", this);
+  labels->setObjectName("labelsDock");
+  m_labelPanel = new LabelPanel(labels);
+  labels->setWidget(m_labelPanel);
+  addDockWidget(Qt::RightDockWidgetArea, labels);
+  connect(m_labelPanel, &LabelPanel::currentClassChanged, this, &MainWindow::setPaintClass);
+  connect(m_labelPanel, &LabelPanel::lockedChanged, this,
+          [this](const std::set<uint32_t>& locked) { m_view->setLockedLabels(locked); });
+  connect(m_labelPanel, &LabelPanel::visibilityChanged, m_view, &CloudView::setClassVisible);
+  connect(m_labelPanel, &LabelPanel::opacityChanged, this, [this](float o) {
+    m_view->setLabelOpacity(o);
+    QSettings().setValue("view/labelOpacity", o);
+  });
+  connect(m_labelPanel, &LabelPanel::brushRadiusChanged, this, [this](int r) {
+    m_view->setBrushRadius(r);
+    QSettings().setValue("tools/brushRadius", r);
+  });
+  connect(m_labelPanel, &LabelPanel::paintThroughChanged, m_view, &CloudView::setPaintThrough);
+  connect(m_labelPanel, &LabelPanel::fillRequested, this, [this] {
+    if (m_doc)
+      m_doc->fillUnlabelled(m_labelPanel->currentClass());
+  });
+  connect(m_labelPanel, &LabelPanel::regionParamsChanged, this, &MainWindow::regrow);
+  connect(m_labelPanel, &LabelPanel::applyRegionRequested, this, &MainWindow::applyRegion);
+  connect(m_labelPanel, &LabelPanel::cancelRegionRequested, this, &MainWindow::cancelRegion);
+  connect(m_labelPanel, &LabelPanel::autosaveSecondsChanged, this, [this](int s) {
+    m_autosaveTimer->start(s * 1000);
+    QSettings().setValue("autosave/seconds", s);
+  });
+  m_view->setPaintLabel(m_labelPanel->currentClass());
+}
+
+void MainWindow::buildStatusBar() {
   m_statusLabel = new QLabel("Open a cloud with File > Open, or drop one here");
+  m_hoverLabel = new QLabel;
+  m_hoverLabel->setObjectName("hoverLabel");
+  m_hoverLabel->setMinimumWidth(360);
   m_progressBar = new QProgressBar;
   m_progressBar->setRange(0, 1000);
   m_progressBar->setMaximumWidth(220);
@@ -61,89 +364,17 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     m_loadingPath.clear();
   });
   statusBar()->addWidget(m_statusLabel, 1);
+  statusBar()->addPermanentWidget(m_hoverLabel);
   statusBar()->addPermanentWidget(m_progressBar);
   statusBar()->addPermanentWidget(m_cancelButton);
-
-  QSettings settings;
-  restoreGeometry(settings.value("window/geometry").toByteArray());
-  restoreState(settings.value("window/state").toByteArray());
-  m_view->setPointSize(settings.value("view/pointSize", 2.0).toFloat());
-  m_pointSize->setValue(static_cast<int>(m_view->pointSize()));
-  if (geometry().width() < 400)
-    resize(1200, 800);
 }
 
-MainWindow::~MainWindow() = default;
-
-void MainWindow::buildMenus() {
-  QMenu* file = menuBar()->addMenu("&File");
-  QAction* open = file->addAction("&Open...", this, [this] {
-    QSettings settings;
-    const QStringList paths = QFileDialog::getOpenFileNames(
-        this, "Open point clouds", settings.value("lastFolder").toString(), kCloudFilter);
-    if (!paths.isEmpty()) {
-      settings.setValue("lastFolder", QFileInfo(paths.first()).absolutePath());
-      openFiles(paths);
-    }
-  });
-  open->setShortcut(QKeySequence::Open);
-  m_recentMenu = file->addMenu("Open &Recent");
-  rebuildRecentMenu();
-  file->addSeparator();
-  QAction* quit = file->addAction("&Quit", this, &QWidget::close);
-  quit->setShortcut(QKeySequence::Quit);
-
-  QMenu* viewMenu = menuBar()->addMenu("&View");
-  m_colourGroup = new QActionGroup(this);
-  m_colourRgb = viewMenu->addAction("Colour by &RGB");
-  m_colourLabels = viewMenu->addAction("Colour by &label");
-  for (QAction* a : {m_colourRgb, m_colourLabels}) {
-    a->setCheckable(true);
-    m_colourGroup->addAction(a);
-  }
-  m_colourRgb->setChecked(true);
-  m_colourRgb->setShortcut(QKeySequence("C"));
-  m_colourLabels->setShortcut(QKeySequence("Shift+C"));
-  connect(m_colourRgb, &QAction::triggered, this,
-          [this] { m_view->setColourMode(ColourMode::Rgb); });
-  connect(m_colourLabels, &QAction::triggered, this,
-          [this] { m_view->setColourMode(ColourMode::Labels); });
-  viewMenu->addSeparator();
-  QAction* reset = viewMenu->addAction("&Sensor view", m_view, &CloudView::resetToSensorView);
-  reset->setShortcut(QKeySequence("R"));
-  reset->setObjectName("actionSensorView");
-  QAction* bigger = viewMenu->addAction(
-      "Larger points", this, [this] { m_pointSize->setValue(m_pointSize->value() + 1); });
-  bigger->setShortcut(QKeySequence("+"));
-  QAction* smaller = viewMenu->addAction(
-      "Smaller points", this, [this] { m_pointSize->setValue(m_pointSize->value() - 1); });
-  smaller->setShortcut(QKeySequence("-"));
-
-  QToolBar* bar = addToolBar("View");
-  bar->setObjectName("viewToolBar");
-  bar->addAction(m_colourRgb);
-  bar->addAction(m_colourLabels);
-  bar->addAction(reset);
-  bar->addWidget(new QLabel(" Point size "));
-  m_pointSize = new QSpinBox;
-  m_pointSize->setObjectName("pointSize");
-  m_pointSize->setRange(1, 20);
-  connect(m_pointSize, qOverload<int>(&QSpinBox::valueChanged), this, [this](int v) {
-    m_view->setPointSize(static_cast<float>(v));
-    QSettings().setValue("view/pointSize", v);
-  });
-  bar->addWidget(m_pointSize);
+std::shared_ptr<const core::LoadedCloud> MainWindow::current() const {
+  return m_doc ? m_doc->shared() : nullptr;
 }
 
-void MainWindow::buildDocks() {
-  auto* dock = new QDockWidget("Clouds", this);
-  dock->setObjectName("cloudsDock");
-  m_sessionList = new QListWidget(dock);
-  m_sessionList->setObjectName("sessionList");
-  connect(m_sessionList, &QListWidget::itemActivated, this,
-          [this](QListWidgetItem* item) { openFile(item->data(Qt::UserRole).toString()); });
-  dock->setWidget(m_sessionList);
-  addDockWidget(Qt::LeftDockWidgetArea, dock);
+QString MainWindow::currentPath() const {
+  return m_doc ? m_doc->path() : QString();
 }
 
 void MainWindow::openFiles(const QStringList& paths) {
@@ -153,7 +384,9 @@ void MainWindow::openFiles(const QStringList& paths) {
     openFile(paths.first());
 }
 
-void MainWindow::openFile(const QString& path) {
+bool MainWindow::openFile(const QString& path) {
+  if (m_doc && m_doc->path() != path && !maybeSave())
+    return false;
   addToSession(path);
   m_loadingPath = path;
   m_progressBar->setValue(0);
@@ -161,6 +394,27 @@ void MainWindow::openFile(const QString& path) {
   m_cancelButton->setVisible(true);
   statusBar()->showMessage("Loading " + path);
   m_loader->start(path);
+  return true;
+}
+
+bool MainWindow::openDataset(const QString& manifestPath) {
+  auto dataset = core::loadManifest(manifestPath.toStdString());
+  if (!dataset.ok()) {
+    showError("Cannot open dataset", QString::fromStdString(dataset.error().message()));
+    return false;
+  }
+  if (m_doc && !maybeSave())
+    return false;
+  std::vector<CloudListPanel::Entry> entries;
+  for (const auto& c : dataset.value().clouds)
+    entries.push_back({QString::fromStdString(c.resolvedPath), QString::fromStdString(c.id), c.trip,
+                       QString::fromStdString(c.colour)});
+  m_cloudList->clear();
+  m_cloudList->addEntries(entries);
+  m_datasetPath = manifestPath;
+  if (!entries.empty())
+    openFile(entries.front().path);
+  return true;
 }
 
 bool MainWindow::isLoading() const {
@@ -175,24 +429,61 @@ void MainWindow::onProgress(double fraction, const QString& message) {
   m_progressBar->setToolTip(message);
 }
 
-void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud> loaded) {
+void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud> loaded,
+                          const SidecarOutcome& sidecar) {
   m_loadingPath.clear();
   m_progressBar->setVisible(false);
   m_cancelButton->setVisible(false);
   statusBar()->clearMessage();
-  m_current = loaded;
-  m_currentPath = path;
+  cancelRegion();
+  m_grower.reset();
+  ++m_cloudGeneration;
+  delete m_doc;
+  m_doc = new LabelDocument(path, loaded, this);
+  m_doc->setRejectedSidecar(sidecar.kind == SidecarOutcome::Refused);
+  connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
+  connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
   // The view shares the cloud itself; the LoadedCloud keeps it alive.
   m_view->setCloud(std::shared_ptr<const core::LabeledCloud>(loaded, &loaded->cloud));
-  setWindowTitle(QFileInfo(path).fileName() + " - Peduncle Studio");
+  m_colourScore->setEnabled(loaded->cloud.hasScores());
+  if (!m_colourScore->isEnabled() && m_colourScore->isChecked())
+    m_colourRgb->setChecked(true);
   addRecent(path);
-  for (int i = 0; i < m_sessionList->count(); ++i) {
-    QListWidgetItem* item = m_sessionList->item(i);
-    QFont f = item->font();
-    f.setBold(item->data(Qt::UserRole).toString() == path);
-    item->setFont(f);
+  m_cloudList->setCurrent(path);
+  m_cloudList->setCounts(path, loaded->cloud.labelCounts());
+  if (sidecar.kind == SidecarOutcome::Applied)
+    statusBar()->showMessage(sidecar.message, 6000);
+  if (sidecar.kind == SidecarOutcome::Refused)
+    showError("Labels not loaded",
+              sidecar.message + "\n\nThe cloud's own labels are shown instead.");
+
+  auto pending = m_pendingRecovery.find(path);
+  if (pending != m_pendingRecovery.end()) {
+    const QString recovery = pending.value();
+    m_pendingRecovery.erase(pending);
+    auto labels = core::readSidecarFor(recovery.toStdString(), loaded->cloud);
+    if (!labels.ok()) {
+      showError("Cannot restore labels", QString::fromStdString(labels.error().message()));
+    } else {
+      // Restored as one undoable step, left unsaved so the user decides.
+      const auto& now = loaded->cloud.labels();
+      std::vector<uint32_t> indices, values;
+      for (std::size_t i = 0; i < now.size(); ++i)
+        if (now[i] != labels.value()[i]) {
+          indices.push_back(static_cast<uint32_t>(i));
+          values.push_back(labels.value()[i]);
+        }
+      m_doc->applyEach(indices, values);
+      statusBar()->showMessage(
+          QString("Restored %1 unsaved label changes; Ctrl+S to keep them").arg(indices.size()),
+          8000);
+    }
   }
+  updateTitle();
   updateStatus();
+  updateEditActions();
+  if (m_view->tool() == Tool::RegionGrow)
+    prepareRegionGrow();
   emit cloudLoaded(path);
 }
 
@@ -201,23 +492,242 @@ void MainWindow::onFailed(const QString& path, const QString& message) {
   m_progressBar->setVisible(false);
   m_cancelButton->setVisible(false);
   statusBar()->showMessage("Could not open " + QFileInfo(path).fileName(), 8000);
-  // Non-blocking dialog: the window (and whatever is open in it) stays usable.
-  auto* box =
-      new QMessageBox(QMessageBox::Critical, "Cannot open cloud", message, QMessageBox::Ok, this);
-  box->setObjectName("loadErrorDialog");
-  box->setAttribute(Qt::WA_DeleteOnClose);
-  box->open();
+  showError("Cannot open cloud", message);
   emit loadFailed(path, message);
 }
 
-void MainWindow::updateStatus() {
-  if (!m_current)
+void MainWindow::showError(const QString& title, const QString& message) {
+  // Non-blocking dialog: the window (and whatever is open in it) stays usable.
+  auto* box = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
+  box->setObjectName(title == "Cannot open cloud" ? "loadErrorDialog" : "errorDialog");
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  box->open();
+}
+
+void MainWindow::onStroke(const std::vector<uint32_t>& indices) {
+  if (!m_doc)
     return;
-  const auto& cloud = m_current->cloud;
-  const auto& info = m_current->info;
+  const std::size_t changed =
+      m_doc->apply(indices, m_labelPanel->currentClass(), m_labelPanel->lockedClasses());
+  if (!changed)
+    m_view->refreshColours(indices);  // nothing changed: drop the preview
+}
+
+void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
+  m_view->refreshColours(indices);
+  updateStatus();
+  updateEditActions();
+  m_countsTimer->start();
+  if (m_doc->strokesSinceRecovery() >= m_autosaveStrokes)
+    autosaveNow();
+  if (!m_regionPreview.empty())
+    regrow();
+}
+
+void MainWindow::onHover(int64_t index) {
+  if (!m_doc || index < 0 || static_cast<std::size_t>(index) >= m_doc->cloud().size()) {
+    m_hoverLabel->clear();
+    return;
+  }
+  const auto& c = m_doc->cloud();
+  const auto i = static_cast<std::size_t>(index);
+  const Eigen::Vector3f& p = c.positions()[i];
+  const core::Rgb& rgb = c.colours()[i];
+  const core::LabelClass* cls = core::LabelSchema::instance().find(c.labels()[i]);
+  QString text =
+      QString("#%1  (%2, %3, %4)  %5  RGB %6 %7 %8")
+          .arg(index)
+          .arg(p.x(), 0, 'f', 4)
+          .arg(p.y(), 0, 'f', 4)
+          .arg(p.z(), 0, 'f', 4)
+          .arg(cls ? QString::fromStdString(cls->display) : QString("label %1").arg(c.labels()[i]))
+          .arg(rgb[0])
+          .arg(rgb[1])
+          .arg(rgb[2]);
+  if (c.hasScores())
+    text += QString("  score %1").arg(c.scores()[i], 0, 'f', 3);
+  m_hoverLabel->setText(text);
+}
+
+void MainWindow::setTool(Tool tool) {
+  if (tool != Tool::RegionGrow)
+    cancelRegion();
+  m_view->setTool(tool);
+  QAction* a = tool == Tool::Brush        ? m_toolBrush
+               : tool == Tool::Lasso      ? m_toolLasso
+               : tool == Tool::RegionGrow ? m_toolGrow
+                                          : m_toolNavigate;
+  a->setChecked(true);
+  if (tool == Tool::RegionGrow)
+    prepareRegionGrow();
+}
+
+void MainWindow::setPaintClass(uint32_t id) {
+  m_labelPanel->setCurrentClass(id);
+  m_view->setPaintLabel(id);
+  const core::LabelClass* c = core::LabelSchema::instance().find(id);
+  statusBar()->showMessage(
+      QString("Painting %1").arg(c ? QString::fromStdString(c->display) : QString::number(id)),
+      2000);
+  if (!m_regionPreview.empty() && c)
+    m_view->showPreview(m_regionPreview, c->colour);
+}
+
+void MainWindow::escape() {
+  // Esc undoes the innermost thing: a stroke in progress, a region preview, then the tool.
+  if (m_view->cancelStroke()) {
+    setTool(m_view->tool());
+    return;
+  }
+  if (!m_regionPreview.empty()) {
+    cancelRegion();
+    setTool(m_view->tool());
+    return;
+  }
+  setTool(Tool::Navigate);
+}
+
+bool MainWindow::saveLabels() {
+  if (!m_doc)
+    return false;
+  QString message, error;
+  if (!m_doc->save(&message, &error)) {
+    showError("Cannot save labels", error);
+    return false;
+  }
+  statusBar()->showMessage(message, 6000);
+  m_cloudList->setCounts(m_doc->path(), m_doc->cloud().labelCounts());
+  return true;
+}
+
+void MainWindow::saveAs() {
+  if (!m_doc)
+    return;
+  const QString path = QFileDialog::getSaveFileName(this, "Save cloud with labels", m_doc->path(),
+                                                    "PLY (*.ply);;PCD (*.pcd)");
+  if (path.isEmpty())
+    return;
+  QString message, error;
+  if (!m_doc->saveAs(path, &message, &error)) {
+    showError("Cannot save", error);
+    return;
+  }
+  addToSession(path);
+  m_cloudList->setCurrent(path);
+  addRecent(path);
+  statusBar()->showMessage(message, 6000);
+  updateTitle();
+}
+
+bool MainWindow::maybeSave() {
+  if (!m_doc || !m_doc->isDirty())
+    return true;
+  QMessageBox box(QMessageBox::Warning, "Unsaved labels",
+                  QString("%1 has unsaved labels.").arg(QFileInfo(m_doc->path()).fileName()),
+                  QMessageBox::Save | QMessageBox::Discard | QMessageBox::Cancel, this);
+  box.setObjectName("unsavedDialog");
+  box.setInformativeText("Save them before going on?");
+  box.setDefaultButton(QMessageBox::Save);
+  switch (box.exec()) {
+    case QMessageBox::Save:
+      return saveLabels();
+    case QMessageBox::Discard:
+      m_doc->removeRecovery();
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool MainWindow::stepCloud(int step) {
+  if (!m_doc)
+    return false;
+  const QString next = m_cloudList->neighbour(m_doc->path(), step);
+  if (next.isEmpty()) {
+    statusBar()->showMessage(step > 0 ? "Last cloud of the list" : "First cloud of the list", 3000);
+    return false;
+  }
+  if (m_doc->isDirty() && !saveLabels())
+    return false;
+  return openFile(next);
+}
+
+bool MainWindow::autosaveNow() {
+  if (!m_doc)
+    return true;
+  QString error;
+  if (!m_doc->writeRecovery(&error)) {
+    statusBar()->showMessage("Autosave failed: " + error, 8000);
+    return false;
+  }
+  return true;
+}
+
+void MainWindow::checkRecovery() {
+  const QDir dir(LabelDocument::recoveryFolder());
+  const QStringList files = dir.entryList({"*.labels"}, QDir::Files, QDir::Time);
+  if (files.isEmpty())
+    return;
+  QStringList sources, recoveries;
+  for (const QString& f : files) {
+    const QString full = dir.filePath(f);
+    auto contents = core::readSidecar(full.toStdString());
+    if (!contents.ok() || contents.value().source.empty())
+      continue;
+    sources << QString::fromStdString(contents.value().source);
+    recoveries << full;
+  }
+  if (sources.isEmpty())
+    return;
+  auto* box = new QMessageBox(
+      QMessageBox::Question, "Restore unsaved labels",
+      QString("Peduncle Studio did not close normally. Unsaved labels were kept for:\n\n%1\n\n"
+              "Restore them?")
+          .arg(sources.join("\n")),
+      QMessageBox::NoButton, this);
+  box->setObjectName("recoveryDialog");
+  QPushButton* restore = box->addButton("Restore", QMessageBox::AcceptRole);
+  restore->setObjectName("restoreButton");
+  QPushButton* discard = box->addButton("Discard", QMessageBox::DestructiveRole);
+  discard->setObjectName("discardButton");
+  box->addButton("Later", QMessageBox::RejectRole);
+  box->setAttribute(Qt::WA_DeleteOnClose);
+  connect(restore, &QPushButton::clicked, this, [this, sources, recoveries] {
+    for (int i = 0; i < sources.size(); ++i)
+      m_pendingRecovery[sources[i]] = recoveries[i];
+    openFiles(sources);
+  });
+  connect(discard, &QPushButton::clicked, this, [recoveries] {
+    for (const QString& f : recoveries)
+      QFile::remove(f);
+  });
+  box->open();
+}
+
+void MainWindow::updateTitle() {
+  if (!m_doc) {
+    setWindowTitle("Peduncle Studio");
+    return;
+  }
+  setWindowTitle(QFileInfo(m_doc->path()).fileName() + "[*] - Peduncle Studio");
+  setWindowModified(m_doc->isDirty());
+}
+
+void MainWindow::updateEditActions() {
+  m_undo->setEnabled(m_doc && m_doc->canUndo());
+  m_redo->setEnabled(m_doc && m_doc->canRedo());
+  m_save->setEnabled(m_doc != nullptr);
+  m_saveAs->setEnabled(m_doc != nullptr);
+}
+
+void MainWindow::updateStatus() {
+  if (!m_doc)
+    return;
+  const auto& cloud = m_doc->cloud();
+  const auto& info = m_doc->loaded().info;
   const auto& schema = core::LabelSchema::instance();
   QString text =
-      QString("%1   %2 points").arg(QFileInfo(m_currentPath).fileName()).arg(cloud.size());
+      QString("%1   %2 points").arg(QFileInfo(m_doc->path()).fileName()).arg(cloud.size());
   if (info.dropped)
     text += QString(" (%1 NaN dropped)").arg(info.dropped);
   const auto counts = cloud.labelCounts();
@@ -228,6 +738,108 @@ void MainWindow::updateStatus() {
                 .arg(it == counts.end() ? 0 : it->second);
   }
   m_statusLabel->setText(text);
+}
+
+// Region grow: the kd-tree and normals are built once per cloud on a worker; each grow runs on
+// a worker too and only the newest result is shown.
+
+bool MainWindow::isRegionGrowReady() const {
+  return m_grower != nullptr;
+}
+
+void MainWindow::prepareRegionGrow() {
+  if (!m_doc || m_grower || m_growerBuilding)
+    return;
+  m_growerBuilding = true;
+  statusBar()->showMessage("Region grow: estimating normals...");
+  auto cloud = m_doc->shared();
+  const uint64_t generation = m_cloudGeneration;
+  QPointer<MainWindow> self(this);
+  QtConcurrent::run([self, cloud, generation] {
+    // Positions and colours do not change while labelling, so reading them here is safe.
+    auto grower = std::make_shared<core::RegionGrower>(cloud->cloud);
+    QMetaObject::invokeMethod(
+        self.data(),
+        [self, grower, generation] {
+          if (!self)
+            return;
+          self->m_growerBuilding = false;
+          if (generation != self->m_cloudGeneration) {
+            self->prepareRegionGrow();  // the cloud changed meanwhile
+            return;
+          }
+          self->m_grower = grower;
+          self->statusBar()->showMessage("Region grow ready: click a point", 3000);
+          emit self->regionGrowReady();
+          if (self->m_regionSeed >= 0)
+            self->regrow();
+        },
+        Qt::QueuedConnection);
+  });
+}
+
+void MainWindow::growFrom(uint32_t seed) {
+  m_regionSeed = seed;
+  if (!m_grower) {
+    prepareRegionGrow();
+    return;
+  }
+  regrow();
+}
+
+void MainWindow::regrow() {
+  if (!m_doc || !m_grower || m_regionSeed < 0)
+    return;
+  const auto& labels = m_doc->cloud().labels();
+  const std::set<uint32_t> locked = m_labelPanel->lockedClasses();
+  auto blocked = std::make_shared<std::vector<bool>>(labels.size(), false);
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    (*blocked)[i] = locked.count(labels[i]) > 0 || !m_view->isClassVisible(labels[i]);
+  const uint64_t generation = ++m_growGeneration;
+  const auto grower = m_grower;
+  const auto seed = static_cast<uint32_t>(m_regionSeed);
+  const core::RegionGrowParams params = m_labelPanel->regionParams();
+  QPointer<MainWindow> self(this);
+  QtConcurrent::run([self, grower, seed, params, blocked, generation] {
+    auto region =
+        std::make_shared<std::vector<uint32_t>>(grower->grow(seed, params, blocked.get()));
+    QMetaObject::invokeMethod(
+        self.data(),
+        [self, region, generation] {
+          if (!self || generation != self->m_growGeneration)
+            return;  // superseded by a newer grow
+          self->m_view->refreshColours(self->m_regionPreview);
+          self->m_regionPreview = *region;
+          const core::LabelClass* c =
+              core::LabelSchema::instance().find(self->m_labelPanel->currentClass());
+          self->m_view->showPreview(self->m_regionPreview, c ? c->colour : core::Rgb{255, 0, 255});
+          self->m_labelPanel->setRegionPreview(static_cast<long long>(region->size()));
+          emit self->regionPreviewChanged(static_cast<int>(region->size()));
+        },
+        Qt::QueuedConnection);
+  });
+}
+
+void MainWindow::applyRegion() {
+  if (!m_doc || m_regionPreview.empty())
+    return;
+  const std::vector<uint32_t> region = std::move(m_regionPreview);
+  m_regionPreview.clear();
+  m_regionSeed = -1;
+  m_labelPanel->setRegionPreview(-1);
+  if (!m_doc->apply(region, m_labelPanel->currentClass(), m_labelPanel->lockedClasses()))
+    m_view->refreshColours(region);
+}
+
+void MainWindow::cancelRegion() {
+  m_regionSeed = -1;
+  ++m_growGeneration;
+  if (!m_regionPreview.empty()) {
+    m_view->refreshColours(m_regionPreview);
+    m_regionPreview.clear();
+  }
+  if (m_labelPanel)
+    m_labelPanel->setRegionPreview(-1);
 }
 
 QStringList MainWindow::recentFiles() const {
@@ -254,12 +866,7 @@ void MainWindow::rebuildRecentMenu() {
 }
 
 void MainWindow::addToSession(const QString& path) {
-  for (int i = 0; i < m_sessionList->count(); ++i)
-    if (m_sessionList->item(i)->data(Qt::UserRole).toString() == path)
-      return;
-  auto* item = new QListWidgetItem(QFileInfo(path).fileName(), m_sessionList);
-  item->setData(Qt::UserRole, path);
-  item->setToolTip(path);
+  m_cloudList->addEntries({{path, QString(), -1, QString()}});
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {
@@ -279,7 +886,13 @@ void MainWindow::dropEvent(QDropEvent* event) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+  if (!maybeSave()) {
+    event->ignore();
+    return;
+  }
   m_loader->cancel();
+  if (m_doc && !m_doc->isDirty())
+    m_doc->removeRecovery();
   QSettings settings;
   settings.setValue("window/geometry", saveGeometry());
   settings.setValue("window/state", saveState());

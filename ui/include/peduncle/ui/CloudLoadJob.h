@@ -10,6 +10,19 @@
 
 namespace peduncle::ui {
 
+/// What happened to a sidecar next to a loaded cloud.
+struct SidecarOutcome {
+  enum Kind { None, Applied, Refused } kind = None;
+  QString path;
+  QString message;  ///< for Refused: why (names the file)
+};
+
+/// Reads `path` and, when a label sidecar lies next to it, takes the labels from the sidecar
+/// if it matches the cloud (point count and positions checksum), else keeps the file's labels
+/// and reports the refusal. Runs on any thread.
+core::Result<core::LoadedCloud> readCloudAndSidecar(const QString& path, core::Progress* progress,
+                                                    SidecarOutcome* sidecar);
+
 /// Loads a cloud on a worker thread. Progress and the result come back as queued signals on
 /// the GUI thread; the worker never touches a widget.
 class CloudLoadJob : public QObject {
@@ -27,7 +40,8 @@ class CloudLoadJob : public QObject {
 
  signals:
   void progress(double fraction, const QString& message);
-  void loaded(const QString& path, std::shared_ptr<peduncle::core::LoadedCloud> cloud);
+  void loaded(const QString& path, std::shared_ptr<peduncle::core::LoadedCloud> cloud,
+              const peduncle::ui::SidecarOutcome& sidecar);
   void failed(const QString& path, const QString& message);
 
  private:
@@ -39,3 +53,4 @@ class CloudLoadJob : public QObject {
 }  // namespace peduncle::ui
 
 Q_DECLARE_METATYPE(std::shared_ptr<peduncle::core::LoadedCloud>)
+Q_DECLARE_METATYPE(peduncle::ui::SidecarOutcome)

@@ -2,22 +2,43 @@
 
 #include <QVTKOpenGLNativeWidget.h>
 #include <vtkActor.h>
+#include <vtkCellArray.h>
 #include <vtkPolyData.h>
 #include <vtkRenderer.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <Eigen/Core>
+#include <QPoint>
+#include <QVector>
+#include <cstdint>
 #include <memory>
+#include <set>
+#include <vector>
 
 #include "peduncle/core/LabeledCloud.h"
+#include "peduncle/core/ScreenSelector.h"
+
+class QTimer;
 
 namespace peduncle::ui {
 
-enum class ColourMode { Rgb, Labels };
+/// How points are coloured. LabelsOverRgb blends the class colour of labelled points over
+/// their RGB (with labelOpacity()); unlabelled points keep their RGB. Score needs scores.
+enum class ColourMode { Rgb, LabelsOverRgb, Labels, Score };
+/// The active tool: with Brush, Lasso or RegionGrow the left button labels (or picks a seed),
+/// the right button rotates, the middle button pans and the wheel zooms.
+enum class Tool { Navigate, Brush, Lasso, RegionGrow };
+enum class StandardView { Front, Top, Side };
+
+class BrushOverlay;
 
 /// The 3D view of one LabeledCloud: points with per-point colours, a camera that starts at the
-/// sensor origin, and colour updates in place (no scene rebuild) when only colours change.
+/// sensor origin, colour updates in place (no scene rebuild) when only labels change, and the
+/// screen-space labelling tools (brush, lasso, region-grow seed) over the visible surface.
+///
+/// The view never changes labels itself: a finished stroke is reported with strokeFinished()
+/// and the owner applies it (with undo) and calls refreshColours().
 class CloudView : public QVTKOpenGLNativeWidget {
   Q_OBJECT
  public:
@@ -30,8 +51,19 @@ class CloudView : public QVTKOpenGLNativeWidget {
 
   ColourMode colourMode() const { return m_mode; }
   void setColourMode(ColourMode mode);
-  /// Recomputes the colour array in place from the cloud (after a label change).
+  float labelOpacity() const { return m_opacity; }
+  void setLabelOpacity(float opacity);
+  /// Shows or hides the points of one class (hidden points are not drawn, picked or painted).
+  void setClassVisible(uint32_t label, bool visible);
+  bool isClassVisible(uint32_t label) const { return m_hidden.count(label) == 0; }
+  /// Recomputes every colour from the cloud (after the labels changed wholesale).
   void refreshColours();
+  /// Recomputes the colours of `indices` only (after a stroke, undo or redo).
+  void refreshColours(const std::vector<uint32_t>& indices);
+  /// Shows `indices` in `colour` until the next refresh of those points (region-grow preview).
+  void showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour);
+  /// Restores the normal colours of `indices` (after a preview).
+  void clearPreview(const std::vector<uint32_t>& indices) { refreshColours(indices); }
 
   float pointSize() const { return m_pointSize; }
   void setPointSize(float size);
@@ -39,27 +71,111 @@ class CloudView : public QVTKOpenGLNativeWidget {
   /// The view a capturing camera had: from the sensor origin, looking along the sensor's +z,
   /// with its -y up (identity pose: from (0,0,0) along +z with -y up, as pcl_viewer does).
   void resetToSensorView();
+  /// Front (along the sensor's +z), top (down the sensor's +y) or side (along its -x) view of
+  /// the whole cloud.
+  void setStandardView(StandardView view);
+  /// Centres the view on point `index` at its current depth (double-click).
+  void focusOnPoint(uint32_t index);
+  /// Eye-dome lighting: a depth cue that outlines surfaces, useful on flat-coloured labels.
+  void setEyeDomeLighting(bool on);
+  bool eyeDomeLighting() const { return m_edl; }
+
+  Tool tool() const { return m_tool; }
+  void setTool(Tool tool);
+  int brushRadius() const { return m_brushRadius; }
+  void setBrushRadius(int pixels);
+  bool paintThrough() const { return m_paintThrough; }
+  void setPaintThrough(bool on) { m_paintThrough = on; }
+  /// The label the brush and lasso preview in (the owner applies it).
+  void setPaintLabel(uint32_t label) { m_paintLabel = label; }
+  uint32_t paintLabel() const { return m_paintLabel; }
+  /// Points with these labels are left out of strokes.
+  void setLockedLabels(const std::set<uint32_t>& locked) { m_locked = locked; }
+  /// Cancels a stroke in progress (Esc); returns whether there was one.
+  bool cancelStroke();
+  bool isStroking() const { return m_stroking; }
+
+  /// The visible point under widget position `pos` within a few pixels, or -1.
+  int64_t pointAt(const QPoint& pos);
+  /// The selection over the current camera (recomputed when the camera or the size changed).
+  const core::ScreenSelector& selector();
+  /// Points a brush at `pos` would take now (visible only unless paint-through), before locks.
+  std::vector<uint32_t> brushSelection(const QPoint& pos);
 
   /// Camera state, for tests and the status bar.
   Eigen::Vector3d cameraPosition() const;
   Eigen::Vector3d cameraDirection() const;
   Eigen::Vector3d cameraViewUp() const;
+  /// Widget position of a cloud point (for tests and the review panel), (-1, -1) if off screen.
+  QPoint projectPoint(const Eigen::Vector3f& p) const;
 
   vtkRenderer* renderer() const { return m_renderer; }
+  /// Renders now (tests and benchmarks); normally renders are coalesced on the event loop.
+  void renderNow();
 
  signals:
   void colourModeChanged(peduncle::ui::ColourMode mode);
+  void toolChanged(peduncle::ui::Tool tool);
+  void brushRadiusChanged(int pixels);
+  /// A brush or lasso stroke ended: the points it covered, sorted, locked classes left out.
+  void strokeFinished(const std::vector<uint32_t>& indices);
+  /// Region grow: the user clicked on point `index`.
+  void seedPicked(uint32_t index);
+  /// The point under the cursor changed (-1 = none).
+  void hoveredPoint(int64_t index);
+
+ protected:
+  void mousePressEvent(QMouseEvent* event) override;
+  void mouseMoveEvent(QMouseEvent* event) override;
+  void mouseReleaseEvent(QMouseEvent* event) override;
+  void mouseDoubleClickEvent(QMouseEvent* event) override;
+  void leaveEvent(QEvent* event) override;
+  void resizeEvent(QResizeEvent* event) override;
 
  private:
-  void render();
+  core::Rgb colourFor(std::size_t i, uint32_t label) const;
+  void writeColour(std::size_t i, const core::Rgb& c);
+  void updateScoreRange();
+  void rebuildVisibility();
+  void scheduleRender();
+  void brushAt(const QPoint& pos);
+  void brushAlong(const QPoint& from, const QPoint& to);
+  void takeIntoStroke(const std::vector<uint32_t>& indices);
+  bool toolUsesLeftButton() const;
+  Eigen::Matrix4f viewProjection() const;
 
   std::shared_ptr<const core::LabeledCloud> m_cloud;
   vtkSmartPointer<vtkRenderer> m_renderer;
   vtkSmartPointer<vtkActor> m_actor;
   vtkSmartPointer<vtkPolyData> m_polyData;
   vtkSmartPointer<vtkUnsignedCharArray> m_colours;
+  vtkSmartPointer<vtkCellArray> m_allVerts;
   ColourMode m_mode = ColourMode::Rgb;
+  float m_opacity = 0.6f;
   float m_pointSize = 2.0f;
+  float m_scoreLow = -1.0f, m_scoreHigh = 1.0f;
+  std::set<uint32_t> m_hidden;
+  std::vector<uint8_t> m_shown;  ///< per point when a class is hidden, else empty
+  bool m_edl = false;
+  bool m_renderPending = false;
+
+  Tool m_tool = Tool::Navigate;
+  int m_brushRadius = 20;
+  bool m_paintThrough = false;
+  uint32_t m_paintLabel = 1;
+  std::set<uint32_t> m_locked;
+  bool m_stroking = false;
+  QPoint m_lastPos;
+  std::vector<uint8_t> m_strokeMark;
+  std::vector<uint32_t> m_strokeIndices;
+  QVector<QPoint> m_lasso;
+  int64_t m_hovered = -1;
+
+  core::ScreenSelector m_selector;
+  vtkMTimeType m_selectorCameraTime = 0;
+  QSize m_selectorSize;
+  bool m_selectorDirty = true;
+  BrushOverlay* m_overlay = nullptr;
 };
 
 }  // namespace peduncle::ui

@@ -1,28 +1,40 @@
 #pragma once
 
 #include <QMainWindow>
+#include <QMap>
 #include <QStringList>
 #include <memory>
+#include <set>
+#include <vector>
 
 #include "peduncle/core/CloudIO.h"
+#include "peduncle/ui/CloudLoadJob.h"
 
 class QAction;
 class QActionGroup;
 class QLabel;
-class QListWidget;
 class QMenu;
 class QProgressBar;
 class QPushButton;
 class QSpinBox;
+class QTimer;
+
+namespace peduncle::core {
+class RegionGrower;
+}
 
 namespace peduncle::ui {
 
-class CloudLoadJob;
+class CloudListPanel;
 class CloudView;
+class LabelDocument;
+class LabelPanel;
+enum class Tool;
 
-/// Peduncle Studio's main window: a 3D view of the open cloud, a list of the clouds of this
-/// session, File > Open / Open Recent / drag and drop, colour by RGB or label, point size, and
-/// `R` back to the sensor view. Loading runs on a worker with progress and Cancel.
+/// Peduncle Studio's main window: the 3D view of the open cloud, the clouds of the session or
+/// dataset with their annotation progress, and the labelling tools (brush, lasso, region grow,
+/// eraser, fill) with undo, saving into the file or a sidecar, and crash recovery.
+/// Loading and region-grow preparation run on workers; the window never waits for them.
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
@@ -32,18 +44,39 @@ class MainWindow : public QMainWindow {
   /// Adds the clouds to the session list and opens the first.
   void openFiles(const QStringList& paths);
   /// Opens one cloud (in the background). The current cloud stays until the new one loaded.
-  void openFile(const QString& path);
+  /// Asks to save unsaved labels first; returns false when the user cancelled.
+  bool openFile(const QString& path);
+  /// Lists a dataset manifest's clouds (with trip and colour) and opens its first cloud.
+  bool openDataset(const QString& manifestPath);
+  /// Looks for recovery files of unsaved labels from an earlier session and offers to restore
+  /// them (a non-modal dialog named "recoveryDialog").
+  void checkRecovery();
 
   CloudView* view() const { return m_view; }
+  LabelDocument* document() const { return m_doc; }
+  CloudListPanel* cloudList() const { return m_cloudList; }
+  LabelPanel* labelPanel() const { return m_labelPanel; }
   /// The cloud on display (null before the first successful load).
-  std::shared_ptr<const core::LoadedCloud> current() const { return m_current; }
-  QString currentPath() const { return m_currentPath; }
+  std::shared_ptr<const core::LoadedCloud> current() const;
+  QString currentPath() const;
   bool isLoading() const;
   QStringList recentFiles() const;
+  /// Writes the recovery file now (what the autosave timer does).
+  bool autosaveNow();
+  /// Saves the labels (Ctrl+S); errors go to a dialog. Returns whether it saved.
+  bool saveLabels();
+  /// Saves (if needed) and opens the next (+1) or previous (-1) cloud of the list.
+  bool stepCloud(int step);
+  bool isRegionGrowReady() const;
+  /// The region-grow preview on display (empty when none).
+  const std::vector<uint32_t>& regionPreview() const { return m_regionPreview; }
+  void applyRegion();
 
  signals:
   void cloudLoaded(const QString& path);
   void loadFailed(const QString& path, const QString& message);
+  void regionGrowReady();
+  void regionPreviewChanged(int points);
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
@@ -53,29 +86,73 @@ class MainWindow : public QMainWindow {
  private:
   void buildMenus();
   void buildDocks();
-  void onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud> cloud);
+  void buildStatusBar();
+  void restoreSettings();
+  void onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud> cloud,
+                const SidecarOutcome& sidecar);
   void onFailed(const QString& path, const QString& message);
   void onProgress(double fraction, const QString& message);
+  void onStroke(const std::vector<uint32_t>& indices);
+  void onLabelsChanged(const std::vector<uint32_t>& indices);
+  void onHover(int64_t index);
+  void setTool(Tool tool);
+  void setPaintClass(uint32_t id);
+  void escape();
+  /// Save / Discard / Cancel for unsaved labels; false = cancel.
+  bool maybeSave();
+  void saveAs();
+  void showError(const QString& title, const QString& message);
   void addRecent(const QString& path);
   void rebuildRecentMenu();
   void addToSession(const QString& path);
   void updateStatus();
+  void updateTitle();
+  void updateEditActions();
+  void prepareRegionGrow();
+  void growFrom(uint32_t seed);
+  void regrow();
+  void cancelRegion();
 
   CloudView* m_view = nullptr;
   CloudLoadJob* m_loader = nullptr;
-  std::shared_ptr<const core::LoadedCloud> m_current;
-  QString m_currentPath;
+  LabelDocument* m_doc = nullptr;
   QString m_loadingPath;
+  QString m_datasetPath;
+  QMap<QString, QString> m_pendingRecovery;  ///< cloud path -> recovery file to apply on open
+
+  std::shared_ptr<core::RegionGrower> m_grower;
+  bool m_growerBuilding = false;
+  int64_t m_regionSeed = -1;
+  uint64_t m_growGeneration = 0;   ///< newest region grow (older results are dropped)
+  uint64_t m_cloudGeneration = 0;  ///< which cloud a region grower was built for
+  std::vector<uint32_t> m_regionPreview;
 
   QMenu* m_recentMenu = nullptr;
   QActionGroup* m_colourGroup = nullptr;
   QAction* m_colourRgb = nullptr;
+  QAction* m_colourOverlay = nullptr;
   QAction* m_colourLabels = nullptr;
+  QAction* m_colourScore = nullptr;
+  QActionGroup* m_toolGroup = nullptr;
+  QAction* m_toolNavigate = nullptr;
+  QAction* m_toolBrush = nullptr;
+  QAction* m_toolLasso = nullptr;
+  QAction* m_toolGrow = nullptr;
+  QAction* m_undo = nullptr;
+  QAction* m_redo = nullptr;
+  QAction* m_save = nullptr;
+  QAction* m_saveAs = nullptr;
+  QAction* m_edl = nullptr;
   QSpinBox* m_pointSize = nullptr;
-  QListWidget* m_sessionList = nullptr;
+  CloudListPanel* m_cloudList = nullptr;
+  LabelPanel* m_labelPanel = nullptr;
   QLabel* m_statusLabel = nullptr;
+  QLabel* m_hoverLabel = nullptr;
   QProgressBar* m_progressBar = nullptr;
   QPushButton* m_cancelButton = nullptr;
+  QTimer* m_autosaveTimer = nullptr;
+  QTimer* m_countsTimer = nullptr;
+  int m_autosaveStrokes = 10;
 };
 
 }  // namespace peduncle::ui

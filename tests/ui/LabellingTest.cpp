@@ -1,0 +1,466 @@
+// GUI tests of the labelling tool under a real (virtual) display: strokes driven with mouse
+// events, undo/redo, locks, lasso, region grow, saving into the file or a sidecar, autosave and
+// recovery, and screenshots of each colour mode against committed baselines.
+
+#include <QVTKOpenGLNativeWidget.h>
+#include <QDir>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QSignalSpy>
+#include <QStandardPaths>
+#include <QSurfaceFormat>
+#include <QTimer>
+#include <QtTest/QtTest>
+#include <cmath>
+
+#include "TestSupport.h"
+#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/LabelSidecar.h"
+#include "peduncle/ui/CloudListPanel.h"
+#include "peduncle/ui/CloudView.h"
+#include "peduncle/ui/LabelDocument.h"
+#include "peduncle/ui/LabelPanel.h"
+#include "peduncle/ui/MainWindow.h"
+
+using namespace peduncle;
+
+namespace {
+
+constexpr float kFrontZ = 0.4f;
+constexpr float kBackZ = 0.5f;
+
+/// A 10 x 10 cm grid of grey points 1 mm apart at z = 0.4 m in front of the sensor, and a
+/// larger grid at z = 0.5 m behind it: the front one hides the middle of the back one.
+core::LabeledCloud twoLayers(std::size_t* frontCount) {
+  core::LabeledCloud c;
+  for (float x = -0.05f; x <= 0.0501f; x += 0.001f)
+    for (float y = -0.05f; y <= 0.0501f; y += 0.001f)
+      c.addPoint({x, y, kFrontZ}, {150, 150, 150});
+  *frontCount = c.size();
+  for (float x = -0.08f; x <= 0.0801f; x += 0.002f)
+    for (float y = -0.08f; y <= 0.0801f; y += 0.002f)
+      c.addPoint({x, y, kBackZ}, {90, 90, 90});
+  return c;
+}
+
+/// One plane, 2 mm spacing, left half green and right half red (a pepper beside a leaf).
+core::LabeledCloud twoColours() {
+  core::LabeledCloud c;
+  for (float x = -0.06f; x <= 0.0601f; x += 0.002f)
+    for (float y = -0.06f; y <= 0.0601f; y += 0.002f)
+      c.addPoint({x, y, kFrontZ}, x < 0 ? core::Rgb{40, 150, 50} : core::Rgb{200, 30, 30});
+  return c;
+}
+
+struct Fixture {
+  ui::MainWindow window;
+  QSignalSpy loaded{&window, &ui::MainWindow::cloudLoaded};
+
+  bool open(const std::string& path) {
+    window.resize(1100, 760);
+    window.show();
+    if (!QTest::qWaitForWindowExposed(&window))
+      return false;
+    const int before = loaded.count();
+    window.openFile(QString::fromStdString(path));
+    if (loaded.count() == before && !loaded.wait(60000))
+      return false;
+    QApplication::setActiveWindow(&window);
+    window.view()->setFocus();
+    window.view()->renderNow();
+    return true;
+  }
+  ui::CloudView* view() { return window.view(); }
+  const std::vector<uint32_t>& labels() { return window.document()->cloud().labels(); }
+  QPoint centre() { return QPoint(view()->width() / 2, view()->height() / 2); }
+  void key(Qt::Key k, Qt::KeyboardModifiers m = Qt::NoModifier) {
+    QApplication::setActiveWindow(&window);
+    QTest::keyClick(view(), k, m);
+  }
+  /// A left-button stroke through `points` with real mouse events.
+  void stroke(const std::vector<QPoint>& points) {
+    QTest::mousePress(view(), Qt::LeftButton, {}, points.front());
+    for (std::size_t i = 1; i < points.size(); ++i)
+      QTest::mouseMove(view(), points[i]);
+    QTest::mouseRelease(view(), Qt::LeftButton, {}, points.back());
+  }
+};
+
+double pixelDistance(const QPoint& a, const QPoint& b) {
+  return std::hypot(double(a.x() - b.x()), double(a.y() - b.y()));
+}
+
+std::string writeTemp(const test::TempDir& dir, const std::string& name,
+                      const core::LabeledCloud& c) {
+  const std::string path = dir.file(name);
+  if (!core::writeCloud(path, c).ok())
+    return {};
+  return path;
+}
+
+/// Clicks `button` of the application's modal dialog as soon as it appears.
+void answerModal(QMessageBox::StandardButton button) {
+  QTimer::singleShot(100, [button] {
+    auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+    if (box)
+      box->button(button)->click();
+  });
+}
+
+/// Mean absolute channel difference and the share of pixels that differ by more than 48.
+std::pair<double, double> imageDifference(const QImage& a, const QImage& b) {
+  if (a.size() != b.size())
+    return {255.0, 1.0};
+  double sum = 0;
+  std::size_t differing = 0;
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const QRgb p = a.pixel(x, y), q = b.pixel(x, y);
+      const int d = std::abs(qRed(p) - qRed(q)) + std::abs(qGreen(p) - qGreen(q)) +
+                    std::abs(qBlue(p) - qBlue(q));
+      sum += d / 3.0;
+      differing += d > 48;
+    }
+  const double pixels = double(a.width()) * a.height();
+  return {sum / pixels, double(differing) / pixels};
+}
+
+}  // namespace
+
+class LabellingTest : public QObject {
+  Q_OBJECT
+ private slots:
+  void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
+  void init() {
+    QSettings().clear();
+    QDir(ui::LabelDocument::recoveryFolder()).removeRecursively();
+  }
+
+  void brushLabelsTheVisibleSurfaceAndUndoRedoRestoreExactly() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const auto cloud = twoLayers(&front);
+    const std::string path = writeTemp(dir, "layers.ply", cloud);
+    Fixture f;
+    QVERIFY(f.open(path));
+    f.key(Qt::Key_B);
+    QCOMPARE(f.view()->tool(), ui::Tool::Brush);
+    f.key(Qt::Key_2);
+    QCOMPARE(f.window.labelPanel()->currentClass(), uint32_t(core::kPeduncle));
+    const int radius = f.view()->brushRadius();
+    const QPoint c = f.centre();
+    const std::vector<uint32_t> before = f.labels();
+    f.stroke({c, c + QPoint(6, 0), c + QPoint(12, 0)});
+    const std::vector<uint32_t> after = f.labels();
+
+    std::size_t labelledFront = 0, labelledBack = 0, missed = 0;
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      const bool isFront = i < front;
+      if (after[i] == core::kPeduncle)
+        (isFront ? labelledFront : labelledBack)++;
+      // Every front point well inside the stroke's swept area is labelled.
+      const QPoint p = f.view()->projectPoint(cloud.positions()[i]);
+      if (isFront && p.x() >= 0 && pixelDistance(p, c) < radius - 2 && after[i] != core::kPeduncle)
+        ++missed;
+    }
+    QVERIFY2(labelledFront > 200, qPrintable(QString::number(labelledFront)));
+    QCOMPARE(labelledBack, std::size_t(0));  // hidden behind the front layer
+    QCOMPARE(missed, std::size_t(0));
+    QVERIFY(f.window.isWindowModified());
+
+    f.key(Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(f.labels() == before);
+    QVERIFY(!f.window.isWindowModified());  // back at the saved state
+    f.key(Qt::Key_Z, Qt::ControlModifier | Qt::ShiftModifier);
+    QVERIFY(f.labels() == after);
+    f.key(Qt::Key_Z, Qt::ControlModifier);
+    f.key(Qt::Key_Y, Qt::ControlModifier);
+    QVERIFY(f.labels() == after);
+
+    // Paint-through reaches the hidden layer.
+    f.key(Qt::Key_X);
+    QVERIFY(f.view()->paintThrough());
+    f.key(Qt::Key_3);
+    f.stroke({c, c + QPoint(2, 0)});
+    std::size_t otherBack = 0;
+    for (std::size_t i = front; i < f.labels().size(); ++i)
+      otherBack += f.labels()[i] == core::kOtherPlant;
+    QVERIFY2(otherBack > 10, qPrintable(QString::number(otherBack)));
+  }
+
+  void lockedClassStaysAndLassoTakesTheInside() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const auto cloud = twoLayers(&front);
+    Fixture f;
+    QVERIFY(f.open(writeTemp(dir, "layers.ply", cloud)));
+    const QPoint c = f.centre();
+    f.key(Qt::Key_B);
+    f.key(Qt::Key_2);
+    f.stroke({c, c + QPoint(1, 0)});
+    const std::vector<uint32_t> peduncle = f.labels();
+    f.window.labelPanel()->setLocked(core::kPeduncle, true);
+    // A lasso square around the centre, larger than the brushed spot, in pepper.
+    f.key(Qt::Key_L);
+    QCOMPARE(f.view()->tool(), ui::Tool::Lasso);
+    f.key(Qt::Key_1);
+    const int h = 60;
+    f.stroke({c + QPoint(-h, -h), c + QPoint(h, -h), c + QPoint(h, h), c + QPoint(-h, h),
+              c + QPoint(-h, -h + 1)});
+    const auto& now = f.labels();
+    std::size_t pepper = 0;
+    for (std::size_t i = 0; i < now.size(); ++i) {
+      if (peduncle[i] == core::kPeduncle)
+        QCOMPARE(now[i], uint32_t(core::kPeduncle));  // locked
+      if (now[i] == core::kPepper) {
+        ++pepper;
+        QVERIFY2(i < front, "the lasso took a hidden point");
+        const QPoint p = f.view()->projectPoint(cloud.positions()[i]);
+        QVERIFY(std::abs(p.x() - c.x()) <= h + 1 && std::abs(p.y() - c.y()) <= h + 1);
+      }
+    }
+    QVERIFY2(pepper > 1000, qPrintable(QString::number(pepper)));
+    // The eraser (0) and "fill unlabelled" in one go each, both undoable.
+    f.window.labelPanel()->setLocked(core::kPeduncle, false);
+    f.window.labelPanel()->setCurrentClass(core::kOtherPlant);
+    f.window.document()->fillUnlabelled(core::kOtherPlant);
+    QCOMPARE(f.window.document()->cloud().labelCounts().count(core::kUnlabelled), std::size_t(0));
+    f.key(Qt::Key_Z, Qt::ControlModifier);
+    QVERIFY(f.window.document()->cloud().labelCounts().at(core::kUnlabelled) > 0);
+  }
+
+  void regionGrowStopsAtTheColourBoundary() {
+    test::TempDir dir;
+    const auto cloud = twoColours();
+    Fixture f;
+    QVERIFY(f.open(writeTemp(dir, "halves.ply", cloud)));
+    QSignalSpy ready(&f.window, &ui::MainWindow::regionGrowReady);
+    QSignalSpy preview(&f.window, &ui::MainWindow::regionPreviewChanged);
+    f.key(Qt::Key_W);
+    QCOMPARE(f.view()->tool(), ui::Tool::RegionGrow);
+    QVERIFY(f.window.isRegionGrowReady() || ready.wait(30000));
+    f.key(Qt::Key_1);
+    // Click on the green (left) half, a quarter of the way across.
+    const QPoint seed = f.view()->projectPoint({-0.03f, 0.0f, kFrontZ});
+    QTest::mouseClick(f.view(), Qt::LeftButton, {}, seed);
+    QVERIFY(preview.wait(30000));
+    const auto region = f.window.regionPreview();
+    std::size_t green = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      green += cloud.positions()[i].x() < 0;
+    QVERIFY(!region.empty());
+    for (uint32_t i : region)
+      QVERIFY2(cloud.positions()[i].x() < 0, "the grow crossed into the red half");
+    QVERIFY2(region.size() > green * 9 / 10,
+             qPrintable(QString("%1 of %2").arg(region.size()).arg(green)));
+    // Nothing is labelled before the preview is applied; Enter applies it as one step.
+    QCOMPARE(f.window.document()->cloud().labelCounts().count(core::kPepper), std::size_t(0));
+    f.key(Qt::Key_Return);
+    QCOMPARE(f.window.document()->cloud().labelCounts().at(core::kPepper), region.size());
+    f.key(Qt::Key_Z, Qt::ControlModifier);
+    QCOMPARE(f.window.document()->cloud().labelCounts().count(core::kPepper), std::size_t(0));
+  }
+
+  void saveIntoTheFileAndReopen() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.pcd", twoLayers(&front));
+    std::vector<uint32_t> painted;
+    {
+      Fixture f;
+      QVERIFY(f.open(path));
+      f.key(Qt::Key_B);
+      f.key(Qt::Key_2);
+      f.stroke({f.centre(), f.centre() + QPoint(30, 10)});
+      painted = f.labels();
+      QVERIFY(f.window.isWindowModified());
+      f.key(Qt::Key_S, Qt::ControlModifier);
+      QVERIFY(!f.window.isWindowModified());
+      QVERIFY(!QFileInfo::exists(QString::fromStdString(core::sidecarPath(path))));
+    }
+    auto reread = core::readCloud(path);
+    QVERIFY(reread.ok());
+    QVERIFY(reread.value().cloud.labels() == painted);
+    Fixture g;
+    QVERIFY(g.open(path));
+    QVERIFY(g.labels() == painted);
+  }
+
+  void sidecarForTextCloudsAndAMismatchIsRefused() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    auto cloud = twoLayers(&front);
+    const std::string path = dir.file("layers.xyz");
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    const QString sidecar = QString::fromStdString(core::sidecarPath(path));
+    std::vector<uint32_t> painted;
+    {
+      Fixture f;
+      QVERIFY(f.open(path));
+      f.key(Qt::Key_B);
+      f.key(Qt::Key_1);
+      f.stroke({f.centre(), f.centre() + QPoint(0, 25)});
+      painted = f.labels();
+      QVERIFY(f.window.saveLabels());
+      QVERIFY(QFileInfo::exists(sidecar));
+    }
+    {
+      Fixture f;
+      QVERIFY(f.open(path));
+      QVERIFY(f.labels() == painted);
+    }
+    // Move one point: the sidecar no longer belongs to the cloud.
+    cloud.positions()[17].x() += 1e-3f;
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    Fixture f;
+    QVERIFY(f.open(path));
+    auto* box = f.window.findChild<QMessageBox*>("errorDialog");
+    QVERIFY(box && box->isVisible());
+    QVERIFY2(box->text().contains("layers.xyz.labels") && box->text().contains("refusing"),
+             qPrintable(box->text()));
+    for (uint32_t l : f.labels())
+      QCOMPARE(l, uint32_t(core::kUnlabelled));  // the file's own labels, not the sidecar's
+    box->accept();
+    QVERIFY(QFileInfo::exists(sidecar));  // kept on disk
+  }
+
+  void autosaveWritesRecoveryAndTheNextStartOffersIt() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    QSettings().setValue("autosave/strokes", 1);  // a recovery file after every stroke
+    const QString recovery = ui::LabelDocument::recoveryPathFor(QString::fromStdString(path));
+    std::vector<uint32_t> painted;
+    {
+      auto* f = new Fixture;
+      QVERIFY(f->open(path));
+      f->key(Qt::Key_B);
+      f->key(Qt::Key_2);
+      f->stroke({f->centre(), f->centre() + QPoint(20, 20)});
+      painted = f->labels();
+      QVERIFY(QFileInfo::exists(recovery));
+      auto saved = core::readSidecar(recovery.toStdString());
+      QVERIFY(saved.ok());
+      QVERIFY(saved.value().labels == painted);
+      // A crash: the window goes away without closing or saving.
+      f->window.hide();
+      delete f;
+    }
+    QVERIFY(QFileInfo::exists(recovery));
+    Fixture g;
+    g.window.resize(1000, 700);
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    auto* box = g.window.findChild<QMessageBox*>("recoveryDialog");
+    QVERIFY(box && box->isVisible());
+    QVERIFY(box->text().contains("layers.ply"));
+    auto* restore = box->findChild<QPushButton*>("restoreButton");
+    QVERIFY(restore);
+    restore->click();
+    QVERIFY(g.loaded.count() > 0 || g.loaded.wait(60000));
+    QVERIFY(g.labels() == painted);
+    QVERIFY(g.window.isWindowModified());  // restored, not yet saved
+    QVERIFY(g.window.saveLabels());
+    QVERIFY(!QFileInfo::exists(recovery));
+  }
+
+  void closeAsksAndPageDownSavesAndMoves() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string a = writeTemp(dir, "a.ply", twoLayers(&front));
+    const std::string b = writeTemp(dir, "b.ply", twoColours());
+    Fixture f;
+    f.window.openFiles({QString::fromStdString(a), QString::fromStdString(b)});
+    QVERIFY(f.open(a));
+    f.key(Qt::Key_B);
+    f.key(Qt::Key_2);
+    f.stroke({f.centre(), f.centre() + QPoint(5, 5)});
+    const std::vector<uint32_t> painted = f.labels();
+    // Close with unsaved labels: Cancel keeps the window and the labels.
+    answerModal(QMessageBox::Cancel);
+    QVERIFY(!f.window.close());
+    QVERIFY(f.window.isVisible());
+    QVERIFY(f.labels() == painted);
+    // PageDown saves and opens the next cloud.
+    const int before = f.loaded.count();
+    f.key(Qt::Key_PageDown);
+    QVERIFY(f.loaded.count() > before || f.loaded.wait(60000));
+    QCOMPARE(f.window.currentPath(), QString::fromStdString(b));
+    QVERIFY(core::readCloud(a).value().cloud.labels() == painted);
+    f.window.cloudList()->waitForCounts();
+    QVERIFY2(f.window.cloudList()->progressText(QString::fromStdString(a)) != "0.0 %",
+             qPrintable(f.window.cloudList()->progressText(QString::fromStdString(a))));
+    QCOMPARE(f.window.cloudList()->progressText(QString::fromStdString(b)), QString("0.0 %"));
+  }
+
+  void colourModesMatchTheirBaselines() {
+    // A fixed scene: the two-colour plane with a labelled stripe and scores rising along x.
+    auto cloud = twoColours();
+    std::vector<float> scores(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      cloud.positions()[i].z() = 0.2f;  // closer: the plane fills more of the picture
+      const Eigen::Vector3f& p = cloud.positions()[i];
+      scores[i] = p.x() * 30.0f;
+      if (std::abs(p.y()) < 0.01f)
+        cloud.labels()[i] = p.x() < -0.02f  ? core::kOtherPlant
+                            : p.x() < 0.02f ? core::kPeduncle
+                                            : core::kPepper;
+    }
+    cloud.setScores(scores);
+    // A bare view of a fixed size, so the pictures do not depend on the window's layout.
+    ui::CloudView view;
+    view.resize(640, 480);
+    view.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&view));
+    view.setCloud(std::make_shared<const core::LabeledCloud>(cloud));
+    view.setPointSize(4);
+    view.setLabelOpacity(0.6f);
+    const QString baselines = PEDUNCLE_UI_BASELINES;
+    const bool update = qEnvironmentVariableIsSet("PEDUNCLE_UPDATE_BASELINES");
+    const std::pair<ui::ColourMode, const char*> modes[] = {
+        {ui::ColourMode::Rgb, "mode_rgb"},
+        {ui::ColourMode::LabelsOverRgb, "mode_labels_over_rgb"},
+        {ui::ColourMode::Labels, "mode_labels"},
+        {ui::ColourMode::Score, "mode_score"}};
+    std::vector<QImage> shots;
+    for (const auto& [mode, name] : modes) {
+      view.setColourMode(mode);
+      view.renderNow();
+      QApplication::processEvents();
+      const QImage shot = view.grabFramebuffer().convertToFormat(QImage::Format_RGB32);
+      QCOMPARE(shot.size(), QSize(640, 480));
+      const QString file = baselines + "/" + name + ".png";
+      if (qEnvironmentVariableIsSet("PEDUNCLE_SCREENSHOT_DIR"))
+        shot.save(qEnvironmentVariable("PEDUNCLE_SCREENSHOT_DIR") + "/" + name + ".png");
+      if (update)
+        QVERIFY(shot.save(file));
+      const QImage baseline(file);
+      QVERIFY2(!baseline.isNull(), qPrintable("no baseline " + file));
+      const auto [mean, share] =
+          imageDifference(shot, baseline.convertToFormat(QImage::Format_RGB32));
+      QVERIFY2(mean < 3.0 && share < 0.01,
+               qPrintable(QString("%1: mean difference %2, %3 of pixels differ")
+                              .arg(name)
+                              .arg(mean)
+                              .arg(share)));
+      shots.push_back(shot);
+    }
+    // The modes really differ from each other.
+    for (std::size_t i = 0; i < shots.size(); ++i)
+      for (std::size_t j = i + 1; j < shots.size(); ++j)
+        QVERIFY2(imageDifference(shots[i], shots[j]).second > 0.01,
+                 qPrintable(QString("modes %1 and %2 look alike").arg(i).arg(j)));
+  }
+};
+
+int main(int argc, char** argv) {
+  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QApplication app(argc, argv);
+  QApplication::setOrganizationName("PeduncleStudioLabellingTests");
+  LabellingTest test;
+  return QTest::qExec(&test, argc, argv);
+}
+
+#include "LabellingTest.moc"

@@ -1,0 +1,185 @@
+#include "peduncle/ui/CloudListPanel.h"
+
+#include <QFileInfo>
+#include <QHeaderView>
+#include <QPointer>
+#include <QTreeWidget>
+#include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrent>
+
+#include "peduncle/core/LabelSchema.h"
+#include "peduncle/ui/CloudLoadJob.h"
+
+namespace peduncle::ui {
+
+namespace {
+enum Column { kName, kTrip, kColour, kProgress, kFirstClass };
+}
+
+CloudListPanel::CloudListPanel(QWidget* parent)
+    : QWidget(parent), m_alive(std::make_shared<bool>(true)) {
+  m_tree = new QTreeWidget(this);
+  m_tree->setObjectName("cloudList");
+  m_tree->setRootIsDecorated(false);
+  m_tree->setUniformRowHeights(true);
+  m_tree->setSortingEnabled(false);
+  QStringList headers{"Cloud", "Trip", "Colour", "Labelled"};
+  const auto& schema = core::LabelSchema::instance();
+  for (const auto& c : schema.classes())
+    if (c.id != core::kUnlabelled)
+      headers << QString::fromStdString(c.display);
+  m_tree->setHeaderLabels(headers);
+  m_tree->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(m_tree);
+  connect(m_tree, &QTreeWidget::itemActivated, this, [this](QTreeWidgetItem* item, int) {
+    emit activated(item->data(kName, Qt::UserRole).toString());
+  });
+  m_watcher = new QFutureWatcher<void>(this);
+}
+
+CloudListPanel::~CloudListPanel() {
+  *m_alive = false;
+  m_toCount.clear();
+  m_watcher->waitForFinished();
+}
+
+void CloudListPanel::clear() {
+  m_toCount.clear();
+  m_watcher->waitForFinished();
+  m_tree->clear();
+}
+
+QTreeWidgetItem* CloudListPanel::itemOf(const QString& path) const {
+  for (int i = 0; i < m_tree->topLevelItemCount(); ++i) {
+    QTreeWidgetItem* item = m_tree->topLevelItem(i);
+    if (item->data(kName, Qt::UserRole).toString() == path)
+      return item;
+  }
+  return nullptr;
+}
+
+bool CloudListPanel::contains(const QString& path) const {
+  return itemOf(path) != nullptr;
+}
+
+int CloudListPanel::count() const {
+  return m_tree->topLevelItemCount();
+}
+
+QString CloudListPanel::pathAt(int row) const {
+  QTreeWidgetItem* item = m_tree->topLevelItem(row);
+  return item ? item->data(kName, Qt::UserRole).toString() : QString();
+}
+
+int CloudListPanel::rowOf(const QString& path) const {
+  QTreeWidgetItem* item = itemOf(path);
+  return item ? m_tree->indexOfTopLevelItem(item) : -1;
+}
+
+void CloudListPanel::addEntries(const std::vector<Entry>& entries) {
+  for (const Entry& e : entries) {
+    if (contains(e.path))
+      continue;
+    auto* item = new QTreeWidgetItem(m_tree);
+    item->setText(kName, e.id.isEmpty() ? QFileInfo(e.path).fileName() : e.id);
+    item->setData(kName, Qt::UserRole, e.path);
+    item->setToolTip(kName, e.path);
+    if (e.trip >= 0)
+      item->setText(kTrip, QString::number(e.trip));
+    item->setText(kColour, e.colour);
+    item->setText(kProgress, "...");
+    m_toCount.push_back(e.path);
+  }
+  if (!m_watcher->isRunning())
+    countNext();
+}
+
+void CloudListPanel::countNext() {
+  if (m_toCount.empty())
+    return;
+  const QString path = m_toCount.front();
+  m_toCount.erase(m_toCount.begin());
+  QPointer<CloudListPanel> self(this);
+  std::weak_ptr<bool> alive = m_alive;
+  // One cloud at a time on a worker; the counts come back queued to the GUI thread.
+  m_watcher->setFuture(QtConcurrent::run([self, alive, path] {
+    auto loaded = readCloudAndSidecar(path, nullptr, nullptr);
+    std::map<uint32_t, std::size_t> counts;
+    const bool ok = loaded.ok();
+    if (ok)
+      counts = loaded.value().cloud.labelCounts();
+    if (alive.expired())
+      return;
+    QMetaObject::invokeMethod(
+        self.data(),
+        [self, path, counts, ok] {
+          if (!self)
+            return;
+          if (ok)
+            self->setCounts(path, counts);
+          else if (QTreeWidgetItem* item = self->itemOf(path))
+            item->setText(kProgress, "unreadable");
+          self->countNext();
+        },
+        Qt::QueuedConnection);
+  }));
+}
+
+void CloudListPanel::waitForCounts() {
+  while (!m_toCount.empty() || m_watcher->isRunning()) {
+    m_watcher->waitForFinished();
+    QCoreApplication::sendPostedEvents(this);
+  }
+}
+
+void CloudListPanel::setCounts(const QString& path, const std::map<uint32_t, std::size_t>& counts) {
+  QTreeWidgetItem* item = itemOf(path);
+  if (!item)
+    return;
+  std::size_t total = 0, labelled = 0;
+  for (const auto& [id, n] : counts) {
+    total += n;
+    if (id != core::kUnlabelled)
+      labelled += n;
+  }
+  item->setText(
+      kProgress,
+      total ? QString::number(100.0 * double(labelled) / double(total), 'f', 1) + " %" : "empty");
+  int column = kFirstClass;
+  for (const auto& c : core::LabelSchema::instance().classes()) {
+    if (c.id == core::kUnlabelled)
+      continue;
+    auto it = counts.find(c.id);
+    item->setText(column++, QString::number(it == counts.end() ? 0 : it->second));
+  }
+}
+
+QString CloudListPanel::progressText(const QString& path) const {
+  QTreeWidgetItem* item = itemOf(path);
+  return item ? item->text(kProgress) : QString();
+}
+
+void CloudListPanel::setCurrent(const QString& path) {
+  for (int i = 0; i < m_tree->topLevelItemCount(); ++i) {
+    QTreeWidgetItem* item = m_tree->topLevelItem(i);
+    const bool current = item->data(kName, Qt::UserRole).toString() == path;
+    for (int c = 0; c < m_tree->columnCount(); ++c) {
+      QFont f = item->font(c);
+      f.setBold(current);
+      item->setFont(c, f);
+    }
+    if (current)
+      m_tree->setCurrentItem(item);
+  }
+}
+
+QString CloudListPanel::neighbour(const QString& path, int step) const {
+  const int row = rowOf(path);
+  if (row < 0)
+    return QString();
+  return pathAt(row + step);
+}
+
+}  // namespace peduncle::ui

@@ -1,0 +1,275 @@
+#include "peduncle/ui/LabelDocument.h"
+
+#include <QCryptographicHash>
+#include <QDir>
+#include <QFile>
+#include <QFileInfo>
+#include <QStandardPaths>
+
+#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/LabelSidecar.h"
+
+namespace peduncle::ui {
+
+namespace {
+
+/// Fields our writers reproduce exactly: rewriting a file that holds only these loses nothing.
+bool rewritable(const std::string& field) {
+  static const std::set<std::string> kFields = {"x",
+                                                "y",
+                                                "z",
+                                                "rgb",
+                                                "rgba",
+                                                "red",
+                                                "green",
+                                                "blue",
+                                                "alpha",
+                                                "r",
+                                                "g",
+                                                "b",
+                                                "label",
+                                                "score",
+                                                "class",
+                                                "scalar_Classification",
+                                                "semanticLabel"};
+  return kFields.count(field) > 0;
+}
+
+}  // namespace
+
+LabelDocument::LabelDocument(const QString& path, std::shared_ptr<core::LoadedCloud> cloud,
+                             QObject* parent)
+    : QObject(parent), m_path(path), m_cloud(std::move(cloud)) {}
+
+void LabelDocument::notify(const std::vector<uint32_t>& indices) {
+  emit labelsChanged(indices);
+  const bool dirty = isDirty();
+  if (dirty != m_lastDirty) {
+    m_lastDirty = dirty;
+    emit dirtyChanged(dirty);
+  }
+}
+
+void LabelDocument::pushStep() {
+  m_undoIds.push_back(m_nextId++);
+  m_redoIds.clear();
+  ++m_sinceRecovery;
+  // The history drops its oldest steps past its memory budget: mirror that.
+  while (m_undoIds.size() > m_history.undoSteps()) {
+    if (m_savedId == 0 || m_undoIds.front() == m_savedId)
+      m_savedLost = true;  // the saved state can no longer be reached by undo
+    m_undoIds.erase(m_undoIds.begin());
+  }
+}
+
+std::size_t LabelDocument::apply(const std::vector<uint32_t>& indices, uint32_t label,
+                                 const std::set<uint32_t>& locked) {
+  auto& labels = m_cloud->cloud.labels();
+  std::vector<uint32_t> changed;
+  changed.reserve(indices.size());
+  for (uint32_t i : indices)
+    if (i < labels.size() && labels[i] != label && !locked.count(labels[i]))
+      changed.push_back(i);
+  const std::size_t n = m_history.apply(labels, changed, label);
+  if (n) {
+    pushStep();
+    notify(changed);
+  }
+  return n;
+}
+
+std::size_t LabelDocument::applyEach(const std::vector<uint32_t>& indices,
+                                     const std::vector<uint32_t>& labels) {
+  const std::size_t n = m_history.applyEach(m_cloud->cloud.labels(), indices, labels);
+  if (n) {
+    pushStep();
+    notify(indices);
+  }
+  return n;
+}
+
+std::size_t LabelDocument::fillUnlabelled(uint32_t label) {
+  const auto& labels = m_cloud->cloud.labels();
+  std::vector<uint32_t> indices;
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    if (labels[i] == core::kUnlabelled)
+      indices.push_back(static_cast<uint32_t>(i));
+  return apply(indices, label);
+}
+
+bool LabelDocument::undo() {
+  auto touched = m_history.undo(m_cloud->cloud.labels());
+  if (touched.empty() && m_undoIds.empty())
+    return false;
+  if (!m_undoIds.empty()) {
+    m_redoIds.push_back(m_undoIds.back());
+    m_undoIds.pop_back();
+  }
+  ++m_sinceRecovery;
+  notify(touched);
+  return true;
+}
+
+bool LabelDocument::redo() {
+  auto touched = m_history.redo(m_cloud->cloud.labels());
+  if (touched.empty() && m_redoIds.empty())
+    return false;
+  if (!m_redoIds.empty()) {
+    m_undoIds.push_back(m_redoIds.back());
+    m_redoIds.pop_back();
+  }
+  ++m_sinceRecovery;
+  notify(touched);
+  return true;
+}
+
+bool LabelDocument::isDirty() const {
+  if (m_savedLost)
+    return true;
+  const uint64_t top = m_undoIds.empty() ? 0 : m_undoIds.back();
+  return top != m_savedId;
+}
+
+void LabelDocument::markSaved() {
+  m_savedId = m_undoIds.empty() ? 0 : m_undoIds.back();
+  m_savedLost = false;
+  m_sinceRecovery = 0;
+  if (m_lastDirty) {
+    m_lastDirty = false;
+    emit dirtyChanged(false);
+  }
+}
+
+LabelDocument::SaveTarget LabelDocument::saveTarget() const {
+  const core::CloudFileInfo& info = m_cloud->info;
+  SaveTarget t;
+  t.path = QString::fromStdString(core::sidecarPath(m_path.toStdString()));
+  t.sidecar = true;
+  if (info.format != core::CloudFormat::Ply && info.format != core::CloudFormat::Pcd) {
+    t.reason = "this format has no label field";
+    return t;
+  }
+  if (info.dropped) {
+    t.reason = QString("rewriting would drop the file's %1 NaN points").arg(info.dropped);
+    return t;
+  }
+  if (info.height > 1) {
+    t.reason = "rewriting would lose the organized layout";
+    return t;
+  }
+  for (const std::string& f : info.fields)
+    if (!rewritable(f)) {
+      t.reason = QString("rewriting would lose the field '%1'").arg(QString::fromStdString(f));
+      return t;
+    }
+  t.path = m_path;
+  t.sidecar = false;
+  return t;
+}
+
+bool LabelDocument::save(QString* message, QString* error) {
+  const SaveTarget target = saveTarget();
+  const std::string out = target.path.toStdString();
+  core::Status status;
+  if (target.sidecar) {
+    if (m_rejectedSidecar && QFile::exists(target.path)) {
+      // Keep the refused sidecar for inspection instead of overwriting it.
+      const QString aside = target.path + ".rejected";
+      QFile::remove(aside);
+      QFile::rename(target.path, aside);
+    }
+    status =
+        core::writeSidecar(out, m_cloud->cloud, QFileInfo(m_path).absoluteFilePath().toStdString());
+  } else {
+    const core::CloudFileInfo& info = m_cloud->info;
+    core::WriteOptions options;
+    options.format = info.format;
+    options.ascii = info.encoding == "ascii";
+    options.pcdEncoding = info.encoding == "binary_compressed" ? core::PcdEncoding::BinaryCompressed
+                                                               : core::PcdEncoding::Binary;
+    options.writeScores = info.hasScores;
+    status = core::writeCloud(out, m_cloud->cloud, options);
+  }
+  if (!status.ok()) {
+    if (error)
+      *error = QString::fromStdString(status.error().message());
+    return false;
+  }
+  if (target.sidecar)
+    m_rejectedSidecar = false;
+  if (message)
+    *message = target.sidecar
+                   ? QString("Labels saved to %1 (%2)")
+                         .arg(QFileInfo(target.path).fileName(), target.reason)
+                   : QString("Labels saved into %1").arg(QFileInfo(target.path).fileName());
+  markSaved();
+  removeRecovery();
+  emit saved(target.path);
+  return true;
+}
+
+bool LabelDocument::saveAs(const QString& path, QString* message, QString* error) {
+  core::WriteOptions options;
+  options.writeScores = m_cloud->cloud.hasScores();
+  const core::Status status = core::writeCloud(path.toStdString(), m_cloud->cloud, options);
+  if (!status.ok()) {
+    if (error)
+      *error = QString::fromStdString(status.error().message());
+    return false;
+  }
+  removeRecovery();
+  // The new file holds exactly what our writer wrote: later saves can rewrite it in place.
+  core::CloudFileInfo& info = m_cloud->info;
+  info.format = core::formatFromExtension(path.toStdString());
+  info.encoding = info.format == core::CloudFormat::Ply ? "binary_little_endian" : "binary";
+  info.fields = {"x", "y", "z", "red", "green", "blue", "label"};
+  if (options.writeScores)
+    info.fields.push_back("score");
+  info.hasScores = options.writeScores;
+  info.dropped = 0;
+  info.height = 1;
+  info.width = m_cloud->cloud.size();
+  info.labelField = "label";
+  m_path = path;
+  m_rejectedSidecar = false;
+  if (message)
+    *message = QString("Saved %1").arg(QFileInfo(path).fileName());
+  markSaved();
+  emit saved(path);
+  return true;
+}
+
+QString LabelDocument::recoveryFolder() {
+  return QStandardPaths::writableLocation(QStandardPaths::AppDataLocation) + "/recovery";
+}
+
+QString LabelDocument::recoveryPathFor(const QString& cloudPath) {
+  const QByteArray key = QFileInfo(cloudPath).absoluteFilePath().toUtf8();
+  const QString hash =
+      QString::fromLatin1(QCryptographicHash::hash(key, QCryptographicHash::Sha1).toHex().left(16));
+  return recoveryFolder() + "/" + QFileInfo(cloudPath).fileName() + "." + hash + ".labels";
+}
+
+bool LabelDocument::writeRecovery(QString* error) {
+  if (!isDirty()) {
+    removeRecovery();
+    return true;
+  }
+  QDir().mkpath(recoveryFolder());
+  const core::Status status =
+      core::writeSidecar(recoveryPathFor(m_path).toStdString(), m_cloud->cloud,
+                         QFileInfo(m_path).absoluteFilePath().toStdString());
+  if (!status.ok()) {
+    if (error)
+      *error = QString::fromStdString(status.error().message());
+    return false;
+  }
+  m_sinceRecovery = 0;
+  return true;
+}
+
+void LabelDocument::removeRecovery() const {
+  QFile::remove(recoveryPathFor(m_path));
+}
+
+}  // namespace peduncle::ui
