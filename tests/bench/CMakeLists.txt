@@ -36,3 +36,7 @@ target_link_libraries(peduncle_bench_toyclouds PRIVATE peduncle_core peduncle_te
 add_executable(peduncle_bench_selection SelectionBench.cpp)
 target_link_libraries(peduncle_bench_selection PRIVATE peduncle_core peduncle_bench_support
                                                        peduncle_warnings)
+
+add_executable(peduncle_bench_labelling LabellingBench.cpp)
+target_link_libraries(peduncle_bench_labelling PRIVATE peduncle_core peduncle_bench_support
+                                                       peduncle_warnings)
