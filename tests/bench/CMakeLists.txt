@@ -37,6 +37,10 @@ add_executable(peduncle_bench_selection SelectionBench.cpp)
 target_link_libraries(peduncle_bench_selection PRIVATE peduncle_core peduncle_bench_support
                                                        peduncle_warnings)
 
+add_executable(peduncle_bench_labelling LabellingBench.cpp)
+target_link_libraries(peduncle_bench_labelling PRIVATE peduncle_core peduncle_bench_support
+                                                       peduncle_warnings)
+
 # Needs a display (xvfb-run): the labelling view's stroke update, frame time and Open to frame.
 add_executable(peduncle_bench_view ViewBench.cpp)
 target_link_libraries(peduncle_bench_view PRIVATE peduncle_ui peduncle_bench_support
