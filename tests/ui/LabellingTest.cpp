@@ -3,6 +3,7 @@
 // recovery, and screenshots of each colour mode against committed baselines.
 
 #include <QVTKOpenGLNativeWidget.h>
+#include <QCheckBox>
 #include <QDir>
 #include <QMessageBox>
 #include <QPushButton>
@@ -228,6 +229,53 @@ class LabellingTest : public QObject {
     QCOMPARE(f.window.document()->cloud().labelCounts().count(core::kUnlabelled), std::size_t(0));
     f.key(Qt::Key_Z, Qt::ControlModifier);
     QVERIFY(f.window.document()->cloud().labelCounts().at(core::kUnlabelled) > 0);
+  }
+
+  void hiddenClassesAreNeitherDrawnNorPaintedAndDepthShadingDarkens() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    auto cloud = twoLayers(&front);
+    for (std::size_t i = 0; i < front; ++i)
+      cloud.labels()[i] = core::kOtherPlant;  // the front layer is "other plant"
+    Fixture f;
+    QVERIFY(f.open(writeTemp(dir, "layers.ply", cloud)));
+    const QImage shown = f.view()->grabFramebuffer();
+    // Hide "other plant": the front layer disappears, and a brush now reaches the back layer.
+    auto* show = f.window.labelPanel()->findChild<QCheckBox*>("show_other");
+    QVERIFY(show);
+    show->setChecked(false);
+    f.view()->renderNow();
+    const QImage hidden = f.view()->grabFramebuffer();
+    QVERIFY(imageDifference(shown, hidden).second > 0.05);
+    f.key(Qt::Key_B);
+    f.key(Qt::Key_1);
+    f.stroke({f.centre(), f.centre() + QPoint(3, 0)});
+    std::size_t back = 0;
+    for (std::size_t i = 0; i < f.labels().size(); ++i) {
+      if (i < front)
+        QCOMPARE(f.labels()[i], uint32_t(core::kOtherPlant));
+      else
+        back += f.labels()[i] == core::kPepper;
+    }
+    QVERIFY2(back > 20, qPrintable(QString::number(back)));
+    show->setChecked(true);
+    // Depth shading: the far layer gets darker, the picture changes, nothing else does.
+    f.view()->setColourMode(ui::ColourMode::Rgb);
+    f.view()->renderNow();
+    const QImage flat = f.view()->grabFramebuffer();
+    f.key(Qt::Key_E);
+    QVERIFY(f.view()->eyeDomeLighting());
+    f.view()->renderNow();
+    const QImage shaded = f.view()->grabFramebuffer();
+    auto brightness = [](const QImage& im) {
+      double sum = 0;
+      for (int y = 0; y < im.height(); ++y)
+        for (int x = 0; x < im.width(); ++x)
+          sum += qGray(im.pixel(x, y));
+      return sum;
+    };
+    QVERIFY2(brightness(shaded) < brightness(flat) * 0.97,
+             qPrintable(QString("%1 vs %2").arg(brightness(shaded)).arg(brightness(flat))));
   }
 
   void regionGrowStopsAtTheColourBoundary() {

@@ -23,13 +23,14 @@ CloudListPanel::CloudListPanel(QWidget* parent)
   m_tree->setRootIsDecorated(false);
   m_tree->setUniformRowHeights(true);
   m_tree->setSortingEnabled(false);
-  QStringList headers{"Cloud", "Trip", "Colour", "Labelled"};
+  QStringList headers{"Cloud", "Trip", "Colour", "Done"};
   const auto& schema = core::LabelSchema::instance();
   for (const auto& c : schema.classes())
     if (c.id != core::kUnlabelled)
       headers << QString::fromStdString(c.display);
   m_tree->setHeaderLabels(headers);
   m_tree->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
+  setMinimumWidth(380);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(m_tree);
@@ -51,7 +52,8 @@ void CloudListPanel::clear() {
   m_tree->clear();
 }
 
-QTreeWidgetItem* CloudListPanel::itemOf(const QString& path) const {
+QTreeWidgetItem* CloudListPanel::itemOf(const QString& given) const {
+  const QString path = QFileInfo(given).absoluteFilePath();
   for (int i = 0; i < m_tree->topLevelItemCount(); ++i) {
     QTreeWidgetItem* item = m_tree->topLevelItem(i);
     if (item->data(kName, Qt::UserRole).toString() == path)
@@ -79,7 +81,8 @@ int CloudListPanel::rowOf(const QString& path) const {
 }
 
 void CloudListPanel::addEntries(const std::vector<Entry>& entries) {
-  for (const Entry& e : entries) {
+  for (Entry e : entries) {
+    e.path = QFileInfo(e.path).absoluteFilePath();
     if (contains(e.path))
       continue;
     auto* item = new QTreeWidgetItem(m_tree);
@@ -164,7 +167,8 @@ QString CloudListPanel::progressText(const QString& path) const {
 void CloudListPanel::setCurrent(const QString& path) {
   for (int i = 0; i < m_tree->topLevelItemCount(); ++i) {
     QTreeWidgetItem* item = m_tree->topLevelItem(i);
-    const bool current = item->data(kName, Qt::UserRole).toString() == path;
+    const bool current =
+        item->data(kName, Qt::UserRole).toString() == QFileInfo(path).absoluteFilePath();
     for (int c = 0; c < m_tree->columnCount(); ++c) {
       QFont f = item->font(c);
       f.setBold(current);

@@ -1,8 +1,8 @@
 #include "peduncle/ui/CloudView.h"
 
 #include <vtkActor.h>
+#include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
-#include <vtkEDLShading.h>
 #include <vtkGenericOpenGLRenderWindow.h>
 #include <vtkIdTypeArray.h>
 #include <vtkInteractorStyleTrackballCamera.h>
@@ -11,9 +11,10 @@
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
-#include <vtkRenderStepsPass.h>
 #include <vtkRenderWindowInteractor.h>
 #include <vtkRenderer.h>
+#include <vtkShaderProperty.h>
+#include <vtkUniforms.h>
 #include <vtkUnsignedCharArray.h>
 
 #include <QMouseEvent>
@@ -402,17 +403,49 @@ void CloudView::focusOnPoint(uint32_t index) {
   scheduleRender();
 }
 
+namespace {
+
+// Depth shading in the fragment shader: points darken with their linear depth between the
+// near and far clipping planes (which ResetCameraClippingRange fits to the cloud), so that
+// overlapping surfaces separate without any work on the CPU. VTK's eye-dome lighting pass was
+// tried first: on clouds as sparse as fused pepper scans it darkens nearly every point.
+const char* kDepthShading = R"(//VTK::Light::Impl
+  {
+    float zNdc = 2.0 * gl_FragCoord.z - 1.0;
+    float linear = (2.0 * depthNear * depthFar) /
+                   (depthFar + depthNear - zNdc * (depthFar - depthNear));
+    float t = clamp((linear - depthNear) / max(depthFar - depthNear, 1e-6), 0.0, 1.0);
+    gl_FragData[0].rgb *= mix(1.0, 0.25, t);
+  }
+)";
+
+void updateDepthUniforms(vtkObject* caller, unsigned long, void* clientData, void*) {
+  auto* renderer = static_cast<vtkRenderer*>(caller);
+  auto* actor = static_cast<vtkActor*>(clientData);
+  double range[2];
+  renderer->GetActiveCamera()->GetClippingRange(range);
+  vtkUniforms* u = actor->GetShaderProperty()->GetFragmentCustomUniforms();
+  u->SetUniformf("depthNear", static_cast<float>(range[0]));
+  u->SetUniformf("depthFar", static_cast<float>(range[1]));
+}
+
+}  // namespace
+
 void CloudView::setEyeDomeLighting(bool on) {
   if (on == m_edl)
     return;
   m_edl = on;
+  vtkShaderProperty* shader = m_actor->GetShaderProperty();
   if (on) {
-    auto steps = vtkSmartPointer<vtkRenderStepsPass>::New();
-    auto edl = vtkSmartPointer<vtkEDLShading>::New();
-    edl->SetDelegatePass(steps);
-    m_renderer->SetPass(edl);
+    auto callback = vtkSmartPointer<vtkCallbackCommand>::New();
+    callback->SetCallback(updateDepthUniforms);
+    callback->SetClientData(m_actor.Get());
+    m_depthObserver = m_renderer->AddObserver(vtkCommand::StartEvent, callback);
+    updateDepthUniforms(m_renderer, 0, m_actor.Get(), nullptr);
+    shader->AddFragmentShaderReplacement("//VTK::Light::Impl", true, kDepthShading, false);
   } else {
-    m_renderer->SetPass(nullptr);
+    m_renderer->RemoveObserver(m_depthObserver);
+    shader->ClearAllFragmentShaderReplacements();
   }
   scheduleRender();
 }

@@ -210,7 +210,7 @@ void MainWindow::buildMenus() {
     QAction* a = viewMenu->addAction(name, this, [this, v] { m_view->setStandardView(v); });
     a->setShortcut(QKeySequence(key));
   }
-  m_edl = viewMenu->addAction("&Eye-dome lighting");
+  m_edl = viewMenu->addAction("&Depth shading");
   m_edl->setCheckable(true);
   m_edl->setShortcut(QKeySequence("E"));
   m_edl->setObjectName("actionEyeDome");
@@ -384,7 +384,9 @@ void MainWindow::openFiles(const QStringList& paths) {
     openFile(paths.first());
 }
 
-bool MainWindow::openFile(const QString& path) {
+bool MainWindow::openFile(const QString& given) {
+  // One spelling per file (the list, recent files and recovery all key on it).
+  const QString path = QFileInfo(given).absoluteFilePath();
   if (m_doc && m_doc->path() != path && !maybeSave())
     return false;
   addToSession(path);
@@ -407,8 +409,8 @@ bool MainWindow::openDataset(const QString& manifestPath) {
     return false;
   std::vector<CloudListPanel::Entry> entries;
   for (const auto& c : dataset.value().clouds)
-    entries.push_back({QString::fromStdString(c.resolvedPath), QString::fromStdString(c.id), c.trip,
-                       QString::fromStdString(c.colour)});
+    entries.push_back({QFileInfo(QString::fromStdString(c.resolvedPath)).absoluteFilePath(),
+                       QString::fromStdString(c.id), c.trip, QString::fromStdString(c.colour)});
   m_cloudList->clear();
   m_cloudList->addEntries(entries);
   m_datasetPath = manifestPath;
@@ -694,7 +696,7 @@ void MainWindow::checkRecovery() {
   box->setAttribute(Qt::WA_DeleteOnClose);
   connect(restore, &QPushButton::clicked, this, [this, sources, recoveries] {
     for (int i = 0; i < sources.size(); ++i)
-      m_pendingRecovery[sources[i]] = recoveries[i];
+      m_pendingRecovery[QFileInfo(sources[i]).absoluteFilePath()] = recoveries[i];
     openFiles(sources);
   });
   connect(discard, &QPushButton::clicked, this, [recoveries] {
@@ -866,7 +868,7 @@ void MainWindow::rebuildRecentMenu() {
 }
 
 void MainWindow::addToSession(const QString& path) {
-  m_cloudList->addEntries({{path, QString(), -1, QString()}});
+  m_cloudList->addEntries({{QFileInfo(path).absoluteFilePath(), QString(), -1, QString()}});
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

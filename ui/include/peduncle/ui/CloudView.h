@@ -76,7 +76,8 @@ class CloudView : public QVTKOpenGLNativeWidget {
   void setStandardView(StandardView view);
   /// Centres the view on point `index` at its current depth (double-click).
   void focusOnPoint(uint32_t index);
-  /// Eye-dome lighting: a depth cue that outlines surfaces, useful on flat-coloured labels.
+  /// Depth shading: points darken with depth, a cue that separates overlapping surfaces
+  /// (useful on flat label colours). Done in the fragment shader, free while navigating.
   void setEyeDomeLighting(bool on);
   bool eyeDomeLighting() const { return m_edl; }
 
@@ -157,6 +158,7 @@ class CloudView : public QVTKOpenGLNativeWidget {
   std::set<uint32_t> m_hidden;
   std::vector<uint8_t> m_shown;  ///< per point when a class is hidden, else empty
   bool m_edl = false;
+  unsigned long m_depthObserver = 0;
   bool m_renderPending = false;
 
   Tool m_tool = Tool::Navigate;
