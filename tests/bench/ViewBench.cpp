@@ -49,8 +49,9 @@ struct Scene {
     view->renderNow();
     doc = std::make_unique<ui::LabelDocument>(QString::fromStdString(ply), loaded);
   }
-  /// A brush stroke: the points a 25-pixel brush takes along a short drag across the middle.
+  /// A brush stroke: the points a 60-pixel brush takes along a short drag across the middle.
   std::vector<uint32_t> stroke(int shift) {
+    view->setBrushRadius(60);
     std::vector<uint32_t> all;
     for (int x = 0; x < 120; x += 10) {
       auto s = view->brushSelection(QPoint(500 + x + shift, 450));
