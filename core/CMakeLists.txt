@@ -11,6 +11,7 @@ add_library(peduncle_core
   src/CloudIO.cpp
   src/Dataset.cpp
   src/DatasetStats.cpp
+  src/Detector.cpp
   src/Evaluate.cpp
   src/FileBytes.h
   src/Features.cpp

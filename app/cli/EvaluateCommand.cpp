@@ -8,6 +8,7 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "peduncle/core/Detector.h"
 #include "peduncle/core/Pipeline.h"
 #include "peduncle/ui/PlotRenderer.h"
 
@@ -55,9 +56,6 @@ int runEvaluate(const EvaluateOptions& o) {
               << o.by << " of each cloud)\n";
     return kExitUsage;
   }
-  core::BatchPredictor predictor(m);
-  core::LabelledScores all;
-  std::vector<std::pair<std::string, core::LabelledScores>> groups;
   auto groupOf = [&](const CloudRef& c) -> std::string {
     if (o.by == "cloud")
       return c.id;
@@ -67,52 +65,28 @@ int runEvaluate(const EvaluateOptions& o) {
       return "trip" + std::to_string(c.trip);
     return {};
   };
-  for (std::size_t c = 0; c < clouds.size(); ++c) {
-    core::SubProgress sub(&bar.progress(), double(c) / double(clouds.size()),
-                          double(c + 1) / double(clouds.size()));
-    auto p = core::prepareCloud(clouds[c].path, pre, m.features, sub.get());
-    if (!p.ok())
-      return failInput(p.error().message());
-    const auto scores = predictor.decision(p.value().features);
-    all.append(scores, p.value().cloud.labels());
-    if (!o.by.empty()) {
-      const std::string name = groupOf(clouds[c]);
-      auto it = std::find_if(groups.begin(), groups.end(),
-                             [&](const auto& g) { return g.first == name; });
-      if (it == groups.end()) {
-        groups.emplace_back(name, core::LabelledScores{});
-        it = groups.end() - 1;
-      }
-      it->second.append(scores, p.value().cloud.labels());
-    }
-  }
-  auto overall = core::summarise(all);
-  if (!overall.ok()) {
-    std::string names;
-    for (const auto& c : clouds)
-      names += (names.empty() ? "" : ", ") + c.path;
-    return failInput(names + ": " + overall.error().reason);
-  }
-  nlohmann::ordered_json j = summaryJson(overall.value());
-  std::vector<std::pair<std::string, core::EvaluationSummary>> groupSummaries;
+  std::vector<core::EvaluationInput> inputs;
+  for (const auto& c : clouds)
+    inputs.push_back({c.path, groupOf(c)});
+  auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress());
+  if (!evaluation.ok())
+    return failInput(evaluation.error().message());
+  const core::ModelEvaluation& ev = evaluation.value();
+  nlohmann::ordered_json j = summaryJson(ev.overall);
+  const auto& groupSummaries = ev.groups;
   if (!o.by.empty()) {
     j["groups"] = nlohmann::ordered_json::object();
-    for (const auto& [name, scores] : groups) {
-      auto s = core::summarise(scores);
-      if (!s.ok())
-        continue;  // a cloud without labelled points has nothing to report
-      j["groups"][name] = summaryJson(s.value());
-      groupSummaries.emplace_back(name, std::move(s).value());
-    }
+    for (const auto& [name, s] : groupSummaries)
+      j["groups"][name] = summaryJson(s);
   }
   if (!o.report.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(o.report, ec);
     if (ec)
       return failInput(o.report + ": cannot create the report folder: " + ec.message());
-    if (auto st = core::writePrCsv(o.report + "/pr.csv", overall.value().curve); !st.ok())
+    if (auto st = core::writePrCsv(o.report + "/pr.csv", ev.overall.curve); !st.ok())
       return failInput(st.error().message());
-    std::vector<ui::PrSeries> series{{"all", &overall.value().curve}};
+    std::vector<ui::PrSeries> series{{"all", &ev.overall.curve}};
     for (const auto& [name, s] : groupSummaries)
       series.push_back({name, &s.curve});
     if (auto st = ui::renderPrChart(o.report + "/pr.png",
@@ -133,7 +107,7 @@ int runEvaluate(const EvaluateOptions& o) {
               << s.curve.thresholdAtBestF1 << "  (" << s.points << " points, " << s.positives
               << " peduncle)\n";
   };
-  line("all", overall.value());
+  line("all", ev.overall);
   for (const auto& [name, s] : groupSummaries)
     line("  " + name, s);
   if (!o.report.empty())

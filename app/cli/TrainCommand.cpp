@@ -6,6 +6,7 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "peduncle/core/Detector.h"
 #include "peduncle/core/NamedConfig.h"
 #include "peduncle/core/Pipeline.h"
 
@@ -74,8 +75,6 @@ int runTrain(const TrainCliOptions& o) {
     return CloudSelection::fail("train", selected.error());
   const auto& clouds = selected.value();
   CliProgress bar(o.json);
-  core::TrainingSet set;
-  set.dimension = feat.dimension();
   std::vector<core::PreparedCloud> prepared;
   for (std::size_t c = 0; c < clouds.size(); ++c) {
     core::SubProgress sub(&bar.progress(), 0.5 * double(c) / double(clouds.size()),
@@ -83,11 +82,14 @@ int runTrain(const TrainCliOptions& o) {
     auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get());
     if (!p.ok())
       return failInput(p.error().message());
-    set.append(p.value().features, p.value().cloud.labels(), clouds[c].id);
+    p.value().name = clouds[c].id;
     prepared.push_back(std::move(p).value());
   }
-  core::SubProgress fit(&bar.progress(), 0.5, 0.95);
-  auto model = core::trainModel(set, feat, pre, train, fit.get());
+  std::vector<const core::PreparedCloud*> inputs;
+  for (const auto& p : prepared)
+    inputs.push_back(&p);
+  core::SubProgress fit(&bar.progress(), 0.5, 0.98);
+  auto model = core::trainDetector(inputs, feat, pre, train, fit.get());
   if (!model.ok()) {
     std::string names;
     for (const auto& c : clouds)
@@ -95,15 +97,6 @@ int runTrain(const TrainCliOptions& o) {
     return failInput(names + ": " + model.error().reason);
   }
   auto& m = model.value();
-  // Fit quality on every labelled training point (not only the --max-samples subset).
-  core::BatchPredictor predictor(m);
-  core::LabelledScores scores;
-  for (const auto& p : prepared)
-    scores.append(predictor.decision(p.features), p.cloud.labels());
-  if (auto s = core::summarise(scores); s.ok()) {
-    m.training.trainAucPr = s.value().curve.aucPr;
-    m.training.trainAveragePrecision = s.value().curve.averagePrecision;
-  }
   if (auto st = m.save(o.out); !st.ok())
     return failInput(st.error().message());
   const double total =
