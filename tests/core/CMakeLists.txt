@@ -7,6 +7,7 @@ add_executable(peduncle_core_tests
   LabelSchemaTest.cpp
   LabelSidecarTest.cpp
   BatchPredictorTest.cpp
+  DetectorTest.cpp
   EvaluateTest.cpp
   FeaturesTest.cpp
   ModelTest.cpp
