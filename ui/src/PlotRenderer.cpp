@@ -66,6 +66,14 @@ std::array<int, 3> seriesColour(std::size_t index) {
   return palette[index % (sizeof(palette) / sizeof(palette[0]))];
 }
 
+std::string prLegendText(const std::string& name, const core::PrCurve& curve) {
+  // One pass, so a '%' in the name is never taken for a placeholder.
+  return QString("%1  AUC %2  AP %3")
+      .arg(QString::fromStdString(name), QString::number(curve.aucPr, 'f', 3),
+           QString::number(curve.averagePrecision, 'f', 3))
+      .toStdString();
+}
+
 core::Status renderPrChart(const std::string& path, const std::string& title,
                            const std::vector<PrSeries>& series, int width, int height) {
   ensureGuiApplication();
@@ -126,12 +134,8 @@ core::Status renderPrChart(const std::string& path, const std::string& title,
   std::vector<QString> texts;
   for (const auto& entry : series) {
     const core::PrCurve* c = entry.curve;
-    texts.push_back(c ? QString("%1  AUC %2  AP %3  (%4 pts, %5 peduncle)")
-                            .arg(QString::fromStdString(entry.name))
-                            .arg(c->aucPr, 0, 'f', 3)
-                            .arg(c->averagePrecision, 0, 'f', 3)
-                            .arg(c->points)
-                            .arg(c->positives)
+    texts.push_back(c ? QString::fromStdString(prLegendText(entry.name, *c)) +
+                            QString("  (%1 pts, %2 peduncle)").arg(c->points).arg(c->positives)
                       : QString::fromStdString(entry.name));
   }
   int textWidth = 0;

@@ -34,4 +34,8 @@ core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSp
 /// Colour of series `index` in charts (shared with the GUI's Qt Charts views).
 std::array<int, 3> seriesColour(std::size_t index);
 
+/// A curve's legend entry in every chart: "<name>  AUC 0.812  AP 0.790" (trapezoidal area and
+/// average precision, three decimals).
+std::string prLegendText(const std::string& name, const core::PrCurve& curve);
+
 }  // namespace peduncle::ui
