@@ -2,7 +2,7 @@
 
 set(CMAKE_AUTOMOC ON)
 set(CMAKE_AUTORCC ON)
-find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Concurrent OpenGL)
+find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Concurrent OpenGL Charts)
 find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 RenderingCore
                                        InteractionStyle CommonCore CommonDataModel IOImage)
 
@@ -22,10 +22,12 @@ add_library(peduncle_ui
   include/peduncle/ui/CloudListPanel.h
   include/peduncle/ui/LabelDocument.h
   include/peduncle/ui/LabelPanel.h
+  include/peduncle/ui/PrChartView.h
   src/PointPolyData.h
   src/CloudListPanel.cpp
   src/LabelDocument.cpp
   src/LabelPanel.cpp
+  src/PrChartView.cpp
   src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp
@@ -34,7 +36,8 @@ add_library(peduncle_ui
 )
 target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(peduncle_ui
-  PUBLIC peduncle_core peduncle_plot Qt5::Widgets VTK::GUISupportQt VTK::RenderingCore
+  PUBLIC peduncle_core peduncle_plot Qt5::Widgets Qt5::Charts VTK::GUISupportQt
+         VTK::RenderingCore
   PRIVATE peduncle_warnings Qt5::Concurrent VTK::RenderingOpenGL2 VTK::InteractionStyle
           VTK::CommonCore VTK::CommonDataModel VTK::IOImage)
 vtk_module_autoinit(TARGETS peduncle_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle
