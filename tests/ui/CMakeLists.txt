@@ -20,3 +20,11 @@ vtk_module_autoinit(TARGETS peduncle_ui_labelling_tests MODULES VTK::RenderingOp
 add_test(NAME ui.Labelling COMMAND peduncle_ui_labelling_tests)
 set_tests_properties(ui.Labelling PROPERTIES LABELS ui TIMEOUT 600
                      ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+
+find_package(Qt5 5.15 REQUIRED COMPONENTS Charts)
+add_executable(peduncle_ui_chart_tests PrChartViewTest.cpp)
+target_link_libraries(peduncle_ui_chart_tests PRIVATE peduncle_ui peduncle_warnings Qt5::Test
+                                                      Qt5::Charts)
+add_test(NAME ui.PrChart COMMAND peduncle_ui_chart_tests)
+set_tests_properties(ui.PrChart PROPERTIES LABELS ui TIMEOUT 300
+                     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
