@@ -1,5 +1,6 @@
 # Fails configuration when Qt or a VTK rendering/GUI module reaches peduncle_core's link graph.
-# PCL's libraries may bring VTK's I/O and data-model modules; those are allowed.
+# PCL's libraries may bring VTK's I/O and data-model modules; those are allowed. Also fails when
+# pcl_ml does (see below).
 
 function(_peduncle_collect_links target out_var)
   set(seen ${${out_var}})
@@ -52,6 +53,19 @@ function(peduncle_check_core_dependencies target)
   if(forbidden)
     message(FATAL_ERROR "${target} must stay free of Qt and of VTK rendering/GUI modules, "
                         "but its link graph reaches: ${forbidden}")
+  endif()
+  # libpcl_ml (pulled in by pcl_segmentation, among others) carries its own copy of libsvm:
+  # its svm_* symbols would shadow libsvm's and crash training. Instantiate PCL templates from
+  # their impl headers instead of linking those libraries.
+  set(shadowing "")
+  foreach(dep IN LISTS all)
+    if(dep MATCHES "^(peduncle_)?pcl_ml$" OR dep MATCHES "(^|/)libpcl_ml")
+      list(APPEND shadowing ${dep})
+    endif()
+  endforeach()
+  if(shadowing)
+    message(FATAL_ERROR "${target} must not link pcl_ml (its bundled libsvm shadows libsvm), "
+                        "but its link graph reaches: ${shadowing}")
   endif()
   message(STATUS "${target}: no Qt or VTK rendering/GUI module in its link graph")
 endfunction()
