@@ -26,6 +26,7 @@ add_library(peduncle_core
   src/PcdFormat.cpp
   src/PlyFormat.cpp
   src/RegionGrow.cpp
+  src/Review.cpp
   src/RbfKernelAvx2.cpp
   src/ScreenSelector.cpp
   src/RbfKernelGeneric.cpp

@@ -13,6 +13,7 @@ add_executable(peduncle_core_tests
   PclInteropTest.cpp
   PreprocessTest.cpp
   RegionGrowTest.cpp
+  ReviewTest.cpp
   ScreenSelectorTest.cpp
   SynthTest.cpp
   TuneTest.cpp
