@@ -20,6 +20,7 @@ add_library(peduncle_core
   src/LabelMap.cpp
   src/LabelSchema.cpp
   src/LabelSidecar.cpp
+  src/LiveTrainer.cpp
   src/MappedFile.cpp
   src/NamedConfig.cpp
   src/Model.cpp

@@ -6,6 +6,7 @@ add_executable(peduncle_core_tests
   LabelHistoryTest.cpp
   LabelSchemaTest.cpp
   LabelSidecarTest.cpp
+  LiveTrainerTest.cpp
   BatchPredictorTest.cpp
   EvaluateTest.cpp
   FeaturesTest.cpp
