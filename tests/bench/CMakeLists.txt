@@ -13,6 +13,9 @@ target_link_libraries(peduncle_bench_load PRIVATE peduncle_core peduncle_bench_s
 add_executable(peduncle_bench_predict PredictBench.cpp)
 target_link_libraries(peduncle_bench_predict PRIVATE peduncle_core peduncle_bench_support
                                                      peduncle_warnings OpenMP::OpenMP_CXX)
+add_executable(peduncle_bench_live LiveBench.cpp)
+target_link_libraries(peduncle_bench_live PRIVATE peduncle_core peduncle_bench_support
+                                                  peduncle_warnings OpenMP::OpenMP_CXX)
 add_executable(peduncle_bench_features FeaturesBench.cpp)
 target_link_libraries(peduncle_bench_features PRIVATE peduncle_core peduncle_bench_support
                                                       peduncle_warnings)
