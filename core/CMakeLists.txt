@@ -21,12 +21,14 @@ add_library(peduncle_core
   src/LabelMap.cpp
   src/LabelSchema.cpp
   src/LabelSidecar.cpp
+  src/LiveTrainer.cpp
   src/MappedFile.cpp
   src/NamedConfig.cpp
   src/Model.cpp
   src/PcdFormat.cpp
   src/PlyFormat.cpp
   src/RegionGrow.cpp
+  src/Review.cpp
   src/RbfKernelAvx2.cpp
   src/ScreenSelector.cpp
   src/RbfKernelGeneric.cpp

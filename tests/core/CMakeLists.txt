@@ -6,6 +6,7 @@ add_executable(peduncle_core_tests
   LabelHistoryTest.cpp
   LabelSchemaTest.cpp
   LabelSidecarTest.cpp
+  LiveTrainerTest.cpp
   BatchPredictorTest.cpp
   DetectorTest.cpp
   EvaluateTest.cpp
@@ -14,6 +15,7 @@ add_executable(peduncle_core_tests
   PclInteropTest.cpp
   PreprocessTest.cpp
   RegionGrowTest.cpp
+  ReviewTest.cpp
   ScreenSelectorTest.cpp
   SynthTest.cpp
   TuneTest.cpp
