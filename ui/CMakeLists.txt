@@ -23,11 +23,20 @@ add_library(peduncle_ui
   include/peduncle/ui/LabelDocument.h
   include/peduncle/ui/LabelPanel.h
   include/peduncle/ui/PrChartView.h
+  include/peduncle/ui/DetectorController.h
+  include/peduncle/ui/TrainPanel.h
+  include/peduncle/ui/ReviewPanel.h
   src/PointPolyData.h
   src/CloudListPanel.cpp
   src/LabelDocument.cpp
   src/LabelPanel.cpp
   src/PrChartView.cpp
+  src/Background.h
+  src/Swatch.h
+  src/DetectorController.cpp
+  src/TrainPanel.cpp
+  src/ReviewPanel.cpp
+  src/MainWindowDetector.cpp
   src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp

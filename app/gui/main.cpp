@@ -33,8 +33,11 @@ int main(int argc, char** argv) {
                              "Dataset manifest: lists its clouds and opens the first (or, with "
                              "--contact-sheet, renders them).",
                              "MANIFEST");
+  QCommandLineOption model("model", "Model file: loaded at start, the open cloud is scored.",
+                           "MODEL");
   parser.addOption(contactSheet);
   parser.addOption(dataset);
+  parser.addOption(model);
   parser.process(app);
 
   if (parser.isSet(contactSheet)) {
@@ -66,6 +69,8 @@ int main(int argc, char** argv) {
     window.openDataset(parser.value(dataset));  // a bad manifest gets a dialog
   if (!clouds.isEmpty())
     window.openFiles(clouds);
+  if (parser.isSet(model))
+    window.openModel(parser.value(model));  // scores the cloud once it is loaded
   window.checkRecovery();
   return QApplication::exec();
 }

@@ -28,3 +28,14 @@ target_link_libraries(peduncle_ui_chart_tests PRIVATE peduncle_ui peduncle_warni
 add_test(NAME ui.PrChart COMMAND peduncle_ui_chart_tests)
 set_tests_properties(ui.PrChart PROPERTIES LABELS ui TIMEOUT 300
                      ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+
+add_executable(peduncle_ui_train_review_tests TrainReviewTest.cpp)
+target_link_libraries(peduncle_ui_train_review_tests PRIVATE peduncle_ui peduncle_test_support
+                                                             peduncle_warnings Qt5::Test GTest::gtest)
+target_compile_definitions(peduncle_ui_train_review_tests
+                           PRIVATE PEDUNCLE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
+vtk_module_autoinit(TARGETS peduncle_ui_train_review_tests MODULES VTK::RenderingOpenGL2
+                                                                   VTK::InteractionStyle)
+add_test(NAME ui.TrainReview COMMAND peduncle_ui_train_review_tests)
+set_tests_properties(ui.TrainReview PROPERTIES LABELS ui TIMEOUT 900
+                     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")

@@ -5,6 +5,7 @@
 #include <QPointer>
 #include <QtConcurrent/QtConcurrent>
 
+#include "Background.h"
 #include "peduncle/core/LabelSidecar.h"
 
 namespace peduncle::ui {
@@ -71,19 +72,8 @@ void CloudLoadJob::start(const QString& path) {
   running->path = path;
   QPointer<CloudLoadJob> self(this);
   std::weak_ptr<Running> weak = running;
-  // The sink runs on the worker: it only posts to the GUI thread.
-  running->progress = std::make_shared<core::Progress>([self](double f, const std::string& m) {
-    const QString message = QString::fromStdString(m);
-    if (!self)
-      return;
-    QMetaObject::invokeMethod(
-        self.data(),
-        [self, f, message] {
-          if (self)
-            emit self->progress(f, message);
-        },
-        Qt::QueuedConnection);
-  });
+  running->progress = detail::postingProgress(
+      this, [this](double f, const QString& message) { emit progress(f, message); });
   auto progress = running->progress;
   m_running = running;
   running->future = QtConcurrent::run([self, weak, path, progress] {

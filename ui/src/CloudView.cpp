@@ -22,6 +22,7 @@
 #include <QTimer>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "PointPolyData.h"
 #include "peduncle/core/LabelSchema.h"
@@ -157,8 +158,10 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   m_actor->SetVisibility(n > 0);
   m_hovered = -1;
   m_selectorDirty = true;
+  m_scoreOverlay.clear();
+  m_outcomes.clear();
   updateScoreRange();
-  if (m_mode == ColourMode::Score && !(m_cloud && m_cloud->hasScores()))
+  if ((m_mode == ColourMode::Score && !hasScores()) || m_mode == ColourMode::Outcome)
     m_mode = ColourMode::Rgb;
   rebuildVisibility();
   refreshColours();
@@ -227,15 +230,73 @@ void CloudView::rebuildVisibility() {
   m_polyData->Modified();
 }
 
+bool CloudView::hasScores() const {
+  return !m_scoreOverlay.empty() || (m_cloud && m_cloud->hasScores());
+}
+
+void CloudView::setScoreOverlay(std::vector<float> scores) {
+  m_scoreOverlay = std::move(scores);
+  if (m_cloud && !m_scoreOverlay.empty() && m_scoreOverlay.size() != m_cloud->size())
+    m_scoreOverlay.clear();
+  updateScoreRange();
+  if (m_mode == ColourMode::Score)
+    refreshColours();
+}
+
+void CloudView::setOutcomes(std::vector<uint8_t> outcomes) {
+  m_outcomes = std::move(outcomes);
+  if (m_mode == ColourMode::Outcome)
+    refreshColours();
+}
+
+void CloudView::setOutcomeShown(uint8_t code, bool shown) {
+  m_outcomeShown[code & 7] = shown;
+  if (m_mode == ColourMode::Outcome)
+    refreshColours();
+}
+
+core::Rgb CloudView::outcomeColour(uint8_t code) {
+  switch (code) {
+    case kTruePositive:
+      return {40, 210, 90};
+    case kFalsePositive:
+      return {255, 50, 210};
+    case kFalseNegative:
+      return {255, 160, 0};
+    case kTrueNegative:
+      return {60, 100, 170};
+    default:
+      return {128, 128, 128};
+  }
+}
+
+void CloudView::flyTo(const Eigen::AlignedBox3f& box) {
+  if (box.isEmpty())
+    return;
+  vtkCamera* camera = m_renderer->GetActiveCamera();
+  const Eigen::Vector3d centre = box.center().cast<double>();
+  const double radius = std::max(0.01, 0.5 * double(box.diagonal().norm()));
+  const double angle = camera->GetViewAngle() * 3.14159265358979 / 180.0;
+  const double distance = 2.0 * radius / std::tan(0.5 * angle);
+  const Eigen::Vector3d from = centre - distance * cameraDirection();
+  camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
+  camera->SetPosition(from.x(), from.y(), from.z());
+  m_renderer->ResetCameraClippingRange();
+  scheduleRender();
+}
+
 void CloudView::updateScoreRange() {
   m_scoreLow = -1.0f;
   m_scoreHigh = 1.0f;
-  if (!m_cloud || !m_cloud->hasScores())
+  const std::vector<float>* source = !m_scoreOverlay.empty()           ? &m_scoreOverlay
+                                     : m_cloud && m_cloud->hasScores() ? &m_cloud->scores()
+                                                                       : nullptr;
+  if (!source)
     return;
   // Symmetric around the decision boundary, at the 98th percentile of |score|.
   std::vector<float> magnitude;
-  magnitude.reserve(m_cloud->size());
-  for (float s : m_cloud->scores())
+  magnitude.reserve(source->size());
+  for (float s : *source)
     if (std::isfinite(s))
       magnitude.push_back(std::abs(s));
   if (magnitude.empty())
@@ -268,10 +329,20 @@ core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
       return out;
     }
     case ColourMode::Score: {
-      if (!m_cloud->hasScores())
-        return rgb;
-      const float s = m_cloud->scores()[i];
+      const float s = !m_scoreOverlay.empty() ? m_scoreOverlay[i]
+                      : m_cloud->hasScores()  ? m_cloud->scores()[i]
+                                              : std::numeric_limits<float>::quiet_NaN();
+      if (!std::isfinite(s))
+        return {static_cast<uint8_t>(rgb[0] / 3), static_cast<uint8_t>(rgb[1] / 3),
+                static_cast<uint8_t>(rgb[2] / 3)};
       return divergingColour(s / m_scoreHigh);
+    }
+    case ColourMode::Outcome: {
+      const uint8_t code = i < m_outcomes.size() ? m_outcomes[i] : uint8_t(kOutcomeNone);
+      if (code == kOutcomeNone || !m_outcomeShown[code & 7])
+        return {static_cast<uint8_t>(rgb[0] / 3), static_cast<uint8_t>(rgb[1] / 3),
+                static_cast<uint8_t>(rgb[2] / 3)};
+      return outcomeColour(code);
     }
   }
   return rgb;

@@ -15,17 +15,10 @@
 #include <QToolButton>
 #include <QVBoxLayout>
 
+#include "Swatch.h"
 #include "peduncle/core/LabelSchema.h"
 
 namespace peduncle::ui {
-
-namespace {
-QIcon swatch(const core::Rgb& c) {
-  QPixmap p(14, 14);
-  p.fill(QColor(c[0], c[1], c[2]));
-  return QIcon(p);
-}
-}  // namespace
 
 LabelPanel::LabelPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
@@ -44,7 +37,7 @@ LabelPanel::LabelPanel(QWidget* parent) : QWidget(parent) {
     button->setText(c.id == core::kUnlabelled
                         ? QString("%1  Eraser (%2)").arg(QString::fromStdString(c.key), name)
                         : QString("%1  %2").arg(QString::fromStdString(c.key), name));
-    button->setIcon(swatch(c.colour));
+    button->setIcon(detail::swatch(c.colour));
     button->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
     button->setCheckable(true);
     button->setObjectName(QString("paint_%1").arg(QString::fromStdString(c.name)));

@@ -28,11 +28,15 @@
 #include "peduncle/core/Dataset.h"
 #include "peduncle/core/LabelSchema.h"
 #include "peduncle/core/LabelSidecar.h"
+#include "peduncle/core/LiveTrainer.h"
 #include "peduncle/core/RegionGrow.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
+#include "peduncle/ui/DetectorController.h"
 #include "peduncle/ui/LabelDocument.h"
 #include "peduncle/ui/LabelPanel.h"
+#include "peduncle/ui/ReviewPanel.h"
+#include "peduncle/ui/TrainPanel.h"
 
 namespace peduncle::ui {
 
@@ -66,6 +70,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(m_view, &CloudView::seedPicked, this, &MainWindow::growFrom);
 
   buildDocks();
+  buildDetectorDocks();
   buildMenus();
   buildStatusBar();
 
@@ -178,21 +183,25 @@ void MainWindow::buildMenus() {
   m_colourOverlay = viewMenu->addAction("Labels &over RGB");
   m_colourLabels = viewMenu->addAction("Colour by &label");
   m_colourScore = viewMenu->addAction("Colour by &score");
+  m_colourOutcome = viewMenu->addAction("Colour by o&utcome (TP/FP/FN/TN)");
   const std::pair<QAction*, ColourMode> modes[] = {{m_colourRgb, ColourMode::Rgb},
                                                    {m_colourOverlay, ColourMode::LabelsOverRgb},
                                                    {m_colourLabels, ColourMode::Labels},
-                                                   {m_colourScore, ColourMode::Score}};
+                                                   {m_colourScore, ColourMode::Score},
+                                                   {m_colourOutcome, ColourMode::Outcome}};
   for (const auto& [action, mode] : modes) {
     action->setCheckable(true);
     m_colourGroup->addAction(action);
     const ColourMode m = mode;
     connect(action, &QAction::triggered, this, [this, m] {
       m_view->setColourMode(m);
-      if (m != ColourMode::Score)
+      if (m != ColourMode::Score && m != ColourMode::Outcome)
         QSettings().setValue("view/colourMode", static_cast<int>(m));
     });
   }
   m_colourScore->setEnabled(false);
+  m_colourOutcome->setEnabled(false);
+  m_colourOutcome->setShortcut(QKeySequence("Shift+O"));
   m_colourRgb->setShortcut(QKeySequence("C"));
   m_colourLabels->setShortcut(QKeySequence("Shift+C"));
   m_colourOverlay->setShortcut(QKeySequence("O"));
@@ -274,6 +283,13 @@ void MainWindow::buildMenus() {
     m_labelPanel->setPaintThrough(!m_labelPanel->paintThrough());
   });
   through->setShortcut(QKeySequence("X"));
+  tools->addSeparator();
+  QAction* nextCluster =
+      tools->addAction("Next review cluster", this, [this] { m_reviewPanel->stepCluster(1); });
+  nextCluster->setShortcut(QKeySequence("."));
+  QAction* previousCluster =
+      tools->addAction("Previous review cluster", this, [this] { m_reviewPanel->stepCluster(-1); });
+  previousCluster->setShortcut(QKeySequence(","));
   QAction* applyGrow = tools->addAction("Apply region", this, &MainWindow::applyRegion);
   applyGrow->setShortcuts({QKeySequence(Qt::Key_Return), QKeySequence(Qt::Key_Enter)});
 
@@ -283,6 +299,7 @@ void MainWindow::buildMenus() {
   bar->addAction(m_colourOverlay);
   bar->addAction(m_colourLabels);
   bar->addAction(m_colourScore);
+  bar->addAction(m_colourOutcome);
   bar->addAction(reset);
   bar->addAction(m_edl);
   bar->addWidget(new QLabel(" Point size "));
@@ -414,6 +431,12 @@ bool MainWindow::openDataset(const QString& manifestPath) {
   m_cloudList->clear();
   m_cloudList->addEntries(entries);
   m_datasetPath = manifestPath;
+  m_dataset = std::make_shared<core::Dataset>(std::move(dataset).value());
+  QStringList splits;
+  for (const auto& name : m_dataset->splitNames())
+    splits << QString::fromStdString(name);
+  m_trainPanel->setSplits(splits);
+  m_reviewPanel->setDatasetAvailable(true);
   if (!entries.empty())
     openFile(entries.front().path);
   return true;
@@ -447,8 +470,15 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
   // The view shares the cloud itself; the LoadedCloud keeps it alive.
   m_view->setCloud(std::shared_ptr<const core::LabeledCloud>(loaded, &loaded->cloud));
+  // A new cloud: the previous one's scores, outcomes and live features no longer apply.
+  m_scored.reset();
+  m_highlight.clear();
+  m_reviewPanel->clearOpenCloud();
+  ++m_liveGeneration;
+  m_live.reset();
   m_colourScore->setEnabled(loaded->cloud.hasScores());
-  if (!m_colourScore->isEnabled() && m_colourScore->isChecked())
+  m_colourOutcome->setEnabled(false);
+  if (m_view->colourMode() == ColourMode::Rgb)
     m_colourRgb->setChecked(true);
   addRecent(path);
   m_cloudList->setCurrent(path);
@@ -486,6 +516,9 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   updateEditActions();
   if (m_view->tool() == Tool::RegionGrow)
     prepareRegionGrow();
+  scoreOpenCloud();
+  if (m_trainPanel->liveMode())
+    prepareLive();
   emit cloudLoaded(path);
 }
 
@@ -524,6 +557,8 @@ void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
     autosaveNow();
   if (!m_regionPreview.empty())
     regrow();
+  m_reviewPanel->labelsChanged();
+  requestLiveRetrain();
 }
 
 void MainWindow::onHover(int64_t index) {
@@ -893,6 +928,7 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     return;
   }
   m_loader->cancel();
+  m_detector->cancelTraining();
   if (m_doc && !m_doc->isDirty())
     m_doc->removeRecovery();
   QSettings settings;

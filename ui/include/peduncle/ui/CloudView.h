@@ -24,8 +24,18 @@ class QTimer;
 namespace peduncle::ui {
 
 /// How points are coloured. LabelsOverRgb blends the class colour of labelled points over
-/// their RGB (with labelOpacity()); unlabelled points keep their RGB. Score needs scores.
-enum class ColourMode { Rgb, LabelsOverRgb, Labels, Score };
+/// their RGB (with labelOpacity()); unlabelled points keep their RGB. Score needs scores (the
+/// cloud's own, or a model's set with setScoreOverlay); Outcome shows true/false positives and
+/// negatives at the review threshold (setOutcomes).
+enum class ColourMode { Rgb, LabelsOverRgb, Labels, Score, Outcome };
+/// Per-point outcome codes for ColourMode::Outcome (values of core::Outcome).
+enum OutcomeCode : uint8_t {
+  kOutcomeNone = 0,
+  kTruePositive,
+  kFalsePositive,
+  kFalseNegative,
+  kTrueNegative
+};
 /// The active tool: with Brush, Lasso or RegionGrow the left button labels (or picks a seed),
 /// the right button rotates, the middle button pans and the wheel zooms.
 enum class Tool { Navigate, Brush, Lasso, RegionGrow };
@@ -64,6 +74,19 @@ class CloudView : public QVTKOpenGLNativeWidget {
   void showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour);
   /// Restores the normal colours of `indices` (after a preview).
   void clearPreview(const std::vector<uint32_t>& indices) { refreshColours(indices); }
+
+  /// Scores from a model for every point (NaN where the model's preprocessing dropped the
+  /// point); used by ColourMode::Score instead of the cloud's own. Empty clears.
+  void setScoreOverlay(std::vector<float> scores);
+  bool hasScores() const;
+  /// Outcome per point (OutcomeCode) for ColourMode::Outcome; `shown` switches codes on or off
+  /// (an outcome switched off shows the point's RGB, dimmed).
+  void setOutcomes(std::vector<uint8_t> outcomes);
+  void setOutcomeShown(uint8_t code, bool shown);
+  bool isOutcomeShown(uint8_t code) const { return m_outcomeShown[code & 7]; }
+  static core::Rgb outcomeColour(uint8_t code);
+  /// Flies the camera to show `box` (a cluster) from the current direction.
+  void flyTo(const Eigen::AlignedBox3f& box);
 
   float pointSize() const { return m_pointSize; }
   void setPointSize(float size);
@@ -155,6 +178,9 @@ class CloudView : public QVTKOpenGLNativeWidget {
   float m_opacity = 0.6f;
   float m_pointSize = 2.0f;
   float m_scoreLow = -1.0f, m_scoreHigh = 1.0f;
+  std::vector<float> m_scoreOverlay;
+  std::vector<uint8_t> m_outcomes;
+  bool m_outcomeShown[8] = {true, true, true, true, true, true, true, true};
   std::set<uint32_t> m_hidden;
   std::vector<uint8_t> m_shown;  ///< per point when a class is hidden, else empty
   bool m_edl = false;

@@ -21,14 +21,20 @@ class QTimer;
 
 namespace peduncle::core {
 class RegionGrower;
-}
+class LiveTrainer;
+struct Dataset;
+struct ScoredCloud;
+}  // namespace peduncle::core
 
 namespace peduncle::ui {
 
 class CloudListPanel;
 class CloudView;
+class DetectorController;
 class LabelDocument;
 class LabelPanel;
+class ReviewPanel;
+class TrainPanel;
 enum class Tool;
 
 /// Peduncle Studio's main window: the 3D view of the open cloud, the clouds of the session or
@@ -72,7 +78,24 @@ class MainWindow : public QMainWindow {
   const std::vector<uint32_t>& regionPreview() const { return m_regionPreview; }
   void applyRegion();
 
+  // Train, tune and review (MainWindowDetector.cpp).
+  DetectorController* detector() const { return m_detector; }
+  TrainPanel* trainPanel() const { return m_trainPanel; }
+  ReviewPanel* reviewPanel() const { return m_reviewPanel; }
+  /// Loads a model file (dialog on error) and scores the open cloud with it.
+  bool openModel(const QString& path);
+  /// Trains with the train panel's settings and source (same as its Train button).
+  void startTraining();
+  /// Evaluates the model on the review panel's evaluation set (same as its Evaluate button).
+  void startEvaluation();
+  /// The open dataset (null when none).
+  const core::Dataset* dataset() const { return m_dataset.get(); }
+
  signals:
+  /// The open cloud was scored by the current model (its scores are in the view and review).
+  void cloudScored();
+  void evaluationShown();
+  void liveScored(const QString& message);
   void cloudLoaded(const QString& path);
   void loadFailed(const QString& path, const QString& message);
   void regionGrowReady();
@@ -112,6 +135,16 @@ class MainWindow : public QMainWindow {
   void growFrom(uint32_t seed);
   void regrow();
   void cancelRegion();
+  void buildDetectorDocks();
+  void onTrained(const QString& summary);
+  void onScored(std::shared_ptr<const core::ScoredCloud> scored);
+  void scoreOpenCloud();
+  void requestLiveRetrain();
+  void runLiveRetrain();
+  void prepareLive();
+  void exportScored();
+  void exportPrCsv();
+  void exportChartPng();
 
   CloudView* m_view = nullptr;
   CloudLoadJob* m_loader = nullptr;
@@ -153,6 +186,21 @@ class MainWindow : public QMainWindow {
   QTimer* m_autosaveTimer = nullptr;
   QTimer* m_countsTimer = nullptr;
   int m_autosaveStrokes = 10;
+
+  DetectorController* m_detector = nullptr;
+  TrainPanel* m_trainPanel = nullptr;
+  ReviewPanel* m_reviewPanel = nullptr;
+  QAction* m_colourOutcome = nullptr;
+  std::shared_ptr<core::Dataset> m_dataset;
+  std::shared_ptr<const core::ScoredCloud> m_scored;
+  std::vector<uint32_t> m_highlight;
+  // Live mode: features of the open cloud once, then retrain + re-score after strokes.
+  std::shared_ptr<core::LiveTrainer> m_live;
+  uint64_t m_liveGeneration = 0;
+  bool m_liveBuilding = false;
+  bool m_liveRunning = false;
+  bool m_livePending = false;
+  QTimer* m_liveTimer = nullptr;
 };
 
 }  // namespace peduncle::ui

@@ -1,0 +1,300 @@
+#include "peduncle/ui/DetectorController.h"
+
+#include <QFileInfo>
+#include <chrono>
+#include <random>
+
+#include "Background.h"
+#include "peduncle/core/BatchPredictor.h"
+#include "peduncle/core/LabelSchema.h"
+#include "peduncle/ui/CloudLoadJob.h"
+
+namespace peduncle::ui {
+
+namespace {
+
+struct TrainOutcome {
+  std::shared_ptr<core::Model> model;
+  QString summary;
+  QString error;
+};
+
+/// Holds out a stratified 25 % of each cloud's labelled points (their labels set to 0 for the
+/// fit) and returns the held-out (cloud, point) pairs with their true labels.
+std::vector<std::vector<std::pair<uint32_t, uint32_t>>> holdOut(
+    std::vector<core::PreparedCloud>& clouds) {
+  std::mt19937 rng(1);
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> held(clouds.size());
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    auto& labels = clouds[c].cloud.labels();
+    for (const bool positive : {true, false}) {
+      std::vector<uint32_t> idx;
+      for (std::size_t i = 0; i < labels.size(); ++i)
+        if (labels[i] != core::kUnlabelled && (labels[i] == core::kPeduncle) == positive)
+          idx.push_back(static_cast<uint32_t>(i));
+      std::shuffle(idx.begin(), idx.end(), rng);
+      for (std::size_t k = 0; k < idx.size() / 4; ++k) {
+        held[c].emplace_back(idx[k], labels[idx[k]]);
+        labels[idx[k]] = core::kUnlabelled;
+      }
+    }
+  }
+  return held;
+}
+
+TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs,
+                       const core::DetectorConfig& config,
+                       const std::vector<core::EvaluationInput>& validation,
+                       core::Progress* progress) {
+  TrainOutcome out;
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<core::PreparedCloud> prepared;
+  for (std::size_t c = 0; c < inputs.size(); ++c) {
+    core::SubProgress sub(progress, 0.6 * double(c) / double(inputs.size()),
+                          0.6 * double(c + 1) / double(inputs.size()));
+    const auto& in = inputs[c];
+    core::Result<core::PreparedCloud> p = core::Error{};
+    if (in.cloud) {
+      p = core::prepareCloud(*in.cloud, in.name.toStdString(), config.preprocess, config.features,
+                             sub.get());
+    } else {
+      auto loaded = readCloudAndSidecar(in.path, nullptr, nullptr);
+      if (!loaded.ok()) {
+        out.error = QString::fromStdString(loaded.error().message());
+        return out;
+      }
+      p = core::prepareCloud(loaded.value().cloud, in.name.toStdString(), config.preprocess,
+                             config.features, sub.get());
+    }
+    if (progress && progress->cancelled()) {
+      out.error = "cancelled";
+      return out;
+    }
+    if (!p.ok()) {
+      out.error = QString::fromStdString(p.error().message());
+      return out;
+    }
+    prepared.push_back(std::move(p).value());
+  }
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> held;
+  if (validation.empty())
+    held = holdOut(prepared);
+  std::vector<const core::PreparedCloud*> fit;
+  for (const auto& p : prepared)
+    fit.push_back(&p);
+  core::SubProgress training(progress, 0.6, validation.empty() ? 0.95 : 0.8);
+  auto model =
+      core::trainDetector(fit, config.features, config.preprocess, config.train, training.get());
+  if (progress && progress->cancelled()) {
+    out.error = "cancelled";
+    return out;
+  }
+  if (!model.ok()) {
+    QStringList names;
+    for (const auto& in : inputs)
+      names << in.name;
+    out.error = names.join(", ") + ": " + QString::fromStdString(model.error().reason);
+    return out;
+  }
+  out.model = std::make_shared<core::Model>(std::move(model).value());
+  const core::Model& m = *out.model;
+  QString validationText;
+  if (!validation.empty()) {
+    core::SubProgress sub(progress, 0.8, 1.0);
+    auto ev = core::evaluateModel(m, validation, m.preprocess, sub.get());
+    validationText = ev.ok() ? QString("validation AUC %1 on %2 test cloud(s)")
+                                   .arg(ev.value().overall.curve.aucPr, 0, 'f', 3)
+                                   .arg(validation.size())
+                             : "no validation: " + QString::fromStdString(ev.error().reason);
+  } else {
+    core::BatchPredictor predictor(m);
+    core::LabelledScores scores;
+    for (std::size_t c = 0; c < prepared.size(); ++c) {
+      if (held[c].empty())
+        continue;
+      const auto all = predictor.decision(prepared[c].features);
+      std::vector<float> s;
+      std::vector<uint32_t> l;
+      for (const auto& [i, label] : held[c]) {
+        s.push_back(all[i]);
+        l.push_back(label);
+      }
+      scores.append(s, l);
+    }
+    auto summary = core::summarise(scores);
+    validationText = summary.ok() ? QString(
+                                        "validation AUC %1 (25 % of the labelled points held "
+                                        "out, %2 points)")
+                                        .arg(summary.value().curve.aucPr, 0, 'f', 3)
+                                        .arg(summary.value().points)
+                                  : QString("no validation (too few labelled points)");
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.summary = QString(
+                    "%1 SVM, gamma %2, C %3: %4 points (%5 peduncle) from %6 cloud(s); "
+                    "fit %7 s (total %8 s); %9 support vectors; %10")
+                    .arg(core::kernelName(m.params.kernel))
+                    .arg(m.params.gamma)
+                    .arg(m.params.C)
+                    .arg(m.training.points)
+                    .arg(m.training.positives)
+                    .arg(inputs.size())
+                    .arg(m.training.seconds, 0, 'f', 2)
+                    .arg(seconds, 0, 'f', 2)
+                    .arg(m.supportVectors())
+                    .arg(validationText);
+  return out;
+}
+
+}  // namespace
+
+DetectorController::DetectorController(QObject* parent) : QObject(parent) {
+  qRegisterMetaType<std::shared_ptr<const core::ScoredCloud>>();
+  qRegisterMetaType<std::shared_ptr<const core::ModelEvaluation>>();
+}
+
+DetectorController::~DetectorController() {
+  cancelTraining();
+  waitForJobs();
+}
+
+void DetectorController::track(QFuture<void> job) {
+  m_jobs.erase(std::remove_if(m_jobs.begin(), m_jobs.end(),
+                              [](const QFuture<void>& f) { return f.isFinished(); }),
+               m_jobs.end());
+  m_jobs.push_back(std::move(job));
+}
+
+void DetectorController::waitForJobs() {
+  for (auto& f : m_jobs)
+    f.waitForFinished();
+  m_jobs.clear();
+}
+
+QString DetectorController::modelDescription() const {
+  if (!m_model)
+    return "No model";
+  const core::Model& m = *m_model;
+  return QString("%1 SVM (gamma %2, C %3), features %4, %5 support vectors, trained on %6 points")
+      .arg(core::kernelName(m.params.kernel))
+      .arg(m.params.gamma)
+      .arg(m.params.C)
+      .arg(QString::fromStdString(m.features.toList()))
+      .arg(m.supportVectors())
+      .arg(m.training.points);
+}
+
+void DetectorController::train(std::vector<TrainInput> inputs, const core::DetectorConfig& config,
+                               std::vector<core::EvaluationInput> validation) {
+  cancelTraining();
+  m_training = true;
+  m_trainProgress =
+      detail::postingProgress(this, [this](double f, const QString& m) { emit progress(f, m); });
+  auto progressPtr = m_trainProgress;
+  track(detail::runInBackground(
+      this,
+      [inputs = std::move(inputs), config, validation = std::move(validation), progressPtr] {
+        return trainWork(inputs, config, validation, progressPtr.get());
+      },
+      [this, progressPtr](TrainOutcome outcome) {
+        if (progressPtr != m_trainProgress)
+          return;  // superseded
+        m_training = false;
+        if (!outcome.model) {
+          emit trainingFailed(outcome.error);
+          return;
+        }
+        m_model = outcome.model;
+        emit modelChanged();
+        emit trained(outcome.summary);
+      }));
+}
+
+void DetectorController::cancelTraining() {
+  if (m_trainProgress)
+    m_trainProgress->cancel();
+  if (m_training) {
+    m_training = false;
+    emit trainingFailed("cancelled");
+  }
+  m_trainProgress.reset();
+}
+
+bool DetectorController::loadModel(const QString& path, QString* error) {
+  auto model = core::Model::load(path.toStdString());
+  if (!model.ok()) {
+    if (error)
+      *error = QString::fromStdString(model.error().message());
+    return false;
+  }
+  setModel(std::make_shared<core::Model>(std::move(model).value()));
+  return true;
+}
+
+bool DetectorController::saveModel(const QString& path, QString* error) const {
+  if (!m_model) {
+    if (error)
+      *error = "no model to save: train one first";
+    return false;
+  }
+  auto st = m_model->save(path.toStdString());
+  if (!st.ok()) {
+    if (error)
+      *error = QString::fromStdString(st.error().message());
+    return false;
+  }
+  return true;
+}
+
+void DetectorController::setModel(std::shared_ptr<const core::Model> model) {
+  m_model = std::move(model);
+  emit modelChanged();
+}
+
+void DetectorController::score(std::shared_ptr<const core::LabeledCloud> cloud,
+                               const QString& name) {
+  if (!m_model || !cloud)
+    return;
+  const uint64_t generation = ++m_scoreGeneration;
+  auto model = m_model;
+  track(detail::runInBackground(
+      this,
+      [model, cloud, name] {
+        return std::make_shared<core::Result<core::ScoredCloud>>(
+            core::scoreCloud(*model, *cloud, name.toStdString()));
+      },
+      [this, generation, name](std::shared_ptr<core::Result<core::ScoredCloud>> r) {
+        if (generation != m_scoreGeneration)
+          return;
+        if (!r->ok()) {
+          emit jobFailed("Cannot score " + name, QString::fromStdString(r->error().message()));
+          return;
+        }
+        emit scored(std::make_shared<const core::ScoredCloud>(std::move(*r).value()));
+      }));
+}
+
+void DetectorController::evaluate(std::vector<core::EvaluationInput> clouds) {
+  if (!m_model)
+    return;
+  const uint64_t generation = ++m_evalGeneration;
+  auto model = m_model;
+  track(detail::runInBackground(
+      this,
+      [model, clouds = std::move(clouds)] {
+        return std::make_shared<core::Result<core::ModelEvaluation>>(
+            core::evaluateModel(*model, clouds, model->preprocess));
+      },
+      [this, generation](std::shared_ptr<core::Result<core::ModelEvaluation>> r) {
+        if (generation != m_evalGeneration)
+          return;
+        if (!r->ok()) {
+          emit jobFailed("Cannot evaluate", QString::fromStdString(r->error().message()));
+          return;
+        }
+        emit evaluated(std::make_shared<const core::ModelEvaluation>(std::move(*r).value()));
+      }));
+}
+
+}  // namespace peduncle::ui

@@ -1,0 +1,393 @@
+// MainWindow's train, review and live-mode parts: the panels, the detector jobs and what they
+// show in the 3D view. The labelling parts are in MainWindow.cpp.
+
+#include <QAction>
+#include <QActionGroup>
+#include <QDockWidget>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QSettings>
+#include <QStatusBar>
+#include <QTimer>
+#include <cmath>
+
+#include "Background.h"
+#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/Dataset.h"
+#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/LiveTrainer.h"
+#include "peduncle/ui/CloudListPanel.h"
+#include "peduncle/ui/CloudView.h"
+#include "peduncle/ui/DetectorController.h"
+#include "peduncle/ui/LabelDocument.h"
+#include "peduncle/ui/MainWindow.h"
+#include "peduncle/ui/PrChartView.h"
+#include "peduncle/ui/ReviewPanel.h"
+#include "peduncle/ui/TrainPanel.h"
+
+namespace peduncle::ui {
+
+void MainWindow::buildDetectorDocks() {
+  m_detector = new DetectorController(this);
+  auto* trainDock = new QDockWidget("Train", this);
+  trainDock->setObjectName("trainDock");
+  m_trainPanel = new TrainPanel(trainDock);
+  trainDock->setWidget(m_trainPanel);
+  addDockWidget(Qt::RightDockWidgetArea, trainDock);
+  auto* reviewDock = new QDockWidget("Review", this);
+  reviewDock->setObjectName("reviewDock");
+  m_reviewPanel = new ReviewPanel(reviewDock);
+  reviewDock->setWidget(m_reviewPanel);
+  addDockWidget(Qt::RightDockWidgetArea, reviewDock);
+  if (auto* labels = findChild<QDockWidget*>("labelsDock")) {
+    tabifyDockWidget(labels, trainDock);
+    tabifyDockWidget(trainDock, reviewDock);
+    labels->raise();
+  }
+
+  connect(m_trainPanel, &TrainPanel::trainRequested, this, &MainWindow::startTraining);
+  connect(m_trainPanel, &TrainPanel::cancelRequested, m_detector,
+          &DetectorController::cancelTraining);
+  connect(m_detector, &DetectorController::progress, m_trainPanel, &TrainPanel::setProgress);
+  connect(m_detector, &DetectorController::trained, this, &MainWindow::onTrained);
+  connect(m_detector, &DetectorController::trainingFailed, this, [this](const QString& message) {
+    m_trainPanel->setRunning(false);
+    if (message == "cancelled") {
+      m_trainPanel->setResult("Training cancelled; the previous model is kept.");
+      return;
+    }
+    m_trainPanel->setResult("Training failed: " + message);
+    showError("Cannot train", message);
+  });
+  connect(m_detector, &DetectorController::modelChanged, this,
+          [this] { m_trainPanel->setModelInfo(m_detector->modelDescription()); });
+  connect(m_detector, &DetectorController::scored, this, &MainWindow::onScored);
+  connect(m_detector, &DetectorController::evaluated, this,
+          [this](std::shared_ptr<const core::ModelEvaluation> ev) {
+            m_reviewPanel->setEvaluation(std::move(ev));
+            emit evaluationShown();
+          });
+  connect(m_detector, &DetectorController::jobFailed, this, &MainWindow::showError);
+  connect(m_trainPanel, &TrainPanel::saveModelRequested, this, [this] {
+    const QString path = QFileDialog::getSaveFileName(
+        this, "Save model", QSettings().value("lastFolder").toString() + "/model.pedmodel",
+        "Peduncle models (*.pedmodel *.model);;All files (*)");
+    if (path.isEmpty())
+      return;
+    QString error;
+    if (!m_detector->saveModel(path, &error))
+      showError("Cannot save model", error);
+    else
+      statusBar()->showMessage("Saved " + QFileInfo(path).fileName(), 5000);
+  });
+  connect(m_trainPanel, &TrainPanel::loadModelRequested, this, [this] {
+    const QString path =
+        QFileDialog::getOpenFileName(this, "Load model", QSettings().value("lastFolder").toString(),
+                                     "Peduncle models (*.pedmodel *.model);;All files (*)");
+    if (!path.isEmpty())
+      openModel(path);
+  });
+  connect(m_trainPanel, &TrainPanel::liveModeToggled, this, [this](bool on) {
+    if (on) {
+      prepareLive();
+      m_view->setColourMode(ColourMode::Score);
+      m_colourScore->setChecked(true);
+    } else {
+      ++m_liveGeneration;
+      m_live.reset();
+    }
+  });
+  m_liveTimer = new QTimer(this);
+  m_liveTimer->setSingleShot(true);
+  m_liveTimer->setInterval(300);  // debounce: a burst of strokes retrains once
+  connect(m_liveTimer, &QTimer::timeout, this, &MainWindow::runLiveRetrain);
+
+  connect(m_reviewPanel, &ReviewPanel::evaluateRequested, this, &MainWindow::startEvaluation);
+  connect(m_reviewPanel, &ReviewPanel::outcomesChanged, this,
+          [this](const std::vector<uint8_t>& codes) {
+            m_view->setOutcomes(codes);
+            if (m_colourOutcome)
+              m_colourOutcome->setEnabled(!codes.empty());
+          });
+  connect(m_reviewPanel, &ReviewPanel::outcomeShownChanged, m_view, &CloudView::setOutcomeShown);
+  connect(m_reviewPanel, &ReviewPanel::showOutcomesRequested, this, [this] {
+    if (m_colourOutcome && m_colourOutcome->isEnabled())
+      m_colourOutcome->trigger();
+  });
+  connect(m_reviewPanel, &ReviewPanel::clusterChosen, this,
+          [this](const core::OutcomeCluster& cluster) {
+            m_view->refreshColours(m_highlight);
+            m_highlight = cluster.indices;
+            m_view->flyTo(cluster.bounds);
+            m_view->showPreview(m_highlight, {255, 255, 255});
+          });
+  connect(m_reviewPanel, &ReviewPanel::relabelRequested, this,
+          [this](const std::vector<uint32_t>& indices, uint32_t label) {
+            if (m_doc)
+              m_doc->apply(indices, label);  // one undoable step
+            m_highlight.clear();
+          });
+  connect(m_reviewPanel, &ReviewPanel::exportScoredRequested, this, &MainWindow::exportScored);
+  connect(m_reviewPanel, &ReviewPanel::exportCsvRequested, this, &MainWindow::exportPrCsv);
+  connect(m_reviewPanel, &ReviewPanel::exportPngRequested, this, &MainWindow::exportChartPng);
+}
+
+bool MainWindow::openModel(const QString& path) {
+  QString error;
+  if (!m_detector->loadModel(path, &error)) {
+    showError("Cannot load model", error);
+    return false;
+  }
+  const core::Model& m = *m_detector->model();
+  core::DetectorConfig config;
+  config.features = m.features;
+  config.preprocess = m.preprocess;
+  config.train.svm = m.params;
+  config.train.standardise = m.scaling.enabled();
+  config.train.maxSamples = m.training.maxSamples;
+  m_trainPanel->setConfig(config);
+  m_trainPanel->setResult("Loaded " + QFileInfo(path).fileName());
+  statusBar()->showMessage("Model " + QFileInfo(path).fileName() + " loaded", 5000);
+  scoreOpenCloud();
+  return true;
+}
+
+void MainWindow::startTraining() {
+  const core::DetectorConfig config = m_trainPanel->config();
+  std::vector<DetectorController::TrainInput> inputs;
+  std::vector<core::EvaluationInput> validation;
+  const auto source = m_trainPanel->source();
+  if (source == TrainPanel::Source::DatasetSplit) {
+    if (!m_dataset) {
+      showError("Cannot train", "Open a dataset (File > Open Dataset) to train on a split.");
+      return;
+    }
+    const std::string split = m_trainPanel->split().toStdString();
+    auto train = m_dataset->subset(split, "train");
+    auto test = m_dataset->subset(split, "test");
+    if (!train.ok()) {
+      showError("Cannot train", QString::fromStdString(train.error().message()));
+      return;
+    }
+    for (const core::DatasetCloud* c : train.value())
+      inputs.push_back(
+          {QString::fromStdString(c->id), QString::fromStdString(c->resolvedPath), {}});
+    if (test.ok())
+      for (const core::DatasetCloud* c : test.value())
+        validation.push_back({c->resolvedPath, c->colour});
+  } else {
+    if (!m_doc) {
+      showError("Cannot train", "Open a cloud and paint some peduncle and other points first.");
+      return;
+    }
+    // A snapshot of the open cloud: painting goes on while the worker trains.
+    inputs.push_back({QFileInfo(m_doc->path()).fileName(), m_doc->path(),
+                      std::make_shared<const core::LabeledCloud>(m_doc->cloud())});
+    if (source == TrainPanel::Source::SessionClouds)
+      for (int row = 0; row < m_cloudList->count(); ++row) {
+        const QString path = m_cloudList->pathAt(row);
+        if (path != m_doc->path())
+          inputs.push_back({QFileInfo(path).fileName(), path, {}});
+      }
+  }
+  m_trainPanel->setRunning(true);
+  m_trainPanel->setResult("Training...");
+  m_detector->train(std::move(inputs), config, std::move(validation));
+}
+
+void MainWindow::onTrained(const QString& summary) {
+  m_trainPanel->setRunning(false);
+  m_trainPanel->setResult(summary);
+  statusBar()->showMessage("Trained: scoring the open cloud", 4000);
+  scoreOpenCloud();
+}
+
+void MainWindow::scoreOpenCloud() {
+  if (!m_doc || !m_detector->model())
+    return;
+  m_detector->score(std::make_shared<const core::LabeledCloud>(m_doc->cloud()),
+                    QFileInfo(m_doc->path()).fileName());
+}
+
+void MainWindow::onScored(std::shared_ptr<const core::ScoredCloud> scored) {
+  if (!m_doc || scored->sourceScores.size() != m_doc->cloud().size())
+    return;  // the cloud changed meanwhile
+  m_scored = scored;
+  m_view->setScoreOverlay(scored->sourceScores);
+  m_colourScore->setEnabled(true);
+  m_reviewPanel->setOpenCloud(
+      std::shared_ptr<const core::LabeledCloud>(m_doc->shared(), &m_doc->shared()->cloud),
+      scored->sourceScores);
+  if (m_reviewPanel->evaluationSet() == ReviewPanel::EvaluationSet::OpenCloud) {
+    // The open cloud's evaluation: its labelled points as the model's pipeline sees them.
+    core::LabelledScores labelled;
+    labelled.append(scored->scores, scored->prepared.cloud.labels());
+    auto summary = core::summarise(labelled);
+    if (summary.ok()) {
+      auto ev = std::make_shared<core::ModelEvaluation>();
+      ev->overall = std::move(summary).value();
+      ev->scores = std::move(labelled);
+      m_reviewPanel->setEvaluation(ev);
+      emit evaluationShown();
+    }
+  }
+  emit cloudScored();
+}
+
+void MainWindow::startEvaluation() {
+  if (!m_detector->model()) {
+    showError("Cannot evaluate", "Train or load a model first.");
+    return;
+  }
+  const auto set = m_reviewPanel->evaluationSet();
+  if (set == ReviewPanel::EvaluationSet::OpenCloud || !m_dataset) {
+    scoreOpenCloud();
+    return;
+  }
+  const QString by = m_reviewPanel->groupBy();
+  auto group = [&](const core::DatasetCloud& c) -> std::string {
+    if (by == "colour")
+      return c.colour;
+    if (by == "trip")
+      return "trip" + std::to_string(c.trip);
+    if (by == "cloud")
+      return c.id;
+    return {};
+  };
+  std::vector<core::EvaluationInput> inputs;
+  if (set == ReviewPanel::EvaluationSet::DatasetAll) {
+    for (const auto& c : m_dataset->clouds)
+      inputs.push_back({c.resolvedPath, group(c)});
+  } else {
+    const char* which = set == ReviewPanel::EvaluationSet::DatasetTest ? "test" : "train";
+    auto subset = m_dataset->subset(m_trainPanel->split().toStdString(), which);
+    if (!subset.ok()) {
+      showError("Cannot evaluate", QString::fromStdString(subset.error().message()));
+      return;
+    }
+    for (const core::DatasetCloud* c : subset.value())
+      inputs.push_back({c->resolvedPath, group(*c)});
+  }
+  statusBar()->showMessage(QString("Evaluating on %1 clouds...").arg(inputs.size()), 4000);
+  m_detector->evaluate(std::move(inputs));
+  scoreOpenCloud();  // the 3D view's outcomes are the open cloud's
+}
+
+// Live mode: the LiveTrainer computes the open cloud's features once (on a worker); after each
+// stroke (debounced) it retrains on the painted points and re-scores the cloud on a worker.
+// At most one retrain runs; strokes during it ask for one more.
+
+void MainWindow::prepareLive() {
+  if (!m_doc || m_live || m_liveBuilding)
+    return;
+  m_liveBuilding = true;
+  const uint64_t generation = ++m_liveGeneration;
+  auto cloud = std::make_shared<const core::LabeledCloud>(m_doc->cloud());
+  const core::DetectorConfig config = core::LiveTrainer::liveConfig(m_trainPanel->config());
+  statusBar()->showMessage("Live mode: computing features...");
+  detail::runInBackground(
+      this, [cloud, config] { return std::make_shared<core::LiveTrainer>(*cloud, config); },
+      [this, generation](std::shared_ptr<core::LiveTrainer> live) {
+        m_liveBuilding = false;
+        if (generation != m_liveGeneration || !m_trainPanel->liveMode())
+          return;
+        if (!live->ready()) {
+          showError("Live mode", QString::fromStdString(live->error()));
+          return;
+        }
+        m_live = live;
+        statusBar()->showMessage("Live mode ready", 3000);
+        runLiveRetrain();
+      });
+}
+
+void MainWindow::requestLiveRetrain() {
+  if (m_trainPanel->liveMode())
+    m_liveTimer->start();
+}
+
+void MainWindow::runLiveRetrain() {
+  if (!m_live || !m_doc)
+    return;
+  if (m_liveRunning) {
+    m_livePending = true;
+    return;
+  }
+  m_liveRunning = true;
+  m_livePending = false;
+  auto live = m_live;
+  const uint64_t generation = m_liveGeneration;
+  const std::vector<uint32_t> labels = m_doc->cloud().labels();
+  detail::runInBackground(
+      this,
+      [live, labels] { return std::make_shared<core::LiveTrainer::Result>(live->retrain(labels)); },
+      [this, generation](std::shared_ptr<core::LiveTrainer::Result> r) {
+        m_liveRunning = false;
+        if (generation != m_liveGeneration || !m_doc)
+          return;
+        const QString message = QString::fromStdString(r->message);
+        if (r->trained && r->scores.size() == m_doc->cloud().size()) {
+          m_view->setScoreOverlay(r->scores);
+          m_colourScore->setEnabled(true);
+          m_reviewPanel->setOpenCloud(
+              std::shared_ptr<const core::LabeledCloud>(m_doc->shared(), &m_doc->shared()->cloud),
+              r->scores);
+          if (r->model)
+            m_detector->setModel(r->model);
+        }
+        m_trainPanel->setResult("Live: " + message);
+        emit liveScored(message);
+        if (m_livePending)
+          runLiveRetrain();
+      });
+}
+
+void MainWindow::exportScored() {
+  if (!m_doc || !m_scored) {
+    showError("Cannot export", "Score the open cloud first (train or load a model).");
+    return;
+  }
+  const QString path = QFileDialog::getSaveFileName(this, "Export scored cloud",
+                                                    QFileInfo(m_doc->path()).path() + "/scored.ply",
+                                                    "PLY (*.ply);;PCD (*.pcd)");
+  if (path.isEmpty())
+    return;
+  core::LabeledCloud cloud = m_doc->cloud();
+  cloud.setScores(m_scored->sourceScores);
+  std::vector<uint32_t> predicted(cloud.size(), 0);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    predicted[i] = m_scored->sourceScores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
+  core::WriteOptions w;
+  w.extraFields = {{"predicted", &predicted}};
+  if (auto st = core::writeCloud(path.toStdString(), cloud, w); !st.ok())
+    showError("Cannot export", QString::fromStdString(st.error().message()));
+  else
+    statusBar()->showMessage("Wrote " + QFileInfo(path).fileName(), 5000);
+}
+
+void MainWindow::exportPrCsv() {
+  if (!m_reviewPanel->evaluation()) {
+    showError("Cannot export", "Evaluate a model first.");
+    return;
+  }
+  const QString path = QFileDialog::getSaveFileName(
+      this, "Export precision-recall CSV", QSettings().value("lastFolder").toString() + "/pr.csv",
+      "CSV (*.csv)");
+  if (path.isEmpty())
+    return;
+  if (auto st = core::writePrCsv(path.toStdString(), m_reviewPanel->evaluation()->overall.curve);
+      !st.ok())
+    showError("Cannot export", QString::fromStdString(st.error().message()));
+}
+
+void MainWindow::exportChartPng() {
+  const QString path = QFileDialog::getSaveFileName(
+      this, "Export chart", QSettings().value("lastFolder").toString() + "/pr.png", "PNG (*.png)");
+  if (path.isEmpty())
+    return;
+  QString error;
+  if (!m_reviewPanel->chart()->savePng(path, &error, QSize(1000, 750)))
+    showError("Cannot export", error);
+}
+
+}  // namespace peduncle::ui
