@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -94,6 +95,51 @@ std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
   return mean;
 }
 
+std::ptrdiff_t bestMeanIndex(const std::vector<double>& means) {
+  std::ptrdiff_t best = -1;
+  for (std::size_t c = 0; c < means.size(); ++c)
+    if (!std::isnan(means[c]) && (best < 0 || means[c] > means[static_cast<std::size_t>(best)]))
+      best = static_cast<std::ptrdiff_t>(c);
+  return best;
+}
+
+int tuneFolds(const TuneOptions& options) {
+  if (!options.validation.empty())
+    return 1;
+  return std::min<int>(std::max(2, options.folds), static_cast<int>(options.train.size()));
+}
+
+std::vector<TuneHeatmapLayout> tuneHeatmapLayouts(const std::vector<TuneCell>& cells) {
+  std::map<std::pair<int, int>, std::vector<std::size_t>> byKernel;  // (kernel, degree)
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    byKernel[{static_cast<int>(cells[c].kernel),
+              cells[c].kernel == Kernel::Poly ? cells[c].degree : 0}]
+        .push_back(c);
+  std::vector<TuneHeatmapLayout> layouts;
+  for (const auto& [key, indices] : byKernel) {
+    std::set<double> gammas, Cs;
+    for (std::size_t c : indices) {
+      gammas.insert(cells[c].gamma);
+      Cs.insert(cells[c].C);
+    }
+    TuneHeatmapLayout l;
+    l.kernel = static_cast<Kernel>(key.first);
+    l.degree = key.second;
+    l.gammas.assign(gammas.begin(), gammas.end());
+    l.Cs.assign(Cs.begin(), Cs.end());
+    l.cell.assign(l.gammas.size(), std::vector<std::ptrdiff_t>(l.Cs.size(), -1));
+    for (std::size_t c : indices) {
+      const auto row = std::distance(gammas.begin(), gammas.find(cells[c].gamma));
+      const auto col = std::distance(Cs.begin(), Cs.find(cells[c].C));
+      auto& slot = l.cell[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];
+      if (slot < 0)  // a repeated cell keeps its first index
+        slot = static_cast<std::ptrdiff_t>(c);
+    }
+    layouts.push_back(std::move(l));
+  }
+  return layouts;
+}
+
 namespace {
 
 std::string rowKey(const TuneCell& c, int fold) {
@@ -103,7 +149,9 @@ std::string rowKey(const TuneCell& c, int fold) {
   return buf;
 }
 
-std::vector<TuneRow> readRows(const std::string& csv) {
+}  // namespace
+
+std::vector<TuneRow> readTuneCsv(const std::string& csv) {
   std::vector<TuneRow> rows;
   std::ifstream in(csv);
   std::string line;
@@ -142,7 +190,7 @@ std::vector<TuneRow> readRows(const std::string& csv) {
   return rows;
 }
 
-Status writeRows(const std::string& csv, const std::vector<TuneRow>& rows) {
+Status writeTuneCsv(const std::string& csv, const std::vector<TuneRow>& rows) {
   return writeFileAtomically(csv, [&](std::ostream& out) -> std::string {
     out << "kernel,gamma,C,degree,fold,auc_pr,average_precision,fit_seconds,support_vectors\n";
     char buf[256];
@@ -156,6 +204,8 @@ Status writeRows(const std::string& csv, const std::vector<TuneRow>& rows) {
     return {};
   });
 }
+
+namespace {
 
 TrainOptions trainOptionsFor(const TuneCell& c, const TuneOptions& o) {
   TrainOptions t;
@@ -228,13 +278,15 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   const bool fixedValidation = !o.validation.empty();
   if (!fixedValidation && o.train.size() < 2)
     return Error{"", "cross-validation grouped by cloud needs at least 2 clouds"};
-  const int folds =
-      fixedValidation ? 1 : std::min<int>(std::max(2, o.folds), static_cast<int>(o.train.size()));
+  const int folds = tuneFolds(o);
   std::error_code ec;
-  const std::string cacheDir = o.outDir + "/cache";
-  fs::create_directories(cacheDir, ec);
+  const std::string cacheDir = o.cacheDir.empty() ? o.outDir + "/cache" : o.cacheDir;
+  fs::create_directories(o.outDir, ec);
   if (ec)
     return Error{o.outDir, "cannot create the output folder: " + ec.message()};
+  fs::create_directories(cacheDir, ec);
+  if (ec)
+    return Error{cacheDir, "cannot create the feature cache folder: " + ec.message()};
 
   // Features, once per cloud (cached on disk).
   std::vector<TuneCloud> all = o.train;
@@ -255,7 +307,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   const std::string csv = o.outDir + "/tune.csv";
   TuneResult result;
   std::map<std::string, TuneRow> done;
-  for (const auto& r : readRows(csv))
+  for (const auto& r : readTuneCsv(csv))
     done[rowKey(r.cell, r.fold)] = r;
   struct Task {
     std::size_t cell;
@@ -324,7 +376,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
       {
         std::lock_guard<std::mutex> lock(mutex);
         rows.push_back(row);
-        writeRows(csv, rows);
+        writeTuneCsv(csv, rows);
       }
       if (onRow)
         onRow(row);
@@ -344,7 +396,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   if (!firstError.empty())
     return Error{"", firstError};
   if (isCancelled(progress)) {
-    writeRows(csv, rows);  // keep the finished cells
+    writeTuneCsv(csv, rows);  // keep the finished cells
     return Error{"", "cancelled"};
   }
   // Rows in grid order, so the CSV reads the same however the threads finished.
@@ -355,14 +407,11 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
         if (r.cell == c && r.fold == f)
           ordered.push_back(r);
   result.rows = ordered;
-  if (auto st = writeRows(csv, ordered); !st.ok())
+  if (auto st = writeTuneCsv(csv, ordered); !st.ok())
     return st.error();
 
   const auto means = meanAucPerCell(o.cells, ordered);
-  std::size_t best = 0;
-  for (std::size_t c = 1; c < means.size(); ++c)
-    if (means[c] > means[best])
-      best = c;
+  const auto best = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, bestMeanIndex(means)));
   result.best = o.cells[best];
   result.bestMeanAucPr = means[best];
   double ap = 0;

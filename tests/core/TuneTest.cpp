@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -60,6 +61,106 @@ TEST(TuneGrid, GroupedFoldsKeepEachCloudInOneFold) {
       EXPECT_EQ(used.size(), std::min<std::size_t>(clouds, static_cast<std::size_t>(folds)));
       EXPECT_EQ(f, core::groupedFolds(clouds, folds, 7));  // deterministic
     }
+}
+
+TEST(TuneGrid, FoldsAreClampedToTheClouds) {
+  core::TuneOptions o;
+  o.train.resize(5);
+  o.folds = 3;
+  EXPECT_EQ(core::tuneFolds(o), 3);
+  o.folds = 1;
+  EXPECT_EQ(core::tuneFolds(o), 2);
+  o.folds = 9;
+  EXPECT_EQ(core::tuneFolds(o), 5);
+  o.validation.resize(1);
+  EXPECT_EQ(core::tuneFolds(o), 1);
+}
+
+TEST(TuneGrid, BestMeanIsTheFirstHighestAndSkipsUnfinished) {
+  const double nan = std::nan("");
+  EXPECT_EQ(core::bestMeanIndex({nan, 0.5, 0.7, 0.7, 0.1}), 2);
+  EXPECT_EQ(core::bestMeanIndex({0.2, nan}), 0);
+  EXPECT_EQ(core::bestMeanIndex({nan, nan}), -1);
+  EXPECT_EQ(core::bestMeanIndex({}), -1);
+}
+
+TEST(TuneGrid, HeatmapLayoutsGroupByKernelWithSortedAxes) {
+  const auto cells = core::customGrid({core::Kernel::Rbf, core::Kernel::Linear, core::Kernel::Poly},
+                                      {0.1, 0.01}, {10, 1, 100}, {2, 3});
+  const auto layouts = core::tuneHeatmapLayouts(cells);
+  ASSERT_EQ(layouts.size(), 4u);  // linear, poly 2, poly 3, rbf
+  EXPECT_EQ(layouts[0].kernel, core::Kernel::Linear);
+  EXPECT_EQ(layouts[1].kernel, core::Kernel::Poly);
+  EXPECT_EQ(layouts[1].degree, 2);
+  EXPECT_EQ(layouts[2].degree, 3);
+  EXPECT_EQ(layouts[3].kernel, core::Kernel::Rbf);
+  EXPECT_EQ(layouts[3].degree, 0);
+  EXPECT_EQ(layouts[0].gammas, std::vector<double>({0.0}));
+  EXPECT_EQ(layouts[3].gammas, std::vector<double>({0.01, 0.1}));
+  EXPECT_EQ(layouts[3].Cs, std::vector<double>({1, 10, 100}));
+  std::set<std::ptrdiff_t> seen;
+  for (const auto& l : layouts) {
+    ASSERT_EQ(l.cell.size(), l.gammas.size());
+    for (std::size_t r = 0; r < l.cell.size(); ++r) {
+      ASSERT_EQ(l.cell[r].size(), l.Cs.size());
+      for (std::size_t c = 0; c < l.Cs.size(); ++c) {
+        const std::ptrdiff_t i = l.cell[r][c];
+        ASSERT_GE(i, 0);
+        const auto& cell = cells[static_cast<std::size_t>(i)];
+        EXPECT_EQ(cell.kernel, l.kernel);
+        EXPECT_EQ(cell.gamma, l.gammas[r]);
+        EXPECT_EQ(cell.C, l.Cs[c]);
+        if (l.kernel == core::Kernel::Poly) {
+          EXPECT_EQ(cell.degree, l.degree);
+        }
+        seen.insert(i);
+      }
+    }
+  }
+  EXPECT_EQ(seen.size(), cells.size());  // every cell drawn exactly once
+}
+
+TEST(TuneGrid, CsvRoundTripsTheRows) {
+  TempDir dir;
+  std::vector<core::TuneRow> rows(3);
+  rows[0].cell = {core::Kernel::Rbf, 0.1 / 3, 1e3 / 7, 3};
+  rows[0].aucPr = 2.0 / 3;
+  rows[0].averagePrecision = 0.123456789012345678;
+  rows[0].fitSeconds = 1.25;
+  rows[0].supportVectors = 321;
+  rows[1].cell = {core::Kernel::Linear, 0.0, 1e-3, 3};
+  rows[1].fold = 1;
+  rows[2].cell = {core::Kernel::Poly, 1, 10, 4};
+  rows[2].fold = 2;
+  ASSERT_TRUE(core::writeTuneCsv(dir.file("t.csv"), rows).ok());
+  const auto back = core::readTuneCsv(dir.file("t.csv"));
+  ASSERT_EQ(back.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(back[i].cell, rows[i].cell);
+    EXPECT_EQ(back[i].fold, rows[i].fold);
+    EXPECT_EQ(back[i].aucPr, rows[i].aucPr);  // printed to round-trip exactly
+    EXPECT_EQ(back[i].averagePrecision, rows[i].averagePrecision);
+    EXPECT_NEAR(back[i].fitSeconds, rows[i].fitSeconds, 1e-6);
+    EXPECT_EQ(back[i].supportVectors, rows[i].supportVectors);
+  }
+  EXPECT_TRUE(core::readTuneCsv(dir.file("missing.csv")).empty());
+}
+
+TEST_F(Tuning, SharedCacheFolderServesRunsInOtherFolders) {
+  options.cells = {{core::Kernel::Linear, 0.0, 1, 3}};
+  options.cacheDir = dir.file("shared-cache");
+  ASSERT_TRUE(core::runTune(options).ok());
+  EXPECT_FALSE(std::filesystem::exists(options.outDir + "/cache"));
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(options.cacheDir))
+    ++n;
+  EXPECT_EQ(n, 4u);
+  options.outDir = dir.file("tune-again");
+  ASSERT_TRUE(core::runTune(options).ok());
+  n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(options.cacheDir))
+    ++n;
+  EXPECT_EQ(n, 4u);  // the second folder reused the entries
 }
 
 TEST_F(Tuning, WritesEveryRowAndTheBestModelThenResumes) {

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -48,7 +49,14 @@ struct TuneOptions {
   uint32_t seed = 1;
   int threads = 0;     ///< grid cells in parallel (0 = all cores)
   std::string outDir;  ///< tune.csv, heatmap.png, best.model, cache/
+  /// Feature cache folder; empty = outDir/cache. Lets runs in different output folders (the
+  /// app's, one per run) share one cache.
+  std::string cacheDir;
 };
+
+/// The number of folds runTune uses: 1 with a fixed validation set, else `folds` clamped to
+/// [2, number of training clouds].
+int tuneFolds(const TuneOptions& options);
 
 struct TuneRow {
   TuneCell cell;
@@ -94,5 +102,26 @@ Result<CloudFeatures> cachedFeatures(const std::string& path, const FeatureConfi
 /// Mean validation AUC per distinct cell, in the order of `cells`.
 std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
                                    const std::vector<TuneRow>& rows);
+
+/// The index of the best mean (the first of the highest; NaN = not computed, skipped), or -1
+/// when every mean is NaN. runTune picks its best cell with this.
+std::ptrdiff_t bestMeanIndex(const std::vector<double>& means);
+
+/// tune.csv: one line per row (kernel, gamma, C, degree, fold, auc_pr, average_precision,
+/// fit_seconds, support_vectors), doubles printed to round-trip; written atomically.
+Status writeTuneCsv(const std::string& path, const std::vector<TuneRow>& rows);
+/// Reads tune.csv; damaged lines are skipped, a missing file gives no rows.
+std::vector<TuneRow> readTuneCsv(const std::string& path);
+
+/// How a grid is drawn as heat maps: one per kernel (and poly degree), in the order linear,
+/// poly, rbf, sigmoid; rows are the distinct gammas and columns the distinct Cs, both ascending
+/// (linear: one row, gamma 0).
+struct TuneHeatmapLayout {
+  Kernel kernel = Kernel::Rbf;
+  int degree = 0;  ///< poly's degree; 0 for the other kernels
+  std::vector<double> gammas, Cs;
+  std::vector<std::vector<std::ptrdiff_t>> cell;  ///< [row][col]: index into the grid, or -1
+};
+std::vector<TuneHeatmapLayout> tuneHeatmapLayouts(const std::vector<TuneCell>& cells);
 
 }  // namespace peduncle::core
