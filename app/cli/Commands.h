@@ -24,10 +24,6 @@ void addStatsCommand(CLI::App& app, Runner& run);
 void addTuneCommand(CLI::App& app, Runner& run);
 void addReproduceCommand(CLI::App& app, Runner& run);
 
-/// heatmap.png of a tuning run: log2 C x log2 gamma per kernel, mean validation AUC.
-core::Status writeTuneHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
-                               const std::vector<core::TuneRow>& rows, const core::TuneCell& best);
-
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);
 

@@ -185,8 +185,8 @@ int runReproduce(const ReproduceOptions& o) {
         tune.cells[c].C == 100)
       paperCell = c;
   j["model_selection"]["paper_setting_mean_auc_pr"] = means[paperCell];
-  if (auto st = writeTuneHeatmaps(o.report + "/model_selection/heatmap.png", tune.cells,
-                                  tuned.value().rows, tuned.value().best);
+  if (auto st = ui::renderTuneHeatmaps(o.report + "/model_selection/heatmap.png", tune.cells,
+                                       tuned.value().rows, tuned.value().best);
       !st.ok())
     return failInput(st.error().message());
   md << "\nThe paper's choice (RBF, gamma 0.01, C 100) scores " << fmt(means[paperCell])

@@ -1,8 +1,5 @@
-#include <cmath>
 #include <iostream>
-#include <map>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
 
 #include "CliProgress.h"
@@ -34,67 +31,6 @@ struct TuneCliOptions {
   FeatureFlags feat;
   bool standardise = false, balance = false, json = false;
 };
-
-std::string log2Label(double v) {
-  const double l = std::log2(v);
-  std::ostringstream s;
-  s.precision(3);
-  s << l;
-  return s.str();
-}
-
-}  // namespace
-
-core::Status writeTuneHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
-                               const std::vector<core::TuneRow>& rows, const core::TuneCell& best) {
-  const auto means = core::meanAucPerCell(cells, rows);
-  std::map<std::pair<int, int>, std::vector<std::size_t>> byKernel;  // (kernel, degree)
-  for (std::size_t c = 0; c < cells.size(); ++c)
-    byKernel[{static_cast<int>(cells[c].kernel),
-              cells[c].kernel == core::Kernel::Poly ? cells[c].degree : 0}]
-        .push_back(c);
-  double lo = 1, hi = 0;
-  for (double m : means)
-    if (!std::isnan(m)) {
-      lo = std::min(lo, m);
-      hi = std::max(hi, m);
-    }
-  std::vector<ui::HeatmapSpec> maps;
-  for (const auto& [key, indices] : byKernel) {
-    std::set<double> gammas, Cs;
-    for (std::size_t c : indices) {
-      gammas.insert(cells[c].gamma);
-      Cs.insert(cells[c].C);
-    }
-    ui::HeatmapSpec m;
-    const auto kernel = static_cast<core::Kernel>(key.first);
-    m.title = std::string(core::kernelName(kernel)) +
-              (kernel == core::Kernel::Poly ? " (degree " + std::to_string(key.second) + ")" : "") +
-              ": mean validation AUC";
-    m.xLabel = "log2 C";
-    m.yLabel = kernel == core::Kernel::Linear ? "(no gamma)" : "log2 gamma";
-    for (double C : Cs)
-      m.xTicks.push_back(log2Label(C));
-    for (double g : gammas)
-      m.yTicks.push_back(kernel == core::Kernel::Linear ? "" : log2Label(g));
-    m.values.assign(gammas.size(), std::vector<double>(Cs.size(), std::nan("")));
-    m.lo = lo;
-    m.hi = hi;
-    for (std::size_t c : indices) {
-      const int r = static_cast<int>(std::distance(gammas.begin(), gammas.find(cells[c].gamma)));
-      const int col = static_cast<int>(std::distance(Cs.begin(), Cs.find(cells[c].C)));
-      m.values[static_cast<std::size_t>(r)][static_cast<std::size_t>(col)] = means[c];
-      if (cells[c] == best) {
-        m.bestRow = r;
-        m.bestCol = col;
-      }
-    }
-    maps.push_back(std::move(m));
-  }
-  return ui::renderHeatmaps(path, maps);
-}
-
-namespace {
 
 int runTuneCommand(const TuneCliOptions& o) {
   core::TuneOptions t;
@@ -154,7 +90,8 @@ int runTuneCommand(const TuneCliOptions& o) {
     return failInput(o.out + ": " + r.error().reason);
   }
   const auto& res = r.value();
-  if (auto st = writeTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best); !st.ok())
+  if (auto st = ui::renderTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best);
+      !st.ok())
     return failInput(st.error().message());
   nlohmann::ordered_json j;
   j["kernel"] = core::kernelName(res.best.kernel);
@@ -166,9 +103,7 @@ int runTuneCommand(const TuneCliOptions& o) {
   j["cells"] = t.cells.size();
   j["rows"] = res.rows.size();
   j["resumed_rows"] = res.resumed;
-  j["folds"] = t.validation.empty()
-                   ? std::min<int>(std::max(2, t.folds), static_cast<int>(t.train.size()))
-                   : 1;
+  j["folds"] = core::tuneFolds(t);
   j["best_model"] = res.bestModelPath;
   if (o.json) {
     std::cout << j.dump() << "\n";

@@ -13,8 +13,10 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include "peduncle/core/AtomicFile.h"
+#include "peduncle/ui/HeatmapPainter.h"
 
 namespace peduncle::ui {
 
@@ -159,7 +161,9 @@ core::Status renderPrChart(const std::string& path, const std::string& title,
 
 core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSpec>& maps) {
   ensureGuiApplication();
-  const int cell = 50, left = 120, top = 70, gap = 110, minPanel = 200;
+  const int cell = 50, gap = 110, minPanel = 200;
+  const QMargins margins = heatmapMargins();
+  const int left = margins.left() + 28, top = margins.top() + 14;
   auto panelWidth = [&](const HeatmapSpec& m) {
     const int cols = m.values.empty() ? 0 : static_cast<int>(m.values.front().size());
     return std::max(cols * cell, minPanel);
@@ -170,67 +174,84 @@ core::Status renderHeatmaps(const std::string& path, const std::vector<HeatmapSp
     height = std::max(height, top + static_cast<int>(m.values.size()) * cell + 70);
   }
   width = std::max(width, 400);
-  QImage image(width, height, QImage::Format_RGB32);
+  QImage image(width, std::max(height, 1), QImage::Format_RGB32);
   image.fill(Qt::white);
   QPainter p(&image);
   p.setRenderHint(QPainter::Antialiasing);
-  QFont font = p.font();
-  font.setPixelSize(12);
-  p.setFont(font);
   int x0 = left;
   for (const auto& m : maps) {
-    const int rows = static_cast<int>(m.values.size());
-    const int cols = rows ? static_cast<int>(m.values.front().size()) : 0;
-    const int panel = panelWidth(m);
-    QFont bold = font;
-    bold.setBold(true);
-    bold.setPixelSize(14);
-    p.setFont(bold);
-    p.setPen(Qt::black);
-    p.drawText(QRect(x0 - 40, 12, panel + 80, 22), Qt::AlignHCenter,
-               QString::fromStdString(m.title));
-    p.setFont(font);
-    for (int r = 0; r < rows; ++r) {
-      for (int c = 0; c < cols; ++c) {
-        const double v = m.values[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
-        const QRect rect(x0 + c * cell, top + (rows - 1 - r) * cell, cell, cell);
-        if (std::isnan(v)) {
-          p.fillRect(rect, QColor(235, 235, 235));
-        } else {
-          const double t = m.hi > m.lo ? std::clamp((v - m.lo) / (m.hi - m.lo), 0.0, 1.0) : 0.5;
-          // Dark blue -> green -> yellow, readable in greyscale.
-          const QColor colour = QColor::fromHsvF(0.66 - 0.5 * t, 0.85, 0.35 + 0.6 * t);
-          p.fillRect(rect, colour);
-          p.setPen(t > 0.6 ? Qt::black : Qt::white);
-          p.drawText(rect, Qt::AlignCenter, QString::number(v, 'f', 3));
-        }
-        if (r == m.bestRow && c == m.bestCol) {
-          p.setPen(QPen(Qt::red, 3));
-          p.setBrush(Qt::NoBrush);
-          p.drawRect(rect.adjusted(1, 1, -2, -2));
-        }
-      }
-    }
-    p.setPen(Qt::black);
-    for (int c = 0; c < cols && c < static_cast<int>(m.xTicks.size()); ++c)
-      p.drawText(QRect(x0 + c * cell, top + rows * cell + 4, cell, 18), Qt::AlignHCenter,
-                 QString::fromStdString(m.xTicks[static_cast<std::size_t>(c)]));
-    for (int r = 0; r < rows && r < static_cast<int>(m.yTicks.size()); ++r)
-      p.drawText(QRect(x0 - 60, top + (rows - 1 - r) * cell, 56, cell),
-                 Qt::AlignRight | Qt::AlignVCenter,
-                 QString::fromStdString(m.yTicks[static_cast<std::size_t>(r)]));
-    p.drawText(QRect(x0, top + rows * cell + 24, std::max(cols * cell, 60), 20), Qt::AlignHCenter,
-               QString::fromStdString(m.xLabel));
-    p.save();
-    p.translate(x0 - 80, top + rows * cell / 2);
-    p.rotate(-90);
-    p.drawText(QRect(-rows * cell / 2 - 40, -10, rows * cell + 80, 20), Qt::AlignHCenter,
-               QString::fromStdString(m.yLabel));
-    p.restore();
-    x0 += panel + gap;
+    HeatmapGeometry g;
+    g.rows = static_cast<int>(m.values.size());
+    g.cols = g.rows ? static_cast<int>(m.values.front().size()) : 0;
+    g.grid = QRect(x0, top, g.cols * cell, g.rows * cell);
+    paintHeatmap(p, m, g);
+    x0 += panelWidth(m) + gap;
   }
   p.end();
   return savePng(path, image);
+}
+
+namespace {
+
+std::string log2Label(double v) {
+  const double l = std::log2(v);
+  std::ostringstream s;
+  s.precision(3);
+  s << l;
+  return s.str();
+}
+
+}  // namespace
+
+HeatmapSpec tuneHeatmapSpec(const core::TuneHeatmapLayout& layout, const std::vector<double>& means,
+                            double lo, double hi, std::ptrdiff_t best) {
+  HeatmapSpec m;
+  const bool linear = layout.kernel == core::Kernel::Linear;
+  m.title = std::string(core::kernelName(layout.kernel)) +
+            (layout.kernel == core::Kernel::Poly ? " (degree " + std::to_string(layout.degree) + ")"
+                                                 : "") +
+            ": mean validation AUC";
+  m.xLabel = "log2 C";
+  m.yLabel = linear ? "(no gamma)" : "log2 gamma";
+  for (double C : layout.Cs)
+    m.xTicks.push_back(log2Label(C));
+  for (double g : layout.gammas)
+    m.yTicks.push_back(linear ? "" : log2Label(g));
+  m.values.assign(layout.gammas.size(), std::vector<double>(layout.Cs.size(), std::nan("")));
+  m.lo = lo;
+  m.hi = hi;
+  for (std::size_t r = 0; r < layout.cell.size(); ++r)
+    for (std::size_t c = 0; c < layout.cell[r].size(); ++c) {
+      const std::ptrdiff_t index = layout.cell[r][c];
+      if (index < 0 || static_cast<std::size_t>(index) >= means.size())
+        continue;
+      m.values[r][c] = means[static_cast<std::size_t>(index)];
+      if (index == best) {
+        m.bestRow = static_cast<int>(r);
+        m.bestCol = static_cast<int>(c);
+      }
+    }
+  return m;
+}
+
+core::Status renderTuneHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
+                                const std::vector<core::TuneRow>& rows,
+                                const core::TuneCell& best) {
+  const auto means = core::meanAucPerCell(cells, rows);
+  double lo = 1, hi = 0;
+  for (double m : means)
+    if (!std::isnan(m)) {
+      lo = std::min(lo, m);
+      hi = std::max(hi, m);
+    }
+  std::ptrdiff_t bestIndex = -1;
+  for (std::size_t c = 0; c < cells.size() && bestIndex < 0; ++c)
+    if (cells[c] == best)
+      bestIndex = static_cast<std::ptrdiff_t>(c);
+  std::vector<HeatmapSpec> maps;
+  for (const auto& layout : core::tuneHeatmapLayouts(cells))
+    maps.push_back(tuneHeatmapSpec(layout, means, lo, hi, bestIndex));
+  return renderHeatmaps(path, maps);
 }
 
 }  // namespace peduncle::ui
