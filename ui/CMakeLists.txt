@@ -25,6 +25,8 @@ add_library(peduncle_ui
   include/peduncle/ui/LabelDocument.h
   include/peduncle/ui/LabelPanel.h
   include/peduncle/ui/PrChartView.h
+  include/peduncle/ui/TuneHeatMap.h
+  include/peduncle/ui/TuningPanel.h
   src/PointPolyData.h
   src/CloudListPanel.cpp
   src/LabelDocument.cpp
@@ -34,6 +36,8 @@ add_library(peduncle_ui
   src/CloudView.cpp
   src/MainWindow.cpp
   src/CloudLoadJob.cpp
+  src/TuneHeatMap.cpp
+  src/TuningPanel.cpp
   "${PROJECT_SOURCE_DIR}/resources/resources.qrc"
 )
 target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

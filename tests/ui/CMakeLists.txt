@@ -28,3 +28,12 @@ target_link_libraries(peduncle_ui_chart_tests PRIVATE peduncle_ui peduncle_warni
 add_test(NAME ui.PrChart COMMAND peduncle_ui_chart_tests)
 set_tests_properties(ui.PrChart PROPERTIES LABELS ui TIMEOUT 300
                      ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+
+add_executable(peduncle_ui_tuning_tests TuningPanelTest.cpp)
+target_link_libraries(peduncle_ui_tuning_tests PRIVATE peduncle_ui peduncle_test_support
+                                                       peduncle_warnings Qt5::Test GTest::gtest)
+vtk_module_autoinit(TARGETS peduncle_ui_tuning_tests MODULES VTK::RenderingOpenGL2
+                                                             VTK::InteractionStyle)
+add_test(NAME ui.Tuning COMMAND peduncle_ui_tuning_tests)
+set_tests_properties(ui.Tuning PROPERTIES LABELS ui TIMEOUT 600
+                     ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")

@@ -1,0 +1,146 @@
+#pragma once
+
+#include <QString>
+#include <QWidget>
+#include <memory>
+#include <vector>
+
+#include "peduncle/core/Dataset.h"
+#include "peduncle/core/NamedConfig.h"
+#include "peduncle/core/Tune.h"
+#include "peduncle/ui/TuneHeatMap.h"
+
+class QCheckBox;
+class QComboBox;
+class QLabel;
+class QProgressBar;
+class QPushButton;
+class QSpinBox;
+class QVBoxLayout;
+
+namespace peduncle::ui {
+
+/// Grid search over the open dataset (kernels x gamma x C, folds grouped by cloud), through
+/// core::runTune as `peduncle tune` does, on a worker thread. A heat map per kernel fills in
+/// cell by cell as fits finish; clicking a finished cell asks for that setting
+/// (settingChosen). Cancel keeps the finished cells. Features are cached across runs in
+/// cacheDirectory(), so a second run over the same clouds skips the feature computation.
+class TuningPanel : public QWidget {
+  Q_OBJECT
+ public:
+  explicit TuningPanel(QWidget* parent = nullptr);
+  ~TuningPanel() override;  ///< cancels a run and waits for it
+
+  /// The dataset to tune on (manifest path; splits listed from it). Empty disables Run.
+  void setDataset(const QString& manifestPath);
+  QString dataset() const { return m_manifestPath; }
+  /// Preprocessing + features (and standardise, balance, seed, max samples) to tune with;
+  /// set by the train panel. The grid replaces its kernel settings.
+  void setDetectorConfig(const core::DetectorConfig& config);
+  const core::DetectorConfig& detectorConfig() const { return m_config; }
+
+  /// The split whose training clouds are tuned on; false when the dataset has no such split.
+  bool setSplit(const QString& name);
+  QString split() const;
+  /// Kernels to sweep (default linear, rbf, poly, as `peduncle tune`).
+  void setKernels(const std::vector<core::Kernel>& kernels);
+  std::vector<core::Kernel> kernels() const;
+  enum class GridPreset { Paper, Libsvm, Custom };
+  /// paper: 16 settings per kernel; libsvm: grid.py's log2 ranges (core::paperGrid/libsvmGrid).
+  void setGridPreset(GridPreset preset);
+  GridPreset gridPreset() const;
+  /// An explicit grid, as `peduncle tune --gammas --Cs` (core::customGrid); selects Custom.
+  void setGrid(const std::vector<double>& gammas, const std::vector<double>& Cs);
+  void setFolds(int folds);
+  int folds() const;
+  /// Validate on the split's test clouds instead of folds (`peduncle tune --validate`).
+  void setValidateOnTest(bool on);
+  bool validateOnTest() const;
+  /// Cap on fitting points per fit (stratified); 0 = all.
+  void setMaxSamples(std::size_t points);
+  std::size_t maxSamples() const;
+  /// Grid cells fitted in parallel (0 = all cores).
+  void setThreads(int threads) { m_threads = threads; }
+
+  /// The feature cache (default: QStandardPaths::CacheLocation + "/tune").
+  QString cacheDirectory() const { return m_cacheDir; }
+  void setCacheDirectory(const QString& folder) { m_cacheDir = folder; }
+
+  /// What Run would pass to core::runTune (outDir and cacheDir left for the run to fill), or
+  /// an error meant for a person.
+  core::Result<core::TuneOptions> tuneOptions() const;
+
+  void start();   ///< same as pressing Run (nothing happens while a run is going)
+  void cancel();  ///< keeps the finished cells
+  bool isRunning() const { return m_running != nullptr; }
+  /// Finished fits so far, one core::TuneRow per cell and fold, in grid order.
+  const std::vector<core::TuneRow>& rows() const { return m_rows; }
+  /// The grid of the current (or last) run and its folds.
+  const std::vector<core::TuneCell>& cells() const { return m_cells; }
+  int runFolds() const { return m_runFolds; }
+  /// Mean validation AUC per cell of cells() (NaN until all its folds are in).
+  std::vector<double> cellMeans() const;
+  /// The best finished cell; false when none has finished.
+  bool bestCell(core::TuneCell* cell, double* meanAuc) const;
+  QString statusText() const;
+
+  /// tune.csv's format (core::writeTuneCsv), written atomically.
+  bool exportCsv(const QString& path, QString* error);
+  /// The heat maps side by side as on screen (renderHeatmaps, like heatmap.png of `peduncle
+  /// tune`), written atomically.
+  bool exportPng(const QString& path, QString* error);
+  TuneHeatMap* heatMap(core::Kernel kernel) const;  ///< nullptr if that kernel was not run
+
+ signals:
+  /// A finished cell was clicked: the main window trains that setting and applies it (gamma
+  /// is 0 for linear, where it plays no part).
+  void settingChosen(peduncle::core::Kernel kernel, double gamma, double C);
+  /// A fit (one cell and fold) finished; `count` = rows().size().
+  void rowFinished(int count);
+  /// All folds of a cell are in: the cell is coloured.
+  void cellFinished(peduncle::core::Kernel kernel, double gamma, double C, double meanAuc);
+  /// The run ended: completed, cancelled (finished cells kept) or failed (after failed()).
+  void finished(bool cancelled);
+  void failed(const QString& message);
+
+ private:
+  struct Running;
+  void addRow(const core::TuneRow& row);
+  void runEnded(bool cancelled, const QString& error);
+  void refreshHeatMaps();
+  void rebuildHeatMaps();
+  void updateControls();
+  void updateStatus(const QString& lead);
+  void chooseCsv();
+  void choosePng();
+
+  QString m_manifestPath;
+  std::unique_ptr<core::Dataset> m_dataset;
+  core::DetectorConfig m_config;
+  std::vector<double> m_customGammas, m_customCs;
+  int m_threads = 0;
+  QString m_cacheDir;
+
+  std::vector<core::TuneCell> m_cells;
+  int m_runFolds = 0;
+  std::vector<core::TuneRow> m_rows;
+  std::vector<TuneHeatMap*> m_maps;
+  std::shared_ptr<Running> m_running;
+
+  QLabel* m_datasetLabel = nullptr;
+  QComboBox* m_split = nullptr;
+  QCheckBox* m_validate = nullptr;
+  std::vector<std::pair<core::Kernel, QCheckBox*>> m_kernelBoxes;
+  QComboBox* m_grid = nullptr;
+  QSpinBox* m_folds = nullptr;
+  QSpinBox* m_maxSamples = nullptr;
+  QPushButton* m_run = nullptr;
+  QPushButton* m_cancel = nullptr;
+  QProgressBar* m_progress = nullptr;
+  QLabel* m_status = nullptr;
+  QVBoxLayout* m_mapsLayout = nullptr;
+  QPushButton* m_exportCsv = nullptr;
+  QPushButton* m_exportPng = nullptr;
+};
+
+}  // namespace peduncle::ui
