@@ -9,7 +9,9 @@ find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 RenderingCo
 # Charts as PNG (QPainter on QImage, no widgets, no display): used by the CLI and the GUI.
 add_library(peduncle_plot
   include/peduncle/ui/PlotRenderer.h
+  include/peduncle/ui/HeatmapPainter.h
   src/PlotRenderer.cpp
+  src/HeatmapPainter.cpp
 )
 target_include_directories(peduncle_plot PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(peduncle_plot PUBLIC peduncle_core PRIVATE peduncle_warnings Qt5::Gui)
@@ -26,6 +28,8 @@ add_library(peduncle_ui
   include/peduncle/ui/DetectorController.h
   include/peduncle/ui/TrainPanel.h
   include/peduncle/ui/ReviewPanel.h
+  include/peduncle/ui/TuneHeatMap.h
+  include/peduncle/ui/TuningPanel.h
   src/PointPolyData.h
   src/CloudListPanel.cpp
   src/LabelDocument.cpp
@@ -41,6 +45,8 @@ add_library(peduncle_ui
   src/CloudView.cpp
   src/MainWindow.cpp
   src/CloudLoadJob.cpp
+  src/TuneHeatMap.cpp
+  src/TuningPanel.cpp
   "${PROJECT_SOURCE_DIR}/resources/resources.qrc"
 )
 target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
