@@ -28,6 +28,8 @@
 #include "peduncle/ui/PrChartView.h"
 #include "peduncle/ui/ReviewPanel.h"
 #include "peduncle/ui/TrainPanel.h"
+#include "peduncle/ui/TuneHeatMap.h"
+#include "peduncle/ui/TuningPanel.h"
 
 using namespace peduncle;
 
@@ -224,6 +226,49 @@ class TrainReviewTest : public QObject {
     QVERIFY(timer.elapsed() < 2000);
     s.window.detector()->waitForJobs();
     QCOMPARE(s.window.detector()->model(), previous);
+  }
+
+  void aTuningCellClickTrainsThatSettingAndScoresTheOpenCloud() {
+    test::TempDir dir;
+    const std::string manifest = copySample(dir);
+    Session s;
+    QVERIFY(s.open(manifest));
+    s.quickConfig();
+    auto* tuning = s.window.tuningPanel();
+    QCOMPARE(tuning->dataset(), QFileInfo(QString::fromStdString(manifest)).absoluteFilePath());
+    tuning->setCacheDirectory(QString::fromStdString(dir.file("cache")));
+    tuning->setKernels({core::Kernel::Rbf});
+    tuning->setGrid({0.001, 0.01}, {1, 10});
+    tuning->setFolds(2);
+    tuning->setMaxSamples(800);
+    QSignalSpy finished(tuning, &ui::TuningPanel::finished);
+    tuning->start();
+    QVERIFY(finished.wait(300000));
+    QCOMPARE(finished.last().at(0).toBool(), false);
+    s.window.findChild<QDockWidget*>("tuneDock")->raise();
+    ui::TuneHeatMap* map = tuning->heatMap(core::Kernel::Rbf);
+    QVERIFY(map);
+    QTRY_VERIFY(map->isVisible());
+    // Click the cell gamma 0.01 (row 1 of the sorted axis or 0: find it), C 1.
+    int row = -1, col = -1;
+    for (int g = 0; g < map->gammaCount(); ++g)
+      if (std::abs(map->gamma(g) - 0.01) < 1e-12)
+        row = g;
+    for (int c = 0; c < map->cCount(); ++c)
+      if (std::abs(map->C(c) - 1.0) < 1e-12)
+        col = c;
+    QVERIFY(row >= 0 && col >= 0 && map->isFinished(row, col));
+    const int trainedBefore = s.trained.count();
+    const int scoredBefore = s.scored.count();
+    QTest::mouseClick(map, Qt::LeftButton, {}, map->cellRect(row, col).center());
+    QVERIFY(s.trained.count() > trainedBefore || s.trained.wait(180000));
+    const auto model = s.window.detector()->model();
+    QVERIFY(model);
+    QCOMPARE(model->params.kernel, core::Kernel::Rbf);
+    QCOMPARE(model->params.gamma, 0.01);
+    QCOMPARE(model->params.C, 1.0);
+    QVERIFY(s.scored.count() > scoredBefore || s.scored.wait(60000));
+    QVERIFY(s.window.view()->hasScores());
   }
 
   void liveModeScoresAfterAStroke() {

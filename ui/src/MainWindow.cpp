@@ -37,6 +37,7 @@
 #include "peduncle/ui/LabelPanel.h"
 #include "peduncle/ui/ReviewPanel.h"
 #include "peduncle/ui/TrainPanel.h"
+#include "peduncle/ui/TuningPanel.h"
 
 namespace peduncle::ui {
 
@@ -436,6 +437,7 @@ bool MainWindow::openDataset(const QString& manifestPath) {
   for (const auto& name : m_dataset->splitNames())
     splits << QString::fromStdString(name);
   m_trainPanel->setSplits(splits);
+  m_tuningPanel->setDataset(QFileInfo(manifestPath).absoluteFilePath());
   m_reviewPanel->setDatasetAvailable(true);
   if (!entries.empty())
     openFile(entries.front().path);

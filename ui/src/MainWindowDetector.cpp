@@ -24,6 +24,7 @@
 #include "peduncle/ui/PrChartView.h"
 #include "peduncle/ui/ReviewPanel.h"
 #include "peduncle/ui/TrainPanel.h"
+#include "peduncle/ui/TuningPanel.h"
 
 namespace peduncle::ui {
 
@@ -39,11 +40,36 @@ void MainWindow::buildDetectorDocks() {
   m_reviewPanel = new ReviewPanel(reviewDock);
   reviewDock->setWidget(m_reviewPanel);
   addDockWidget(Qt::RightDockWidgetArea, reviewDock);
+  auto* tuneDock = new QDockWidget("Tune", this);
+  tuneDock->setObjectName("tuneDock");
+  m_tuningPanel = new TuningPanel(tuneDock);
+  tuneDock->setWidget(m_tuningPanel);
+  addDockWidget(Qt::RightDockWidgetArea, tuneDock);
   if (auto* labels = findChild<QDockWidget*>("labelsDock")) {
     tabifyDockWidget(labels, trainDock);
-    tabifyDockWidget(trainDock, reviewDock);
+    tabifyDockWidget(trainDock, tuneDock);
+    tabifyDockWidget(tuneDock, reviewDock);
     labels->raise();
   }
+  // The tuning grid uses the train panel's preprocessing and features.
+  m_tuningPanel->setDetectorConfig(m_trainPanel->config());
+  connect(m_trainPanel, &TrainPanel::configEdited, this,
+          [this] { m_tuningPanel->setDetectorConfig(m_trainPanel->config()); });
+  // A tuning cell: train that setting on the dataset split and apply it to the open cloud.
+  connect(m_tuningPanel, &TuningPanel::settingChosen, this,
+          [this](core::Kernel kernel, double gamma, double C) {
+            m_trainPanel->setSvm(kernel, gamma, C);
+            if (m_dataset) {
+              m_trainPanel->setSource(TrainPanel::Source::DatasetSplit);
+              m_trainPanel->setSplit(m_tuningPanel->split());
+            }
+            statusBar()->showMessage(QString("Training %1 gamma %2 C %3 from the tuning grid")
+                                         .arg(core::kernelName(kernel))
+                                         .arg(gamma)
+                                         .arg(C),
+                                     5000);
+            startTraining();
+          });
 
   connect(m_trainPanel, &TrainPanel::trainRequested, this, &MainWindow::startTraining);
   connect(m_trainPanel, &TrainPanel::cancelRequested, m_detector,

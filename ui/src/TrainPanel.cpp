@@ -210,6 +210,7 @@ void TrainPanel::setConfig(const core::DetectorConfig& c) {
   m_loading = false;
   const QSignalBlocker block(m_preset);
   m_preset->setCurrentText("custom");
+  emit configEdited();
 }
 
 void TrainPanel::setSvm(core::Kernel kernel, double gamma, double C) {
@@ -260,6 +261,12 @@ void TrainPanel::setSplits(const QStringList& splits) {
 
 QString TrainPanel::split() const {
   return m_split->currentText();
+}
+
+void TrainPanel::setSplit(const QString& name) {
+  const int i = m_split->findText(name);
+  if (i >= 0)
+    m_split->setCurrentIndex(i);
 }
 
 void TrainPanel::setRunning(bool running) {

@@ -35,6 +35,7 @@ class LabelDocument;
 class LabelPanel;
 class ReviewPanel;
 class TrainPanel;
+class TuningPanel;
 enum class Tool;
 
 /// Peduncle Studio's main window: the 3D view of the open cloud, the clouds of the session or
@@ -82,6 +83,7 @@ class MainWindow : public QMainWindow {
   DetectorController* detector() const { return m_detector; }
   TrainPanel* trainPanel() const { return m_trainPanel; }
   ReviewPanel* reviewPanel() const { return m_reviewPanel; }
+  TuningPanel* tuningPanel() const { return m_tuningPanel; }
   /// Loads a model file (dialog on error) and scores the open cloud with it.
   bool openModel(const QString& path);
   /// Trains with the train panel's settings and source (same as its Train button).
@@ -190,6 +192,7 @@ class MainWindow : public QMainWindow {
   DetectorController* m_detector = nullptr;
   TrainPanel* m_trainPanel = nullptr;
   ReviewPanel* m_reviewPanel = nullptr;
+  TuningPanel* m_tuningPanel = nullptr;
   QAction* m_colourOutcome = nullptr;
   std::shared_ptr<core::Dataset> m_dataset;
   std::shared_ptr<const core::ScoredCloud> m_scored;

@@ -34,6 +34,7 @@ class TrainPanel : public QWidget {
   /// The dataset's split names (empty: no dataset, the split source is disabled).
   void setSplits(const QStringList& splits);
   QString split() const;
+  void setSplit(const QString& name);
 
   void setRunning(bool running);
   void setProgress(double fraction, const QString& message);
