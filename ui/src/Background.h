@@ -6,6 +6,7 @@
 
 #include <QMetaObject>
 #include <QPointer>
+#include <QScrollArea>
 #include <QtConcurrent/QtConcurrent>
 #include <functional>
 #include <memory>
@@ -49,6 +50,16 @@ QFuture<void> runInBackground(Owner* owner, Work work, Done done) {
         },
         Qt::QueuedConnection);
   });
+}
+
+/// `panel` in a frameless scroll area, so that a tall dock never forces the window's height.
+inline QWidget* scrollable(QWidget* panel) {
+  auto* area = new QScrollArea;
+  area->setWidget(panel);
+  area->setWidgetResizable(true);
+  area->setFrameShape(QFrame::NoFrame);
+  area->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  return area;
 }
 
 }  // namespace peduncle::ui::detail

@@ -25,6 +25,7 @@
 #include <QUrl>
 #include <QtConcurrent/QtConcurrent>
 
+#include "Background.h"
 #include "peduncle/core/Dataset.h"
 #include "peduncle/core/LabelSchema.h"
 #include "peduncle/core/LabelSidecar.h"
@@ -334,7 +335,7 @@ void MainWindow::buildDocks() {
   auto* labels = new QDockWidget("Labels", this);
   labels->setObjectName("labelsDock");
   m_labelPanel = new LabelPanel(labels);
-  labels->setWidget(m_labelPanel);
+  labels->setWidget(detail::scrollable(m_labelPanel));
   addDockWidget(Qt::RightDockWidgetArea, labels);
   connect(m_labelPanel, &LabelPanel::currentClassChanged, this, &MainWindow::setPaintClass);
   connect(m_labelPanel, &LabelPanel::lockedChanged, this,

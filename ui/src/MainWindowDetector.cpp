@@ -33,17 +33,17 @@ void MainWindow::buildDetectorDocks() {
   auto* trainDock = new QDockWidget("Train", this);
   trainDock->setObjectName("trainDock");
   m_trainPanel = new TrainPanel(trainDock);
-  trainDock->setWidget(m_trainPanel);
+  trainDock->setWidget(detail::scrollable(m_trainPanel));
   addDockWidget(Qt::RightDockWidgetArea, trainDock);
   auto* reviewDock = new QDockWidget("Review", this);
   reviewDock->setObjectName("reviewDock");
   m_reviewPanel = new ReviewPanel(reviewDock);
-  reviewDock->setWidget(m_reviewPanel);
+  reviewDock->setWidget(detail::scrollable(m_reviewPanel));
   addDockWidget(Qt::RightDockWidgetArea, reviewDock);
   auto* tuneDock = new QDockWidget("Tune", this);
   tuneDock->setObjectName("tuneDock");
   m_tuningPanel = new TuningPanel(tuneDock);
-  tuneDock->setWidget(m_tuningPanel);
+  tuneDock->setWidget(detail::scrollable(m_tuningPanel));
   addDockWidget(Qt::RightDockWidgetArea, tuneDock);
   if (auto* labels = findChild<QDockWidget*>("labelsDock")) {
     tabifyDockWidget(labels, trainDock);
