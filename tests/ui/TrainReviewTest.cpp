@@ -7,6 +7,7 @@
 #include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
+#include <QMessageBox>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QSlider>
@@ -17,6 +18,7 @@
 #include <filesystem>
 
 #include "TestSupport.h"
+#include "peduncle/core/CloudIO.h"
 #include "peduncle/core/Dataset.h"
 #include "peduncle/core/Detector.h"
 #include "peduncle/core/LabelSchema.h"
@@ -163,6 +165,51 @@ class TrainReviewTest : public QObject {
                                                                   .arg(at.y())
                                                                   .arg(picked.x())
                                                                   .arg(picked.y())));
+  }
+
+  void modelFileRoundTripScoresAtStartAndExports() {
+    test::TempDir dir;
+    const std::string manifest = copySample(dir);
+    const QString modelPath = QString::fromStdString(dir.file("sample.pedmodel"));
+    {
+      Session s;
+      QVERIFY(s.open(manifest));
+      QVERIFY(s.trainOnSplit());
+      QString error;
+      QVERIFY2(s.window.detector()->saveModel(modelPath, &error), qPrintable(error));
+    }
+    // What `peduncle-studio --model M CLOUD` does: the model before the cloud has loaded.
+    Session s;
+    s.window.resize(1400, 900);
+    s.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&s.window));
+    QVERIFY(s.window.openModel(modelPath));
+    auto model = core::Model::load(modelPath.toStdString());
+    QVERIFY(model.ok());
+    QCOMPARE(s.window.detector()->model()->supportVectors(), model.value().supportVectors());
+    const QString cloud = QString::fromStdString(dir.file("sample_02_red.ply"));
+    s.window.openFile(cloud);
+    QVERIFY(s.scored.count() > 0 || s.scored.wait(60000));
+    QVERIFY(s.window.view()->hasScores());
+    // The exports: the scored cloud as `predict` writes it, the PR CSV, the chart.
+    const QString scored = QString::fromStdString(dir.file("scored.ply"));
+    QVERIFY(s.window.exportScoredCloud(scored));
+    auto written = core::readCloud(scored.toStdString());
+    QVERIFY(written.ok());
+    QVERIFY(written.value().cloud.hasScores());
+    QCOMPARE(written.value().cloud.size(), s.window.document()->cloud().size());
+    QVERIFY(s.window.exportPrCsv(QString::fromStdString(dir.file("pr.csv"))));
+    QVERIFY(test::readBytes(dir.file("pr.csv")).find("threshold,precision,recall") == 0);
+    QVERIFY(s.window.exportChartPng(QString::fromStdString(dir.file("pr.png"))));
+    QCOMPARE(QImage(QString::fromStdString(dir.file("pr.png"))).size(), QSize(1000, 750));
+    // A wrong model file is refused with a dialog naming it; the loaded model stays.
+    const std::string bad = dir.file("bad.pedmodel");
+    test::writeBytes(bad, "not a model");
+    const auto kept = s.window.detector()->model();
+    QVERIFY(!s.window.openModel(QString::fromStdString(bad)));
+    QCOMPARE(s.window.detector()->model(), kept);
+    auto* box = s.window.findChild<QMessageBox*>("errorDialog");
+    QVERIFY(box && box->text().contains("bad.pedmodel"));
   }
 
   void theBrowsersClustersAreCoresAndRelabelIsOneUndo() {

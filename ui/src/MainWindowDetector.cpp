@@ -153,9 +153,9 @@ void MainWindow::buildDetectorDocks() {
               m_doc->apply(indices, label);  // one undoable step
             m_highlight.clear();
           });
-  connect(m_reviewPanel, &ReviewPanel::exportScoredRequested, this, &MainWindow::exportScored);
-  connect(m_reviewPanel, &ReviewPanel::exportCsvRequested, this, &MainWindow::exportPrCsv);
-  connect(m_reviewPanel, &ReviewPanel::exportPngRequested, this, &MainWindow::exportChartPng);
+  connect(m_reviewPanel, &ReviewPanel::exportScoredRequested, this, [this] { exportScored(); });
+  connect(m_reviewPanel, &ReviewPanel::exportCsvRequested, this, [this] { exportPrCsv(); });
+  connect(m_reviewPanel, &ReviewPanel::exportPngRequested, this, [this] { exportChartPng(); });
 }
 
 bool MainWindow::openModel(const QString& path) {
@@ -369,15 +369,20 @@ void MainWindow::runLiveRetrain() {
 }
 
 void MainWindow::exportScored() {
+  const QString dir = m_doc ? QFileInfo(m_doc->path()).path() : QString();
+  const QString path = QFileDialog::getSaveFileName(
+      this, "Export scored cloud", dir + "/scored.ply", "PLY (*.ply);;PCD (*.pcd)");
+  if (!path.isEmpty() && exportScoredCloud(path))
+    statusBar()->showMessage("Wrote " + QFileInfo(path).fileName(), 5000);
+}
+
+bool MainWindow::exportScoredCloud(const QString& path) {
   if (!m_doc || !m_scored) {
     showError("Cannot export", "Score the open cloud first (train or load a model).");
-    return;
+    return false;
   }
-  const QString path = QFileDialog::getSaveFileName(this, "Export scored cloud",
-                                                    QFileInfo(m_doc->path()).path() + "/scored.ply",
-                                                    "PLY (*.ply);;PCD (*.pcd)");
-  if (path.isEmpty())
-    return;
+  // The open cloud's points and labels with the model's score and the prediction at the
+  // review threshold (2 peduncle / 0 not), as `peduncle predict` writes them.
   core::LabeledCloud cloud = m_doc->cloud();
   cloud.setScores(m_scored->sourceScores);
   std::vector<uint32_t> predicted(cloud.size(), 0);
@@ -385,35 +390,48 @@ void MainWindow::exportScored() {
     predicted[i] = m_scored->sourceScores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
   core::WriteOptions w;
   w.extraFields = {{"predicted", &predicted}};
-  if (auto st = core::writeCloud(path.toStdString(), cloud, w); !st.ok())
+  if (auto st = core::writeCloud(path.toStdString(), cloud, w); !st.ok()) {
     showError("Cannot export", QString::fromStdString(st.error().message()));
-  else
-    statusBar()->showMessage("Wrote " + QFileInfo(path).fileName(), 5000);
+    return false;
+  }
+  return true;
 }
 
 void MainWindow::exportPrCsv() {
-  if (!m_reviewPanel->evaluation()) {
-    showError("Cannot export", "Evaluate a model first.");
-    return;
-  }
   const QString path = QFileDialog::getSaveFileName(
       this, "Export precision-recall CSV", QSettings().value("lastFolder").toString() + "/pr.csv",
       "CSV (*.csv)");
-  if (path.isEmpty())
-    return;
-  if (auto st = core::writePrCsv(path.toStdString(), m_reviewPanel->evaluation()->overall.curve);
-      !st.ok())
+  if (!path.isEmpty() && exportPrCsv(path))
+    statusBar()->showMessage("Wrote " + QFileInfo(path).fileName(), 5000);
+}
+
+bool MainWindow::exportPrCsv(const QString& path) {
+  if (!m_reviewPanel->evaluation()) {
+    showError("Cannot export", "Evaluate a model first.");
+    return false;
+  }
+  auto st = core::writePrCsv(path.toStdString(), m_reviewPanel->evaluation()->overall.curve);
+  if (!st.ok()) {
     showError("Cannot export", QString::fromStdString(st.error().message()));
+    return false;
+  }
+  return true;
 }
 
 void MainWindow::exportChartPng() {
   const QString path = QFileDialog::getSaveFileName(
       this, "Export chart", QSettings().value("lastFolder").toString() + "/pr.png", "PNG (*.png)");
-  if (path.isEmpty())
-    return;
+  if (!path.isEmpty() && exportChartPng(path))
+    statusBar()->showMessage("Wrote " + QFileInfo(path).fileName(), 5000);
+}
+
+bool MainWindow::exportChartPng(const QString& path) {
   QString error;
-  if (!m_reviewPanel->chart()->savePng(path, &error, QSize(1000, 750)))
+  if (!m_reviewPanel->chart()->savePng(path, &error, QSize(1000, 750))) {
     showError("Cannot export", error);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace peduncle::ui

@@ -90,6 +90,10 @@ class MainWindow : public QMainWindow {
   void startTraining();
   /// Evaluates the model on the review panel's evaluation set (same as its Evaluate button).
   void startEvaluation();
+  /// Exports (the review panel's buttons ask for a path, then call these); false + dialog on error.
+  bool exportScoredCloud(const QString& path);
+  bool exportPrCsv(const QString& path);
+  bool exportChartPng(const QString& path);
   /// The open dataset (null when none).
   const core::Dataset* dataset() const { return m_dataset.get(); }
 
