@@ -348,6 +348,9 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
   info.format = CloudFormat::Ply;
   info.encoding = binary ? (swap ? "binary_big_endian" : "binary_little_endian") : "ascii";
   info.fields = vertex.names();
+  for (std::size_t i = 0; i < header.elements.size(); ++i)
+    if (static_cast<int>(i) != vertexIndex && static_cast<int>(i) != cameraIndex)
+      info.otherElements.push_back(header.elements[i].name);
   info.pointsInFile = vertex.count;
   info.width = vertex.count;
   info.hasColour = layout.red >= 0 || layout.packed >= 0;

@@ -242,3 +242,17 @@ TEST(CloudIO, ReportsProgressAndHonoursCancel) {
 }
 
 }  // namespace
+
+TEST(CloudIO, ListsPlyElementsItDoesNotKeep) {
+  test::TempDir dir;
+  const std::string path = dir.file("mesh.ply");
+  test::writeBytes(path,
+                   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                   "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                   "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  auto loaded = core::readCloud(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  EXPECT_EQ(loaded.value().cloud.size(), 3u);
+  ASSERT_EQ(loaded.value().info.otherElements.size(), 1u);
+  EXPECT_EQ(loaded.value().info.otherElements[0], "face");
+}

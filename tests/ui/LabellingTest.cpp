@@ -13,8 +13,10 @@
 #include <QTimer>
 #include <QtTest/QtTest>
 #include <cmath>
+#include <limits>
 
 #include "TestSupport.h"
+#include "UiTestSupport.h"
 #include "peduncle/core/CloudIO.h"
 #include "peduncle/core/LabelSchema.h"
 #include "peduncle/core/LabelSidecar.h"
@@ -80,12 +82,7 @@ struct Fixture {
     QTest::keyClick(view(), k, m);
   }
   /// A left-button stroke through `points` with real mouse events.
-  void stroke(const std::vector<QPoint>& points) {
-    QTest::mousePress(view(), Qt::LeftButton, {}, points.front());
-    for (std::size_t i = 1; i < points.size(); ++i)
-      QTest::mouseMove(view(), points[i]);
-    QTest::mouseRelease(view(), Qt::LeftButton, {}, points.back());
-  }
+  void stroke(const std::vector<QPoint>& points) { test::stroke(view(), points); }
 };
 
 double pixelDistance(const QPoint& a, const QPoint& b) {
@@ -133,10 +130,7 @@ class LabellingTest : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
-  void init() {
-    QSettings().clear();
-    QDir(ui::LabelDocument::recoveryFolder()).removeRecursively();
-  }
+  void init() { test::resetAppState(); }
 
   void brushLabelsTheVisibleSurfaceAndUndoRedoRestoreExactly() {
     test::TempDir dir;
@@ -335,6 +329,37 @@ class LabellingTest : public QObject {
     QVERIFY(g.labels() == painted);
   }
 
+  void aFileThatWouldLoseDataIsNotRewritten() {
+    // A PLY mesh (faces) and a PCD with NaN points: Ctrl+S writes a sidecar, the file stays.
+    test::TempDir dir;
+    std::string mesh =
+        "ply\nformat ascii 1.0\nelement vertex 400\nproperty float x\n"
+        "property float y\nproperty float z\nelement face 1\n"
+        "property list uchar int vertex_indices\nend_header\n";
+    for (int i = 0; i < 400; ++i)
+      mesh += std::to_string(0.002 * (i % 20 - 10)) + " " + std::to_string(0.002 * (i / 20 - 10)) +
+              " 0.3\n";
+    mesh += "3 0 1 2\n";
+    const std::string plyPath = dir.file("mesh.ply");
+    test::writeBytes(plyPath, mesh);
+    auto withNan = twoColours();
+    withNan.positions()[5].x() = std::numeric_limits<float>::quiet_NaN();
+    const std::string pcdPath = dir.file("holes.pcd");
+    QVERIFY(core::writeCloud(pcdPath, withNan).ok());
+    for (const std::string& path : {plyPath, pcdPath}) {
+      const std::string before = test::readBytes(path);
+      Fixture f;
+      QVERIFY(f.open(path));
+      f.window.document()->fillUnlabelled(core::kOtherPlant);
+      QVERIFY(f.window.saveLabels());
+      QCOMPARE(test::readBytes(path), before);
+      QVERIFY(QFileInfo::exists(QString::fromStdString(core::sidecarPath(path))));
+      Fixture g;
+      QVERIFY(g.open(path));
+      QVERIFY(g.labels() == f.labels());
+    }
+  }
+
   void sidecarForTextCloudsAndAMismatchIsRefused() {
     test::TempDir dir;
     std::size_t front = 0;
@@ -412,6 +437,69 @@ class LabellingTest : public QObject {
     QVERIFY(g.window.isWindowModified());  // restored, not yet saved
     QVERIFY(g.window.saveLabels());
     QVERIFY(!QFileInfo::exists(recovery));
+  }
+
+  void reopeningTheOpenCloudKeepsItsUnsavedLabels() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    Fixture f;
+    QVERIFY(f.open(path));
+    f.key(Qt::Key_B);
+    f.key(Qt::Key_2);
+    f.stroke({f.centre(), f.centre() + QPoint(10, 0)});
+    const std::vector<uint32_t> painted = f.labels();
+    const int loads = f.loaded.count();
+    QVERIFY(f.window.openFile(QString::fromStdString(path)));
+    QTest::qWait(300);
+    QCOMPARE(f.loaded.count(), loads);  // not reloaded
+    QVERIFY(f.labels() == painted);
+    QVERIFY(f.window.isWindowModified());
+  }
+
+  void laterKeepsTheRecoveryFileUntilTheUserDecides() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    std::vector<uint32_t> painted;
+    {
+      auto* f = new Fixture;
+      QVERIFY(f->open(path));
+      f->key(Qt::Key_B);
+      f->key(Qt::Key_2);
+      f->stroke({f->centre(), f->centre() + QPoint(15, 5)});
+      painted = f->labels();
+      QVERIFY(f->window.autosaveNow());
+      f->window.hide();
+      delete f;  // a crash
+    }
+    {
+      // The next start: "Later", then the same cloud opened, painted over and discarded.
+      Fixture g;
+      g.window.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+      g.window.checkRecovery();
+      auto* box = g.window.findChild<QMessageBox*>("recoveryDialog");
+      QVERIFY(box);
+      box->reject();
+      QVERIFY(g.open(path));
+      g.key(Qt::Key_B);
+      g.key(Qt::Key_3);
+      g.stroke({g.centre(), g.centre() + QPoint(-20, 0)});
+      QVERIFY(g.window.autosaveNow());
+      answerModal(QMessageBox::Discard);
+      QVERIFY(g.window.close());
+    }
+    // The start after that still offers the first session's labels.
+    Fixture h;
+    h.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&h.window));
+    h.window.checkRecovery();
+    auto* box = h.window.findChild<QMessageBox*>("recoveryDialog");
+    QVERIFY(box && box->isVisible());
+    box->findChild<QPushButton*>("restoreButton")->click();
+    QVERIFY(h.loaded.count() > 0 || h.loaded.wait(60000));
+    QVERIFY(h.labels() == painted);
   }
 
   void closeAsksAndPageDownSavesAndMoves() {

@@ -18,6 +18,7 @@
 #include <filesystem>
 
 #include "TestSupport.h"
+#include "UiTestSupport.h"
 #include "peduncle/core/CloudIO.h"
 #include "peduncle/core/Dataset.h"
 #include "peduncle/core/Detector.h"
@@ -97,10 +98,7 @@ class TrainReviewTest : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
-  void init() {
-    QSettings().clear();
-    QDir(ui::LabelDocument::recoveryFolder()).removeRecursively();
-  }
+  void init() { test::resetAppState(); }
 
   void trainFromThePanelAndTheChartAgreesWithCore() {
     test::TempDir dir;
@@ -337,9 +335,7 @@ class TrainReviewTest : public QObject {
     QTest::keyClick(s.window.view(), Qt::Key_B);
     QTest::keyClick(s.window.view(), Qt::Key_0);
     const QPoint c(s.window.view()->width() / 2, s.window.view()->height() / 2);
-    QTest::mousePress(s.window.view(), Qt::LeftButton, {}, c);
-    QTest::mouseMove(s.window.view(), c + QPoint(20, 0));
-    QTest::mouseRelease(s.window.view(), Qt::LeftButton, {}, c + QPoint(20, 0));
+    test::stroke(s.window.view(), {c, c + QPoint(20, 0)});
     QVERIFY(live.count() > before || live.wait(60000));
     QVERIFY2(live.last().at(0).toString().contains("points"),
              qPrintable(live.last().at(0).toString()));

@@ -47,9 +47,14 @@ CloudListPanel::~CloudListPanel() {
 }
 
 void CloudListPanel::clear() {
+  // A read in flight finishes on its own; its result is dropped (older generation).
   m_toCount.clear();
-  m_watcher->waitForFinished();
+  ++m_generation;
   m_tree->clear();
+}
+
+void CloudListPanel::setLiveCloud(const QString& path) {
+  m_live = QFileInfo(path).absoluteFilePath();
 }
 
 QTreeWidgetItem* CloudListPanel::itemOf(const QString& given) const {
@@ -95,7 +100,7 @@ void CloudListPanel::addEntries(const std::vector<Entry>& entries) {
     item->setText(kProgress, "...");
     m_toCount.push_back(e.path);
   }
-  if (!m_watcher->isRunning())
+  if (!m_counting)
     countNext();
 }
 
@@ -104,10 +109,12 @@ void CloudListPanel::countNext() {
     return;
   const QString path = m_toCount.front();
   m_toCount.erase(m_toCount.begin());
+  m_counting = true;
+  const uint64_t generation = m_generation;
   QPointer<CloudListPanel> self(this);
   std::weak_ptr<bool> alive = m_alive;
   // One cloud at a time on a worker; the counts come back queued to the GUI thread.
-  m_watcher->setFuture(QtConcurrent::run([self, alive, path] {
+  m_watcher->setFuture(QtConcurrent::run([self, alive, path, generation] {
     auto loaded = readCloudAndSidecar(path, nullptr, nullptr);
     std::map<uint32_t, std::size_t> counts;
     const bool ok = loaded.ok();
@@ -117,13 +124,17 @@ void CloudListPanel::countNext() {
       return;
     QMetaObject::invokeMethod(
         self.data(),
-        [self, path, counts, ok] {
+        [self, path, counts, ok, generation] {
           if (!self)
             return;
-          if (ok)
-            self->setCounts(path, counts);
-          else if (QTreeWidgetItem* item = self->itemOf(path))
-            item->setText(kProgress, "unreadable");
+          self->m_counting = false;
+          // The open cloud's counts come from the window (unsaved labels included).
+          if (generation == self->m_generation && path != self->m_live) {
+            if (ok)
+              self->setCounts(path, counts);
+            else if (QTreeWidgetItem* item = self->itemOf(path))
+              item->setText(kProgress, "unreadable");
+          }
           self->countNext();
         },
         Qt::QueuedConnection);
@@ -131,7 +142,7 @@ void CloudListPanel::countNext() {
 }
 
 void CloudListPanel::waitForCounts() {
-  while (!m_toCount.empty() || m_watcher->isRunning()) {
+  while (!m_toCount.empty() || m_counting) {
     m_watcher->waitForFinished();
     QCoreApplication::sendPostedEvents(this);
   }

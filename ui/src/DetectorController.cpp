@@ -149,12 +149,14 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
 
 }  // namespace
 
-DetectorController::DetectorController(QObject* parent) : QObject(parent) {
+DetectorController::DetectorController(QObject* parent)
+    : QObject(parent), m_jobProgress(std::make_shared<core::Progress>()) {
   qRegisterMetaType<std::shared_ptr<const core::ScoredCloud>>();
   qRegisterMetaType<std::shared_ptr<const core::ModelEvaluation>>();
 }
 
 DetectorController::~DetectorController() {
+  m_jobProgress->cancel();
   cancelTraining();
   waitForJobs();
 }
@@ -258,11 +260,12 @@ void DetectorController::score(std::shared_ptr<const core::LabeledCloud> cloud,
     return;
   const uint64_t generation = ++m_scoreGeneration;
   auto model = m_model;
+  auto progress = m_jobProgress;
   track(detail::runInBackground(
       this,
-      [model, cloud, name] {
+      [model, cloud, name, progress] {
         return std::make_shared<core::Result<core::ScoredCloud>>(
-            core::scoreCloud(*model, *cloud, name.toStdString()));
+            core::scoreCloud(*model, *cloud, name.toStdString(), progress.get()));
       },
       [this, generation, name](std::shared_ptr<core::Result<core::ScoredCloud>> r) {
         if (generation != m_scoreGeneration)
@@ -280,11 +283,12 @@ void DetectorController::evaluate(std::vector<core::EvaluationInput> clouds) {
     return;
   const uint64_t generation = ++m_evalGeneration;
   auto model = m_model;
+  auto progress = m_jobProgress;
   track(detail::runInBackground(
       this,
-      [model, clouds = std::move(clouds)] {
+      [model, clouds = std::move(clouds), progress] {
         return std::make_shared<core::Result<core::ModelEvaluation>>(
-            core::evaluateModel(*model, clouds, model->preprocess));
+            core::evaluateModel(*model, clouds, model->preprocess, progress.get()));
       },
       [this, generation](std::shared_ptr<core::Result<core::ModelEvaluation>> r) {
         if (generation != m_evalGeneration)

@@ -35,6 +35,16 @@ bool rewritable(const std::string& field) {
   return kFields.count(field) > 0;
 }
 
+/// A sidecar next to a file whose labels were just written into it would override them on the
+/// next open: move it aside (kept, not deleted).
+void supersedeSidecar(const QString& cloudPath) {
+  const QString sidecar = QString::fromStdString(core::sidecarPath(cloudPath.toStdString()));
+  if (!QFile::exists(sidecar))
+    return;
+  QFile::remove(sidecar + ".superseded");
+  QFile::rename(sidecar, sidecar + ".superseded");
+}
+
 }  // namespace
 
 LabelDocument::LabelDocument(const QString& path, std::shared_ptr<core::LoadedCloud> cloud,
@@ -130,6 +140,11 @@ bool LabelDocument::isDirty() const {
   return top != m_savedId;
 }
 
+void LabelDocument::discardChanges() {
+  markSaved();
+  removeRecovery();
+}
+
 void LabelDocument::markSaved() {
   m_savedId = m_undoIds.empty() ? 0 : m_undoIds.back();
   m_savedLost = false;
@@ -155,6 +170,11 @@ LabelDocument::SaveTarget LabelDocument::saveTarget() const {
   }
   if (info.height > 1) {
     t.reason = "rewriting would lose the organized layout";
+    return t;
+  }
+  if (!info.otherElements.empty()) {
+    t.reason = QString("rewriting would lose the file's '%1' element")
+                   .arg(QString::fromStdString(info.otherElements.front()));
     return t;
   }
   for (const std::string& f : info.fields)
@@ -197,6 +217,8 @@ bool LabelDocument::save(QString* message, QString* error) {
   }
   if (target.sidecar)
     m_rejectedSidecar = false;
+  else
+    supersedeSidecar(target.path);
   if (message)
     *message = target.sidecar
                    ? QString("Labels saved to %1 (%2)")
@@ -217,6 +239,7 @@ bool LabelDocument::saveAs(const QString& path, QString* message, QString* error
       *error = QString::fromStdString(status.error().message());
     return false;
   }
+  supersedeSidecar(path);
   removeRecovery();
   // The new file holds exactly what our writer wrote: later saves can rewrite it in place.
   core::CloudFileInfo& info = m_cloud->info;

@@ -89,6 +89,10 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (m_doc)
       m_cloudList->setCounts(m_doc->path(), m_doc->cloud().labelCounts());
   });
+  m_reviewTimer = new QTimer(this);
+  m_reviewTimer->setSingleShot(true);
+  m_reviewTimer->setInterval(300);
+  connect(m_reviewTimer, &QTimer::timeout, this, [this] { m_reviewPanel->labelsChanged(); });
   restoreSettings();
   updateEditActions();
 }
@@ -406,6 +410,12 @@ void MainWindow::openFiles(const QStringList& paths) {
 bool MainWindow::openFile(const QString& given) {
   // One spelling per file (the list, recent files and recovery all key on it).
   const QString path = QFileInfo(given).absoluteFilePath();
+  if (m_doc && m_doc->path() == path && m_doc->isDirty()) {
+    // Reloading would throw the unsaved labels away: keep the open cloud as it is.
+    applyPendingRecovery();
+    statusBar()->showMessage(QFileInfo(path).fileName() + " is open with unsaved labels", 4000);
+    return true;
+  }
   if (m_doc && m_doc->path() != path && !maybeSave())
     return false;
   addToSession(path);
@@ -463,6 +473,11 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   m_progressBar->setVisible(false);
   m_cancelButton->setVisible(false);
   statusBar()->clearMessage();
+  // Strokes painted while the new cloud was loading: ask again before dropping them.
+  if (m_doc && m_doc->path() != path && m_doc->isDirty() && !maybeSave()) {
+    statusBar()->showMessage("Kept " + QFileInfo(m_doc->path()).fileName() + " open", 4000);
+    return;
+  }
   cancelRegion();
   m_grower.reset();
   ++m_cloudGeneration;
@@ -475,6 +490,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   m_view->setCloud(std::shared_ptr<const core::LabeledCloud>(loaded, &loaded->cloud));
   // A new cloud: the previous one's scores, outcomes and live features no longer apply.
   m_scored.reset();
+  m_openScores.clear();
   m_highlight.clear();
   m_reviewPanel->clearOpenCloud();
   ++m_liveGeneration;
@@ -485,6 +501,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
     m_colourRgb->setChecked(true);
   addRecent(path);
   m_cloudList->setCurrent(path);
+  m_cloudList->setLiveCloud(path);
   m_cloudList->setCounts(path, loaded->cloud.labelCounts());
   if (sidecar.kind == SidecarOutcome::Applied)
     statusBar()->showMessage(sidecar.message, 6000);
@@ -492,28 +509,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
     showError("Labels not loaded",
               sidecar.message + "\n\nThe cloud's own labels are shown instead.");
 
-  auto pending = m_pendingRecovery.find(path);
-  if (pending != m_pendingRecovery.end()) {
-    const QString recovery = pending.value();
-    m_pendingRecovery.erase(pending);
-    auto labels = core::readSidecarFor(recovery.toStdString(), loaded->cloud);
-    if (!labels.ok()) {
-      showError("Cannot restore labels", QString::fromStdString(labels.error().message()));
-    } else {
-      // Restored as one undoable step, left unsaved so the user decides.
-      const auto& now = loaded->cloud.labels();
-      std::vector<uint32_t> indices, values;
-      for (std::size_t i = 0; i < now.size(); ++i)
-        if (now[i] != labels.value()[i]) {
-          indices.push_back(static_cast<uint32_t>(i));
-          values.push_back(labels.value()[i]);
-        }
-      m_doc->applyEach(indices, values);
-      statusBar()->showMessage(
-          QString("Restored %1 unsaved label changes; Ctrl+S to keep them").arg(indices.size()),
-          8000);
-    }
-  }
+  applyPendingRecovery();
   updateTitle();
   updateStatus();
   updateEditActions();
@@ -545,10 +541,8 @@ void MainWindow::showError(const QString& title, const QString& message) {
 void MainWindow::onStroke(const std::vector<uint32_t>& indices) {
   if (!m_doc)
     return;
-  const std::size_t changed =
-      m_doc->apply(indices, m_labelPanel->currentClass(), m_labelPanel->lockedClasses());
-  if (!changed)
-    m_view->refreshColours(indices);  // nothing changed: drop the preview
+  m_doc->apply(indices, m_labelPanel->currentClass(), m_labelPanel->lockedClasses());
+  m_view->refreshColours(indices);  // every previewed point, changed or not
 }
 
 void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
@@ -560,7 +554,7 @@ void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
     autosaveNow();
   if (!m_regionPreview.empty())
     regrow();
-  m_reviewPanel->labelsChanged();
+  m_reviewTimer->start();  // outcomes and clusters follow the labels, debounced
   requestLiveRetrain();
 }
 
@@ -672,7 +666,7 @@ bool MainWindow::maybeSave() {
     case QMessageBox::Save:
       return saveLabels();
     case QMessageBox::Discard:
-      m_doc->removeRecovery();
+      m_doc->discardChanges();
       return true;
     default:
       return false;
@@ -682,7 +676,7 @@ bool MainWindow::maybeSave() {
 bool MainWindow::stepCloud(int step) {
   if (!m_doc)
     return false;
-  const QString next = m_cloudList->neighbour(m_doc->path(), step);
+  const QString next = m_cloudList->neighbour(isLoading() ? m_loadingPath : m_doc->path(), step);
   if (next.isEmpty()) {
     statusBar()->showMessage(step > 0 ? "Last cloud of the list" : "First cloud of the list", 3000);
     return false;
@@ -704,12 +698,17 @@ bool MainWindow::autosaveNow() {
 }
 
 void MainWindow::checkRecovery() {
-  const QDir dir(LabelDocument::recoveryFolder());
-  const QStringList files = dir.entryList({"*.labels"}, QDir::Files, QDir::Time);
-  if (files.isEmpty())
-    return;
+  // Recovery files of an earlier session become "pending" so that nothing this session does
+  // (autosave, a clean close) can overwrite or delete them before the user decides.
+  QDir dir(LabelDocument::recoveryFolder());
+  for (const QString& f : dir.entryList({"*.labels"}, QDir::Files)) {
+    if (m_doc && LabelDocument::recoveryPathFor(m_doc->path()) == dir.filePath(f))
+      continue;  // this session's own
+    QFile::remove(dir.filePath(f + ".pending"));
+    QFile::rename(dir.filePath(f), dir.filePath(f + ".pending"));
+  }
   QStringList sources, recoveries;
-  for (const QString& f : files) {
+  for (const QString& f : dir.entryList({"*.labels.pending"}, QDir::Files, QDir::Time)) {
     const QString full = dir.filePath(f);
     auto contents = core::readSidecar(full.toStdString());
     if (!contents.ok() || contents.value().source.empty())
@@ -730,7 +729,7 @@ void MainWindow::checkRecovery() {
   restore->setObjectName("restoreButton");
   QPushButton* discard = box->addButton("Discard", QMessageBox::DestructiveRole);
   discard->setObjectName("discardButton");
-  box->addButton("Later", QMessageBox::RejectRole);
+  box->addButton("Later", QMessageBox::RejectRole);  // kept, offered again next time
   box->setAttribute(Qt::WA_DeleteOnClose);
   connect(restore, &QPushButton::clicked, this, [this, sources, recoveries] {
     for (int i = 0; i < sources.size(); ++i)
@@ -742,6 +741,34 @@ void MainWindow::checkRecovery() {
       QFile::remove(f);
   });
   box->open();
+}
+
+void MainWindow::applyPendingRecovery() {
+  if (!m_doc)
+    return;
+  auto pending = m_pendingRecovery.find(m_doc->path());
+  if (pending == m_pendingRecovery.end())
+    return;
+  const QString recovery = pending.value();
+  m_pendingRecovery.erase(pending);
+  auto labels = core::readSidecarFor(recovery.toStdString(), m_doc->cloud());
+  if (!labels.ok()) {
+    showError("Cannot restore labels", QString::fromStdString(labels.error().message()));
+    return;  // the pending file stays for another try
+  }
+  // Restored as one undoable step, left unsaved so the user decides.
+  const auto& now = m_doc->cloud().labels();
+  std::vector<uint32_t> indices, values;
+  for (std::size_t i = 0; i < now.size(); ++i)
+    if (now[i] != labels.value()[i]) {
+      indices.push_back(static_cast<uint32_t>(i));
+      values.push_back(labels.value()[i]);
+    }
+  m_doc->applyEach(indices, values);
+  QFile::remove(recovery);  // the labels are in the document; autosave keeps them from now on
+  autosaveNow();
+  statusBar()->showMessage(
+      QString("Restored %1 unsaved label changes; Ctrl+S to keep them").arg(indices.size()), 8000);
 }
 
 void MainWindow::updateTitle() {
@@ -797,7 +824,12 @@ void MainWindow::prepareRegionGrow() {
   QPointer<MainWindow> self(this);
   QtConcurrent::run([self, cloud, generation] {
     // Positions and colours do not change while labelling, so reading them here is safe.
-    auto grower = std::make_shared<core::RegionGrower>(cloud->cloud);
+    std::shared_ptr<core::RegionGrower> grower;
+    try {
+      grower = std::make_shared<core::RegionGrower>(cloud->cloud);
+    } catch (const std::exception&) {
+      grower.reset();  // reported below as "not available"
+    }
     QMetaObject::invokeMethod(
         self.data(),
         [self, grower, generation] {
@@ -806,6 +838,10 @@ void MainWindow::prepareRegionGrow() {
           self->m_growerBuilding = false;
           if (generation != self->m_cloudGeneration) {
             self->prepareRegionGrow();  // the cloud changed meanwhile
+            return;
+          }
+          if (!grower) {
+            self->statusBar()->showMessage("Region grow is not available for this cloud", 6000);
             return;
           }
           self->m_grower = grower;
@@ -867,8 +903,8 @@ void MainWindow::applyRegion() {
   m_regionPreview.clear();
   m_regionSeed = -1;
   m_labelPanel->setRegionPreview(-1);
-  if (!m_doc->apply(region, m_labelPanel->currentClass(), m_labelPanel->lockedClasses()))
-    m_view->refreshColours(region);
+  m_doc->apply(region, m_labelPanel->currentClass(), m_labelPanel->lockedClasses());
+  m_view->refreshColours(region);
 }
 
 void MainWindow::cancelRegion() {

@@ -20,6 +20,7 @@
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/DetectorController.h"
 #include "peduncle/ui/LabelDocument.h"
+#include "peduncle/ui/LabelPanel.h"
 #include "peduncle/ui/MainWindow.h"
 #include "peduncle/ui/PrChartView.h"
 #include "peduncle/ui/ReviewPanel.h"
@@ -85,8 +86,12 @@ void MainWindow::buildDetectorDocks() {
     m_trainPanel->setResult("Training failed: " + message);
     showError("Cannot train", message);
   });
-  connect(m_detector, &DetectorController::modelChanged, this,
-          [this] { m_trainPanel->setModelInfo(m_detector->modelDescription()); });
+  connect(m_detector, &DetectorController::modelChanged, this, [this] {
+    m_trainPanel->setModelInfo(m_detector->modelDescription());
+    // A dataset evaluation belongs to the model that made it.
+    if (m_reviewPanel->evaluationSet() != ReviewPanel::EvaluationSet::OpenCloud)
+      m_reviewPanel->setEvaluation(nullptr);
+  });
   connect(m_detector, &DetectorController::scored, this, &MainWindow::onScored);
   connect(m_detector, &DetectorController::evaluated, this,
           [this](std::shared_ptr<const core::ModelEvaluation> ev) {
@@ -115,9 +120,8 @@ void MainWindow::buildDetectorDocks() {
   });
   connect(m_trainPanel, &TrainPanel::liveModeToggled, this, [this](bool on) {
     if (on) {
+      m_liveShowScores = true;  // switch to score colours when the first scores arrive
       prepareLive();
-      m_view->setColourMode(ColourMode::Score);
-      m_colourScore->setChecked(true);
     } else {
       ++m_liveGeneration;
       m_live.reset();
@@ -149,8 +153,9 @@ void MainWindow::buildDetectorDocks() {
           });
   connect(m_reviewPanel, &ReviewPanel::relabelRequested, this,
           [this](const std::vector<uint32_t>& indices, uint32_t label) {
-            if (m_doc)
-              m_doc->apply(indices, label);  // one undoable step
+            if (m_doc)  // one undoable step; locked classes stay
+              m_doc->apply(indices, label, m_labelPanel->lockedClasses());
+            m_view->refreshColours(m_highlight);
             m_highlight.clear();
           });
   connect(m_reviewPanel, &ReviewPanel::exportScoredRequested, this, [this] { exportScored(); });
@@ -239,6 +244,7 @@ void MainWindow::onScored(std::shared_ptr<const core::ScoredCloud> scored) {
   if (!m_doc || scored->sourceScores.size() != m_doc->cloud().size())
     return;  // the cloud changed meanwhile
   m_scored = scored;
+  m_openScores = scored->sourceScores;
   m_view->setScoreOverlay(scored->sourceScores);
   m_colourScore->setEnabled(true);
   m_reviewPanel->setOpenCloud(
@@ -315,7 +321,12 @@ void MainWindow::prepareLive() {
       this, [cloud, config] { return std::make_shared<core::LiveTrainer>(*cloud, config); },
       [this, generation](std::shared_ptr<core::LiveTrainer> live) {
         m_liveBuilding = false;
-        if (generation != m_liveGeneration || !m_trainPanel->liveMode())
+        if (generation != m_liveGeneration) {
+          if (m_trainPanel->liveMode())
+            prepareLive();  // the cloud changed meanwhile: build for the new one
+          return;
+        }
+        if (!m_trainPanel->liveMode())
           return;
         if (!live->ready()) {
           showError("Live mode", QString::fromStdString(live->error()));
@@ -349,12 +360,21 @@ void MainWindow::runLiveRetrain() {
       [live, labels] { return std::make_shared<core::LiveTrainer::Result>(live->retrain(labels)); },
       [this, generation](std::shared_ptr<core::LiveTrainer::Result> r) {
         m_liveRunning = false;
-        if (generation != m_liveGeneration || !m_doc)
+        if (generation != m_liveGeneration || !m_doc) {
+          if (m_livePending)
+            runLiveRetrain();
           return;
+        }
         const QString message = QString::fromStdString(r->message);
         if (r->trained && r->scores.size() == m_doc->cloud().size()) {
+          m_openScores = r->scores;
           m_view->setScoreOverlay(r->scores);
           m_colourScore->setEnabled(true);
+          if (m_liveShowScores) {
+            m_liveShowScores = false;
+            m_view->setColourMode(ColourMode::Score);
+            m_colourScore->setChecked(true);
+          }
           m_reviewPanel->setOpenCloud(
               std::shared_ptr<const core::LabeledCloud>(m_doc->shared(), &m_doc->shared()->cloud),
               r->scores);
@@ -377,17 +397,17 @@ void MainWindow::exportScored() {
 }
 
 bool MainWindow::exportScoredCloud(const QString& path) {
-  if (!m_doc || !m_scored) {
+  if (!m_doc || m_openScores.size() != m_doc->cloud().size()) {
     showError("Cannot export", "Score the open cloud first (train or load a model).");
     return false;
   }
   // The open cloud's points and labels with the model's score and the prediction at the
   // review threshold (2 peduncle / 0 not), as `peduncle predict` writes them.
   core::LabeledCloud cloud = m_doc->cloud();
-  cloud.setScores(m_scored->sourceScores);
+  cloud.setScores(m_openScores);
   std::vector<uint32_t> predicted(cloud.size(), 0);
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    predicted[i] = m_scored->sourceScores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
+    predicted[i] = m_openScores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
   core::WriteOptions w;
   w.extraFields = {{"predicted", &predicted}};
   if (auto st = core::writeCloud(path.toStdString(), cloud, w); !st.ok()) {

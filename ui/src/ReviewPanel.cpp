@@ -48,6 +48,10 @@ ReviewPanel::ReviewPanel(QWidget* parent) : QWidget(parent) {
   top->addRow(evaluate);
   layout->addLayout(top);
   connect(evaluate, &QPushButton::clicked, this, &ReviewPanel::evaluateRequested);
+  // One cloud has no colours, trips or clouds to split by.
+  m_group->setEnabled(false);
+  connect(m_set, qOverload<int>(&QComboBox::currentIndexChanged), this,
+          [this](int i) { m_group->setEnabled(i != 0); });
 
   m_chart = new PrChartView;
   m_chart->setObjectName("prChart");

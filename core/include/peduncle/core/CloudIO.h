@@ -31,6 +31,8 @@ struct CloudFileInfo {
   std::size_t dropped = 0;            ///< points dropped because a coordinate was NaN/Inf
   std::size_t width = 0, height = 1;  ///< organized layout as stored (flattened on read)
   std::string labelField;             ///< which field the labels came from ("" = none)
+  /// PLY elements besides vertex and camera (faces of a mesh, ...): not kept by the readers.
+  std::vector<std::string> otherElements;
   bool hasColour = false;
   bool hasScores = false;
   bool hasSensorPose = false;

@@ -39,6 +39,8 @@ class CloudListPanel : public QWidget {
   QString neighbour(const QString& path, int step) const;
   /// Updates a row's annotation progress: points per label id.
   void setCounts(const QString& path, const std::map<uint32_t, std::size_t>& counts);
+  /// The open cloud, whose counts come from the window (with unsaved labels), not the file.
+  void setLiveCloud(const QString& path);
   /// The shown progress text of a row ("62.5 %"), for tests.
   QString progressText(const QString& path) const;
   /// Blocks until the background counting is done (tests).
@@ -54,6 +56,9 @@ class CloudListPanel : public QWidget {
 
   QTreeWidget* m_tree = nullptr;
   std::vector<QString> m_toCount;
+  bool m_counting = false;  ///< one reader at a time; only its callback clears this
+  uint64_t m_generation = 0;
+  QString m_live;
   QFutureWatcher<void>* m_watcher = nullptr;
   std::shared_ptr<bool> m_alive;
 };

@@ -62,6 +62,7 @@ class DetectorController : public QObject {
   void track(QFuture<void> job);
   std::shared_ptr<const core::Model> m_model;
   std::shared_ptr<core::Progress> m_trainProgress;
+  std::shared_ptr<core::Progress> m_jobProgress;  ///< cancels scoring and evaluation at shutdown
   bool m_training = false;
   uint64_t m_scoreGeneration = 0;
   uint64_t m_evalGeneration = 0;

@@ -40,6 +40,9 @@ class LabelDocument : public QObject {
   bool canRedo() const { return m_history.canRedo(); }
   const core::LabelHistory& history() const { return m_history; }
 
+  /// The user chose to throw the unsaved labels away: the document counts as clean and its
+  /// recovery file goes.
+  void discardChanges();
   /// Whether the labels differ from what was last saved (undoing back to it makes it clean).
   bool isDirty() const;
   /// Steps applied since the recovery file was last written.

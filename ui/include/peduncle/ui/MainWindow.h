@@ -127,6 +127,7 @@ class MainWindow : public QMainWindow {
   void setTool(Tool tool);
   void setPaintClass(uint32_t id);
   void escape();
+  void applyPendingRecovery();
   /// Save / Discard / Cancel for unsaved labels; false = cancel.
   bool maybeSave();
   void saveAs();
@@ -191,6 +192,7 @@ class MainWindow : public QMainWindow {
   QPushButton* m_cancelButton = nullptr;
   QTimer* m_autosaveTimer = nullptr;
   QTimer* m_countsTimer = nullptr;
+  QTimer* m_reviewTimer = nullptr;
   int m_autosaveStrokes = 10;
 
   DetectorController* m_detector = nullptr;
@@ -200,6 +202,8 @@ class MainWindow : public QMainWindow {
   QAction* m_colourOutcome = nullptr;
   std::shared_ptr<core::Dataset> m_dataset;
   std::shared_ptr<const core::ScoredCloud> m_scored;
+  std::vector<float> m_openScores;  ///< newest scores of the open cloud's points (model or live)
+  bool m_liveShowScores = false;
   std::vector<uint32_t> m_highlight;
   // Live mode: features of the open cloud once, then retrain + re-score after strokes.
   std::shared_ptr<core::LiveTrainer> m_live;
