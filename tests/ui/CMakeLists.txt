@@ -12,8 +12,12 @@ function(peduncle_ui_test name target source timeout)
     PEDUNCLE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
   vtk_module_autoinit(TARGETS ${target} MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle)
   add_test(NAME ${name} COMMAND ${target})
+  set(environment "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+  if(PEDUNCLE_SANITIZE)
+    list(APPEND environment "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS ui TIMEOUT ${timeout}
-                       ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+                       ENVIRONMENT "${environment}")
 endfunction()
 
 peduncle_ui_test(ui.MainWindow peduncle_ui_tests MainWindowTest.cpp 300)

@@ -166,6 +166,7 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   rebuildVisibility();
   refreshColours();
   resetToSensorView();
+  renderNow();  // the first frame now, not on the next event-loop turn
 }
 
 void CloudView::setColourMode(ColourMode mode) {
