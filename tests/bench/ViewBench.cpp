@@ -114,8 +114,7 @@ void BM_RebuildScene1M(benchmark::State& state) {
   Scene& s = scene();
   for (auto _ : state) {
     s.view->setCloud(std::shared_ptr<const core::LabeledCloud>(s.loaded, &s.loaded->cloud));
-    s.view->renderNow();
-  }
+  }  // setCloud draws the first frame itself
 }
 
 void BM_OpenToFirstFrame1M(benchmark::State& state) {
@@ -128,8 +127,7 @@ void BM_OpenToFirstFrame1M(benchmark::State& state) {
     auto loaded = std::make_shared<core::LoadedCloud>(
         ui::readCloudAndSidecar(QString::fromStdString(s.ply), nullptr, nullptr).value());
     view.setCloud(std::shared_ptr<const core::LabeledCloud>(loaded, &loaded->cloud));
-    view.renderNow();
-  }
+  }  // setCloud draws the first frame itself
 }
 
 void BM_PclLoadPly1M(benchmark::State& state) {
