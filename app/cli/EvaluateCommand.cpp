@@ -56,18 +56,9 @@ int runEvaluate(const EvaluateOptions& o) {
               << o.by << " of each cloud)\n";
     return kExitUsage;
   }
-  auto groupOf = [&](const CloudRef& c) -> std::string {
-    if (o.by == "cloud")
-      return c.id;
-    if (o.by == "colour")
-      return c.colour;
-    if (o.by == "trip")
-      return "trip" + std::to_string(c.trip);
-    return {};
-  };
   std::vector<core::EvaluationInput> inputs;
   for (const auto& c : clouds)
-    inputs.push_back({c.path, groupOf(c)});
+    inputs.push_back({c.path, core::evaluationGroup(o.by, c.id, c.colour, c.trip)});
   auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress());
   if (!evaluation.ok())
     return failInput(evaluation.error().message());

@@ -16,6 +16,7 @@
 #include "Commands.h"
 #include "peduncle/core/AtomicFile.h"
 #include "peduncle/core/Dataset.h"
+#include "peduncle/core/Detector.h"
 #include "peduncle/core/NamedConfig.h"
 #include "peduncle/core/Pipeline.h"
 #include "peduncle/core/Tune.h"
@@ -78,7 +79,8 @@ core::Result<std::map<std::string, core::EvaluationSummary>> evaluateGroups(
     if (!f.ok())
       return f.error();
     const auto s = predictor.decision(f.value().features);
-    for (const std::string& g : {std::string("all"), "trip" + std::to_string(c->trip), c->colour})
+    for (const std::string& g :
+         {std::string("all"), core::evaluationGroup("trip", c->id, c->colour, c->trip), c->colour})
       scores[g].append(s, f.value().labels);
   }
   std::map<std::string, core::EvaluationSummary> out;

@@ -32,6 +32,17 @@ Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
   return model;
 }
 
+std::string evaluationGroup(const std::string& by, const std::string& id, const std::string& colour,
+                            int trip) {
+  if (by == "cloud")
+    return id;
+  if (by == "colour")
+    return colour;
+  if (by == "trip")
+    return "trip" + std::to_string(trip);
+  return {};
+}
+
 Result<ModelEvaluation> evaluateModel(const Model& model,
                                       const std::vector<EvaluationInput>& clouds,
                                       const PreprocessConfig& preprocess, Progress* progress) {

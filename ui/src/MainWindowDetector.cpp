@@ -276,15 +276,9 @@ void MainWindow::startEvaluation() {
     scoreOpenCloud();
     return;
   }
-  const QString by = m_reviewPanel->groupBy();
-  auto group = [&](const core::DatasetCloud& c) -> std::string {
-    if (by == "colour")
-      return c.colour;
-    if (by == "trip")
-      return "trip" + std::to_string(c.trip);
-    if (by == "cloud")
-      return c.id;
-    return {};
+  const std::string by = m_reviewPanel->groupBy().toStdString();
+  auto group = [&](const core::DatasetCloud& c) {
+    return core::evaluationGroup(by, c.id, c.colour, c.trip);
   };
   std::vector<core::EvaluationInput> inputs;
   if (set == ReviewPanel::EvaluationSet::DatasetAll) {

@@ -25,6 +25,11 @@ struct EvaluationInput {
   std::string group;
 };
 
+/// The group a cloud counts towards when evaluating `by` colour, trip or cloud: its colour,
+/// "trip<N>" or its id; empty for any other `by` (no grouping).
+std::string evaluationGroup(const std::string& by, const std::string& id, const std::string& colour,
+                            int trip);
+
 struct ModelEvaluation {
   EvaluationSummary overall;
   LabelledScores scores;  ///< the labelled points behind `overall` (for confusion at a threshold)
