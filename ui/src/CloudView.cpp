@@ -64,8 +64,14 @@ class QuietTrackballStyle : public vtkInteractorStyleTrackballCamera {
 };
 vtkStandardNewMacro(QuietTrackballStyle)
 
-    /// Diverging blue - grey - red map for scores in [-1, 1].
-    core::Rgb divergingColour(float t) {
+    /// A point's RGB at a third: context without competing with the colours that carry meaning.
+    core::Rgb dimmed(const core::Rgb& rgb) {
+  return {static_cast<uint8_t>(rgb[0] / 3), static_cast<uint8_t>(rgb[1] / 3),
+          static_cast<uint8_t>(rgb[2] / 3)};
+}
+
+/// Diverging blue - grey - red map for scores in [-1, 1].
+core::Rgb divergingColour(float t) {
   t = std::clamp(t, -1.0f, 1.0f);
   const float grey = 200.0f;
   const float r = t >= 0 ? grey + (220.0f - grey) * t : grey + (40.0f - grey) * -t;
@@ -287,8 +293,7 @@ void CloudView::flyTo(const Eigen::AlignedBox3f& box) {
 }
 
 void CloudView::updateScoreRange() {
-  m_scoreLow = -1.0f;
-  m_scoreHigh = 1.0f;
+  m_scoreScale = 1.0f;
   const std::vector<float>* source = !m_scoreOverlay.empty()           ? &m_scoreOverlay
                                      : m_cloud && m_cloud->hasScores() ? &m_cloud->scores()
                                                                        : nullptr;
@@ -306,8 +311,7 @@ void CloudView::updateScoreRange() {
   std::nth_element(magnitude.begin(), magnitude.begin() + static_cast<std::ptrdiff_t>(k),
                    magnitude.end());
   const float m = std::max(magnitude[k], 1e-6f);
-  m_scoreLow = -m;
-  m_scoreHigh = m;
+  m_scoreScale = m;
 }
 
 core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
@@ -334,15 +338,13 @@ core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
                       : m_cloud->hasScores()  ? m_cloud->scores()[i]
                                               : std::numeric_limits<float>::quiet_NaN();
       if (!std::isfinite(s))
-        return {static_cast<uint8_t>(rgb[0] / 3), static_cast<uint8_t>(rgb[1] / 3),
-                static_cast<uint8_t>(rgb[2] / 3)};
-      return divergingColour(s / m_scoreHigh);
+        return dimmed(rgb);
+      return divergingColour(s / m_scoreScale);
     }
     case ColourMode::Outcome: {
       const uint8_t code = i < m_outcomes.size() ? m_outcomes[i] : uint8_t(kOutcomeNone);
       if (code == kOutcomeNone || !m_outcomeShown[code & 7])
-        return {static_cast<uint8_t>(rgb[0] / 3), static_cast<uint8_t>(rgb[1] / 3),
-                static_cast<uint8_t>(rgb[2] / 3)};
+        return dimmed(rgb);
       return outcomeColour(code);
     }
   }

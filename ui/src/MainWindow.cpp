@@ -438,11 +438,10 @@ bool MainWindow::openDataset(const QString& manifestPath) {
     return false;
   std::vector<CloudListPanel::Entry> entries;
   for (const auto& c : dataset.value().clouds)
-    entries.push_back({QFileInfo(QString::fromStdString(c.resolvedPath)).absoluteFilePath(),
-                       QString::fromStdString(c.id), c.trip, QString::fromStdString(c.colour)});
+    entries.push_back({QString::fromStdString(c.resolvedPath), QString::fromStdString(c.id), c.trip,
+                       QString::fromStdString(c.colour)});
   m_cloudList->clear();
   m_cloudList->addEntries(entries);
-  m_datasetPath = manifestPath;
   m_dataset = std::make_shared<core::Dataset>(std::move(dataset).value());
   QStringList splits;
   for (const auto& name : m_dataset->splitNames())
@@ -486,8 +485,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   m_doc->setRejectedSidecar(sidecar.kind == SidecarOutcome::Refused);
   connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
-  // The view shares the cloud itself; the LoadedCloud keeps it alive.
-  m_view->setCloud(std::shared_ptr<const core::LabeledCloud>(loaded, &loaded->cloud));
+  m_view->setCloud(m_doc->sharedCloud());
   // A new cloud: the previous one's scores, outcomes and live features no longer apply.
   m_scored.reset();
   m_openScores.clear();
@@ -942,7 +940,7 @@ void MainWindow::rebuildRecentMenu() {
 }
 
 void MainWindow::addToSession(const QString& path) {
-  m_cloudList->addEntries({{QFileInfo(path).absoluteFilePath(), QString(), -1, QString()}});
+  m_cloudList->addEntries({{path, QString(), -1, QString()}});
 }
 
 void MainWindow::dragEnterEvent(QDragEnterEvent* event) {

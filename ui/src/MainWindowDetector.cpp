@@ -247,9 +247,7 @@ void MainWindow::onScored(std::shared_ptr<const core::ScoredCloud> scored) {
   m_openScores = scored->sourceScores;
   m_view->setScoreOverlay(scored->sourceScores);
   m_colourScore->setEnabled(true);
-  m_reviewPanel->setOpenCloud(
-      std::shared_ptr<const core::LabeledCloud>(m_doc->shared(), &m_doc->shared()->cloud),
-      scored->sourceScores);
+  m_reviewPanel->setOpenCloud(m_doc->sharedCloud(), scored->sourceScores);
   if (m_reviewPanel->evaluationSet() == ReviewPanel::EvaluationSet::OpenCloud) {
     // The open cloud's evaluation: its labelled points as the model's pipeline sees them.
     core::LabelledScores labelled;
@@ -369,9 +367,7 @@ void MainWindow::runLiveRetrain() {
             m_view->setColourMode(ColourMode::Score);
             m_colourScore->setChecked(true);
           }
-          m_reviewPanel->setOpenCloud(
-              std::shared_ptr<const core::LabeledCloud>(m_doc->shared(), &m_doc->shared()->cloud),
-              r->scores);
+          m_reviewPanel->setOpenCloud(m_doc->sharedCloud(), r->scores);
           if (r->model)
             m_detector->setModel(r->model);
         }

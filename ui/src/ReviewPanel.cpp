@@ -19,6 +19,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "Swatch.h"
 #include "peduncle/core/LabelSchema.h"
@@ -226,12 +227,7 @@ void ReviewPanel::setEvaluation(std::shared_ptr<const core::ModelEvaluation> eva
   for (const auto& [name, s] : m_eval->groups)
     curves.push_back({QString::fromStdString(name), s.curve});
   m_chart->setCurves(curves);
-  const auto& scores = m_eval->scores.scores;
-  if (!scores.empty()) {
-    const auto [lo, hi] = std::minmax_element(scores.begin(), scores.end());
-    m_sliderLow = *lo;
-    m_sliderHigh = *hi > *lo ? *hi : *lo + 1.0;
-  }
+  fitSliderTo(m_eval->scores.scores);
   setThreshold(m_eval->overall.curve.thresholdAtBestF1);
 }
 
@@ -239,18 +235,22 @@ void ReviewPanel::setOpenCloud(std::shared_ptr<const core::LabeledCloud> cloud,
                                std::vector<float> scores) {
   m_cloud = std::move(cloud);
   m_scores = std::move(scores);
-  if (!m_eval && !m_scores.empty()) {
-    std::vector<float> finite;
-    for (float s : m_scores)
-      if (std::isfinite(s))
-        finite.push_back(s);
-    if (!finite.empty()) {
-      const auto [lo, hi] = std::minmax_element(finite.begin(), finite.end());
-      m_sliderLow = *lo;
-      m_sliderHigh = *hi > *lo ? *hi : *lo + 1.0;
-    }
-  }
+  if (!m_eval)
+    fitSliderTo(m_scores);
   updateOutcomes();
+}
+
+void ReviewPanel::fitSliderTo(const std::vector<float>& scores) {
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (float s : scores)
+    if (std::isfinite(s)) {
+      lo = std::min(lo, s);
+      hi = std::max(hi, s);
+    }
+  if (lo > hi)
+    return;  // nothing scored: keep the range
+  m_sliderLow = lo;
+  m_sliderHigh = hi > lo ? hi : lo + 1.0;
 }
 
 void ReviewPanel::clearOpenCloud() {

@@ -72,8 +72,6 @@ class CloudView : public QVTKOpenGLNativeWidget {
   void refreshColours(const std::vector<uint32_t>& indices);
   /// Shows `indices` in `colour` until the next refresh of those points (region-grow preview).
   void showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour);
-  /// Restores the normal colours of `indices` (after a preview).
-  void clearPreview(const std::vector<uint32_t>& indices) { refreshColours(indices); }
 
   /// Scores from a model for every point (NaN where the model's preprocessing dropped the
   /// point); used by ColourMode::Score instead of the cloud's own. Empty clears.
@@ -177,7 +175,7 @@ class CloudView : public QVTKOpenGLNativeWidget {
   ColourMode m_mode = ColourMode::Rgb;
   float m_opacity = 0.6f;
   float m_pointSize = 2.0f;
-  float m_scoreLow = -1.0f, m_scoreHigh = 1.0f;
+  float m_scoreScale = 1.0f;  ///< |score| drawn at full colour (98th percentile)
   std::vector<float> m_scoreOverlay;
   std::vector<uint8_t> m_outcomes;
   bool m_outcomeShown[8] = {true, true, true, true, true, true, true, true};

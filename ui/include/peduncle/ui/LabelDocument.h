@@ -26,6 +26,10 @@ class LabelDocument : public QObject {
   core::LoadedCloud& loaded() { return *m_cloud; }
   std::shared_ptr<core::LoadedCloud> shared() const { return m_cloud; }
   const core::LabeledCloud& cloud() const { return m_cloud->cloud; }
+  /// The cloud itself, shared (kept alive by the loaded file it belongs to).
+  std::shared_ptr<const core::LabeledCloud> sharedCloud() const {
+    return std::shared_ptr<const core::LabeledCloud>(m_cloud, &m_cloud->cloud);
+  }
 
   /// Labels `indices` with `label`, leaving points of locked classes; one undo step.
   std::size_t apply(const std::vector<uint32_t>& indices, uint32_t label,

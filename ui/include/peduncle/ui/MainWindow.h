@@ -157,7 +157,6 @@ class MainWindow : public QMainWindow {
   CloudLoadJob* m_loader = nullptr;
   LabelDocument* m_doc = nullptr;
   QString m_loadingPath;
-  QString m_datasetPath;
   QMap<QString, QString> m_pendingRecovery;  ///< cloud path -> recovery file to apply on open
 
   std::shared_ptr<core::RegionGrower> m_grower;

@@ -81,6 +81,8 @@ class ReviewPanel : public QWidget {
   void exportPngRequested();
 
  private:
+  /// The slider spans the finite scores' range (unchanged when there is none).
+  void fitSliderTo(const std::vector<float>& scores);
   void updateSlider();
   void updateOutcomes();
   void updateClusters();
