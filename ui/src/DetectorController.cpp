@@ -254,51 +254,49 @@ void DetectorController::setModel(std::shared_ptr<const core::Model> model) {
   emit modelChanged();
 }
 
+template <typename T, typename Work, typename Deliver>
+void DetectorController::runModelJob(uint64_t* counter, const QString& failTitle, Work work,
+                                     Deliver deliver) {
+  // Only the newest job of its kind reports; a failure opens the window's error dialog.
+  const uint64_t generation = ++*counter;
+  track(detail::runInBackground(
+      this, [work = std::move(work)] { return std::make_shared<core::Result<T>>(work()); },
+      [this, counter, generation, failTitle, deliver](std::shared_ptr<core::Result<T>> r) {
+        if (generation != *counter)
+          return;
+        if (!r->ok()) {
+          emit jobFailed(failTitle, QString::fromStdString(r->error().message()));
+          return;
+        }
+        deliver(std::make_shared<const T>(std::move(*r).value()));
+      }));
+}
+
 void DetectorController::score(std::shared_ptr<const core::LabeledCloud> cloud,
                                const QString& name) {
   if (!m_model || !cloud)
     return;
-  const uint64_t generation = ++m_scoreGeneration;
   auto model = m_model;
   auto progress = m_jobProgress;
-  track(detail::runInBackground(
-      this,
+  runModelJob<core::ScoredCloud>(
+      &m_scoreGeneration, "Cannot score " + name,
       [model, cloud, name, progress] {
-        return std::make_shared<core::Result<core::ScoredCloud>>(
-            core::scoreCloud(*model, *cloud, name.toStdString(), progress.get()));
+        return core::scoreCloud(*model, *cloud, name.toStdString(), progress.get());
       },
-      [this, generation, name](std::shared_ptr<core::Result<core::ScoredCloud>> r) {
-        if (generation != m_scoreGeneration)
-          return;
-        if (!r->ok()) {
-          emit jobFailed("Cannot score " + name, QString::fromStdString(r->error().message()));
-          return;
-        }
-        emit scored(std::make_shared<const core::ScoredCloud>(std::move(*r).value()));
-      }));
+      [this](std::shared_ptr<const core::ScoredCloud> s) { emit scored(std::move(s)); });
 }
 
 void DetectorController::evaluate(std::vector<core::EvaluationInput> clouds) {
   if (!m_model)
     return;
-  const uint64_t generation = ++m_evalGeneration;
   auto model = m_model;
   auto progress = m_jobProgress;
-  track(detail::runInBackground(
-      this,
+  runModelJob<core::ModelEvaluation>(
+      &m_evalGeneration, "Cannot evaluate",
       [model, clouds = std::move(clouds), progress] {
-        return std::make_shared<core::Result<core::ModelEvaluation>>(
-            core::evaluateModel(*model, clouds, model->preprocess, progress.get()));
+        return core::evaluateModel(*model, clouds, model->preprocess, progress.get());
       },
-      [this, generation](std::shared_ptr<core::Result<core::ModelEvaluation>> r) {
-        if (generation != m_evalGeneration)
-          return;
-        if (!r->ok()) {
-          emit jobFailed("Cannot evaluate", QString::fromStdString(r->error().message()));
-          return;
-        }
-        emit evaluated(std::make_shared<const core::ModelEvaluation>(std::move(*r).value()));
-      }));
+      [this](std::shared_ptr<const core::ModelEvaluation> e) { emit evaluated(std::move(e)); });
 }
 
 }  // namespace peduncle::ui

@@ -60,6 +60,9 @@ class DetectorController : public QObject {
 
  private:
   void track(QFuture<void> job);
+  /// Runs `work()` (returning core::Result<T>) on a worker; `deliver` gets the value.
+  template <typename T, typename Work, typename Deliver>
+  void runModelJob(uint64_t* counter, const QString& failTitle, Work work, Deliver deliver);
   std::shared_ptr<const core::Model> m_model;
   std::shared_ptr<core::Progress> m_trainProgress;
   std::shared_ptr<core::Progress> m_jobProgress;  ///< cancels scoring and evaluation at shutdown
