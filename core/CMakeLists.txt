@@ -3,41 +3,53 @@
 file(READ "${PROJECT_SOURCE_DIR}/resources/labels.json" PEDUNCLE_LABELS_JSON)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
              "${PROJECT_SOURCE_DIR}/resources/labels.json")
-configure_file(src/LabelSchemaData.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp" @ONLY)
+configure_file(src/cloud/LabelSchemaData.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp" @ONLY)
 
 add_library(peduncle_core
-  src/AtomicFile.cpp
-  src/BatchPredictor.cpp
-  src/CloudIO.cpp
-  src/Dataset.cpp
-  src/DatasetStats.cpp
-  src/Detector.cpp
-  src/Evaluate.cpp
-  src/FileBytes.h
-  src/Features.cpp
-  src/FormatCommon.cpp
-  src/LabeledCloud.cpp
-  src/LabelHistory.cpp
-  src/LabelMap.cpp
-  src/LabelSchema.cpp
-  src/LabelSidecar.cpp
-  src/LiveTrainer.cpp
-  src/MappedFile.cpp
-  src/NamedConfig.cpp
-  src/Model.cpp
-  src/PcdFormat.cpp
-  src/PlyFormat.cpp
-  src/RegionGrow.cpp
-  src/Review.cpp
-  src/RbfKernelAvx2.cpp
-  src/ScreenSelector.cpp
-  src/RbfKernelGeneric.cpp
-  src/Synth.cpp
-  src/SynthDataset.cpp
-  src/Pipeline.cpp
-  src/Preprocess.cpp
-  src/TextFormat.cpp
-  src/Tune.cpp
+  # base
+  src/base/AtomicFile.cpp
+  src/base/Error.cpp
+  src/base/FileBytes.h
+  # cloud
+  src/cloud/LabelHistory.cpp
+  src/cloud/LabelMap.cpp
+  src/cloud/LabelSchema.cpp
+  src/cloud/LabeledCloud.cpp
+  # detector
+  src/detector/BatchPredictor.cpp
+  src/detector/Detector.cpp
+  src/detector/LiveTrainer.cpp
+  src/detector/Model.cpp
+  src/detector/NamedConfig.cpp
+  src/detector/Pipeline.cpp
+  src/detector/RbfKernel.h
+  src/detector/RbfKernelAvx2.cpp
+  src/detector/RbfKernelGeneric.cpp
+  # eval
+  src/eval/DatasetStats.cpp
+  src/eval/Evaluate.cpp
+  src/eval/Review.cpp
+  src/eval/Tune.cpp
+  # features
+  src/features/Features.cpp
+  src/features/Preprocess.cpp
+  # io
+  src/io/CloudIO.cpp
+  src/io/Dataset.cpp
+  src/io/FormatCommon.cpp
+  src/io/FormatCommon.h
+  src/io/LabelSidecar.cpp
+  src/io/MappedFile.cpp
+  src/io/MappedFile.h
+  src/io/PcdFormat.cpp
+  src/io/PlyFormat.cpp
+  src/io/TextFormat.cpp
+  # label
+  src/label/RegionGrow.cpp
+  src/label/ScreenSelector.cpp
+  # synth
+  src/synth/Synth.cpp
+  src/synth/SynthDataset.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp"
 )
 target_include_directories(peduncle_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
@@ -51,5 +63,5 @@ target_link_libraries(peduncle_core
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The RBF kernel is built twice and chosen at run time (BatchPredictor checks the CPU).
-set_source_files_properties(src/RbfKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
-set_source_files_properties(src/RbfKernelGeneric.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(src/detector/RbfKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
+set_source_files_properties(src/detector/RbfKernelGeneric.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -3,7 +3,7 @@
 #include <chrono>
 #include <string>
 
-#include "peduncle/core/Progress.h"
+#include "peduncle/core/base/Progress.h"
 
 namespace peduncle::cli {
 

@@ -5,7 +5,7 @@
 
 #include "Commands.h"
 
-#include "peduncle/core/Dataset.h"
+#include "peduncle/core/io/Dataset.h"
 
 namespace peduncle::cli {
 

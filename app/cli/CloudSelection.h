@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "peduncle/core/Error.h"
+#include "peduncle/core/base/Error.h"
 
 namespace peduncle::cli {
 

@@ -3,7 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/eval/Tune.h"
 
 namespace peduncle::cli {
 

@@ -2,9 +2,9 @@
 
 #include "CliProgress.h"
 #include "Commands.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/LabelMap.h"
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/cloud/LabelMap.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::cli {
 

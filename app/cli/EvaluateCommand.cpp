@@ -8,8 +8,8 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
-#include "peduncle/core/Detector.h"
-#include "peduncle/core/Pipeline.h"
+#include "peduncle/core/detector/Detector.h"
+#include "peduncle/core/detector/Pipeline.h"
 #include "peduncle/ui/PlotRenderer.h"
 
 namespace peduncle::cli {

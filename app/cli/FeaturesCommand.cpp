@@ -4,8 +4,8 @@
 #include "CliProgress.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
-#include "peduncle/core/AtomicFile.h"
-#include "peduncle/core/Pipeline.h"
+#include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/detector/Pipeline.h"
 
 namespace peduncle::cli {
 

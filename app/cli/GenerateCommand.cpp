@@ -3,7 +3,7 @@
 
 #include "CliProgress.h"
 #include "Commands.h"
-#include "peduncle/core/SynthDataset.h"
+#include "peduncle/core/synth/SynthDataset.h"
 
 namespace peduncle::cli {
 

@@ -4,8 +4,8 @@
 #include <optional>
 #include <string>
 
-#include "peduncle/core/Features.h"
-#include "peduncle/core/Preprocess.h"
+#include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/Preprocess.h"
 
 namespace peduncle::cli {
 

@@ -5,7 +5,7 @@
 #include "CliProgress.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
-#include "peduncle/core/Pipeline.h"
+#include "peduncle/core/detector/Pipeline.h"
 
 namespace peduncle::cli {
 

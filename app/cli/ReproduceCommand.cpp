@@ -14,12 +14,12 @@
 
 #include "CliProgress.h"
 #include "Commands.h"
-#include "peduncle/core/AtomicFile.h"
-#include "peduncle/core/Dataset.h"
-#include "peduncle/core/Detector.h"
-#include "peduncle/core/NamedConfig.h"
-#include "peduncle/core/Pipeline.h"
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/detector/Detector.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/eval/Tune.h"
+#include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/PlotRenderer.h"
 
 namespace peduncle::cli {

@@ -4,7 +4,7 @@
 
 #include "CliProgress.h"
 #include "Commands.h"
-#include "peduncle/core/DatasetStats.h"
+#include "peduncle/core/eval/DatasetStats.h"
 
 namespace peduncle::cli {
 

@@ -6,9 +6,9 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
-#include "peduncle/core/Detector.h"
-#include "peduncle/core/NamedConfig.h"
-#include "peduncle/core/Pipeline.h"
+#include "peduncle/core/detector/Detector.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/detector/Pipeline.h"
 
 namespace peduncle::cli {
 

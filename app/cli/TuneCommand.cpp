@@ -6,9 +6,9 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
-#include "peduncle/core/Dataset.h"
-#include "peduncle/core/NamedConfig.h"
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/eval/Tune.h"
+#include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/PlotRenderer.h"
 
 namespace peduncle::cli {

@@ -8,7 +8,7 @@
 #include <QFileInfo>
 #include <cstdio>
 
-#include "peduncle/core/Dataset.h"
+#include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/ContactSheet.h"
 #include "peduncle/ui/MainWindow.h"
 

@@ -5,9 +5,9 @@
 
 #include "RatioReporter.h"
 #include "TestSupport.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/Features.h"
-#include "peduncle/core/Preprocess.h"
+#include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/Preprocess.h"
+#include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
 

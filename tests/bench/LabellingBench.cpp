@@ -10,10 +10,10 @@
 
 #include "RatioReporter.h"
 #include "TestSupport.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/Features.h"
-#include "peduncle/core/LabelSidecar.h"
-#include "peduncle/core/RegionGrow.h"
+#include "peduncle/core/features/Features.h"
+#include "peduncle/core/io/CloudIO.h"
+#include "peduncle/core/io/LabelSidecar.h"
+#include "peduncle/core/label/RegionGrow.h"
 
 using namespace peduncle;
 

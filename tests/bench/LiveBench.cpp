@@ -31,12 +31,12 @@
 #include <vector>
 
 #include "RatioReporter.h"
-#include "peduncle/core/Evaluate.h"
-#include "peduncle/core/LabelSchema.h"
-#include "peduncle/core/LiveTrainer.h"
-#include "peduncle/core/NamedConfig.h"
-#include "peduncle/core/Synth.h"
-#include "peduncle/core/SynthDataset.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/detector/LiveTrainer.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/eval/Evaluate.h"
+#include "peduncle/core/synth/Synth.h"
+#include "peduncle/core/synth/SynthDataset.h"
 
 using namespace peduncle;
 

@@ -9,7 +9,7 @@
 
 #include "RatioReporter.h"
 #include "TestSupport.h"
-#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
 

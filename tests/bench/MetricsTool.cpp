@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "peduncle/core/Evaluate.h"
+#include "peduncle/core/eval/Evaluate.h"
 
 int main() {
   std::vector<float> scores;

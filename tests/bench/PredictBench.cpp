@@ -14,7 +14,7 @@
 
 #include "RatioReporter.h"
 #include "SyntheticModel.h"
-#include "peduncle/core/BatchPredictor.h"
+#include "peduncle/core/detector/BatchPredictor.h"
 
 using namespace peduncle;
 

@@ -8,7 +8,7 @@
 #include "RatioReporter.h"
 #include "SensorCamera.h"
 #include "TestSupport.h"
-#include "peduncle/core/ScreenSelector.h"
+#include "peduncle/core/label/ScreenSelector.h"
 
 using namespace peduncle;
 

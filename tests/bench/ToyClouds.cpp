@@ -4,7 +4,7 @@
 #include <string>
 
 #include "ToyPepper.h"
-#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/io/CloudIO.h"
 
 int main(int argc, char** argv) {
   if (argc != 3) {

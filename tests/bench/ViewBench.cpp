@@ -15,7 +15,7 @@
 
 #include "RatioReporter.h"
 #include "TestSupport.h"
-#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/io/CloudIO.h"
 #include "peduncle/ui/CloudLoadJob.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/LabelDocument.h"

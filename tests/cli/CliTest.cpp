@@ -9,7 +9,7 @@
 
 #include "CliRunner.h"
 #include "TestSupport.h"
-#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
 using peduncle::test::TempDir;

@@ -6,8 +6,8 @@
 
 #include "CliRunner.h"
 #include "TestSupport.h"
-#include "peduncle/core/Dataset.h"
-#include "peduncle/core/Model.h"
+#include "peduncle/core/detector/Model.h"
+#include "peduncle/core/io/Dataset.h"
 
 using namespace peduncle;
 using peduncle::test::TempDir;

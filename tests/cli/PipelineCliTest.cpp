@@ -7,8 +7,8 @@
 #include "CliRunner.h"
 #include "TestSupport.h"
 #include "ToyPepper.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/Pipeline.h"
+#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
 using peduncle::test::TempDir;

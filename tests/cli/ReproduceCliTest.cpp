@@ -9,7 +9,7 @@
 #include "CliRunner.h"
 #include "TestSupport.h"
 
-#include "peduncle/core/SynthDataset.h"
+#include "peduncle/core/synth/SynthDataset.h"
 
 using namespace peduncle;
 using peduncle::test::TempDir;

@@ -1,24 +1,24 @@
 add_executable(peduncle_core_tests
-  AtomicFileTest.cpp
-  CloudIOTest.cpp
-  CloudIOErrorTest.cpp
-  ForeignFormatsTest.cpp
-  LabelHistoryTest.cpp
-  LabelSchemaTest.cpp
-  LabelSidecarTest.cpp
-  LiveTrainerTest.cpp
-  BatchPredictorTest.cpp
-  DetectorTest.cpp
-  EvaluateTest.cpp
-  FeaturesTest.cpp
-  ModelTest.cpp
-  PclInteropTest.cpp
-  PreprocessTest.cpp
-  RegionGrowTest.cpp
-  ReviewTest.cpp
-  ScreenSelectorTest.cpp
-  SynthTest.cpp
-  TuneTest.cpp
+  base/AtomicFileTest.cpp
+  io/CloudIOTest.cpp
+  io/CloudIOErrorTest.cpp
+  io/ForeignFormatsTest.cpp
+  cloud/LabelHistoryTest.cpp
+  cloud/LabelSchemaTest.cpp
+  io/LabelSidecarTest.cpp
+  detector/LiveTrainerTest.cpp
+  detector/BatchPredictorTest.cpp
+  detector/DetectorTest.cpp
+  eval/EvaluateTest.cpp
+  features/FeaturesTest.cpp
+  detector/ModelTest.cpp
+  io/PclInteropTest.cpp
+  features/PreprocessTest.cpp
+  label/RegionGrowTest.cpp
+  eval/ReviewTest.cpp
+  label/ScreenSelectorTest.cpp
+  synth/SynthTest.cpp
+  eval/TuneTest.cpp
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)

@@ -10,7 +10,7 @@
 #include <random>
 #include <string>
 
-#include "peduncle/core/LabeledCloud.h"
+#include "peduncle/core/cloud/LabeledCloud.h"
 
 namespace peduncle::test {
 

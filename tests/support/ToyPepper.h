@@ -8,8 +8,8 @@
 #include <cmath>
 #include <random>
 
-#include "peduncle/core/LabelSchema.h"
-#include "peduncle/core/LabeledCloud.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/cloud/LabeledCloud.h"
 
 namespace peduncle::test {
 

@@ -17,9 +17,9 @@
 
 #include "TestSupport.h"
 #include "UiTestSupport.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/LabelSchema.h"
-#include "peduncle/core/LabelSidecar.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/io/CloudIO.h"
+#include "peduncle/core/io/LabelSidecar.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/LabelDocument.h"

@@ -11,7 +11,7 @@
 #include <set>
 
 #include "TestSupport.h"
-#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/io/CloudIO.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/MainWindow.h"
 

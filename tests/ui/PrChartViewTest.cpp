@@ -16,7 +16,7 @@
 #include <random>
 #include <set>
 
-#include "peduncle/core/Evaluate.h"
+#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/ui/PrChartView.h"
 
 using namespace peduncle;

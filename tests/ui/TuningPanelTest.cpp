@@ -20,8 +20,8 @@
 #include <memory>
 
 #include "TestSupport.h"
-#include "peduncle/core/SynthDataset.h"
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/eval/Tune.h"
+#include "peduncle/core/synth/SynthDataset.h"
 #include "peduncle/ui/TuneHeatMap.h"
 #include "peduncle/ui/TuningPanel.h"
 

@@ -11,7 +11,7 @@
 #include <functional>
 #include <memory>
 
-#include "peduncle/core/Progress.h"
+#include "peduncle/core/base/Progress.h"
 
 namespace peduncle::ui::detail {
 

@@ -7,7 +7,7 @@
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrent>
 
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
 namespace peduncle::ui {

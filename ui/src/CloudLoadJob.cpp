@@ -6,7 +6,7 @@
 #include <QtConcurrent/QtConcurrent>
 
 #include "Background.h"
-#include "peduncle/core/LabelSidecar.h"
+#include "peduncle/core/io/LabelSidecar.h"
 
 namespace peduncle::ui {
 

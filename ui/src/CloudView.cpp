@@ -25,7 +25,7 @@
 #include <limits>
 
 #include "PointPolyData.h"
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::ui {
 

@@ -17,9 +17,9 @@
 #include <QPainter>
 
 #include "PointPolyData.h"
-#include "peduncle/core/AtomicFile.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::ui {
 

@@ -5,8 +5,8 @@
 #include <random>
 
 #include "Background.h"
-#include "peduncle/core/BatchPredictor.h"
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
 namespace peduncle::ui {

@@ -6,8 +6,8 @@
 #include <QFileInfo>
 #include <QStandardPaths>
 
-#include "peduncle/core/LabelSchema.h"
-#include "peduncle/core/LabelSidecar.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/io/LabelSidecar.h"
 
 namespace peduncle::ui {
 

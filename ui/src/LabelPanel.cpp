@@ -16,7 +16,7 @@
 #include <QVBoxLayout>
 
 #include "Swatch.h"
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::ui {
 

@@ -26,11 +26,11 @@
 #include <QtConcurrent/QtConcurrent>
 
 #include "Background.h"
-#include "peduncle/core/Dataset.h"
-#include "peduncle/core/LabelSchema.h"
-#include "peduncle/core/LabelSidecar.h"
-#include "peduncle/core/LiveTrainer.h"
-#include "peduncle/core/RegionGrow.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/detector/LiveTrainer.h"
+#include "peduncle/core/io/Dataset.h"
+#include "peduncle/core/io/LabelSidecar.h"
+#include "peduncle/core/label/RegionGrow.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/DetectorController.h"

@@ -12,10 +12,10 @@
 #include <cmath>
 
 #include "Background.h"
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/Dataset.h"
-#include "peduncle/core/LabelSchema.h"
-#include "peduncle/core/LiveTrainer.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/detector/LiveTrainer.h"
+#include "peduncle/core/io/CloudIO.h"
+#include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/DetectorController.h"

@@ -15,7 +15,7 @@
 #include <memory>
 #include <sstream>
 
-#include "peduncle/core/AtomicFile.h"
+#include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/ui/HeatmapPainter.h"
 
 namespace peduncle::ui {

@@ -15,7 +15,7 @@
 #include <cstring>
 #include <numeric>
 
-#include "peduncle/core/LabeledCloud.h"
+#include "peduncle/core/cloud/LabeledCloud.h"
 
 namespace peduncle::ui::detail {
 

@@ -25,7 +25,7 @@
 #include <limits>
 #include <string>
 
-#include "peduncle/core/AtomicFile.h"
+#include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/ui/PlotRenderer.h"
 
 QT_CHARTS_USE_NAMESPACE

@@ -22,7 +22,7 @@
 #include <limits>
 
 #include "Swatch.h"
-#include "peduncle/core/LabelSchema.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/PrChartView.h"
 

@@ -6,7 +6,7 @@
 #include <QIcon>
 #include <QPixmap>
 
-#include "peduncle/core/LabeledCloud.h"
+#include "peduncle/core/cloud/LabeledCloud.h"
 
 namespace peduncle::ui::detail {
 

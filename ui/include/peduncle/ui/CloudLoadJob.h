@@ -5,8 +5,8 @@
 #include <QString>
 #include <memory>
 
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/Progress.h"
+#include "peduncle/core/base/Progress.h"
+#include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::ui {
 

@@ -16,8 +16,8 @@
 #include <set>
 #include <vector>
 
-#include "peduncle/core/LabeledCloud.h"
-#include "peduncle/core/ScreenSelector.h"
+#include "peduncle/core/cloud/LabeledCloud.h"
+#include "peduncle/core/label/ScreenSelector.h"
 
 class QTimer;
 

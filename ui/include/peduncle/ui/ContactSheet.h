@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "peduncle/core/Error.h"
+#include "peduncle/core/base/Error.h"
 
 namespace peduncle::ui {
 

@@ -6,8 +6,8 @@
 #include <memory>
 #include <vector>
 
-#include "peduncle/core/Detector.h"
-#include "peduncle/core/NamedConfig.h"
+#include "peduncle/core/detector/Detector.h"
+#include "peduncle/core/detector/NamedConfig.h"
 
 namespace peduncle::ui {
 

@@ -6,8 +6,8 @@
 #include <set>
 #include <vector>
 
-#include "peduncle/core/CloudIO.h"
-#include "peduncle/core/LabelHistory.h"
+#include "peduncle/core/cloud/LabelHistory.h"
+#include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::ui {
 

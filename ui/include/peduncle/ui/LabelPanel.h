@@ -4,7 +4,7 @@
 #include <map>
 #include <set>
 
-#include "peduncle/core/RegionGrow.h"
+#include "peduncle/core/label/RegionGrow.h"
 
 class QButtonGroup;
 class QCheckBox;

@@ -7,7 +7,7 @@
 #include <set>
 #include <vector>
 
-#include "peduncle/core/CloudIO.h"
+#include "peduncle/core/io/CloudIO.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
 class QAction;

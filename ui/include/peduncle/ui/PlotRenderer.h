@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "peduncle/core/Error.h"
-#include "peduncle/core/Evaluate.h"
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/base/Error.h"
+#include "peduncle/core/eval/Evaluate.h"
+#include "peduncle/core/eval/Tune.h"
 
 namespace peduncle::ui {
 

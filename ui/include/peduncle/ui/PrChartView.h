@@ -13,7 +13,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "peduncle/core/Evaluate.h"
+#include "peduncle/core/eval/Evaluate.h"
 
 QT_CHARTS_BEGIN_NAMESPACE
 class QChart;

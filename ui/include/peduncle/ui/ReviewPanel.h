@@ -4,8 +4,8 @@
 #include <memory>
 #include <vector>
 
-#include "peduncle/core/Detector.h"
-#include "peduncle/core/Review.h"
+#include "peduncle/core/detector/Detector.h"
+#include "peduncle/core/eval/Review.h"
 
 class QCheckBox;
 class QComboBox;

@@ -2,7 +2,7 @@
 
 #include <QWidget>
 
-#include "peduncle/core/NamedConfig.h"
+#include "peduncle/core/detector/NamedConfig.h"
 
 class QCheckBox;
 class QComboBox;

@@ -7,7 +7,7 @@
 #include <QWidget>
 #include <vector>
 
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/eval/Tune.h"
 #include "peduncle/ui/HeatmapPainter.h"
 #include "peduncle/ui/PlotRenderer.h"
 

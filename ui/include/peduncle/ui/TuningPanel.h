@@ -5,9 +5,9 @@
 #include <memory>
 #include <vector>
 
-#include "peduncle/core/Dataset.h"
-#include "peduncle/core/NamedConfig.h"
-#include "peduncle/core/Tune.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/eval/Tune.h"
+#include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/TuneHeatMap.h"
 
 class QCheckBox;

@@ -1,0 +1,21 @@
+#pragma once
+
+#include <functional>
+#include <ostream>
+#include <string>
+
+#include "peduncle/core/base/Error.h"
+
+namespace peduncle::core {
+
+/// Writes a file atomically: the writer fills a temporary file in the destination's folder,
+/// which is flushed, synced and renamed over the destination only when the writer succeeded.
+/// The writer returns an empty string on success or a reason for failure. A failed write leaves
+/// any existing file untouched and no temporary file behind.
+Status writeFileAtomically(const std::string& path,
+                           const std::function<std::string(std::ostream&)>& writer);
+
+/// Convenience for whole-buffer contents.
+Status writeFileAtomically(const std::string& path, const std::string& contents);
+
+}  // namespace peduncle::core

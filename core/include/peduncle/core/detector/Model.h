@@ -1,0 +1,129 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "peduncle/core/base/Error.h"
+#include "peduncle/core/base/Progress.h"
+#include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/Preprocess.h"
+
+struct svm_model;
+
+namespace peduncle::core {
+
+enum class Kernel { Linear, Poly, Rbf, Sigmoid };
+const char* kernelName(Kernel kernel);
+Result<Kernel> kernelFromName(const std::string& name);
+
+/// C-SVC parameters (libsvm). The paper's: RBF, gamma 0.01, C 100.
+struct SvmParams {
+  Kernel kernel = Kernel::Rbf;
+  double gamma = 0.01;
+  double C = 100.0;
+  int degree = 3;
+  double coef0 = 0.0;
+  bool balance = false;      ///< class weights n/(2 n_class), as scikit-learn's "balanced"
+  bool probability = false;  ///< Platt scaling (libsvm -b 1)
+  double cacheMb = 256.0;
+  double eps = 1e-3;
+};
+
+/// Per-feature standardisation learnt on the training points: x' = (x - mean) / scale.
+struct Scaling {
+  std::vector<float> mean, scale;
+  bool enabled() const { return !mean.empty(); }
+};
+
+/// Where a model came from and how it did when it was trained; stored in the model file.
+struct TrainingInfo {
+  std::vector<std::string> clouds;
+  std::size_t points = 0;     ///< labelled points used for fitting
+  std::size_t positives = 0;  ///< peduncle points among them
+  std::size_t available = 0;  ///< labelled points before --max-samples
+  std::size_t maxSamples = 0;
+  uint32_t seed = 1;
+  double seconds = 0;
+  double trainAucPr = -1;  ///< on the fitting points, -1 when not computed
+  double trainAveragePrecision = -1;
+};
+
+/// A trained detector: the preprocessing and features it expects, the scaling, and the libsvm
+/// model. One versioned file: a magic line, a one-line JSON header, then libsvm's own text model
+/// (size and checksum recorded in the header).
+class Model {
+ public:
+  static constexpr int kFormatVersion = 1;
+
+  Model();
+  ~Model();
+  Model(Model&&) noexcept;
+  Model& operator=(Model&&) noexcept;
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+
+  FeatureConfig features;
+  PreprocessConfig preprocess;
+  Scaling scaling;
+  SvmParams params;
+  TrainingInfo training;
+
+  const svm_model* svm() const { return m_svm; }
+  std::size_t supportVectors() const;
+  int dimension() const { return features.dimension(); }
+  /// libsvm's decision value oriented so that positive means peduncle.
+  double orientation() const { return m_orientation; }
+
+  /// Reference prediction through libsvm's svm_predict_values for one (unscaled) row.
+  double decisionLibsvm(const float* row) const;
+
+  Status save(const std::string& path) const;
+  static Result<Model> load(const std::string& path);
+
+  /// Builds a model from libsvm's text format (tests, benchmarks, importers).
+  static Result<Model> fromLibsvmText(const std::string& text, const FeatureConfig& features,
+                                      const SvmParams& params);
+  const std::string& libsvmText() const { return m_libsvmText; }
+
+ private:
+  Status adopt(const std::string& libsvmText);
+
+  svm_model* m_svm = nullptr;
+  std::string m_libsvmText;
+  double m_orientation = 1.0;
+};
+
+/// Training options beyond the SVM: which points, how many.
+struct TrainOptions {
+  SvmParams svm;
+  bool standardise = false;
+  std::size_t maxSamples = 0;  ///< 0 = all; else stratified subsample with `seed`
+  uint32_t seed = 1;
+};
+
+/// Training points: labelled only. Positive = peduncle (2), negative = pepper (1) and other
+/// plant (3); unlabelled (0) are skipped.
+struct TrainingSet {
+  std::vector<float> values;  ///< row-major, `dimension` per row
+  std::vector<int8_t> y;      ///< +1 peduncle, -1 other
+  int dimension = 0;
+  std::vector<std::string> clouds;
+  std::size_t rows() const { return y.size(); }
+  /// Appends the labelled rows of one cloud's features.
+  void append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
+              const std::string& cloudName = "");
+};
+
+/// Trains a C-SVC with libsvm; libsvm's console output goes to the progress sink; cancel is
+/// honoured between solver iterations.
+Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
+                         const PreprocessConfig& preprocess, const TrainOptions& options,
+                         Progress* progress = nullptr);
+
+/// Stratified subsample indices (sorted), keeping each class's share; deterministic in `seed`.
+std::vector<std::size_t> stratifiedSample(const std::vector<int8_t>& y, std::size_t maxSamples,
+                                          uint32_t seed);
+
+}  // namespace peduncle::core

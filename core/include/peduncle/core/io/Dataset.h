@@ -1,0 +1,49 @@
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "peduncle/core/base/Error.h"
+#include "peduncle/core/base/Progress.h"
+
+namespace peduncle::core {
+
+/// One cloud of a dataset manifest (DESIGN §3). Paths are relative to the manifest's folder.
+struct DatasetCloud {
+  std::string id;
+  std::string path;          ///< as written in the manifest
+  std::string resolvedPath;  ///< manifest folder + path
+  int trip = 0;
+  std::string colour;  ///< red, green or mixed
+  double redFraction = 1.0;
+  uint64_t seed = 0;
+  std::string extraJson;  ///< other keys of the entry, kept as they were ("{}" when none)
+};
+
+struct DatasetSplit {
+  std::vector<std::string> train, test;
+};
+
+struct Dataset {
+  int version = 1;
+  std::string name;
+  std::string manifestPath;
+  std::vector<DatasetCloud> clouds;
+  std::map<std::string, DatasetSplit> splits;
+
+  const DatasetCloud* find(const std::string& id) const;
+  /// The clouds of a split's subset ("train" or "test"), in manifest order of the split.
+  Result<std::vector<const DatasetCloud*>> subset(const std::string& split,
+                                                  const std::string& which) const;
+  std::vector<std::string> splitNames() const;
+};
+
+/// Reads and validates a manifest: version, unique non-empty ids, colours, files that exist,
+/// splits that name known ids and never put a cloud in both train and test.
+Result<Dataset> loadManifest(const std::string& path, bool checkFiles = true);
+/// Writes the manifest atomically (paths relative, extra keys kept).
+Status writeManifest(const std::string& path, const Dataset& dataset);
+
+}  // namespace peduncle::core

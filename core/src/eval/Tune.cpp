@@ -1,0 +1,441 @@
+#include "peduncle/core/eval/Tune.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "base/FileBytes.h"
+#include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/detector/BatchPredictor.h"
+#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/synth/Synth.h"
+
+namespace peduncle::core {
+
+std::vector<TuneCell> customGrid(const std::vector<Kernel>& kernels,
+                                 const std::vector<double>& gammas, const std::vector<double>& Cs,
+                                 const std::vector<int>& degrees) {
+  const std::vector<double> g = gammas.empty() ? std::vector<double>{1e-3, 1e-2, 1e-1, 1} : gammas;
+  const std::vector<double> c = Cs.empty() ? std::vector<double>{1, 10, 100, 1000} : Cs;
+  const std::vector<int> d = degrees.empty() ? std::vector<int>{3} : degrees;
+  std::vector<TuneCell> cells;
+  for (Kernel k : kernels) {
+    if (k == Kernel::Linear) {
+      for (double C : c)
+        cells.push_back({k, 0.0, C, 3});
+      continue;
+    }
+    for (int degree : k == Kernel::Poly ? d : std::vector<int>{3})
+      for (double gamma : g)
+        for (double C : c)
+          cells.push_back({k, gamma, C, degree});
+  }
+  return cells;
+}
+
+std::vector<TuneCell> paperGrid(const std::vector<Kernel>& kernels) {
+  std::vector<TuneCell> cells;
+  for (Kernel k : kernels) {
+    if (k == Kernel::Linear) {
+      for (int i = 0; i < 16; ++i)
+        cells.push_back({k, 0.0, std::pow(10.0, -3.0 + 7.0 * i / 15.0), 3});
+    } else {
+      auto some = customGrid({k}, {}, {}, {});
+      cells.insert(cells.end(), some.begin(), some.end());
+    }
+  }
+  return cells;
+}
+
+std::vector<TuneCell> libsvmGrid(const std::vector<Kernel>& kernels) {
+  std::vector<double> gammas, Cs;
+  for (int e = 3; e >= -15; e -= 2)
+    gammas.push_back(std::ldexp(1.0, e));
+  for (int e = -5; e <= 15; e += 2)
+    Cs.push_back(std::ldexp(1.0, e));
+  return customGrid(kernels, gammas, Cs, {});
+}
+
+std::vector<int> groupedFolds(std::size_t clouds, int folds, uint32_t seed) {
+  std::vector<std::size_t> order(clouds);
+  for (std::size_t i = 0; i < clouds; ++i)
+    order[i] = i;
+  SynthRandom rng(seed);
+  for (std::size_t i = clouds; i > 1; --i)
+    std::swap(order[i - 1], order[rng.next() % i]);
+  std::vector<int> fold(clouds, 0);
+  for (std::size_t k = 0; k < clouds; ++k)
+    fold[order[k]] = static_cast<int>(k % static_cast<std::size_t>(std::max(1, folds)));
+  return fold;
+}
+
+std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
+                                   const std::vector<TuneRow>& rows) {
+  std::vector<double> mean(cells.size(), std::nan(""));
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    double sum = 0;
+    int n = 0;
+    for (const auto& r : rows)
+      if (r.cell == cells[c]) {
+        sum += r.aucPr;
+        ++n;
+      }
+    if (n)
+      mean[c] = sum / n;
+  }
+  return mean;
+}
+
+std::ptrdiff_t bestMeanIndex(const std::vector<double>& means) {
+  std::ptrdiff_t best = -1;
+  for (std::size_t c = 0; c < means.size(); ++c)
+    if (!std::isnan(means[c]) && (best < 0 || means[c] > means[static_cast<std::size_t>(best)]))
+      best = static_cast<std::ptrdiff_t>(c);
+  return best;
+}
+
+int tuneFolds(const TuneOptions& options) {
+  if (!options.validation.empty())
+    return 1;
+  return std::min<int>(std::max(2, options.folds), static_cast<int>(options.train.size()));
+}
+
+std::vector<TuneHeatmapLayout> tuneHeatmapLayouts(const std::vector<TuneCell>& cells) {
+  std::map<std::pair<int, int>, std::vector<std::size_t>> byKernel;  // (kernel, degree)
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    byKernel[{static_cast<int>(cells[c].kernel),
+              cells[c].kernel == Kernel::Poly ? cells[c].degree : 0}]
+        .push_back(c);
+  std::vector<TuneHeatmapLayout> layouts;
+  for (const auto& [key, indices] : byKernel) {
+    std::set<double> gammas, Cs;
+    for (std::size_t c : indices) {
+      gammas.insert(cells[c].gamma);
+      Cs.insert(cells[c].C);
+    }
+    TuneHeatmapLayout l;
+    l.kernel = static_cast<Kernel>(key.first);
+    l.degree = key.second;
+    l.gammas.assign(gammas.begin(), gammas.end());
+    l.Cs.assign(Cs.begin(), Cs.end());
+    l.cell.assign(l.gammas.size(), std::vector<std::ptrdiff_t>(l.Cs.size(), -1));
+    for (std::size_t c : indices) {
+      const auto row = std::distance(gammas.begin(), gammas.find(cells[c].gamma));
+      const auto col = std::distance(Cs.begin(), Cs.find(cells[c].C));
+      auto& slot = l.cell[static_cast<std::size_t>(row)][static_cast<std::size_t>(col)];
+      if (slot < 0)  // a repeated cell keeps its first index
+        slot = static_cast<std::ptrdiff_t>(c);
+    }
+    layouts.push_back(std::move(l));
+  }
+  return layouts;
+}
+
+namespace {
+
+std::string rowKey(const TuneCell& c, int fold) {
+  char buf[128];
+  std::snprintf(buf, sizeof(buf), "%s,%.17g,%.17g,%d,%d", kernelName(c.kernel), c.gamma, c.C,
+                c.degree, fold);
+  return buf;
+}
+
+}  // namespace
+
+std::vector<TuneRow> readTuneCsv(const std::string& csv) {
+  std::vector<TuneRow> rows;
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string kernel, field;
+    TuneRow r;
+    std::getline(ss, kernel, ',');
+    auto k = kernelFromName(kernel);
+    if (!k.ok())
+      continue;
+    r.cell.kernel = k.value();
+    try {
+      std::getline(ss, field, ',');
+      r.cell.gamma = std::stod(field);
+      std::getline(ss, field, ',');
+      r.cell.C = std::stod(field);
+      std::getline(ss, field, ',');
+      r.cell.degree = std::stoi(field);
+      std::getline(ss, field, ',');
+      r.fold = std::stoi(field);
+      std::getline(ss, field, ',');
+      r.aucPr = std::stod(field);
+      std::getline(ss, field, ',');
+      r.averagePrecision = std::stod(field);
+      std::getline(ss, field, ',');
+      r.fitSeconds = std::stod(field);
+      std::getline(ss, field, ',');
+      r.supportVectors = std::stoul(field);
+    } catch (const std::exception&) {
+      continue;  // a damaged row is simply recomputed
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+Status writeTuneCsv(const std::string& csv, const std::vector<TuneRow>& rows) {
+  return writeFileAtomically(csv, [&](std::ostream& out) -> std::string {
+    out << "kernel,gamma,C,degree,fold,auc_pr,average_precision,fit_seconds,support_vectors\n";
+    char buf[256];
+    for (const auto& r : rows) {
+      const int n =
+          std::snprintf(buf, sizeof(buf), "%s,%.17g,%.17g,%d,%d,%.17g,%.17g,%.6f,%zu\n",
+                        kernelName(r.cell.kernel), r.cell.gamma, r.cell.C, r.cell.degree, r.fold,
+                        r.aucPr, r.averagePrecision, r.fitSeconds, r.supportVectors);
+      out.write(buf, n);
+    }
+    return {};
+  });
+}
+
+namespace {
+
+TrainOptions trainOptionsFor(const TuneCell& c, const TuneOptions& o) {
+  TrainOptions t;
+  t.svm.kernel = c.kernel;
+  t.svm.gamma = c.kernel == Kernel::Linear ? 1.0 : c.gamma;
+  t.svm.C = c.C;
+  t.svm.degree = c.degree;
+  t.svm.balance = o.balance;
+  t.standardise = o.standardise;
+  t.maxSamples = o.maxSamples;
+  t.seed = o.seed;
+  return t;
+}
+
+}  // namespace
+
+Result<CloudFeatures> cachedFeatures(const std::string& cloudPath,
+                                     const FeatureConfig& featureConfig,
+                                     const PreprocessConfig& preprocess,
+                                     const std::string& cacheDir) {
+  const std::string bytes = detail::readFileBytes(cloudPath);
+  if (bytes.empty())
+    return Error{cloudPath, "cannot read the cloud (missing or empty)"};
+  const std::string config = featureConfig.toJson() + "|" + core::describe(preprocess);
+  char name[40];
+  std::snprintf(name, sizeof(name), "%016llx.features",
+                static_cast<unsigned long long>(detail::fnv1a64(config, detail::fnv1a64(bytes))));
+  const std::string path = cacheDir + "/" + name;
+  const std::string cached = detail::readFileBytes(path);
+  CloudFeatures out;
+  if (cached.size() >= 16 && cached.compare(0, 8, "PDFEAT1\n") == 0) {
+    uint32_t rows, cols;
+    std::memcpy(&rows, cached.data() + 8, 4);
+    std::memcpy(&cols, cached.data() + 12, 4);
+    const std::size_t need = 16 + std::size_t(rows) * cols * 4 + std::size_t(rows) * 4;
+    if (cached.size() == need && static_cast<int>(cols) == featureConfig.dimension()) {
+      out.features.values.resize(rows, cols);
+      std::memcpy(out.features.values.data(), cached.data() + 16, std::size_t(rows) * cols * 4);
+      out.labels.resize(rows);
+      std::memcpy(out.labels.data(), cached.data() + 16 + std::size_t(rows) * cols * 4,
+                  std::size_t(rows) * 4);
+      out.features.columns = featureConfig.columnNames();
+      return out;
+    }
+  }
+  auto p = core::prepareCloud(cloudPath, preprocess, featureConfig);
+  if (!p.ok())
+    return p.error();
+  out.features = std::move(p.value().features);
+  out.labels = p.value().cloud.labels();
+  const auto rows = static_cast<uint32_t>(out.features.rows()),
+             cols = static_cast<uint32_t>(out.features.cols());
+  std::string blob = "PDFEAT1\n";
+  blob.append(reinterpret_cast<const char*>(&rows), 4);
+  blob.append(reinterpret_cast<const char*>(&cols), 4);
+  blob.append(reinterpret_cast<const char*>(out.features.values.data()),
+              std::size_t(rows) * cols * 4);
+  blob.append(reinterpret_cast<const char*>(out.labels.data()), std::size_t(rows) * 4);
+  if (auto st = writeFileAtomically(path, blob); !st.ok())
+    return st.error();
+  return out;
+}
+
+Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
+  namespace fs = std::filesystem;
+  if (o.cells.empty())
+    return Error{"", "the grid is empty"};
+  if (o.train.empty())
+    return Error{"", "no clouds to tune on"};
+  const bool fixedValidation = !o.validation.empty();
+  if (!fixedValidation && o.train.size() < 2)
+    return Error{"", "cross-validation grouped by cloud needs at least 2 clouds"};
+  const int folds = tuneFolds(o);
+  std::error_code ec;
+  const std::string cacheDir = o.cacheDir.empty() ? o.outDir + "/cache" : o.cacheDir;
+  fs::create_directories(o.outDir, ec);
+  if (ec)
+    return Error{o.outDir, "cannot create the output folder: " + ec.message()};
+  fs::create_directories(cacheDir, ec);
+  if (ec)
+    return Error{cacheDir, "cannot create the feature cache folder: " + ec.message()};
+
+  // Features, once per cloud (cached on disk).
+  std::vector<TuneCloud> all = o.train;
+  all.insert(all.end(), o.validation.begin(), o.validation.end());
+  std::vector<CloudFeatures> features(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (isCancelled(progress))
+      return Error{"", "cancelled"};
+    reportProgress(progress, 0.2 * double(i) / double(all.size()), "Features " + all[i].id);
+    auto f = cachedFeatures(all[i].path, o.features, o.preprocess, cacheDir);
+    if (!f.ok())
+      return f.error();
+    features[i] = std::move(f).value();
+  }
+  const auto foldOf = groupedFolds(o.train.size(), folds, o.seed);
+
+  // Resume: rows already in tune.csv for this grid are kept.
+  const std::string csv = o.outDir + "/tune.csv";
+  TuneResult result;
+  std::map<std::string, TuneRow> done;
+  for (const auto& r : readTuneCsv(csv))
+    done[rowKey(r.cell, r.fold)] = r;
+  struct Task {
+    std::size_t cell;
+    int fold;
+  };
+  std::vector<Task> tasks;
+  std::vector<TuneRow> rows;
+  for (std::size_t c = 0; c < o.cells.size(); ++c)
+    for (int f = 0; f < folds; ++f) {
+      auto it = done.find(rowKey(o.cells[c], f));
+      if (it != done.end()) {
+        rows.push_back(it->second);
+        ++result.resumed;
+      } else {
+        tasks.push_back({c, f});
+      }
+    }
+
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0}, finished{0};
+  std::string firstError;
+  auto worker = [&] {
+    while (true) {
+      const std::size_t t = next++;
+      if (t >= tasks.size() || isCancelled(progress))
+        return;
+      const Task task = tasks[t];
+      const TuneCell& cell = o.cells[task.cell];
+      TrainingSet fit;
+      fit.dimension = o.features.dimension();
+      LabelledScores validation;
+      std::vector<std::size_t> validate;
+      for (std::size_t i = 0; i < o.train.size(); ++i) {
+        const bool inValidation = !fixedValidation && foldOf[i] == task.fold;
+        if (inValidation)
+          validate.push_back(i);
+        else
+          fit.append(features[i].features, features[i].labels, o.train[i].id);
+      }
+      for (std::size_t i = o.train.size(); i < all.size(); ++i)
+        validate.push_back(i);
+      auto model = trainModel(fit, o.features, o.preprocess, trainOptionsFor(cell, o));
+      TuneRow row;
+      row.cell = cell;
+      row.fold = task.fold;
+      row.fitClouds = fit.clouds;
+      for (std::size_t i : validate)
+        row.validationClouds.push_back(all[i].id);
+      if (!model.ok()) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (model.error().reason != "cancelled" && firstError.empty())
+          firstError = std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason;
+        continue;
+      }
+      BatchPredictor predictor(model.value());
+      predictor.setThreads(1);
+      for (std::size_t i : validate)
+        validation.append(predictor.decision(features[i].features), features[i].labels);
+      auto s = summarise(validation);
+      if (s.ok()) {
+        row.aucPr = s.value().curve.aucPr;
+        row.averagePrecision = s.value().curve.averagePrecision;
+      }
+      row.fitSeconds = model.value().training.seconds;
+      row.supportVectors = model.value().supportVectors();
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        rows.push_back(row);
+        writeTuneCsv(csv, rows);
+      }
+      if (onRow)
+        onRow(row);
+      const std::size_t n = ++finished;
+      reportProgress(progress, 0.2 + 0.7 * double(n) / double(tasks.size()),
+                     std::string("Grid ") + std::to_string(n) + "/" + std::to_string(tasks.size()));
+    }
+  };
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back(worker);
+  for (auto& t : pool)
+    t.join();
+  if (!firstError.empty())
+    return Error{"", firstError};
+  if (isCancelled(progress)) {
+    writeTuneCsv(csv, rows);  // keep the finished cells
+    return Error{"", "cancelled"};
+  }
+  // Rows in grid order, so the CSV reads the same however the threads finished.
+  std::vector<TuneRow> ordered;
+  for (const auto& c : o.cells)
+    for (int f = 0; f < folds; ++f)
+      for (const auto& r : rows)
+        if (r.cell == c && r.fold == f)
+          ordered.push_back(r);
+  result.rows = ordered;
+  if (auto st = writeTuneCsv(csv, ordered); !st.ok())
+    return st.error();
+
+  const auto means = meanAucPerCell(o.cells, ordered);
+  const auto best = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, bestMeanIndex(means)));
+  result.best = o.cells[best];
+  result.bestMeanAucPr = means[best];
+  double ap = 0;
+  int n = 0;
+  for (const auto& r : ordered)
+    if (r.cell == result.best) {
+      ap += r.averagePrecision;
+      ++n;
+    }
+  result.bestMeanAveragePrecision = n ? ap / n : 0;
+
+  reportProgress(progress, 0.92, "Training the best setting on all training clouds");
+  TrainingSet everything;
+  everything.dimension = o.features.dimension();
+  for (std::size_t i = 0; i < o.train.size(); ++i)
+    everything.append(features[i].features, features[i].labels, o.train[i].id);
+  auto model = trainModel(everything, o.features, o.preprocess, trainOptionsFor(result.best, o));
+  if (!model.ok())
+    return model.error();
+  result.bestModelPath = o.outDir + "/best.model";
+  if (auto st = model.value().save(result.bestModelPath); !st.ok())
+    return st.error();
+  reportProgress(progress, 1.0, "Tuned");
+  return result;
+}
+
+}  // namespace peduncle::core

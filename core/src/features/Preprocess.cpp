@@ -1,0 +1,215 @@
+#include "peduncle/core/features/Preprocess.h"
+
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+
+#include "peduncle/core/cloud/LabelSchema.h"
+
+namespace peduncle::core {
+
+Status parseSorOption(const std::string& text, PreprocessConfig& config) {
+  if (text == "off" || text == "none") {
+    config.sorEnabled = false;
+    return {};
+  }
+  const auto colon = text.find(':');
+  if (colon == std::string::npos)
+    return Error{"", "--sor expects K:STD (for example 50:1.0) or off"};
+  try {
+    std::size_t used = 0;
+    const int k = std::stoi(text.substr(0, colon), &used);
+    if (used != colon)
+      throw std::invalid_argument("k");
+    const std::string stdText = text.substr(colon + 1);
+    const double s = std::stod(stdText, &used);
+    if (used != stdText.size())
+      throw std::invalid_argument("std");
+    if (k < 2 || !(s > 0))
+      return Error{"", "--sor needs K >= 2 and STD > 0, got '" + text + "'"};
+    config.sorEnabled = true;
+    config.sorMeanK = k;
+    config.sorStddevMul = s;
+  } catch (const std::exception&) {
+    return Error{"", "--sor expects K:STD (for example 50:1.0) or off, got '" + text + "'"};
+  }
+  return {};
+}
+
+std::string describe(const PreprocessConfig& config) {
+  char text[128];
+  if (config.sorEnabled)
+    std::snprintf(text, sizeof(text), "sor %d:%g, voxel %g m", config.sorMeanK, config.sorStddevMul,
+                  config.voxelLeaf);
+  else
+    std::snprintf(text, sizeof(text), "sor off, voxel %g m", config.voxelLeaf);
+  return text;
+}
+
+namespace {
+
+/// Vote priority: peduncle > pepper > other > unlabelled > anything else.
+int priorityOf(uint32_t label) {
+  switch (label) {
+    case kPeduncle:
+      return 4;
+    case kPepper:
+      return 3;
+    case kOtherPlant:
+      return 2;
+    case kUnlabelled:
+      return 1;
+    default:
+      return 0;
+  }
+}
+
+PreprocessResult subset(const LabeledCloud& cloud, const std::vector<int>& keep) {
+  PreprocessResult r;
+  r.cloud.reserve(keep.size());
+  r.cloud.setSensorPose(cloud.sensorPose());
+  r.sourceToOut.assign(cloud.size(), -1);
+  for (std::size_t k = 0; k < keep.size(); ++k) {
+    const auto i = static_cast<std::size_t>(keep[k]);
+    r.cloud.addPoint(cloud.positions()[i], cloud.colours()[i], cloud.labels()[i]);
+    r.sourceToOut[i] = static_cast<int32_t>(k);
+  }
+  r.outliersRemoved = cloud.size() - keep.size();
+  return r;
+}
+
+}  // namespace
+
+Result<PreprocessResult> voxelGrid(const LabeledCloud& cloud, double leaf) {
+  PreprocessResult r;
+  r.cloud.setSensorPose(cloud.sensorPose());
+  const std::size_t n = cloud.size();
+  if (n == 0)
+    return r;
+  if (!(leaf > 0)) {
+    std::vector<int> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    PreprocessResult copy = subset(cloud, all);
+    return copy;
+  }
+  const Eigen::AlignedBox3f box = cloud.bounds();
+  const Eigen::Vector3d minimum = box.min().cast<double>();
+  const Eigen::Vector3d extent = (box.max() - box.min()).cast<double>() / leaf;
+  constexpr double kMaxCells = double(1u << 21);
+  if (extent.maxCoeff() >= kMaxCells - 1)
+    return Error{"", "the cloud spans " + std::to_string(extent.maxCoeff() * leaf) +
+                         " m, too large for a voxel grid of " + std::to_string(leaf) + " m"};
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  const double inv = 1.0 / leaf;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d p = (cloud.positions()[i].cast<double>() - minimum) * inv;
+    const auto ix = static_cast<uint64_t>(std::floor(p.x()));
+    const auto iy = static_cast<uint64_t>(std::floor(p.y()));
+    const auto iz = static_cast<uint64_t>(std::floor(p.z()));
+    keyed[i] = {(iz << 42) | (iy << 21) | ix, static_cast<uint32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  r.sourceToOut.assign(n, -1);
+  for (std::size_t start = 0; start < n;) {
+    std::size_t end = start;
+    while (end < n && keyed[end].first == keyed[start].first)
+      ++end;
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    std::array<double, 3> colour{0, 0, 0};
+    std::array<std::size_t, 5> votes{};  // by priority
+    const auto outIndex = static_cast<int32_t>(r.cloud.size());
+    for (std::size_t k = start; k < end; ++k) {
+      const uint32_t i = keyed[k].second;
+      sum += cloud.positions()[i].cast<double>();
+      for (int c = 0; c < 3; ++c)
+        colour[c] += cloud.colours()[i][c];
+      ++votes[priorityOf(cloud.labels()[i])];
+      r.sourceToOut[i] = outIndex;
+    }
+    const double count = double(end - start);
+    // Majority label; among equal counts the higher priority wins.
+    int best = 1;
+    for (int p = 0; p < 5; ++p)
+      if (votes[p] > votes[best] || (votes[p] == votes[best] && votes[p] > 0 && p > best))
+        best = p;
+    uint32_t label = kUnlabelled;
+    switch (best) {
+      case 4:
+        label = kPeduncle;
+        break;
+      case 3:
+        label = kPepper;
+        break;
+      case 2:
+        label = kOtherPlant;
+        break;
+      case 0:
+        label = cloud.labels()[keyed[start].second];  // foreign ids: keep the first
+        break;
+      default:
+        label = kUnlabelled;
+    }
+    Rgb rgb;
+    for (int c = 0; c < 3; ++c)
+      rgb[c] = static_cast<uint8_t>(std::lround(colour[c] / count));
+    r.cloud.addPoint((sum / count).cast<float>(), rgb, label);
+    start = end;
+  }
+  return r;
+}
+
+Result<PreprocessResult> preprocess(const LabeledCloud& cloud, const PreprocessConfig& config,
+                                    Progress* progress) {
+  if (cloud.empty())
+    return Error{"", "the cloud has no points"};
+  reportProgress(progress, 0.0, "Removing outliers");
+  PreprocessResult cleaned;
+  if (config.sorEnabled && cloud.size() > static_cast<std::size_t>(config.sorMeanK)) {
+    auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    xyz->resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto& p = cloud.positions()[i];
+      (*xyz)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+    }
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(xyz);
+    sor.setMeanK(config.sorMeanK);
+    sor.setStddevMulThresh(config.sorStddevMul);
+    pcl::Indices keep;
+    sor.filter(keep);
+    std::sort(keep.begin(), keep.end());
+    cleaned = subset(cloud, std::vector<int>(keep.begin(), keep.end()));
+  } else {
+    std::vector<int> all(cloud.size());
+    std::iota(all.begin(), all.end(), 0);
+    cleaned = subset(cloud, all);
+  }
+  if (isCancelled(progress))
+    return Error{"", "cancelled"};
+  reportProgress(progress, 0.5, "Voxel grid");
+  auto voxels = voxelGrid(cleaned.cloud, config.voxelLeaf);
+  if (!voxels.ok())
+    return voxels.error();
+  PreprocessResult out = std::move(voxels).value();
+  // Compose the two maps: input -> SOR survivor -> voxel.
+  std::vector<int32_t> composed(cloud.size(), -1);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const int32_t kept = cleaned.sourceToOut[i];
+    if (kept >= 0)
+      composed[i] = out.sourceToOut[static_cast<std::size_t>(kept)];
+  }
+  out.sourceToOut = std::move(composed);
+  out.outliersRemoved = cleaned.outliersRemoved;
+  if (out.cloud.empty())
+    return Error{"", "no points left after preprocessing"};
+  reportProgress(progress, 1.0, "Preprocessed");
+  return out;
+}
+
+}  // namespace peduncle::core

@@ -1,0 +1,149 @@
+#include "peduncle/core/io/Dataset.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "peduncle/core/base/AtomicFile.h"
+
+namespace peduncle::core {
+
+const DatasetCloud* Dataset::find(const std::string& id) const {
+  for (const auto& c : clouds)
+    if (c.id == id)
+      return &c;
+  return nullptr;
+}
+
+std::vector<std::string> Dataset::splitNames() const {
+  std::vector<std::string> names;
+  for (const auto& [n, s] : splits)
+    names.push_back(n);
+  return names;
+}
+
+Result<std::vector<const DatasetCloud*>> Dataset::subset(const std::string& split,
+                                                         const std::string& which) const {
+  auto it = splits.find(split);
+  if (it == splits.end()) {
+    std::string known;
+    for (const auto& n : splitNames())
+      known += (known.empty() ? "" : ", ") + n;
+    return Error{manifestPath, "unknown split '" + split + "' (the manifest has: " +
+                                   (known.empty() ? "none" : known) + ")"};
+  }
+  if (which != "train" && which != "test")
+    return Error{manifestPath, "unknown subset '" + which + "' (train or test)"};
+  std::vector<const DatasetCloud*> out;
+  for (const auto& id : which == "train" ? it->second.train : it->second.test)
+    out.push_back(find(id));
+  return out;
+}
+
+Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    return Error{path, "no such file"};
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.empty())
+    return Error{path, "the manifest is empty"};
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const std::exception& e) {
+    return Error{path, std::string("the manifest is not valid JSON (") + e.what() + ")"};
+  }
+  Dataset d;
+  d.manifestPath = path;
+  const fs::path folder = fs::path(path).parent_path();
+  std::string where = "version";
+  try {
+    d.version = j.at("version").get<int>();
+    if (d.version != 1)
+      return Error{path, "manifest version " + std::to_string(d.version) + " is not supported (1)"};
+    d.name = j.value("name", std::string());
+    where = "clouds";
+    std::set<std::string> ids;
+    for (const auto& c : j.at("clouds")) {
+      DatasetCloud dc;
+      dc.id = c.at("id").get<std::string>();
+      where = "cloud '" + dc.id + "'";
+      if (dc.id.empty())
+        return Error{path, "a cloud has an empty id"};
+      if (!ids.insert(dc.id).second)
+        return Error{path, "duplicate cloud id '" + dc.id + "'"};
+      dc.path = c.at("path").get<std::string>();
+      dc.resolvedPath = (folder / dc.path).string();
+      dc.trip = c.value("trip", 0);
+      dc.colour = c.value("colour", std::string("red"));
+      if (dc.colour != "red" && dc.colour != "green" && dc.colour != "mixed")
+        return Error{path, "cloud '" + dc.id + "' has colour '" + dc.colour +
+                               "' (expected red, green or mixed)"};
+      dc.redFraction = c.value("red_fraction", dc.colour == "green" ? 0.0 : 1.0);
+      dc.seed = c.value("seed", uint64_t{0});
+      nlohmann::json extra = nlohmann::json::object();
+      for (auto it = c.begin(); it != c.end(); ++it)
+        if (it.key() != "id" && it.key() != "path" && it.key() != "trip" && it.key() != "colour" &&
+            it.key() != "red_fraction" && it.key() != "seed")
+          extra[it.key()] = it.value();
+      dc.extraJson = extra.dump();
+      if (checkFiles && !fs::exists(dc.resolvedPath, ec))
+        return Error{path, "cloud '" + dc.id + "': file '" + dc.path + "' is missing"};
+      d.clouds.push_back(std::move(dc));
+      where = "clouds";
+    }
+    where = "splits";
+    if (j.contains("splits")) {
+      for (auto it = j["splits"].begin(); it != j["splits"].end(); ++it) {
+        DatasetSplit s;
+        s.train = it.value().value("train", std::vector<std::string>{});
+        s.test = it.value().value("test", std::vector<std::string>{});
+        std::set<std::string> train(s.train.begin(), s.train.end());
+        for (const auto* list : {&s.train, &s.test})
+          for (const auto& id : *list)
+            if (!ids.count(id))
+              return Error{path, "split '" + it.key() + "' names unknown cloud '" + id + "'"};
+        for (const auto& id : s.test)
+          if (train.count(id))
+            return Error{path,
+                         "split '" + it.key() + "' has cloud '" + id + "' in both train and test"};
+        d.splits[it.key()] = std::move(s);
+      }
+    }
+  } catch (const std::exception& e) {
+    return Error{path, "manifest: missing or bad field in " + where + " (" + e.what() + ")"};
+  }
+  return d;
+}
+
+Status writeManifest(const std::string& path, const Dataset& d) {
+  nlohmann::ordered_json j;
+  j["version"] = d.version;
+  j["name"] = d.name;
+  j["clouds"] = nlohmann::ordered_json::array();
+  for (const auto& c : d.clouds) {
+    nlohmann::ordered_json e;
+    e["id"] = c.id;
+    e["path"] = c.path;
+    e["trip"] = c.trip;
+    e["colour"] = c.colour;
+    e["red_fraction"] = c.redFraction;
+    e["seed"] = c.seed;
+    if (!c.extraJson.empty()) {
+      const auto extra = nlohmann::json::parse(c.extraJson, nullptr, false);
+      if (extra.is_object())
+        for (auto it = extra.begin(); it != extra.end(); ++it)
+          e[it.key()] = it.value();
+    }
+    j["clouds"].push_back(e);
+  }
+  j["splits"] = nlohmann::ordered_json::object();
+  for (const auto& [name, s] : d.splits)
+    j["splits"][name] = {{"train", s.train}, {"test", s.test}};
+  return writeFileAtomically(path, j.dump(2) + "\n");
+}
+
+}  // namespace peduncle::core

@@ -1,0 +1,136 @@
+#include "peduncle/core/label/ScreenSelector.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace peduncle::core {
+
+void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
+                             const Eigen::Matrix4f& viewProjection, int width, int height,
+                             int splatRadius, float depthTolerance,
+                             const std::vector<uint8_t>* shown) {
+  m_width = std::max(1, width);
+  m_height = std::max(1, height);
+  m_tolerance = depthTolerance;
+  const std::size_t n = positions.size();
+  const std::size_t pixels = static_cast<std::size_t>(m_width) * static_cast<std::size_t>(m_height);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  m_pointDepth.assign(n, nan);
+  m_pixel.resize(n);
+  m_depth.assign(pixels, std::numeric_limits<float>::infinity());
+  std::vector<uint32_t> pixelOf(n, UINT32_MAX);
+  std::vector<uint32_t> counts(pixels + 1, 0);
+  const bool masked = shown && shown->size() == n;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (masked && !(*shown)[i])
+      continue;
+    const Eigen::Vector4f c = viewProjection * positions[i].homogeneous();
+    if (c.w() <= 1e-9f)
+      continue;  // behind the camera
+    const float x = (c.x() / c.w() * 0.5f + 0.5f) * static_cast<float>(m_width);
+    const float y = (0.5f - c.y() / c.w() * 0.5f) * static_cast<float>(m_height);
+    const int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
+    if (px < 0 || py < 0 || px >= m_width || py >= m_height)
+      continue;
+    m_pixel[i] = Eigen::Vector2f(x, y);
+    m_pointDepth[i] = c.w();  // view-space distance along the optical axis
+    const auto pixel = static_cast<uint32_t>(py * m_width + px);
+    pixelOf[i] = pixel;
+    ++counts[pixel + 1];
+    for (int dy = -splatRadius; dy <= splatRadius; ++dy)
+      for (int dx = -splatRadius; dx <= splatRadius; ++dx) {
+        const int sx = px + dx, sy = py + dy;
+        if (sx < 0 || sy < 0 || sx >= m_width || sy >= m_height)
+          continue;
+        float& d = m_depth[static_cast<std::size_t>(sy) * m_width + sx];
+        d = std::min(d, c.w());
+      }
+  }
+  for (std::size_t p = 0; p < pixels; ++p)
+    counts[p + 1] += counts[p];
+  m_pixelStart = counts;
+  m_pixelPoints.assign(counts[pixels], 0);
+  std::vector<uint32_t> fill(counts.begin(), counts.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (pixelOf[i] != UINT32_MAX)
+      m_pixelPoints[fill[pixelOf[i]]++] = static_cast<uint32_t>(i);
+}
+
+template <typename Inside>
+std::vector<uint32_t> ScreenSelector::select(int x0, int y0, int x1, int y1, bool through,
+                                             Inside&& inside) const {
+  std::vector<uint32_t> out;
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  x1 = std::min(x1, m_width - 1);
+  y1 = std::min(y1, m_height - 1);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * m_width + x;
+      const float nearest = m_depth[p];
+      for (uint32_t k = m_pixelStart[p]; k < m_pixelStart[p + 1]; ++k) {
+        const uint32_t i = m_pixelPoints[k];
+        if (!inside(m_pixel[i]))
+          continue;
+        if (!through && m_pointDepth[i] > nearest + m_tolerance)
+          continue;
+        out.push_back(i);
+      }
+    }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<uint32_t> ScreenSelector::selectCircle(float cx, float cy, float radius,
+                                                   bool throughSurface) const {
+  if (m_depth.empty())
+    return {};
+  const float r2 = radius * radius;
+  return select(
+      static_cast<int>(std::floor(cx - radius)), static_cast<int>(std::floor(cy - radius)),
+      static_cast<int>(std::ceil(cx + radius)), static_cast<int>(std::ceil(cy + radius)),
+      throughSurface,
+      [&](const Eigen::Vector2f& q) { return (q - Eigen::Vector2f(cx, cy)).squaredNorm() <= r2; });
+}
+
+std::vector<uint32_t> ScreenSelector::selectPolygon(const std::vector<Eigen::Vector2f>& polygon,
+                                                    bool throughSurface) const {
+  if (m_depth.empty() || polygon.size() < 3)
+    return {};
+  Eigen::Vector2f lo = polygon.front(), hi = polygon.front();
+  for (const auto& v : polygon) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return select(static_cast<int>(std::floor(lo.x())), static_cast<int>(std::floor(lo.y())),
+                static_cast<int>(std::ceil(hi.x())), static_cast<int>(std::ceil(hi.y())),
+                throughSurface, [&](const Eigen::Vector2f& q) {
+                  // Even-odd rule.
+                  bool in = false;
+                  for (std::size_t a = 0, b = polygon.size() - 1; a < polygon.size(); b = a++) {
+                    const auto& pa = polygon[a];
+                    const auto& pb = polygon[b];
+                    if ((pa.y() > q.y()) != (pb.y() > q.y()) &&
+                        q.x() < (pb.x() - pa.x()) * (q.y() - pa.y()) / (pb.y() - pa.y()) + pa.x())
+                      in = !in;
+                  }
+                  return in;
+                });
+}
+
+int64_t ScreenSelector::pick(float cx, float cy, float radius) const {
+  int64_t best = -1;
+  float bestDistance = std::numeric_limits<float>::infinity();
+  for (uint32_t i : selectCircle(cx, cy, radius, false)) {
+    const float d = (m_pixel[i] - Eigen::Vector2f(cx, cy)).squaredNorm();
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+}  // namespace peduncle::core

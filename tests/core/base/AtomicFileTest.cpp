@@ -1,0 +1,57 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "TestSupport.h"
+#include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/io/CloudIO.h"
+
+using namespace peduncle;
+using peduncle::test::TempDir;
+
+namespace {
+
+std::size_t filesIn(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir))
+    ++n;
+  return n;
+}
+
+TEST(AtomicFile, WritesAndReplaces) {
+  TempDir dir;
+  ASSERT_TRUE(core::writeFileAtomically(dir.file("a.txt"), "first").ok());
+  ASSERT_TRUE(core::writeFileAtomically(dir.file("a.txt"), "second").ok());
+  EXPECT_EQ(test::readBytes(dir.file("a.txt")), "second");
+  EXPECT_EQ(filesIn(dir.path()), 1u);
+}
+
+TEST(AtomicFile, AFailedWriteLeavesTheOldFileAndNoTemporary) {
+  TempDir dir;
+  ASSERT_TRUE(core::writeFileAtomically(dir.file("keep.txt"), "precious").ok());
+  auto st = core::writeFileAtomically(dir.file("keep.txt"), [](std::ostream& out) {
+    out << "half written";
+    return std::string("disk on fire");
+  });
+  ASSERT_FALSE(st.ok());
+  EXPECT_EQ(st.error().reason, "disk on fire");
+  EXPECT_EQ(test::readBytes(dir.file("keep.txt")), "precious");
+  EXPECT_EQ(filesIn(dir.path()), 1u);
+
+  auto thrown = core::writeFileAtomically(dir.file("keep.txt"), [](std::ostream&) -> std::string {
+    throw std::runtime_error("writer threw");
+  });
+  ASSERT_FALSE(thrown.ok());
+  EXPECT_EQ(test::readBytes(dir.file("keep.txt")), "precious");
+  EXPECT_EQ(filesIn(dir.path()), 1u);
+}
+
+TEST(AtomicFile, MissingFolderIsNamed) {
+  TempDir dir;
+  auto st = core::writeCloud(dir.file("no/such/folder/x.ply"), test::makeCloud(3, false));
+  ASSERT_FALSE(st.ok());
+  EXPECT_NE(st.error().message().find("x.ply"), std::string::npos);
+  EXPECT_NE(st.error().reason.find("does not exist"), std::string::npos);
+}
+
+}  // namespace

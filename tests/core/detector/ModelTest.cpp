@@ -1,0 +1,214 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "SyntheticModel.h"
+#include "TestSupport.h"
+#include "peduncle/core/detector/BatchPredictor.h"
+#include "peduncle/core/detector/Model.h"
+#include "peduncle/core/eval/Evaluate.h"
+
+using namespace peduncle;
+using peduncle::test::TempDir;
+
+namespace {
+
+/// Two overlapping groups of clusters: peduncle rows around some centres, others elsewhere.
+core::TrainingSet trainingSet(std::size_t n, uint32_t seed) {
+  test::FeatureClusters clusters(12, 99);
+  std::mt19937 rng(seed);
+  core::TrainingSet set;
+  set.dimension = 36;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t c = rng() % clusters.centres.size();
+    const auto row = clusters.sample(c, 6.0, rng);
+    set.values.insert(set.values.end(), row.begin(), row.end());
+    set.y.push_back(c % 3 == 0 ? 1 : -1);
+  }
+  return set;
+}
+
+core::FeatureMatrix asMatrix(const core::TrainingSet& set) {
+  core::FeatureMatrix m;
+  m.values =
+      Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+          set.values.data(), static_cast<Eigen::Index>(set.rows()), set.dimension);
+  return m;
+}
+
+TEST(Model, TrainSaveLoadPredictGivesIdenticalScores) {
+  TempDir dir;
+  const auto set = trainingSet(800, 1);
+  for (bool standardise : {false, true}) {
+    core::TrainOptions options;
+    options.standardise = standardise;
+    auto trained = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, options);
+    ASSERT_TRUE(trained.ok()) << trained.error().message();
+    const auto& m = trained.value();
+    EXPECT_GT(m.supportVectors(), 10u);
+    EXPECT_EQ(m.training.points, 800u);
+    EXPECT_EQ(m.scaling.enabled(), standardise);
+    const std::string path = dir.file("m.model");
+    ASSERT_TRUE(m.save(path).ok());
+    auto loaded = core::Model::load(path);
+    ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+    const auto& l = loaded.value();
+    EXPECT_EQ(l.supportVectors(), m.supportVectors());
+    EXPECT_EQ(l.params.kernel, core::Kernel::Rbf);
+    EXPECT_DOUBLE_EQ(l.params.gamma, 0.01);
+    EXPECT_DOUBLE_EQ(l.params.C, 100.0);
+    EXPECT_TRUE(l.features == m.features);
+    EXPECT_TRUE(l.preprocess == m.preprocess);
+    const auto features = asMatrix(set);
+    const auto before = core::BatchPredictor(m).decision(features);
+    const auto after = core::BatchPredictor(l).decision(features);
+    EXPECT_EQ(before, after);
+    for (std::size_t i = 0; i < set.rows(); i += 37)
+      EXPECT_EQ(m.decisionLibsvm(&set.values[i * 36]), l.decisionLibsvm(&set.values[i * 36]));
+    // It learnt something: peduncle rows score higher.
+    std::vector<uint8_t> y(set.rows());
+    for (std::size_t i = 0; i < y.size(); ++i)
+      y[i] = set.y[i] > 0;
+    EXPECT_GT(core::precisionRecall(after, y).value().averagePrecision, 0.8);
+  }
+}
+
+TEST(Model, BalanceLinearAndPolyKernelsTrain) {
+  const auto set = trainingSet(400, 2);
+  for (core::Kernel k : {core::Kernel::Linear, core::Kernel::Poly, core::Kernel::Sigmoid}) {
+    core::TrainOptions options;
+    options.svm.kernel = k;
+    options.svm.balance = true;
+    options.svm.C = 1;
+    options.svm.gamma = k == core::Kernel::Sigmoid ? 1e-5 : 1e-3;
+    options.standardise = k != core::Kernel::Linear;
+    auto m = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, options);
+    ASSERT_TRUE(m.ok()) << m.error().message();
+    core::BatchPredictor p(m.value());
+    const auto features = asMatrix(set);
+    const auto scores = p.decision(features);
+    for (std::size_t i = 0; i < set.rows(); i += 13)
+      EXPECT_NEAR(scores[i], m.value().decisionLibsvm(&set.values[i * 36]),
+                  1e-4 * std::max(1.0, std::abs(double(scores[i]))))
+          << core::kernelName(k);
+  }
+}
+
+TEST(Model, MaxSamplesIsStratifiedAndDeterministic) {
+  std::vector<int8_t> y(1000, -1);
+  for (int i = 0; i < 100; ++i)
+    y[static_cast<std::size_t>(i * 10)] = 1;
+  const auto a = core::stratifiedSample(y, 200, 7), b = core::stratifiedSample(y, 200, 7);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a.size(), 200u);
+  std::size_t pos = 0;
+  for (auto i : a)
+    pos += y[i] > 0;
+  EXPECT_EQ(pos, 20u);
+  EXPECT_NE(core::stratifiedSample(y, 200, 8), a);
+  EXPECT_EQ(core::stratifiedSample(y, 0, 7).size(), 1000u);
+}
+
+TEST(Model, RefusesOneClassAndBadParameters) {
+  auto set = trainingSet(100, 3);
+  for (auto& v : set.y)
+    v = -1;
+  auto r = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().reason.find("both peduncle and non-peduncle"), std::string::npos);
+  set = trainingSet(100, 3);
+  core::TrainOptions bad;
+  bad.svm.C = -1;
+  EXPECT_FALSE(core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, bad).ok());
+}
+
+TEST(Model, CancelStopsTrainingAndLibsvmStaysOffStdout) {
+  const auto set = trainingSet(3000, 4);
+  std::vector<std::string> messages;
+  core::Progress* self = nullptr;
+  core::Progress progress([&](double, const std::string& m) {
+    messages.push_back(m);
+    self->cancel();
+  });
+  self = &progress;
+  testing::internal::CaptureStdout();
+  auto r = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, {}, &progress);
+  const std::string out = testing::internal::GetCapturedStdout();
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().reason, "cancelled");
+  EXPECT_TRUE(out.empty()) << out;
+  // After a cancel the next training runs normally, with libsvm's chatter in the sink.
+  std::vector<std::string> sink;
+  core::Progress quiet([&](double, const std::string& m) { sink.push_back(m); });
+  testing::internal::CaptureStdout();
+  auto ok = core::trainModel(trainingSet(500, 5), core::FeatureConfig{}, core::PreprocessConfig{},
+                             {}, &quiet);
+  EXPECT_TRUE(testing::internal::GetCapturedStdout().empty());
+  ASSERT_TRUE(ok.ok()) << ok.error().message();
+  bool sawLibsvm = false;
+  for (const auto& m : sink)
+    sawLibsvm = sawLibsvm || m.rfind("libsvm", 0) == 0;
+  EXPECT_TRUE(sawLibsvm);
+}
+
+class ModelFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto m =
+        core::trainModel(trainingSet(300, 6), core::FeatureConfig{}, core::PreprocessConfig{}, {});
+    ASSERT_TRUE(m.ok());
+    path = dir.file("good.model");
+    ASSERT_TRUE(m.value().save(path).ok());
+    bytes = test::readBytes(path);
+  }
+  void expectRefused(const std::string& contents, const std::string& reason) {
+    const std::string bad = dir.file("bad.model");
+    test::writeBytes(bad, contents);
+    auto r = core::Model::load(bad);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().file, bad);
+    EXPECT_NE(r.error().reason.find(reason), std::string::npos) << r.error().reason;
+  }
+  TempDir dir;
+  std::string path, bytes;
+};
+
+TEST_F(ModelFile, TruncatedIsRefused) {
+  expectRefused(bytes.substr(0, bytes.size() - 200), "truncated");
+  expectRefused(bytes.substr(0, 40), "truncated");
+  expectRefused("", "empty");
+}
+
+TEST_F(ModelFile, ForeignVersionIsRefused) {
+  std::string b = bytes;
+  b.replace(0, std::string("peduncle-model 1").size(), "peduncle-model 7");
+  expectRefused(b, "version 7 is not supported");
+}
+
+TEST_F(ModelFile, HandDamageIsRefused) {
+  std::string b = bytes;
+  const auto sv = b.find("\nSV\n");
+  ASSERT_NE(sv, std::string::npos);
+  b[sv + 8] = b[sv + 8] == '3' ? '4' : '3';  // one digit of a support vector
+  expectRefused(b, "checksum mismatch");
+  b = bytes;
+  const auto gamma = b.find("\"gamma\":");
+  b.replace(gamma, 8, "\"gamma\"=");
+  expectRefused(b, "not valid JSON");
+  b = bytes;
+  b.replace(b.find("\"kernel\":\"rbf\""), 14, "\"kernel\":\"foo\"");
+  expectRefused(b, "unknown kernel 'foo'");
+  b = bytes;
+  b.replace(b.find("\"C\":"), 4, "\"c\":");
+  expectRefused(b, "missing or bad field 'svm'");
+}
+
+TEST_F(ModelFile, OtherFilesAreNotModels) {
+  expectRefused("ply\nformat ascii 1.0\n", "not a Peduncle Studio model");
+  expectRefused(test::readBytes(test::dataFile("LICENSE-PCL.txt")), "not a Peduncle Studio model");
+  auto missing = core::Model::load(dir.file("nope.model"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.error().reason.find("no such file"), std::string::npos);
+}
+
+}  // namespace

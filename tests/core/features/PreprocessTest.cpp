@@ -1,0 +1,106 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "TestSupport.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/features/Preprocess.h"
+
+using namespace peduncle;
+
+namespace {
+
+TEST(VoxelGrid, MajorityLabelAndMeanColourPerVoxel) {
+  core::LabeledCloud c;
+  // Voxel A (leaf 1): 2 pepper, 1 peduncle -> pepper. Colours average to (20, 40, 60).
+  c.addPoint({0.1f, 0.1f, 0.1f}, {10, 20, 30}, core::kPepper);
+  c.addPoint({0.2f, 0.1f, 0.1f}, {20, 40, 60}, core::kPepper);
+  c.addPoint({0.3f, 0.1f, 0.1f}, {30, 60, 90}, core::kPeduncle);
+  // Voxel B: 1 peduncle, 1 pepper -> tie -> peduncle.
+  c.addPoint({1.5f, 0.1f, 0.1f}, {0, 0, 0}, core::kPeduncle);
+  c.addPoint({1.6f, 0.1f, 0.1f}, {0, 0, 0}, core::kPepper);
+  // Voxel C: other vs unlabelled tie -> other; pepper vs other tie elsewhere -> pepper.
+  c.addPoint({0.1f, 1.5f, 0.1f}, {0, 0, 0}, core::kUnlabelled);
+  c.addPoint({0.2f, 1.5f, 0.1f}, {0, 0, 0}, core::kOtherPlant);
+  c.addPoint({0.1f, 0.1f, 1.5f}, {0, 0, 0}, core::kOtherPlant);
+  c.addPoint({0.2f, 0.1f, 1.5f}, {0, 0, 0}, core::kPepper);
+  // Voxel E: 2 unlabelled beat 1 peduncle (a majority, not a tie).
+  c.addPoint({1.5f, 1.5f, 1.5f}, {0, 0, 0}, core::kUnlabelled);
+  c.addPoint({1.6f, 1.5f, 1.5f}, {0, 0, 0}, core::kUnlabelled);
+  c.addPoint({1.7f, 1.5f, 1.5f}, {0, 0, 0}, core::kPeduncle);
+  auto r = core::voxelGrid(c, 1.0);
+  ASSERT_TRUE(r.ok());
+  const auto& out = r.value().cloud;
+  ASSERT_EQ(out.size(), 5u);
+  auto labelAt = [&](const Eigen::Vector3f& near) {
+    for (std::size_t i = 0; i < out.size(); ++i)
+      if ((out.positions()[i] - near).norm() < 0.3f)
+        return out.labels()[i];
+    return 99u;
+  };
+  EXPECT_EQ(labelAt({0.2f, 0.1f, 0.1f}), core::kPepper);
+  EXPECT_EQ(labelAt({1.55f, 0.1f, 0.1f}), core::kPeduncle);
+  EXPECT_EQ(labelAt({0.15f, 1.5f, 0.1f}), core::kOtherPlant);
+  EXPECT_EQ(labelAt({0.15f, 0.1f, 1.5f}), core::kPepper);
+  EXPECT_EQ(labelAt({1.6f, 1.5f, 1.5f}), core::kUnlabelled);
+  // Centroid and mean colour of voxel A.
+  bool sawA = false;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if ((out.positions()[i] - Eigen::Vector3f(0.2f, 0.1f, 0.1f)).norm() < 1e-5f) {
+      EXPECT_EQ(out.colours()[i], (core::Rgb{20, 40, 60}));
+      sawA = true;
+    }
+  }
+  EXPECT_TRUE(sawA);
+  // Every input point maps to the voxel holding it.
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const int32_t v = r.value().sourceToOut[i];
+    ASSERT_GE(v, 0);
+    EXPECT_LT((out.positions()[static_cast<std::size_t>(v)] - c.positions()[i]).norm(), 1.0f);
+  }
+}
+
+TEST(VoxelGrid, IsDeterministicAndZeroLeafKeepsEverything) {
+  auto c = test::makeCloud(5000, false);
+  auto a = core::voxelGrid(c, 0.05).value();
+  auto b = core::voxelGrid(c, 0.05).value();
+  EXPECT_TRUE(test::cloudsEqual(a.cloud, b.cloud));
+  EXPECT_LT(a.cloud.size(), c.size());
+  auto all = core::voxelGrid(c, 0.0).value();
+  EXPECT_TRUE(test::cloudsEqual(all.cloud, c));
+}
+
+TEST(Preprocess, StatisticalOutlierRemovalDropsFarPoints) {
+  std::mt19937 rng(1);
+  std::normal_distribution<float> g(0.0f, 0.01f);
+  core::LabeledCloud c;
+  for (int i = 0; i < 2000; ++i)
+    c.addPoint({g(rng), g(rng), 0.5f + g(rng)}, {1, 2, 3}, 1);
+  c.addPoint({0.5f, 0.5f, 1.5f}, {1, 2, 3}, 2);  // far outliers
+  c.addPoint({-0.4f, 0.3f, 0.9f}, {1, 2, 3}, 2);
+  core::PreprocessConfig cfg;
+  cfg.voxelLeaf = 0;
+  auto r = core::preprocess(c, cfg);
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(r.value().sourceToOut[2000], -1);
+  EXPECT_EQ(r.value().sourceToOut[2001], -1);
+  EXPECT_GE(r.value().outliersRemoved, 2u);
+  for (uint32_t l : r.value().cloud.labels())
+    EXPECT_EQ(l, 1u);
+  cfg.sorEnabled = false;
+  EXPECT_EQ(core::preprocess(c, cfg).value().cloud.size(), c.size());
+}
+
+TEST(Preprocess, ParsesSorOption) {
+  core::PreprocessConfig cfg;
+  ASSERT_TRUE(core::parseSorOption("30:2.5", cfg).ok());
+  EXPECT_EQ(cfg.sorMeanK, 30);
+  EXPECT_DOUBLE_EQ(cfg.sorStddevMul, 2.5);
+  ASSERT_TRUE(core::parseSorOption("off", cfg).ok());
+  EXPECT_FALSE(cfg.sorEnabled);
+  EXPECT_FALSE(core::parseSorOption("30", cfg).ok());
+  EXPECT_FALSE(core::parseSorOption("a:b", cfg).ok());
+  EXPECT_FALSE(core::parseSorOption("1:1", cfg).ok());
+}
+
+}  // namespace
