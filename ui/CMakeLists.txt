@@ -6,15 +6,8 @@ find_package(Qt5 5.15 REQUIRED COMPONENTS Gui Widgets Concurrent OpenGL Charts)
 find_package(VTK 9 REQUIRED COMPONENTS GUISupportQt RenderingOpenGL2 RenderingCore
                                        InteractionStyle CommonCore CommonDataModel IOImage)
 
-# Charts as PNG (QPainter on QImage, no widgets, no display): used by the CLI and the GUI.
-add_library(peduncle_plot
-  include/peduncle/ui/PlotRenderer.h
-  include/peduncle/ui/HeatmapPainter.h
-  src/PlotRenderer.cpp
-  src/HeatmapPainter.cpp
-)
-target_include_directories(peduncle_plot PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(peduncle_plot PUBLIC peduncle_core PRIVATE peduncle_warnings Qt5::Gui)
+# Charts as PNG (no widgets, no display), a library of its own: ui/plot.
+add_subdirectory(plot)
 
 add_library(peduncle_ui
   include/peduncle/ui/CloudView.h

@@ -10,7 +10,7 @@
 #include "PipelineOptions.h"
 #include "peduncle/core/detector/Detector.h"
 #include "peduncle/core/detector/Pipeline.h"
-#include "peduncle/ui/PlotRenderer.h"
+#include "peduncle/plot/PrChart.h"
 
 namespace peduncle::cli {
 
@@ -77,13 +77,13 @@ int runEvaluate(const EvaluateOptions& o) {
       return failInput(o.report + ": cannot create the report folder: " + ec.message());
     if (auto st = core::writePrCsv(o.report + "/pr.csv", ev.overall.curve); !st.ok())
       return failInput(st.error().message());
-    std::vector<ui::PrSeries> series{{"all", &ev.overall.curve}};
+    std::vector<plot::PrSeries> series{{"all", &ev.overall.curve}};
     for (const auto& [name, s] : groupSummaries)
       series.push_back({name, &s.curve});
-    if (auto st = ui::renderPrChart(o.report + "/pr.png",
-                                    "Peduncle precision-recall (" +
-                                        std::filesystem::path(o.model).filename().string() + ")",
-                                    series);
+    if (auto st = plot::renderPrChart(o.report + "/pr.png",
+                                      "Peduncle precision-recall (" +
+                                          std::filesystem::path(o.model).filename().string() + ")",
+                                      series);
         !st.ok())
       return failInput(st.error().message());
   }

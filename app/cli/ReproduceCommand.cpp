@@ -20,7 +20,8 @@
 #include "peduncle/core/detector/Pipeline.h"
 #include "peduncle/core/eval/Tune.h"
 #include "peduncle/core/io/Dataset.h"
-#include "peduncle/ui/PlotRenderer.h"
+#include "peduncle/plot/Heatmap.h"
+#include "peduncle/plot/PrChart.h"
 
 namespace peduncle::cli {
 
@@ -187,8 +188,8 @@ int runReproduce(const ReproduceOptions& o) {
         tune.cells[c].C == 100)
       paperCell = c;
   j["model_selection"]["paper_setting_mean_auc_pr"] = means[paperCell];
-  if (auto st = ui::renderTuneHeatmaps(o.report + "/model_selection/heatmap.png", tune.cells,
-                                       tuned.value().rows, tuned.value().best);
+  if (auto st = plot::renderTuneHeatmaps(o.report + "/model_selection/heatmap.png", tune.cells,
+                                         tuned.value().rows, tuned.value().best);
       !st.ok())
     return failInput(st.error().message());
   md << "\nThe paper's choice (RBF, gamma 0.01, C 100) scores " << fmt(means[paperCell])
@@ -227,11 +228,11 @@ int runReproduce(const ReproduceOptions& o) {
                                    {"average_precision", s.curve.averagePrecision}});
     }
   {
-    std::vector<ui::PrSeries> series;
+    std::vector<plot::PrSeries> series;
     for (const auto& [n, c] : featureCurves)
       series.push_back({n, &c});
-    if (auto st = ui::renderPrChart(o.report + "/fig_features_red.png",
-                                    "Red peppers: features and kernels", series);
+    if (auto st = plot::renderPrChart(o.report + "/fig_features_red.png",
+                                      "Red peppers: features and kernels", series);
         !st.ok())
       return failInput(st.error().message());
   }
@@ -297,12 +298,12 @@ int runReproduce(const ReproduceOptions& o) {
          << paperNumbers.at(group) << " |\n";
       curves.emplace_back(group, s.curve);
     }
-    std::vector<ui::PrSeries> series;
+    std::vector<plot::PrSeries> series;
     for (const auto& [n, c] : curves)
       series.push_back({n, &c});
     const std::string fig = std::string("fig_split_") + split + ".png";
-    if (auto st = ui::renderPrChart(o.report + "/" + fig,
-                                    std::string("Split ") + split + ", paper config", series);
+    if (auto st = plot::renderPrChart(o.report + "/" + fig,
+                                      std::string("Split ") + split + ", paper config", series);
         !st.ok())
       return failInput(st.error().message());
     md << "\n![" << split << "](" << fig << ")\n\n";
@@ -320,11 +321,11 @@ int runReproduce(const ReproduceOptions& o) {
          << " | " << s.points << " | " << s.positives << " | " << paperNumbers.at(group) << " |\n";
       curves.emplace_back(group, s.curve);
     }
-    std::vector<ui::PrSeries> series;
+    std::vector<plot::PrSeries> series;
     for (const auto& [n, c] : curves)
       series.push_back({n, &c});
-    if (auto st = ui::renderPrChart(o.report + "/fig_colour.png", "Per colour, 50-50, paper config",
-                                    series);
+    if (auto st = plot::renderPrChart(o.report + "/fig_colour.png",
+                                      "Per colour, 50-50, paper config", series);
         !st.ok())
       return failInput(st.error().message());
     md << "\n![colour](fig_colour.png)\n\n";

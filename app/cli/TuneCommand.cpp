@@ -9,7 +9,7 @@
 #include "peduncle/core/detector/NamedConfig.h"
 #include "peduncle/core/eval/Tune.h"
 #include "peduncle/core/io/Dataset.h"
-#include "peduncle/ui/PlotRenderer.h"
+#include "peduncle/plot/Heatmap.h"
 
 namespace peduncle::cli {
 
@@ -90,7 +90,7 @@ int runTuneCommand(const TuneCliOptions& o) {
     return failInput(o.out + ": " + r.error().reason);
   }
   const auto& res = r.value();
-  if (auto st = ui::renderTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best);
+  if (auto st = plot::renderTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best);
       !st.ok())
     return failInput(st.error().message());
   nlohmann::ordered_json j;

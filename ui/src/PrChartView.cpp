@@ -26,7 +26,7 @@
 #include <string>
 
 #include "peduncle/core/base/AtomicFile.h"
-#include "peduncle/ui/PlotRenderer.h"
+#include "peduncle/plot/PrChart.h"
 
 QT_CHARTS_USE_NAMESPACE
 
@@ -45,7 +45,7 @@ constexpr long kStartPoint = -1;
 constexpr double kPickMargin = 10;
 
 QColor colourOf(std::size_t index) {
-  const auto c = seriesColour(index);
+  const auto c = plot::seriesColour(index);
   return QColor(c[0], c[1], c[2]);
 }
 
@@ -155,7 +155,7 @@ void PrChartView::setCurves(const std::vector<Curve>& curves) {
     const core::PrCurve& c = curves[i].curve;
     m_drawn.push_back(drawnPoints(c, i == 0 ? m_overallKept : decimate(c, kMaxDrawnPoints)));
     m_names.append(curves[i].name);
-    m_legend.append(QString::fromStdString(prLegendText(curves[i].name.toStdString(), c)));
+    m_legend.append(QString::fromStdString(plot::prLegendText(curves[i].name.toStdString(), c)));
   }
   m_markerIndex = kNoMarker;
   m_markerText.clear();

@@ -66,7 +66,7 @@ void TuneHeatMap::setResults(const std::vector<double>& means,
       const bool hasFolds = index >= 0 && static_cast<std::size_t>(index) < foldAucs.size();
       m_folds[r][c] = hasFolds ? foldAucs[static_cast<std::size_t>(index)] : std::vector<double>{};
     }
-  m_spec = tuneHeatmapSpec(m_layout, mine, lo, hi, core::bestMeanIndex(mine));
+  m_spec = plot::tuneHeatmapSpec(m_layout, mine, lo, hi, core::bestMeanIndex(mine));
   m_spec.hatchMissing = true;
   update();
   if (m_hover.x() >= 0 && QToolTip::isVisible() && underMouse())
@@ -106,11 +106,11 @@ bool TuneHeatMap::bestCell(int* gammaIndex, int* cIndex) const {
   return true;
 }
 
-HeatmapGeometry TuneHeatMap::geometryFor(const QRect& area) const {
-  HeatmapGeometry g;
+plot::HeatmapGeometry TuneHeatMap::geometryFor(const QRect& area) const {
+  plot::HeatmapGeometry g;
   g.rows = gammaCount();
   g.cols = cCount();
-  const QRect room = area.marginsRemoved(heatmapMargins());
+  const QRect room = area.marginsRemoved(plot::heatmapMargins());
   const int cellWidth =
       std::clamp(g.cols > 0 ? room.width() / g.cols : 0, kMinCellWidth, kMaxCellWidth);
   const int cellHeight =
@@ -169,7 +169,7 @@ QString TuneHeatMap::cellToolTip(int gammaIndex, int cIndex) const {
 }
 
 void TuneHeatMap::paintInto(QPainter& painter, const QRect& area) const {
-  paintHeatmap(painter, m_spec, geometryFor(area));
+  plot::paintHeatmap(painter, m_spec, geometryFor(area));
 }
 
 QImage TuneHeatMap::toImage(const QSize& size) const {
@@ -182,13 +182,13 @@ QImage TuneHeatMap::toImage(const QSize& size) const {
 }
 
 QSize TuneHeatMap::sizeHint() const {
-  const QMargins m = heatmapMargins();
+  const QMargins m = plot::heatmapMargins();
   return QSize(m.left() + m.right() + kHintCellWidth * std::max(1, cCount()),
                m.top() + m.bottom() + kHintCellHeight * std::max(1, gammaCount()));
 }
 
 QSize TuneHeatMap::minimumSizeHint() const {
-  const QMargins m = heatmapMargins();
+  const QMargins m = plot::heatmapMargins();
   return QSize(m.left() + m.right() + kMinCellWidth * std::max(1, cCount()),
                m.top() + m.bottom() + kMinCellHeight * std::max(1, gammaCount()));
 }
@@ -197,8 +197,8 @@ void TuneHeatMap::paintEvent(QPaintEvent*) {
   QPainter p(this);
   p.fillRect(rect(), Qt::white);
   p.setRenderHint(QPainter::Antialiasing);
-  const HeatmapGeometry g = geometryFor(rect());
-  paintHeatmap(p, m_spec, g);
+  const plot::HeatmapGeometry g = geometryFor(rect());
+  plot::paintHeatmap(p, m_spec, g);
   if (m_hover.x() >= 0 && isFinished(m_hover.y(), m_hover.x())) {
     p.setPen(QPen(Qt::black, 1, Qt::DashLine));
     p.setBrush(Qt::NoBrush);

@@ -1,5 +1,7 @@
 #include "peduncle/ui/TuningPanel.h"
 
+#include "peduncle/plot/Heatmap.h"
+
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
@@ -578,10 +580,10 @@ bool TuningPanel::exportPng(const QString& path, QString* error) {
       *error = tr("nothing to export: run the grid first");
     return false;
   }
-  std::vector<HeatmapSpec> specs;
+  std::vector<plot::HeatmapSpec> specs;
   for (const auto* map : m_maps)
     specs.push_back(map->spec());
-  auto st = renderHeatmaps(path.toStdString(), specs);
+  auto st = plot::renderHeatmaps(path.toStdString(), specs);
   if (!st.ok() && error)
     *error = QString::fromStdString(st.error().message());
   return st.ok();

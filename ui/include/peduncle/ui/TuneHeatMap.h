@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "peduncle/core/eval/Tune.h"
-#include "peduncle/ui/HeatmapPainter.h"
-#include "peduncle/ui/PlotRenderer.h"
+#include "peduncle/plot/Heatmap.h"
+#include "peduncle/plot/HeatmapPainter.h"
 
 namespace peduncle::ui {
 
@@ -17,7 +17,7 @@ namespace peduncle::ui {
 /// for linear), each finished cell coloured by its mean validation AUC with the number in it
 /// when it fits, unfinished cells hatched, the best finished cell outlined. Hovering a cell
 /// shows kernel, gamma, C, mean and per-fold AUCs; clicking a finished cell emits cellClicked.
-/// It draws through paintHeatmap, as the PNG export and `peduncle tune`'s heatmap.png do.
+/// It draws through plot::paintHeatmap, as the PNG export and `peduncle tune`'s heatmap.png do.
 class TuneHeatMap : public QWidget {
   Q_OBJECT
  public:
@@ -53,7 +53,7 @@ class TuneHeatMap : public QWidget {
   QString cellToolTip(int gammaIndex, int cIndex) const;
 
   /// What is drawn, as data (the panel's PNG export renders these).
-  const HeatmapSpec& spec() const { return m_spec; }
+  const plot::HeatmapSpec& spec() const { return m_spec; }
   /// Paints the map into `area` of any paint device, as the widget shows it.
   void paintInto(QPainter& painter, const QRect& area) const;
   /// The map painted on white into an image of `size`.
@@ -75,11 +75,11 @@ class TuneHeatMap : public QWidget {
   void leaveEvent(QEvent* event) override;
 
  private:
-  HeatmapGeometry geometryFor(const QRect& area) const;
+  plot::HeatmapGeometry geometryFor(const QRect& area) const;
   bool validCell(int gammaIndex, int cIndex) const;
 
   core::TuneHeatmapLayout m_layout;
-  HeatmapSpec m_spec;
+  plot::HeatmapSpec m_spec;
   std::vector<std::vector<std::vector<double>>> m_folds;  ///< [gamma][C]: per-fold AUCs
   QPoint m_pressed{-1, -1};  ///< (C index, gamma index) under the button press
   QPoint m_hover{-1, -1};

@@ -5,11 +5,11 @@
 #include <QPoint>
 #include <QRect>
 
-#include "peduncle/ui/PlotRenderer.h"
+#include "peduncle/plot/Heatmap.h"
 
 class QPainter;
 
-namespace peduncle::ui {
+namespace peduncle::plot {
 
 /// Where a heat map's cells lie: `grid` holds rows x cols cells, row 0 at the bottom. Cells
 /// share the grid's pixels evenly (they differ by at most one pixel).
@@ -33,4 +33,4 @@ QColor heatmapColour(double value, double lo, double hi);
 /// axis labels and the title above. The PNGs and the app's widgets both draw with this.
 void paintHeatmap(QPainter& painter, const HeatmapSpec& spec, const HeatmapGeometry& geometry);
 
-}  // namespace peduncle::ui
+}  // namespace peduncle::plot

@@ -1,26 +1,13 @@
 #pragma once
 
-#include <array>
 #include <cstddef>
 #include <string>
 #include <vector>
 
 #include "peduncle/core/base/Error.h"
-#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/core/eval/Tune.h"
 
-namespace peduncle::ui {
-
-/// One precision-recall curve for a chart; the legend shows the name with AUC and AP.
-struct PrSeries {
-  std::string name;
-  const core::PrCurve* curve = nullptr;
-};
-
-/// Draws precision-recall curves (recall on x, precision on y) into a PNG, written atomically.
-/// Works without a display: it creates an offscreen QGuiApplication when none exists.
-core::Status renderPrChart(const std::string& path, const std::string& title,
-                           const std::vector<PrSeries>& series, int width = 900, int height = 700);
+namespace peduncle::plot {
 
 /// A heat map: rows x cols values in [lo, hi] (NaN = not computed), labelled axes, the cell
 /// `best` (row, col) outlined; row 0 is drawn at the bottom. Used by `peduncle tune` and the
@@ -46,11 +33,4 @@ HeatmapSpec tuneHeatmapSpec(const core::TuneHeatmapLayout& layout, const std::ve
 core::Status renderTuneHeatmaps(const std::string& path, const std::vector<core::TuneCell>& cells,
                                 const std::vector<core::TuneRow>& rows, const core::TuneCell& best);
 
-/// Colour of series `index` in charts (shared with the GUI's Qt Charts views).
-std::array<int, 3> seriesColour(std::size_t index);
-
-/// A curve's legend entry in every chart: "<name>  AUC 0.812  AP 0.790" (trapezoidal area and
-/// average precision, three decimals).
-std::string prLegendText(const std::string& name, const core::PrCurve& curve);
-
-}  // namespace peduncle::ui
+}  // namespace peduncle::plot

@@ -1,4 +1,4 @@
-#include "peduncle/ui/HeatmapPainter.h"
+#include "peduncle/plot/HeatmapPainter.h"
 
 #include <QFontMetrics>
 #include <QPainter>
@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace peduncle::ui {
+namespace peduncle::plot {
 
 namespace {
 
@@ -128,4 +128,4 @@ void paintHeatmap(QPainter& p, const HeatmapSpec& m, const HeatmapGeometry& g) {
   p.restore();
 }
 
-}  // namespace peduncle::ui
+}  // namespace peduncle::plot
