@@ -28,6 +28,8 @@ add_library(peduncle_core
   # eval
   src/eval/DatasetStats.cpp
   src/eval/Evaluate.cpp
+  src/eval/Experiments.cpp
+  src/eval/PaperReference.cpp
   src/eval/Review.cpp
   src/eval/Tune.cpp
   # features

@@ -10,6 +10,8 @@ add_executable(peduncle_core_tests
   detector/BatchPredictorTest.cpp
   detector/DetectorTest.cpp
   eval/EvaluateTest.cpp
+  eval/ExperimentsTest.cpp
+  eval/PaperReferenceTest.cpp
   features/FeaturesTest.cpp
   detector/ModelTest.cpp
   io/PclInteropTest.cpp

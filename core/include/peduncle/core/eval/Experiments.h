@@ -1,0 +1,107 @@
+#pragma once
+
+// The paper's experiments (Sa et al. 2017, Sec. V) on a dataset manifest with its 50-50 and
+// 79-21 splits, as one GUI-free function returning plain data. `peduncle reproduce` writes its
+// report from the result; the paper's own numbers are in PaperReference.h.
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "peduncle/core/base/Error.h"
+#include "peduncle/core/base/Progress.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/eval/Tune.h"
+
+namespace peduncle::core {
+
+struct ExperimentsOptions {
+  std::string manifest;  ///< dataset manifest with "50-50" and "79-21" splits
+  /// Working folder: cache/ (features per cloud and configuration, shared by every experiment)
+  /// and model_selection/ (tune.csv, best.model). Created when missing.
+  std::string workDir;
+  std::size_t maxSamples = 6000;        ///< stratified training sample per model
+  std::size_t selectionSamples = 2000;  ///< per fit in the model-selection sweep
+  /// Model selection grid: empty lists = the paper's 16 settings per kernel.
+  std::vector<double> selectionGammas, selectionCs;
+  int selectionFolds = 3;
+};
+
+/// Section 1, model selection on red peppers: the grid, its rows and, per kernel, the best cell.
+struct ModelSelection {
+  struct KernelBest {
+    Kernel kernel = Kernel::Rbf;
+    TuneCell cell;
+    double meanAucPr = 0;
+  };
+  std::size_t trainClouds = 0;  ///< red clouds of the 50-50 training set
+  int folds = 0;
+  DetectorConfig config;              ///< features and preprocessing the sweep used
+  std::vector<TuneCell> cells;        ///< the grid
+  std::vector<TuneRow> rows;          ///< every cell x fold
+  std::vector<double> means;          ///< mean validation AUC per cell
+  TuneCell best;                      ///< best cell overall
+  std::vector<KernelBest> perKernel;  ///< linear, rbf, poly
+  /// Mean validation AUC of the paper's setting (RBF, gamma 0.01, C 100), NaN when the grid
+  /// does not hold it.
+  double paperSettingMeanAucPr = 0;
+  std::string tuneCsv;  ///< the full table, in workDir
+};
+
+/// One model: a configuration trained on one split's training clouds (or a part of them) and
+/// evaluated on its test clouds.
+struct ExperimentRun {
+  std::string name;   ///< "hsv linear", "paper", "paper+hue2", "best", ...
+  std::string split;  ///< "50-50" or "79-21"
+  DetectorConfig config;
+  std::size_t trainClouds = 0, testClouds = 0;
+  std::size_t trainPoints = 0, supportVectors = 0;
+  double trainSeconds = 0;
+  /// Per group of the test clouds' labelled points: "all", "trip<N>", and the colours
+  /// (groups without labelled points are left out). Curves included, for the charts.
+  std::map<std::string, EvaluationSummary> groups;
+  /// The group's summary, or nullptr when it has no labelled points.
+  const EvaluationSummary* group(const std::string& groupName) const;
+};
+
+/// Section 5, speed: the 50-50 paper-config model predicting up to the paper's 6,094 points.
+struct SpeedResult {
+  std::size_t points = 0, supportVectors = 0;
+  int threads = 0;  ///< cores used for the all-cores timing
+  double predictSecondsOneCore = 0, predictSecondsAllCores = 0;
+  double trainSeconds = 0;  ///< training that model
+  std::size_t trainPoints = 0;
+};
+
+/// Clouds of one split, trip and subset, by colour (to set beside the paper's Tables I-III).
+struct SplitCount {
+  std::string split, subset;
+  int trip = 0;
+  int red = 0, green = 0, mixed = 0;
+};
+
+struct ExperimentsResult {
+  std::string datasetName;
+  std::size_t clouds = 0;
+  std::vector<SplitCount> splitCounts;
+  ModelSelection modelSelection;
+  /// Section 2: hsv and hsv+fpfh, linear and rbf, on the red clouds of the 50-50 split.
+  std::vector<ExperimentRun> featuresRed;
+  /// Sections 3, 4 and 6: "paper", "paper+hue2", "paper+fpfh-ms", "paper+context" and "best",
+  /// each on "50-50" and "79-21", in that order.
+  std::vector<ExperimentRun> ablation;
+  SpeedResult speed;
+  double seconds = 0;  ///< the whole run
+
+  /// The ablation run of `config` on `split`, or nullptr.
+  const ExperimentRun* run(const std::string& config, const std::string& split) const;
+};
+
+/// Runs the experiments. Errors name the manifest (bad dataset) or the working folder;
+/// cancelling `progress` returns Error::cancelled().
+Result<ExperimentsResult> runExperiments(const ExperimentsOptions& options,
+                                         Progress* progress = nullptr);
+
+}  // namespace peduncle::core
