@@ -11,6 +11,8 @@ add_executable(peduncle
   PipelineOptions.cpp
   PredictCommand.cpp
   ReproduceCommand.cpp
+  ReproduceReport.cpp
+  ReproduceReport.h
   StatsCommand.cpp
   TrainCommand.cpp
   TuneCommand.cpp
