@@ -26,6 +26,9 @@ add_library(peduncle_ui
   include/peduncle/ui/LabelPanel.h
   include/peduncle/ui/PrChartView.h
   include/peduncle/ui/DetectorController.h
+  include/peduncle/ui/RegionGrowController.h
+  include/peduncle/ui/LiveController.h
+  include/peduncle/ui/TuningController.h
   include/peduncle/ui/TrainPanel.h
   include/peduncle/ui/ReviewPanel.h
   include/peduncle/ui/TuneHeatMap.h
@@ -35,9 +38,16 @@ add_library(peduncle_ui
   src/LabelDocument.cpp
   src/LabelPanel.cpp
   src/PrChartView.cpp
-  src/Background.h
+  src/JobRunner.h
+  src/JobRunner.cpp
+  src/Scrollable.h
+  src/LoadProgress.h
+  src/LoadProgress.cpp
   src/Swatch.h
   src/DetectorController.cpp
+  src/RegionGrowController.cpp
+  src/LiveController.cpp
+  src/TuningController.cpp
   src/TrainPanel.cpp
   src/ReviewPanel.cpp
   src/MainWindowDetector.cpp

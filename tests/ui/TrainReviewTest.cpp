@@ -50,6 +50,7 @@ struct Session {
   QSignalSpy loaded{&window, &ui::MainWindow::cloudLoaded};
   QSignalSpy trained{window.detector(), &ui::DetectorController::trained};
   QSignalSpy failed{window.detector(), &ui::DetectorController::trainingFailed};
+  QSignalSpy cancelled{window.detector(), &ui::DetectorController::trainingCancelled};
   QSignalSpy evaluated{&window, &ui::MainWindow::evaluationShown};
   QSignalSpy scored{&window, &ui::MainWindow::cloudScored};
 
@@ -260,8 +261,10 @@ class TrainReviewTest : public QObject {
     QVERIFY(s.window.detector()->isTraining());
     QTest::qWait(200);
     const int failures = s.failed.count();
+    const int cancels = s.cancelled.count();
     s.click("trainCancel");
-    QVERIFY(s.failed.count() > failures);
+    QVERIFY(s.cancelled.count() > cancels);
+    QCOMPARE(s.failed.count(), failures);  // a cancel is not a failure
     QVERIFY(!s.window.detector()->isTraining());
     QVERIFY(s.window.trainPanel()->resultText().contains("cancelled"));
     // Responsive: events are processed while the cancelled worker winds down.

@@ -1,12 +1,13 @@
 #include "peduncle/ui/CloudListPanel.h"
 
+#include <QCoreApplication>
 #include <QFileInfo>
 #include <QHeaderView>
-#include <QPointer>
+#include <QTimer>
 #include <QTreeWidget>
 #include <QVBoxLayout>
-#include <QtConcurrent/QtConcurrent>
 
+#include "JobRunner.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
@@ -17,7 +18,13 @@ enum Column { kName, kTrip, kColour, kProgress, kFirstClass };
 }
 
 CloudListPanel::CloudListPanel(QWidget* parent)
-    : QWidget(parent), m_alive(std::make_shared<bool>(true)) {
+    : QWidget(parent), m_liveCounts(new QTimer(this)), m_reader(new JobRunner(this)) {
+  m_liveCounts->setSingleShot(true);
+  m_liveCounts->setInterval(500);  // at most twice a second while painting
+  connect(m_liveCounts, &QTimer::timeout, this, [this] {
+    if (m_liveCloud)
+      setCounts(m_live, m_liveCloud->labelCounts());
+  });
   m_tree = new QTreeWidget(this);
   m_tree->setObjectName("cloudList");
   m_tree->setRootIsDecorated(false);
@@ -37,24 +44,32 @@ CloudListPanel::CloudListPanel(QWidget* parent)
   connect(m_tree, &QTreeWidget::itemActivated, this, [this](QTreeWidgetItem* item, int) {
     emit activated(item->data(kName, Qt::UserRole).toString());
   });
-  m_watcher = new QFutureWatcher<void>(this);
 }
 
 CloudListPanel::~CloudListPanel() {
-  *m_alive = false;
   m_toCount.clear();
-  m_watcher->waitForFinished();
+  m_reader->shutdown();
 }
 
 void CloudListPanel::clear() {
-  // A read in flight finishes on its own; its result is dropped (older generation).
+  // A read in flight is cancelled; its result is dropped.
   m_toCount.clear();
-  ++m_generation;
+  m_reader->abandon();
   m_tree->clear();
 }
 
-void CloudListPanel::setLiveCloud(const QString& path) {
+void CloudListPanel::setLiveCloud(const QString& path,
+                                  std::shared_ptr<const core::LabeledCloud> cloud) {
   m_live = QFileInfo(path).absoluteFilePath();
+  m_liveCloud = std::move(cloud);
+  m_liveCounts->stop();
+  if (m_liveCloud)
+    setCounts(m_live, m_liveCloud->labelCounts());
+}
+
+void CloudListPanel::liveLabelsChanged() {
+  if (m_liveCloud)
+    m_liveCounts->start();
 }
 
 QTreeWidgetItem* CloudListPanel::itemOf(const QString& given) const {
@@ -100,51 +115,44 @@ void CloudListPanel::addEntries(const std::vector<Entry>& entries) {
     item->setText(kProgress, "...");
     m_toCount.push_back(e.path);
   }
-  if (!m_counting)
-    countNext();
+  countNext();
 }
 
 void CloudListPanel::countNext() {
-  if (m_toCount.empty())
+  if (m_toCount.empty() || m_reader->isRunning())
     return;
   const QString path = m_toCount.front();
   m_toCount.erase(m_toCount.begin());
-  m_counting = true;
-  const uint64_t generation = m_generation;
-  QPointer<CloudListPanel> self(this);
-  std::weak_ptr<bool> alive = m_alive;
-  // One cloud at a time on a worker; the counts come back queued to the GUI thread.
-  m_watcher->setFuture(QtConcurrent::run([self, alive, path, generation] {
-    auto loaded = readCloudAndSidecar(path, nullptr, nullptr);
+  struct Counted {
+    bool ok = false;
     std::map<uint32_t, std::size_t> counts;
-    const bool ok = loaded.ok();
-    if (ok)
-      counts = loaded.value().cloud.labelCounts();
-    if (alive.expired())
-      return;
-    QMetaObject::invokeMethod(
-        self.data(),
-        [self, path, counts, ok, generation] {
-          if (!self)
-            return;
-          self->m_counting = false;
-          // The open cloud's counts come from the window (unsaved labels included).
-          if (generation == self->m_generation && path != self->m_live) {
-            if (ok)
-              self->setCounts(path, counts);
-            else if (QTreeWidgetItem* item = self->itemOf(path))
-              item->setText(kProgress, "unreadable");
-          }
-          self->countNext();
-        },
-        Qt::QueuedConnection);
-  }));
+  };
+  // One cloud at a time on a worker; the counts come back to the GUI thread.
+  m_reader->start(
+      [path](JobRunner::Context& job) {
+        Counted out;
+        auto loaded = readCloudAndSidecar(path, job.progress(), nullptr);
+        out.ok = loaded.ok();
+        if (out.ok)
+          out.counts = loaded.value().cloud.labelCounts();
+        return out;
+      },
+      [this, path](Counted counted) {
+        // The open cloud's counts come from the window (unsaved labels included).
+        if (path != m_live) {
+          if (counted.ok)
+            setCounts(path, counted.counts);
+          else if (QTreeWidgetItem* item = itemOf(path))
+            item->setText(kProgress, "unreadable");
+        }
+        countNext();
+      });
 }
 
 void CloudListPanel::waitForCounts() {
-  while (!m_toCount.empty() || m_counting) {
-    m_watcher->waitForFinished();
-    QCoreApplication::sendPostedEvents(this);
+  while (!m_toCount.empty() || m_reader->isRunning()) {
+    m_reader->wait();
+    QCoreApplication::sendPostedEvents(m_reader);  // the result, delivered to the runner
   }
 }
 

@@ -1,11 +1,8 @@
 #include "peduncle/ui/CloudLoadJob.h"
 
 #include <QFileInfo>
-#include <QMetaObject>
-#include <QPointer>
-#include <QtConcurrent/QtConcurrent>
 
-#include "Background.h"
+#include "JobRunner.h"
 #include "peduncle/core/io/LabelSidecar.h"
 
 namespace peduncle::ui {
@@ -36,70 +33,51 @@ core::Result<core::LoadedCloud> readCloudAndSidecar(const QString& path, core::P
   return loaded;
 }
 
-struct CloudLoadJob::Running {
-  QString path;
-  std::shared_ptr<core::Progress> progress;
-  QFuture<void> future;
-};
-
-CloudLoadJob::CloudLoadJob(QObject* parent) : QObject(parent) {
+CloudLoadJob::CloudLoadJob(QObject* parent) : QObject(parent), m_runner(new JobRunner(this)) {
   qRegisterMetaType<std::shared_ptr<peduncle::core::LoadedCloud>>();
   qRegisterMetaType<peduncle::ui::SidecarOutcome>();
+  connect(m_runner, &JobRunner::progress, this, &CloudLoadJob::progress);
 }
 
 CloudLoadJob::~CloudLoadJob() {
-  cancel();
-  wait();
+  m_runner->shutdown();
 }
 
 bool CloudLoadJob::isRunning() const {
-  return m_running && m_running->future.isRunning();
+  return m_runner->isRunning();
+}
+
+QString CloudLoadJob::path() const {
+  return isRunning() ? m_path : QString();
 }
 
 void CloudLoadJob::cancel() {
-  if (m_running)
-    m_running->progress->cancel();
+  m_runner->abandon();
 }
 
 void CloudLoadJob::wait() {
-  if (m_running)
-    m_running->future.waitForFinished();
+  m_runner->wait();
 }
 
 void CloudLoadJob::start(const QString& path) {
-  cancel();
-  auto running = std::make_shared<Running>();
-  running->path = path;
-  QPointer<CloudLoadJob> self(this);
-  std::weak_ptr<Running> weak = running;
-  running->progress = detail::postingProgress(
-      this, [this](double f, const QString& message) { emit progress(f, message); });
-  auto progress = running->progress;
-  m_running = running;
-  running->future = QtConcurrent::run([self, weak, path, progress] {
-    auto sidecar = std::make_shared<SidecarOutcome>();
-    auto outcome =
-        std::make_shared<Outcome>(readCloudAndSidecar(path, progress.get(), sidecar.get()));
-    if (!self)
-      return;
-    QMetaObject::invokeMethod(
-        self.data(),
-        [self, weak, path, outcome, sidecar] {
-          auto current = weak.lock();
-          // A superseded or cancelled job reports nothing.
-          if (!self || !current || self->m_running != current)
-            return;
-          if (current->progress->cancelled())
-            return;
-          if (outcome->ok()) {
-            emit self->loaded(
-                path, std::make_shared<core::LoadedCloud>(std::move(*outcome).value()), *sidecar);
-          } else {
-            emit self->failed(path, QString::fromStdString(outcome->error().message()));
-          }
-        },
-        Qt::QueuedConnection);
-  });
+  struct Outcome {
+    core::Result<core::LoadedCloud> cloud = core::Error{};
+    SidecarOutcome sidecar;
+  };
+  m_path = path;
+  m_runner->start(
+      [path](JobRunner::Context& job) {
+        Outcome out;
+        out.cloud = readCloudAndSidecar(path, job.progress(), &out.sidecar);
+        return out;
+      },
+      [this, path](Outcome out) {
+        if (out.cloud.ok())
+          emit loaded(path, std::make_shared<core::LoadedCloud>(std::move(out.cloud).value()),
+                      out.sidecar);
+        else if (!out.cloud.error().isCancelled())
+          emit failed(path, QString::fromStdString(out.cloud.error().message()));
+      });
 }
 
 }  // namespace peduncle::ui

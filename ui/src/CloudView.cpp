@@ -163,6 +163,7 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   m_allVerts = m_polyData->GetVerts();
   m_actor->SetVisibility(n > 0);
   m_hovered = -1;
+  m_highlight.clear();
   m_selectorDirty = true;
   m_scoreOverlay.clear();
   m_outcomes.clear();
@@ -388,6 +389,13 @@ void CloudView::refreshColours(const std::vector<uint32_t>& indices) {
   if (!m_hidden.empty())
     rebuildVisibility();
   scheduleRender();
+}
+
+void CloudView::setHighlight(std::vector<uint32_t> indices, const core::Rgb& colour) {
+  refreshColours(m_highlight);
+  m_highlight = std::move(indices);
+  if (!m_highlight.empty())
+    showPreview(m_highlight, colour);
 }
 
 void CloudView::showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour) {

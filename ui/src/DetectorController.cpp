@@ -4,7 +4,7 @@
 #include <chrono>
 #include <random>
 
-#include "Background.h"
+#include "JobRunner.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/ui/CloudLoadJob.h"
@@ -17,6 +17,7 @@ struct TrainOutcome {
   std::shared_ptr<core::Model> model;
   QString summary;
   QString error;
+  bool cancelled = false;  ///< stopped through the Progress (error is empty then)
 };
 
 /// Holds out a stratified 25 % of each cloud's labelled points (their labels set to 0 for the
@@ -66,8 +67,8 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
       p = core::prepareCloud(loaded.value().cloud, in.name.toStdString(), config.preprocess,
                              config.features, sub.get());
     }
-    if (progress && progress->cancelled()) {
-      out.error = "cancelled";
+    if (core::isCancelled(progress) || (!p.ok() && p.error().isCancelled())) {
+      out.cancelled = true;
       return out;
     }
     if (!p.ok()) {
@@ -85,8 +86,8 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
   core::SubProgress training(progress, 0.6, validation.empty() ? 0.95 : 0.8);
   auto model =
       core::trainDetector(fit, config.features, config.preprocess, config.train, training.get());
-  if (progress && progress->cancelled()) {
-    out.error = "cancelled";
+  if (core::isCancelled(progress) || (!model.ok() && model.error().isCancelled())) {
+    out.cancelled = true;
     return out;
   }
   if (!model.ok()) {
@@ -150,28 +151,27 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
 }  // namespace
 
 DetectorController::DetectorController(QObject* parent)
-    : QObject(parent), m_jobProgress(std::make_shared<core::Progress>()) {
+    : QObject(parent),
+      m_trainRunner(new JobRunner(this)),
+      m_scoreRunner(new JobRunner(this)),
+      m_evalRunner(new JobRunner(this)) {
   qRegisterMetaType<std::shared_ptr<const core::ScoredCloud>>();
   qRegisterMetaType<std::shared_ptr<const core::ModelEvaluation>>();
+  connect(m_trainRunner, &JobRunner::progress, this, &DetectorController::progress);
 }
 
 DetectorController::~DetectorController() {
-  m_jobProgress->cancel();
-  cancelTraining();
-  waitForJobs();
+  for (JobRunner* runner : {m_trainRunner, m_scoreRunner, m_evalRunner})
+    runner->shutdown();
 }
 
-void DetectorController::track(QFuture<void> job) {
-  m_jobs.erase(std::remove_if(m_jobs.begin(), m_jobs.end(),
-                              [](const QFuture<void>& f) { return f.isFinished(); }),
-               m_jobs.end());
-  m_jobs.push_back(std::move(job));
+bool DetectorController::isTraining() const {
+  return m_trainRunner->isRunning();
 }
 
 void DetectorController::waitForJobs() {
-  for (auto& f : m_jobs)
-    f.waitForFinished();
-  m_jobs.clear();
+  for (JobRunner* runner : {m_trainRunner, m_scoreRunner, m_evalRunner})
+    runner->wait();
 }
 
 QString DetectorController::modelDescription() const {
@@ -190,19 +190,16 @@ QString DetectorController::modelDescription() const {
 void DetectorController::train(std::vector<TrainInput> inputs, const core::DetectorConfig& config,
                                std::vector<core::EvaluationInput> validation) {
   cancelTraining();
-  m_training = true;
-  m_trainProgress =
-      detail::postingProgress(this, [this](double f, const QString& m) { emit progress(f, m); });
-  auto progressPtr = m_trainProgress;
-  track(detail::runInBackground(
-      this,
-      [inputs = std::move(inputs), config, validation = std::move(validation), progressPtr] {
-        return trainWork(inputs, config, validation, progressPtr.get());
+  m_trainRunner->start(
+      [inputs = std::move(inputs), config,
+       validation = std::move(validation)](JobRunner::Context& job) {
+        return trainWork(inputs, config, validation, job.progress());
       },
-      [this, progressPtr](TrainOutcome outcome) {
-        if (progressPtr != m_trainProgress)
-          return;  // superseded
-        m_training = false;
+      [this](TrainOutcome outcome) {
+        if (outcome.cancelled) {
+          emit trainingCancelled();
+          return;
+        }
         if (!outcome.model) {
           emit trainingFailed(outcome.error);
           return;
@@ -210,17 +207,14 @@ void DetectorController::train(std::vector<TrainInput> inputs, const core::Detec
         m_model = outcome.model;
         emit modelChanged();
         emit trained(outcome.summary);
-      }));
+      });
 }
 
 void DetectorController::cancelTraining() {
-  if (m_trainProgress)
-    m_trainProgress->cancel();
-  if (m_training) {
-    m_training = false;
-    emit trainingFailed("cancelled");
-  }
-  m_trainProgress.reset();
+  if (!m_trainRunner->isRunning())
+    return;
+  m_trainRunner->abandon();  // reported now: the worker winds down on its own
+  emit trainingCancelled();
 }
 
 bool DetectorController::loadModel(const QString& path, QString* error) {
@@ -255,21 +249,18 @@ void DetectorController::setModel(std::shared_ptr<const core::Model> model) {
 }
 
 template <typename T, typename Work, typename Deliver>
-void DetectorController::runModelJob(uint64_t* counter, const QString& failTitle, Work work,
+void DetectorController::runModelJob(JobRunner* runner, const QString& failTitle, Work work,
                                      Deliver deliver) {
   // Only the newest job of its kind reports; a failure opens the window's error dialog.
-  const uint64_t generation = ++*counter;
-  track(detail::runInBackground(
-      this, [work = std::move(work)] { return std::make_shared<core::Result<T>>(work()); },
-      [this, counter, generation, failTitle, deliver](std::shared_ptr<core::Result<T>> r) {
-        if (generation != *counter)
-          return;
-        if (!r->ok()) {
-          emit jobFailed(failTitle, QString::fromStdString(r->error().message()));
-          return;
-        }
-        deliver(std::make_shared<const T>(std::move(*r).value()));
-      }));
+  runner->start([work = std::move(work)](JobRunner::Context& job) { return work(job.progress()); },
+                [this, failTitle, deliver](core::Result<T> r) {
+                  if (!r.ok()) {
+                    if (!r.error().isCancelled())
+                      emit jobFailed(failTitle, QString::fromStdString(r.error().message()));
+                    return;
+                  }
+                  deliver(std::make_shared<const T>(std::move(r).value()));
+                });
 }
 
 void DetectorController::score(std::shared_ptr<const core::LabeledCloud> cloud,
@@ -277,11 +268,10 @@ void DetectorController::score(std::shared_ptr<const core::LabeledCloud> cloud,
   if (!m_model || !cloud)
     return;
   auto model = m_model;
-  auto progress = m_jobProgress;
   runModelJob<core::ScoredCloud>(
-      &m_scoreGeneration, "Cannot score " + name,
-      [model, cloud, name, progress] {
-        return core::scoreCloud(*model, *cloud, name.toStdString(), progress.get());
+      m_scoreRunner, "Cannot score " + name,
+      [model, cloud, name](core::Progress* progress) {
+        return core::scoreCloud(*model, *cloud, name.toStdString(), progress);
       },
       [this](std::shared_ptr<const core::ScoredCloud> s) { emit scored(std::move(s)); });
 }
@@ -290,11 +280,10 @@ void DetectorController::evaluate(std::vector<core::EvaluationInput> clouds) {
   if (!m_model)
     return;
   auto model = m_model;
-  auto progress = m_jobProgress;
   runModelJob<core::ModelEvaluation>(
-      &m_evalGeneration, "Cannot evaluate",
-      [model, clouds = std::move(clouds), progress] {
-        return core::evaluateModel(*model, clouds, model->preprocess, progress.get());
+      m_evalRunner, "Cannot evaluate",
+      [model, clouds = std::move(clouds)](core::Progress* progress) {
+        return core::evaluateModel(*model, clouds, model->preprocess, progress);
       },
       [this](std::shared_ptr<const core::ModelEvaluation> e) { emit evaluated(std::move(e)); });
 }

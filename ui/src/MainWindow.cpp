@@ -14,8 +14,6 @@
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
-#include <QPointer>
-#include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
 #include <QSpinBox>
@@ -23,19 +21,20 @@
 #include <QTimer>
 #include <QToolBar>
 #include <QUrl>
-#include <QtConcurrent/QtConcurrent>
+#include <set>
 
-#include "Background.h"
+#include "LoadProgress.h"
+#include "Scrollable.h"
 #include "peduncle/core/cloud/LabelSchema.h"
-#include "peduncle/core/detector/LiveTrainer.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/core/io/LabelSidecar.h"
-#include "peduncle/core/label/RegionGrow.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/DetectorController.h"
 #include "peduncle/ui/LabelDocument.h"
 #include "peduncle/ui/LabelPanel.h"
+#include "peduncle/ui/LiveController.h"
+#include "peduncle/ui/RegionGrowController.h"
 #include "peduncle/ui/ReviewPanel.h"
 #include "peduncle/ui/TrainPanel.h"
 #include "peduncle/ui/TuningPanel.h"
@@ -56,6 +55,16 @@ ColourMode modeFromSetting(int v) {
       return ColourMode::Rgb;
   }
 }
+
+/// Points region growth must not enter: locked classes and hidden ones.
+std::vector<bool> blockedPoints(const core::LabeledCloud& cloud, const std::set<uint32_t>& locked,
+                                const CloudView& view) {
+  const auto& labels = cloud.labels();
+  std::vector<bool> blocked(labels.size(), false);
+  for (std::size_t i = 0; i < labels.size(); ++i)
+    blocked[i] = locked.count(labels[i]) > 0 || !view.isClassVisible(labels[i]);
+  return blocked;
+}
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -66,13 +75,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   m_loader = new CloudLoadJob(this);
   connect(m_loader, &CloudLoadJob::loaded, this, &MainWindow::onLoaded);
   connect(m_loader, &CloudLoadJob::failed, this, &MainWindow::onFailed);
-  connect(m_loader, &CloudLoadJob::progress, this, &MainWindow::onProgress);
   connect(m_view, &CloudView::strokeFinished, this, &MainWindow::onStroke);
   connect(m_view, &CloudView::hoveredPoint, this, &MainWindow::onHover);
-  connect(m_view, &CloudView::seedPicked, this, &MainWindow::growFrom);
 
   buildDocks();
+  buildRegionGrow();
   buildDetectorDocks();
+  buildLiveMode();
   buildMenus();
   buildStatusBar();
 
@@ -81,18 +90,6 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (m_doc && m_doc->strokesSinceRecovery() > 0)
       autosaveNow();
   });
-  // Annotation progress in the cloud list follows the strokes, at most twice a second.
-  m_countsTimer = new QTimer(this);
-  m_countsTimer->setSingleShot(true);
-  m_countsTimer->setInterval(500);
-  connect(m_countsTimer, &QTimer::timeout, this, [this] {
-    if (m_doc)
-      m_cloudList->setCounts(m_doc->path(), m_doc->cloud().labelCounts());
-  });
-  m_reviewTimer = new QTimer(this);
-  m_reviewTimer->setSingleShot(true);
-  m_reviewTimer->setInterval(300);
-  connect(m_reviewTimer, &QTimer::timeout, this, [this] { m_reviewPanel->labelsChanged(); });
   restoreSettings();
   updateEditActions();
 }
@@ -109,17 +106,10 @@ void MainWindow::restoreSettings() {
   m_labelPanel->setOpacity(settings.value("view/labelOpacity", 0.6).toFloat());
   const ColourMode mode = modeFromSetting(settings.value("view/colourMode", 1).toInt());
   m_view->setColourMode(mode);
-  for (QAction* a : {m_colourRgb, m_colourOverlay, m_colourLabels})
-    a->setChecked(false);
-  (mode == ColourMode::Rgb      ? m_colourRgb
-   : mode == ColourMode::Labels ? m_colourLabels
-                                : m_colourOverlay)
-      ->setChecked(true);
+  m_colourActions.at(mode)->setChecked(true);
   m_labelPanel->setAutosaveSeconds(settings.value("autosave/seconds", 30).toInt());
   m_autosaveStrokes = std::max(1, settings.value("autosave/strokes", 10).toInt());
   m_autosaveTimer->start(m_labelPanel->autosaveSeconds() * 1000);
-  if (settings.value("view/eyeDomeLighting", false).toBool())
-    m_edl->trigger();
   if (geometry().width() < 400)
     resize(1280, 860);
 }
@@ -149,11 +139,16 @@ void MainWindow::buildMenus() {
   m_recentMenu = file->addMenu("Open &Recent");
   rebuildRecentMenu();
   file->addSeparator();
-  m_save = file->addAction("&Save labels", this, &MainWindow::saveLabels);
-  m_save->setShortcut(QKeySequence::Save);
-  m_save->setObjectName("actionSave");
-  m_saveAs = file->addAction("Save &As...", this, &MainWindow::saveAs);
-  m_saveAs->setShortcut(QKeySequence("Ctrl+Shift+S"));
+  // Save and Save As need an open document (enabled together in updateEditActions).
+  m_documentActions = new QActionGroup(this);
+  m_documentActions->setExclusionPolicy(QActionGroup::ExclusionPolicy::None);
+  QAction* save = file->addAction("&Save labels", this, &MainWindow::saveLabels);
+  save->setShortcut(QKeySequence::Save);
+  save->setObjectName("actionSave");
+  m_documentActions->addAction(save);
+  QAction* saveAs = file->addAction("Save &As...", this, &MainWindow::saveAs);
+  saveAs->setShortcut(QKeySequence("Ctrl+Shift+S"));
+  m_documentActions->addAction(saveAs);
   file->addSeparator();
   QAction* next = file->addAction("&Next cloud", this, [this] { stepCloud(1); });
   next->setShortcut(QKeySequence(Qt::Key_PageDown));
@@ -184,34 +179,25 @@ void MainWindow::buildMenus() {
   });
 
   QMenu* viewMenu = menuBar()->addMenu("&View");
-  m_colourGroup = new QActionGroup(this);
-  m_colourRgb = viewMenu->addAction("Colour by &RGB");
-  m_colourOverlay = viewMenu->addAction("Labels &over RGB");
-  m_colourLabels = viewMenu->addAction("Colour by &label");
-  m_colourScore = viewMenu->addAction("Colour by &score");
-  m_colourOutcome = viewMenu->addAction("Colour by o&utcome (TP/FP/FN/TN)");
-  const std::pair<QAction*, ColourMode> modes[] = {{m_colourRgb, ColourMode::Rgb},
-                                                   {m_colourOverlay, ColourMode::LabelsOverRgb},
-                                                   {m_colourLabels, ColourMode::Labels},
-                                                   {m_colourScore, ColourMode::Score},
-                                                   {m_colourOutcome, ColourMode::Outcome}};
-  for (const auto& [action, mode] : modes) {
+  auto* colourGroup = new QActionGroup(this);
+  const std::tuple<ColourMode, const char*, const char*> modes[] = {
+      {ColourMode::Rgb, "Colour by &RGB", "C"},
+      {ColourMode::LabelsOverRgb, "Labels &over RGB", "O"},
+      {ColourMode::Labels, "Colour by &label", "Shift+C"},
+      {ColourMode::Score, "Colour by &score", "Shift+S"},
+      {ColourMode::Outcome, "Colour by o&utcome (TP/FP/FN/TN)", "Shift+O"}};
+  for (const auto& [mode, name, key] : modes) {
+    QAction* action = viewMenu->addAction(name);
     action->setCheckable(true);
-    m_colourGroup->addAction(action);
+    action->setShortcut(QKeySequence(key));
+    colourGroup->addAction(action);
+    m_colourActions[mode] = action;
     const ColourMode m = mode;
-    connect(action, &QAction::triggered, this, [this, m] {
-      m_view->setColourMode(m);
-      if (m != ColourMode::Score && m != ColourMode::Outcome)
-        QSettings().setValue("view/colourMode", static_cast<int>(m));
-    });
+    connect(action, &QAction::triggered, this, [this, m] { setColourMode(m); });
   }
-  m_colourScore->setEnabled(false);
-  m_colourOutcome->setEnabled(false);
-  m_colourOutcome->setShortcut(QKeySequence("Shift+O"));
-  m_colourRgb->setShortcut(QKeySequence("C"));
-  m_colourLabels->setShortcut(QKeySequence("Shift+C"));
-  m_colourOverlay->setShortcut(QKeySequence("O"));
-  m_colourScore->setShortcut(QKeySequence("Shift+S"));
+  // Score and outcome colours need a model's scores (or the cloud's own).
+  m_colourActions.at(ColourMode::Score)->setEnabled(false);
+  m_colourActions.at(ColourMode::Outcome)->setEnabled(false);
   viewMenu->addSeparator();
   QAction* reset = viewMenu->addAction("&Sensor view", m_view, &CloudView::resetToSensorView);
   reset->setShortcut(QKeySequence("R"));
@@ -225,14 +211,16 @@ void MainWindow::buildMenus() {
     QAction* a = viewMenu->addAction(name, this, [this, v] { m_view->setStandardView(v); });
     a->setShortcut(QKeySequence(key));
   }
-  m_edl = viewMenu->addAction("&Depth shading");
-  m_edl->setCheckable(true);
-  m_edl->setShortcut(QKeySequence("E"));
-  m_edl->setObjectName("actionEyeDome");
-  connect(m_edl, &QAction::toggled, this, [this](bool on) {
+  QAction* edl = viewMenu->addAction("&Depth shading");
+  edl->setCheckable(true);
+  edl->setShortcut(QKeySequence("E"));
+  edl->setObjectName("actionEyeDome");
+  connect(edl, &QAction::toggled, this, [this](bool on) {
     m_view->setEyeDomeLighting(on);
     QSettings().setValue("view/eyeDomeLighting", on);
   });
+  if (QSettings().value("view/eyeDomeLighting", false).toBool())
+    edl->trigger();
   viewMenu->addSeparator();
   QAction* bigger = viewMenu->addAction(
       "Larger points", this, [this] { m_pointSize->setValue(m_pointSize->value() + 1); });
@@ -245,18 +233,18 @@ void MainWindow::buildMenus() {
     viewMenu->addAction(dock->toggleViewAction());
 
   QMenu* tools = menuBar()->addMenu("&Tools");
-  m_toolGroup = new QActionGroup(this);
-  const std::tuple<QAction**, const char*, const char*, Tool> toolDefs[] = {
-      {&m_toolNavigate, "&Navigate", "Esc", Tool::Navigate},
-      {&m_toolBrush, "&Brush", "B", Tool::Brush},
-      {&m_toolLasso, "&Lasso", "L", Tool::Lasso},
-      {&m_toolGrow, "Region &grow", "W", Tool::RegionGrow}};
-  for (const auto& [slot, name, key, which] : toolDefs) {
+  auto* toolGroup = new QActionGroup(this);
+  const std::tuple<Tool, const char*, const char*> toolDefs[] = {
+      {Tool::Navigate, "&Navigate", "Esc"},
+      {Tool::Brush, "&Brush", "B"},
+      {Tool::Lasso, "&Lasso", "L"},
+      {Tool::RegionGrow, "Region &grow", "W"}};
+  for (const auto& [which, name, key] : toolDefs) {
     const Tool t = which;
     QAction* a = tools->addAction(name);
     a->setCheckable(true);
-    m_toolGroup->addAction(a);
-    *slot = a;
+    toolGroup->addAction(a);
+    m_toolActions[t] = a;
     if (t == Tool::Navigate) {
       a->setShortcut(QKeySequence(Qt::Key_Escape));
       connect(a, &QAction::triggered, this, &MainWindow::escape);
@@ -265,7 +253,7 @@ void MainWindow::buildMenus() {
       connect(a, &QAction::triggered, this, [this, t] { setTool(t); });
     }
   }
-  m_toolNavigate->setChecked(true);
+  m_toolActions.at(Tool::Navigate)->setChecked(true);
   tools->addSeparator();
   for (const auto& c : core::LabelSchema::instance().classes()) {
     const uint32_t id = c.id;
@@ -301,13 +289,10 @@ void MainWindow::buildMenus() {
 
   QToolBar* bar = addToolBar("View");
   bar->setObjectName("viewToolBar");
-  bar->addAction(m_colourRgb);
-  bar->addAction(m_colourOverlay);
-  bar->addAction(m_colourLabels);
-  bar->addAction(m_colourScore);
-  bar->addAction(m_colourOutcome);
+  for (const auto& [mode, action] : m_colourActions)
+    bar->addAction(action);
   bar->addAction(reset);
-  bar->addAction(m_edl);
+  bar->addAction(edl);
   bar->addWidget(new QLabel(" Point size "));
   m_pointSize = new QSpinBox;
   m_pointSize->setObjectName("pointSize");
@@ -319,12 +304,12 @@ void MainWindow::buildMenus() {
   bar->addWidget(m_pointSize);
   QToolBar* toolBar = addToolBar("Tools");
   toolBar->setObjectName("toolsToolBar");
-  for (QAction* a : {m_toolNavigate, m_toolBrush, m_toolLasso, m_toolGrow})
-    toolBar->addAction(a);
+  for (const auto& [tool, action] : m_toolActions)
+    toolBar->addAction(action);
   toolBar->addSeparator();
   toolBar->addAction(m_undo);
   toolBar->addAction(m_redo);
-  toolBar->addAction(m_save);
+  toolBar->addAction(save);
 }
 
 void MainWindow::buildDocks() {
@@ -373,23 +358,16 @@ void MainWindow::buildStatusBar() {
   m_hoverLabel = new QLabel;
   m_hoverLabel->setObjectName("hoverLabel");
   m_hoverLabel->setMinimumWidth(360);
-  m_progressBar = new QProgressBar;
-  m_progressBar->setRange(0, 1000);
-  m_progressBar->setMaximumWidth(220);
-  m_progressBar->setVisible(false);
-  m_cancelButton = new QPushButton("Cancel");
-  m_cancelButton->setVisible(false);
-  connect(m_cancelButton, &QPushButton::clicked, this, [this] {
+  m_loadProgress = new LoadProgress;
+  connect(m_loader, &CloudLoadJob::progress, m_loadProgress, &LoadProgress::setProgress);
+  connect(m_loadProgress, &LoadProgress::cancelRequested, this, [this] {
     m_loader->cancel();
-    m_progressBar->setVisible(false);
-    m_cancelButton->setVisible(false);
+    m_loadProgress->end();
     statusBar()->showMessage("Loading cancelled", 4000);
-    m_loadingPath.clear();
   });
   statusBar()->addWidget(m_statusLabel, 1);
   statusBar()->addPermanentWidget(m_hoverLabel);
-  statusBar()->addPermanentWidget(m_progressBar);
-  statusBar()->addPermanentWidget(m_cancelButton);
+  statusBar()->addPermanentWidget(m_loadProgress);
 }
 
 std::shared_ptr<const core::LoadedCloud> MainWindow::current() const {
@@ -419,10 +397,7 @@ bool MainWindow::openFile(const QString& given) {
   if (m_doc && m_doc->path() != path && !maybeSave())
     return false;
   addToSession(path);
-  m_loadingPath = path;
-  m_progressBar->setValue(0);
-  m_progressBar->setVisible(true);
-  m_cancelButton->setVisible(true);
+  m_loadProgress->begin();
   statusBar()->showMessage("Loading " + path);
   m_loader->start(path);
   return true;
@@ -455,22 +430,12 @@ bool MainWindow::openDataset(const QString& manifestPath) {
 }
 
 bool MainWindow::isLoading() const {
-  return !m_loadingPath.isEmpty();
-}
-
-void MainWindow::onProgress(double fraction, const QString& message) {
-  if (m_loadingPath.isEmpty())
-    return;
-  m_progressBar->setValue(static_cast<int>(fraction * 1000));
-  m_progressBar->setFormat(QString("%p%"));
-  m_progressBar->setToolTip(message);
+  return m_loader->isRunning();
 }
 
 void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud> loaded,
                           const SidecarOutcome& sidecar) {
-  m_loadingPath.clear();
-  m_progressBar->setVisible(false);
-  m_cancelButton->setVisible(false);
+  m_loadProgress->end();
   statusBar()->clearMessage();
   // Strokes painted while the new cloud was loading: ask again before dropping them.
   if (m_doc && m_doc->path() != path && m_doc->isDirty() && !maybeSave()) {
@@ -478,29 +443,23 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
     return;
   }
   cancelRegion();
-  m_grower.reset();
-  ++m_cloudGeneration;
   delete m_doc;
   m_doc = new LabelDocument(path, loaded, this);
+  m_region->setCloud(m_doc->shared());
   m_doc->setRejectedSidecar(sidecar.kind == SidecarOutcome::Refused);
   connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
   m_view->setCloud(m_doc->sharedCloud());
-  // A new cloud: the previous one's scores, outcomes and live features no longer apply.
-  m_scored.reset();
-  m_openScores.clear();
-  m_highlight.clear();
+  // A new cloud: the previous one's scores and outcomes no longer apply (live mode computes
+  // the new one's features below).
   m_reviewPanel->clearOpenCloud();
-  ++m_liveGeneration;
-  m_live.reset();
-  m_colourScore->setEnabled(loaded->cloud.hasScores());
-  m_colourOutcome->setEnabled(false);
+  m_colourActions.at(ColourMode::Score)->setEnabled(loaded->cloud.hasScores());
+  m_colourActions.at(ColourMode::Outcome)->setEnabled(false);
   if (m_view->colourMode() == ColourMode::Rgb)
-    m_colourRgb->setChecked(true);
+    m_colourActions.at(ColourMode::Rgb)->setChecked(true);
   addRecent(path);
   m_cloudList->setCurrent(path);
-  m_cloudList->setLiveCloud(path);
-  m_cloudList->setCounts(path, loaded->cloud.labelCounts());
+  m_cloudList->setLiveCloud(path, m_doc->sharedCloud());
   if (sidecar.kind == SidecarOutcome::Applied)
     statusBar()->showMessage(sidecar.message, 6000);
   if (sidecar.kind == SidecarOutcome::Refused)
@@ -512,17 +471,15 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   updateStatus();
   updateEditActions();
   if (m_view->tool() == Tool::RegionGrow)
-    prepareRegionGrow();
+    m_region->prepare();
   scoreOpenCloud();
   if (m_trainPanel->liveMode())
-    prepareLive();
+    startLive();
   emit cloudLoaded(path);
 }
 
 void MainWindow::onFailed(const QString& path, const QString& message) {
-  m_loadingPath.clear();
-  m_progressBar->setVisible(false);
-  m_cancelButton->setVisible(false);
+  m_loadProgress->end();
   statusBar()->showMessage("Could not open " + QFileInfo(path).fileName(), 8000);
   showError("Cannot open cloud", message);
   emit loadFailed(path, message);
@@ -547,13 +504,13 @@ void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
   m_view->refreshColours(indices);
   updateStatus();
   updateEditActions();
-  m_countsTimer->start();
+  m_cloudList->liveLabelsChanged();  // annotation progress follows the strokes
   if (m_doc->strokesSinceRecovery() >= m_autosaveStrokes)
     autosaveNow();
-  if (!m_regionPreview.empty())
+  if (!m_region->preview().empty())
     regrow();
-  m_reviewTimer->start();  // outcomes and clusters follow the labels, debounced
-  requestLiveRetrain();
+  m_reviewPanel->labelsChanged();  // outcomes and clusters follow the labels, debounced
+  m_live->requestRetrain();
 }
 
 void MainWindow::onHover(int64_t index) {
@@ -585,13 +542,16 @@ void MainWindow::setTool(Tool tool) {
   if (tool != Tool::RegionGrow)
     cancelRegion();
   m_view->setTool(tool);
-  QAction* a = tool == Tool::Brush        ? m_toolBrush
-               : tool == Tool::Lasso      ? m_toolLasso
-               : tool == Tool::RegionGrow ? m_toolGrow
-                                          : m_toolNavigate;
-  a->setChecked(true);
+  m_toolActions.at(tool)->setChecked(true);
   if (tool == Tool::RegionGrow)
-    prepareRegionGrow();
+    m_region->prepare();
+}
+
+void MainWindow::setColourMode(ColourMode mode) {
+  m_view->setColourMode(mode);
+  m_colourActions.at(mode)->setChecked(true);
+  if (mode != ColourMode::Score && mode != ColourMode::Outcome)
+    QSettings().setValue("view/colourMode", static_cast<int>(mode));
 }
 
 void MainWindow::setPaintClass(uint32_t id) {
@@ -601,8 +561,8 @@ void MainWindow::setPaintClass(uint32_t id) {
   statusBar()->showMessage(
       QString("Painting %1").arg(c ? QString::fromStdString(c->display) : QString::number(id)),
       2000);
-  if (!m_regionPreview.empty() && c)
-    m_view->showPreview(m_regionPreview, c->colour);
+  if (!m_region->preview().empty() && c)
+    m_view->showPreview(m_region->preview(), c->colour);
 }
 
 void MainWindow::escape() {
@@ -611,7 +571,7 @@ void MainWindow::escape() {
     setTool(m_view->tool());
     return;
   }
-  if (!m_regionPreview.empty()) {
+  if (!m_region->preview().empty()) {
     cancelRegion();
     setTool(m_view->tool());
     return;
@@ -674,7 +634,7 @@ bool MainWindow::maybeSave() {
 bool MainWindow::stepCloud(int step) {
   if (!m_doc)
     return false;
-  const QString next = m_cloudList->neighbour(isLoading() ? m_loadingPath : m_doc->path(), step);
+  const QString next = m_cloudList->neighbour(isLoading() ? m_loader->path() : m_doc->path(), step);
   if (next.isEmpty()) {
     statusBar()->showMessage(step > 0 ? "Last cloud of the list" : "First cloud of the list", 3000);
     return false;
@@ -781,8 +741,7 @@ void MainWindow::updateTitle() {
 void MainWindow::updateEditActions() {
   m_undo->setEnabled(m_doc && m_doc->canUndo());
   m_redo->setEnabled(m_doc && m_doc->canRedo());
-  m_save->setEnabled(m_doc != nullptr);
-  m_saveAs->setEnabled(m_doc != nullptr);
+  m_documentActions->setEnabled(m_doc != nullptr);
 }
 
 void MainWindow::updateStatus() {
@@ -805,113 +764,66 @@ void MainWindow::updateStatus() {
   m_statusLabel->setText(text);
 }
 
-// Region grow: the kd-tree and normals are built once per cloud on a worker; each grow runs on
-// a worker too and only the newest result is shown.
+// Region grow: the controller builds the grower once per cloud and grows on workers; the window
+// shows the newest preview and applies it to the document.
+
+void MainWindow::buildRegionGrow() {
+  m_region = new RegionGrowController(this);
+  connect(m_view, &CloudView::seedPicked, this, [this](uint32_t seed) {
+    if (m_doc)
+      m_region->growFrom(seed, m_labelPanel->regionParams(),
+                         blockedPoints(m_doc->cloud(), m_labelPanel->lockedClasses(), *m_view));
+  });
+  connect(m_region, &RegionGrowController::preparing, this,
+          [this] { statusBar()->showMessage("Region grow: estimating normals..."); });
+  connect(m_region, &RegionGrowController::unavailable, this, [this] {
+    statusBar()->showMessage("Region grow is not available for this cloud", 6000);
+  });
+  connect(m_region, &RegionGrowController::ready, this, [this] {
+    statusBar()->showMessage("Region grow ready: click a point", 3000);
+    emit regionGrowReady();
+    regrow();  // a seed picked while the grower was being built
+  });
+  connect(m_region, &RegionGrowController::previewChanged, this, &MainWindow::showRegionPreview);
+}
 
 bool MainWindow::isRegionGrowReady() const {
-  return m_grower != nullptr;
+  return m_region->isReady();
 }
 
-void MainWindow::prepareRegionGrow() {
-  if (!m_doc || m_grower || m_growerBuilding)
-    return;
-  m_growerBuilding = true;
-  statusBar()->showMessage("Region grow: estimating normals...");
-  auto cloud = m_doc->shared();
-  const uint64_t generation = m_cloudGeneration;
-  QPointer<MainWindow> self(this);
-  QtConcurrent::run([self, cloud, generation] {
-    // Positions and colours do not change while labelling, so reading them here is safe.
-    std::shared_ptr<core::RegionGrower> grower;
-    try {
-      grower = std::make_shared<core::RegionGrower>(cloud->cloud);
-    } catch (const std::exception&) {
-      grower.reset();  // reported below as "not available"
-    }
-    QMetaObject::invokeMethod(
-        self.data(),
-        [self, grower, generation] {
-          if (!self)
-            return;
-          self->m_growerBuilding = false;
-          if (generation != self->m_cloudGeneration) {
-            self->prepareRegionGrow();  // the cloud changed meanwhile
-            return;
-          }
-          if (!grower) {
-            self->statusBar()->showMessage("Region grow is not available for this cloud", 6000);
-            return;
-          }
-          self->m_grower = grower;
-          self->statusBar()->showMessage("Region grow ready: click a point", 3000);
-          emit self->regionGrowReady();
-          if (self->m_regionSeed >= 0)
-            self->regrow();
-        },
-        Qt::QueuedConnection);
-  });
-}
-
-void MainWindow::growFrom(uint32_t seed) {
-  m_regionSeed = seed;
-  if (!m_grower) {
-    prepareRegionGrow();
-    return;
-  }
-  regrow();
+const std::vector<uint32_t>& MainWindow::regionPreview() const {
+  return m_region->preview();
 }
 
 void MainWindow::regrow() {
-  if (!m_doc || !m_grower || m_regionSeed < 0)
+  if (!m_doc || !m_region->isReady() || !m_region->hasSeed())
     return;
-  const auto& labels = m_doc->cloud().labels();
-  const std::set<uint32_t> locked = m_labelPanel->lockedClasses();
-  auto blocked = std::make_shared<std::vector<bool>>(labels.size(), false);
-  for (std::size_t i = 0; i < labels.size(); ++i)
-    (*blocked)[i] = locked.count(labels[i]) > 0 || !m_view->isClassVisible(labels[i]);
-  const uint64_t generation = ++m_growGeneration;
-  const auto grower = m_grower;
-  const auto seed = static_cast<uint32_t>(m_regionSeed);
-  const core::RegionGrowParams params = m_labelPanel->regionParams();
-  QPointer<MainWindow> self(this);
-  QtConcurrent::run([self, grower, seed, params, blocked, generation] {
-    auto region =
-        std::make_shared<std::vector<uint32_t>>(grower->grow(seed, params, blocked.get()));
-    QMetaObject::invokeMethod(
-        self.data(),
-        [self, region, generation] {
-          if (!self || generation != self->m_growGeneration)
-            return;  // superseded by a newer grow
-          self->m_view->refreshColours(self->m_regionPreview);
-          self->m_regionPreview = *region;
-          const core::LabelClass* c =
-              core::LabelSchema::instance().find(self->m_labelPanel->currentClass());
-          self->m_view->showPreview(self->m_regionPreview, c ? c->colour : core::Rgb{255, 0, 255});
-          self->m_labelPanel->setRegionPreview(static_cast<long long>(region->size()));
-          emit self->regionPreviewChanged(static_cast<int>(region->size()));
-        },
-        Qt::QueuedConnection);
-  });
+  m_region->regrow(m_labelPanel->regionParams(),
+                   blockedPoints(m_doc->cloud(), m_labelPanel->lockedClasses(), *m_view));
+}
+
+void MainWindow::showRegionPreview(const std::vector<uint32_t>& previous) {
+  m_view->refreshColours(previous);
+  const auto& region = m_region->preview();
+  const core::LabelClass* c = core::LabelSchema::instance().find(m_labelPanel->currentClass());
+  m_view->showPreview(region, c ? c->colour : core::Rgb{255, 0, 255});
+  m_labelPanel->setRegionPreview(static_cast<long long>(region.size()));
+  emit regionPreviewChanged(static_cast<int>(region.size()));
 }
 
 void MainWindow::applyRegion() {
-  if (!m_doc || m_regionPreview.empty())
+  if (!m_doc || m_region->preview().empty())
     return;
-  const std::vector<uint32_t> region = std::move(m_regionPreview);
-  m_regionPreview.clear();
-  m_regionSeed = -1;
+  const std::vector<uint32_t> region = m_region->takePreview();
   m_labelPanel->setRegionPreview(-1);
   m_doc->apply(region, m_labelPanel->currentClass(), m_labelPanel->lockedClasses());
   m_view->refreshColours(region);
 }
 
 void MainWindow::cancelRegion() {
-  m_regionSeed = -1;
-  ++m_growGeneration;
-  if (!m_regionPreview.empty()) {
-    m_view->refreshColours(m_regionPreview);
-    m_regionPreview.clear();
-  }
+  const std::vector<uint32_t> previous = m_region->cancel();
+  if (!previous.empty())
+    m_view->refreshColours(previous);
   if (m_labelPanel)
     m_labelPanel->setRegionPreview(-1);
 }

@@ -8,12 +8,10 @@
 #include <QFileInfo>
 #include <QSettings>
 #include <QStatusBar>
-#include <QTimer>
 #include <cmath>
 
-#include "Background.h"
+#include "Scrollable.h"
 #include "peduncle/core/cloud/LabelSchema.h"
-#include "peduncle/core/detector/LiveTrainer.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/CloudListPanel.h"
@@ -21,6 +19,7 @@
 #include "peduncle/ui/DetectorController.h"
 #include "peduncle/ui/LabelDocument.h"
 #include "peduncle/ui/LabelPanel.h"
+#include "peduncle/ui/LiveController.h"
 #include "peduncle/ui/MainWindow.h"
 #include "peduncle/ui/PrChartView.h"
 #include "peduncle/ui/ReviewPanel.h"
@@ -77,12 +76,12 @@ void MainWindow::buildDetectorDocks() {
           &DetectorController::cancelTraining);
   connect(m_detector, &DetectorController::progress, m_trainPanel, &TrainPanel::setProgress);
   connect(m_detector, &DetectorController::trained, this, &MainWindow::onTrained);
+  connect(m_detector, &DetectorController::trainingCancelled, this, [this] {
+    m_trainPanel->setRunning(false);
+    m_trainPanel->setResult("Training cancelled; the previous model is kept.");
+  });
   connect(m_detector, &DetectorController::trainingFailed, this, [this](const QString& message) {
     m_trainPanel->setRunning(false);
-    if (message == "cancelled") {
-      m_trainPanel->setResult("Training cancelled; the previous model is kept.");
-      return;
-    }
     m_trainPanel->setResult("Training failed: " + message);
     showError("Cannot train", message);
   });
@@ -118,45 +117,30 @@ void MainWindow::buildDetectorDocks() {
     if (!path.isEmpty())
       openModel(path);
   });
-  connect(m_trainPanel, &TrainPanel::liveModeToggled, this, [this](bool on) {
-    if (on) {
-      m_liveShowScores = true;  // switch to score colours when the first scores arrive
-      prepareLive();
-    } else {
-      ++m_liveGeneration;
-      m_live.reset();
-    }
-  });
-  m_liveTimer = new QTimer(this);
-  m_liveTimer->setSingleShot(true);
-  m_liveTimer->setInterval(300);  // debounce: a burst of strokes retrains once
-  connect(m_liveTimer, &QTimer::timeout, this, &MainWindow::runLiveRetrain);
 
   connect(m_reviewPanel, &ReviewPanel::evaluateRequested, this, &MainWindow::startEvaluation);
   connect(m_reviewPanel, &ReviewPanel::outcomesChanged, this,
           [this](const std::vector<uint8_t>& codes) {
             m_view->setOutcomes(codes);
-            if (m_colourOutcome)
-              m_colourOutcome->setEnabled(!codes.empty());
+            if (auto it = m_colourActions.find(ColourMode::Outcome); it != m_colourActions.end())
+              it->second->setEnabled(!codes.empty());
           });
   connect(m_reviewPanel, &ReviewPanel::outcomeShownChanged, m_view, &CloudView::setOutcomeShown);
   connect(m_reviewPanel, &ReviewPanel::showOutcomesRequested, this, [this] {
-    if (m_colourOutcome && m_colourOutcome->isEnabled())
-      m_colourOutcome->trigger();
+    if (auto it = m_colourActions.find(ColourMode::Outcome);
+        it != m_colourActions.end() && it->second->isEnabled())
+      it->second->trigger();
   });
   connect(m_reviewPanel, &ReviewPanel::clusterChosen, this,
           [this](const core::OutcomeCluster& cluster) {
-            m_view->refreshColours(m_highlight);
-            m_highlight = cluster.indices;
+            m_view->setHighlight(cluster.indices, {255, 255, 255});
             m_view->flyTo(cluster.bounds);
-            m_view->showPreview(m_highlight, {255, 255, 255});
           });
   connect(m_reviewPanel, &ReviewPanel::relabelRequested, this,
           [this](const std::vector<uint32_t>& indices, uint32_t label) {
             if (m_doc)  // one undoable step; locked classes stay
               m_doc->apply(indices, label, m_labelPanel->lockedClasses());
-            m_view->refreshColours(m_highlight);
-            m_highlight.clear();
+            m_view->setHighlight({}, {});
           });
   connect(m_reviewPanel, &ReviewPanel::exportScoredRequested, this, [this] { exportScored(); });
   connect(m_reviewPanel, &ReviewPanel::exportCsvRequested, this, [this] { exportPrCsv(); });
@@ -221,9 +205,9 @@ void MainWindow::startTraining() {
           inputs.push_back({QFileInfo(path).fileName(), path, {}});
       }
   }
+  m_detector->train(std::move(inputs), config, std::move(validation));  // cancels a running one
   m_trainPanel->setRunning(true);
   m_trainPanel->setResult("Training...");
-  m_detector->train(std::move(inputs), config, std::move(validation));
 }
 
 void MainWindow::onTrained(const QString& summary) {
@@ -243,11 +227,7 @@ void MainWindow::scoreOpenCloud() {
 void MainWindow::onScored(std::shared_ptr<const core::ScoredCloud> scored) {
   if (!m_doc || scored->sourceScores.size() != m_doc->cloud().size())
     return;  // the cloud changed meanwhile
-  m_scored = scored;
-  m_openScores = scored->sourceScores;
-  m_view->setScoreOverlay(scored->sourceScores);
-  m_colourScore->setEnabled(true);
-  m_reviewPanel->setOpenCloud(m_doc->sharedCloud(), scored->sourceScores);
+  showScores(scored->sourceScores);
   if (m_reviewPanel->evaluationSet() == ReviewPanel::EvaluationSet::OpenCloud) {
     // The open cloud's evaluation: its labelled points as the model's pipeline sees them.
     core::LabelledScores labelled;
@@ -297,85 +277,48 @@ void MainWindow::startEvaluation() {
   scoreOpenCloud();  // the 3D view's outcomes are the open cloud's
 }
 
-// Live mode: the LiveTrainer computes the open cloud's features once (on a worker); after each
-// stroke (debounced) it retrains on the painted points and re-scores the cloud on a worker.
-// At most one retrain runs; strokes during it ask for one more.
-
-void MainWindow::prepareLive() {
-  if (!m_doc || m_live || m_liveBuilding)
-    return;
-  m_liveBuilding = true;
-  const uint64_t generation = ++m_liveGeneration;
-  auto cloud = std::make_shared<const core::LabeledCloud>(m_doc->cloud());
-  const core::DetectorConfig config = core::LiveTrainer::liveConfig(m_trainPanel->config());
-  statusBar()->showMessage("Live mode: computing features...");
-  detail::runInBackground(
-      this, [cloud, config] { return std::make_shared<core::LiveTrainer>(*cloud, config); },
-      [this, generation](std::shared_ptr<core::LiveTrainer> live) {
-        m_liveBuilding = false;
-        if (generation != m_liveGeneration) {
-          if (m_trainPanel->liveMode())
-            prepareLive();  // the cloud changed meanwhile: build for the new one
-          return;
-        }
-        if (!m_trainPanel->liveMode())
-          return;
-        if (!live->ready()) {
-          showError("Live mode", QString::fromStdString(live->error()));
-          return;
-        }
-        m_live = live;
-        statusBar()->showMessage("Live mode ready", 3000);
-        runLiveRetrain();
-      });
+void MainWindow::showScores(const std::vector<float>& scores) {
+  m_view->setScoreOverlay(scores);
+  m_colourActions.at(ColourMode::Score)->setEnabled(true);
+  m_reviewPanel->setOpenCloud(m_doc->sharedCloud(), scores);
 }
 
-void MainWindow::requestLiveRetrain() {
-  if (m_trainPanel->liveMode())
-    m_liveTimer->start();
+// Live mode: the controller computes the open cloud's features once, then retrains and
+// re-scores after strokes; the window shows the scores and keeps the model.
+
+void MainWindow::buildLiveMode() {
+  m_live = new LiveController(this);
+  connect(m_trainPanel, &TrainPanel::liveModeToggled, this, [this](bool on) {
+    if (on)
+      startLive();
+    else
+      m_live->stop();
+  });
+  connect(m_live, &LiveController::preparing, this,
+          [this] { statusBar()->showMessage("Live mode: computing features..."); });
+  connect(m_live, &LiveController::ready, this,
+          [this] { statusBar()->showMessage("Live mode ready", 3000); });
+  connect(m_live, &LiveController::failed, this,
+          [this](const QString& message) { showError("Live mode", message); });
+  connect(m_live, &LiveController::retrained, this,
+          [this](std::shared_ptr<const core::LiveTrainer::Result> r, bool first) {
+            if (!m_doc)
+              return;
+            const QString message = QString::fromStdString(r->message);
+            if (r->trained && r->scores.size() == m_doc->cloud().size()) {
+              showScores(r->scores);
+              if (first)  // switch to score colours when the first scores arrive
+                setColourMode(ColourMode::Score);
+              if (r->model)
+                m_detector->setModel(r->model);
+            }
+            m_trainPanel->setResult("Live: " + message);
+            emit liveScored(message);
+          });
 }
 
-void MainWindow::runLiveRetrain() {
-  if (!m_live || !m_doc)
-    return;
-  if (m_liveRunning) {
-    m_livePending = true;
-    return;
-  }
-  m_liveRunning = true;
-  m_livePending = false;
-  auto live = m_live;
-  const uint64_t generation = m_liveGeneration;
-  const std::vector<uint32_t> labels = m_doc->cloud().labels();
-  detail::runInBackground(
-      this,
-      [live, labels] { return std::make_shared<core::LiveTrainer::Result>(live->retrain(labels)); },
-      [this, generation](std::shared_ptr<core::LiveTrainer::Result> r) {
-        m_liveRunning = false;
-        if (generation != m_liveGeneration || !m_doc) {
-          if (m_livePending)
-            runLiveRetrain();
-          return;
-        }
-        const QString message = QString::fromStdString(r->message);
-        if (r->trained && r->scores.size() == m_doc->cloud().size()) {
-          m_openScores = r->scores;
-          m_view->setScoreOverlay(r->scores);
-          m_colourScore->setEnabled(true);
-          if (m_liveShowScores) {
-            m_liveShowScores = false;
-            m_view->setColourMode(ColourMode::Score);
-            m_colourScore->setChecked(true);
-          }
-          m_reviewPanel->setOpenCloud(m_doc->sharedCloud(), r->scores);
-          if (r->model)
-            m_detector->setModel(r->model);
-        }
-        m_trainPanel->setResult("Live: " + message);
-        emit liveScored(message);
-        if (m_livePending)
-          runLiveRetrain();
-      });
+void MainWindow::startLive() {
+  m_live->start(m_doc, m_trainPanel->config());
 }
 
 void MainWindow::exportScored() {
@@ -387,17 +330,18 @@ void MainWindow::exportScored() {
 }
 
 bool MainWindow::exportScoredCloud(const QString& path) {
-  if (!m_doc || m_openScores.size() != m_doc->cloud().size()) {
+  const std::vector<float>& scores = m_reviewPanel->openScores();
+  if (!m_doc || scores.size() != m_doc->cloud().size()) {
     showError("Cannot export", "Score the open cloud first (train or load a model).");
     return false;
   }
   // The open cloud's points and labels with the model's score and the prediction at the
   // review threshold (2 peduncle / 0 not), as `peduncle predict` writes them.
   core::LabeledCloud cloud = m_doc->cloud();
-  cloud.setScores(m_openScores);
+  cloud.setScores(scores);
   std::vector<uint32_t> predicted(cloud.size(), 0);
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    predicted[i] = m_openScores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
+    predicted[i] = scores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
   core::WriteOptions w;
   w.extraFields = {{"predicted", &predicted}};
   if (auto st = core::writeCloud(path.toStdString(), cloud, w); !st.ok()) {

@@ -16,6 +16,7 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QStandardItemModel>
+#include <QTimer>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
@@ -33,6 +34,10 @@ constexpr int kSliderSteps = 1000;
 }  // namespace
 
 ReviewPanel::ReviewPanel(QWidget* parent) : QWidget(parent) {
+  m_labelsTimer = new QTimer(this);
+  m_labelsTimer->setSingleShot(true);
+  m_labelsTimer->setInterval(300);
+  connect(m_labelsTimer, &QTimer::timeout, this, &ReviewPanel::updateOutcomes);
   auto* layout = new QVBoxLayout(this);
   auto* top = new QFormLayout;
   m_set = new QComboBox;
@@ -260,7 +265,7 @@ void ReviewPanel::clearOpenCloud() {
 }
 
 void ReviewPanel::labelsChanged() {
-  updateOutcomes();
+  m_labelsTimer->start();
 }
 
 void ReviewPanel::setThreshold(double threshold) {

@@ -6,22 +6,20 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
-#include <QFuture>
 #include <QHBoxLayout>
 #include <QLabel>
 #include <QMessageBox>
-#include <QMetaObject>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSpinBox>
 #include <QStandardPaths>
-#include <QTemporaryDir>
 #include <QVBoxLayout>
-#include <QtConcurrent/QtConcurrent>
 
 #include <algorithm>
 #include <cmath>
+
+#include "peduncle/ui/TuningController.h"
 
 namespace peduncle::ui {
 
@@ -39,15 +37,8 @@ QString describeCell(const core::TuneCell& cell) {
 
 }  // namespace
 
-/// One run: its cancel flag, the worker and the run's own output folder (tune.csv and
-/// best.model; removed with the run so nothing resumes from a different dataset).
-struct TuningPanel::Running {
-  std::shared_ptr<core::Progress> progress;
-  QFuture<void> future;
-  std::unique_ptr<QTemporaryDir> outDir;
-};
-
-TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
+TuningPanel::TuningPanel(QWidget* parent)
+    : QWidget(parent), m_controller(new TuningController(this)) {
   qRegisterMetaType<peduncle::core::Kernel>();
   setObjectName("tuningPanel");
   m_config = core::namedConfig("paper").value();
@@ -148,6 +139,13 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
   exportRow->addWidget(m_exportPng);
   outer->addLayout(exportRow);
 
+  connect(m_controller, &TuningController::progress, this,
+          [this](double f, const QString& message) {
+            m_progress->setValue(static_cast<int>(std::lround(std::clamp(f, 0.0, 1.0) * 1000)));
+            m_progress->setFormat(message);
+          });
+  connect(m_controller, &TuningController::rowAdded, this, &TuningPanel::rowAdded);
+  connect(m_controller, &TuningController::finished, this, &TuningPanel::runEnded);
   connect(m_run, &QPushButton::clicked, this, &TuningPanel::start);
   connect(m_cancel, &QPushButton::clicked, this, &TuningPanel::cancel);
   connect(m_exportCsv, &QPushButton::clicked, this, &TuningPanel::chooseCsv);
@@ -157,10 +155,31 @@ TuningPanel::TuningPanel(QWidget* parent) : QWidget(parent) {
 }
 
 TuningPanel::~TuningPanel() {
-  if (m_running) {
-    m_running->progress->cancel();
-    m_running->future.waitForFinished();
-  }
+  delete m_controller;  // cancels a run and waits for it, before the widgets go
+}
+
+bool TuningPanel::isRunning() const {
+  return m_controller->isRunning();
+}
+
+const std::vector<core::TuneRow>& TuningPanel::rows() const {
+  return m_controller->rows();
+}
+
+const std::vector<core::TuneCell>& TuningPanel::cells() const {
+  return m_controller->cells();
+}
+
+int TuningPanel::runFolds() const {
+  return m_controller->runFolds();
+}
+
+std::vector<double> TuningPanel::cellMeans() const {
+  return m_controller->cellMeans();
+}
+
+bool TuningPanel::bestCell(core::TuneCell* cell, double* meanAuc) const {
+  return m_controller->bestCell(cell, meanAuc);
 }
 
 void TuningPanel::setDataset(const QString& manifestPath) {
@@ -337,7 +356,7 @@ core::Result<core::TuneOptions> TuningPanel::tuneOptions() const {
 }
 
 void TuningPanel::start() {
-  if (m_running)
+  if (isRunning())
     return;
   auto options = tuneOptions();
   if (!options.ok()) {
@@ -345,98 +364,43 @@ void TuningPanel::start() {
     return;
   }
   core::TuneOptions t = std::move(options).value();
-  auto running = std::make_shared<Running>();
-  running->outDir = std::make_unique<QTemporaryDir>(QDir::tempPath() + "/peduncle-tune-XXXXXX");
-  if (!running->outDir->isValid()) {
-    updateStatus(tr("Cannot create a working folder: %1").arg(running->outDir->errorString()));
+  t.cacheDir = m_cacheDir.toStdString();
+  QString error;
+  if (!m_controller->start(std::move(t), &error)) {
+    updateStatus(error);
     return;
   }
-  t.outDir = running->outDir->path().toStdString();
-  t.cacheDir = m_cacheDir.toStdString();
-
-  m_cells = t.cells;
-  m_runFolds = core::tuneFolds(t);
-  m_rows.clear();
   rebuildHeatMaps();
   m_progress->setValue(0);
   m_progress->setFormat(tr("Starting"));
-
-  // The sink and the row callback run on worker threads: they only post to the GUI thread
-  // (the destructor waits for the worker, so `this` outlives every post).
-  running->progress = std::make_shared<core::Progress>([this](double f, const std::string& m) {
-    const QString message = QString::fromStdString(m);
-    QMetaObject::invokeMethod(
-        this,
-        [this, f, message] {
-          if (!m_running)
-            return;
-          m_progress->setValue(static_cast<int>(std::lround(std::clamp(f, 0.0, 1.0) * 1000)));
-          m_progress->setFormat(message);
-        },
-        Qt::QueuedConnection);
-  });
-  m_running = running;
-  const auto progress = running->progress;
-  running->future = QtConcurrent::run([this, t, progress] {
-    auto result = core::runTune(t, progress.get(), [this](const core::TuneRow& row) {
-      QMetaObject::invokeMethod(
-          this, [this, row] { addRow(row); }, Qt::QueuedConnection);
-    });
-    // A cancel that came after the last fit does not undo a finished run.
-    const bool cancelled = !result.ok() && progress->cancelled();
-    const QString error =
-        result.ok() || cancelled ? QString() : QString::fromStdString(result.error().message());
-    QMetaObject::invokeMethod(
-        this, [this, cancelled, error] { runEnded(cancelled, error); }, Qt::QueuedConnection);
-  });
   updateStatus(
-      tr("Running: features first, then %1 cells x %2 folds.").arg(m_cells.size()).arg(m_runFolds));
+      tr("Running: features first, then %1 cells x %2 folds.").arg(cells().size()).arg(runFolds()));
   updateControls();
 }
 
 void TuningPanel::cancel() {
-  if (!m_running || m_running->progress->cancelled())
+  if (!isRunning() || m_controller->isCancelling())
     return;
-  m_running->progress->cancel();
+  m_controller->cancel();
   updateStatus(tr("Cancelling (finished cells are kept)..."));
   updateControls();
 }
 
-void TuningPanel::addRow(const core::TuneRow& row) {
-  if (!m_running)
-    return;
-  const auto cell = std::find(m_cells.begin(), m_cells.end(), row.cell);
-  if (cell == m_cells.end())
-    return;
-  // Kept in grid order (cell, then fold), as core's result lists them.
-  const auto index = cell - m_cells.begin();
-  auto position = [&](const core::TuneRow& r) {
-    return std::make_pair(std::find(m_cells.begin(), m_cells.end(), r.cell) - m_cells.begin(),
-                          r.fold);
-  };
-  const auto key = std::make_pair(index, row.fold);
-  m_rows.insert(
-      std::upper_bound(m_rows.begin(), m_rows.end(), key,
-                       [&](const auto& k, const core::TuneRow& r) { return k < position(r); }),
-      row);
+void TuningPanel::rowAdded(const core::TuneRow& row, int cell) {
   refreshHeatMaps();
-  emit rowFinished(static_cast<int>(m_rows.size()));
-  const double mean = cellMeans()[static_cast<std::size_t>(index)];
+  emit rowFinished(static_cast<int>(rows().size()));
+  const double mean = cellMeans()[static_cast<std::size_t>(cell)];
   if (!std::isnan(mean))
     emit cellFinished(row.cell.kernel, row.cell.gamma, row.cell.C, mean);
 }
 
 void TuningPanel::runEnded(bool cancelled, const QString& error) {
-  if (!m_running)
-    return;
-  m_running->future.waitForFinished();  // it has posted this as its last act
-  m_running.reset();
   std::size_t done = 0;
   for (double m : cellMeans())
     done += !std::isnan(m);
   if (cancelled) {
     m_progress->setFormat(tr("Cancelled"));
-    updateStatus(tr("Cancelled: %1 of %2 cells finished.").arg(done).arg(m_cells.size()));
+    updateStatus(tr("Cancelled: %1 of %2 cells finished.").arg(done).arg(cells().size()));
   } else if (!error.isEmpty()) {
     m_progress->setFormat(tr("Failed"));
     updateStatus(tr("Failed: %1").arg(error));
@@ -447,7 +411,7 @@ void TuningPanel::runEnded(bool cancelled, const QString& error) {
   } else {
     m_progress->setValue(m_progress->maximum());
     m_progress->setFormat(tr("Done"));
-    updateStatus(tr("Done: %1 cells, %2 folds.").arg(m_cells.size()).arg(m_runFolds));
+    updateStatus(tr("Done: %1 cells, %2 folds.").arg(cells().size()).arg(runFolds()));
   }
   updateControls();
   if (!error.isEmpty())
@@ -455,39 +419,11 @@ void TuningPanel::runEnded(bool cancelled, const QString& error) {
   emit finished(cancelled);
 }
 
-std::vector<double> TuningPanel::cellMeans() const {
-  // Only cells with every fold in count; the mean is core's, over the rows in fold order.
-  std::vector<int> count(m_cells.size(), 0);
-  for (const auto& r : m_rows)
-    for (std::size_t c = 0; c < m_cells.size(); ++c)
-      if (m_cells[c] == r.cell) {
-        ++count[c];
-        break;
-      }
-  auto means = core::meanAucPerCell(m_cells, m_rows);
-  for (std::size_t c = 0; c < means.size(); ++c)
-    if (count[c] < m_runFolds)
-      means[c] = std::nan("");
-  return means;
-}
-
-bool TuningPanel::bestCell(core::TuneCell* cell, double* meanAuc) const {
-  const auto means = cellMeans();
-  const auto best = core::bestMeanIndex(means);
-  if (best < 0)
-    return false;
-  if (cell)
-    *cell = m_cells[static_cast<std::size_t>(best)];
-  if (meanAuc)
-    *meanAuc = means[static_cast<std::size_t>(best)];
-  return true;
-}
-
 void TuningPanel::rebuildHeatMaps() {
   for (auto* map : m_maps)
     delete map;
   m_maps.clear();
-  for (const auto& layout : core::tuneHeatmapLayouts(m_cells)) {
+  for (const auto& layout : core::tuneHeatmapLayouts(cells())) {
     auto* map = new TuneHeatMap(layout, m_mapsLayout->parentWidget());
     m_mapsLayout->insertWidget(m_mapsLayout->count() - 1, map);
     connect(map, &TuneHeatMap::cellClicked, this, &TuningPanel::settingChosen);
@@ -497,13 +433,15 @@ void TuningPanel::rebuildHeatMaps() {
 }
 
 void TuningPanel::refreshHeatMaps() {
+  const auto& cellList = cells();
+  const int runFolds = this->runFolds();
   const auto means = cellMeans();
-  std::vector<std::vector<double>> folds(
-      m_cells.size(), std::vector<double>(std::max(0, m_runFolds), std::nan("")));
-  for (const auto& r : m_rows)
-    for (std::size_t c = 0; c < m_cells.size(); ++c)
-      if (m_cells[c] == r.cell) {
-        if (r.fold >= 0 && r.fold < m_runFolds)
+  std::vector<std::vector<double>> folds(cellList.size(),
+                                         std::vector<double>(std::max(0, runFolds), std::nan("")));
+  for (const auto& r : rows())
+    for (std::size_t c = 0; c < cellList.size(); ++c)
+      if (cellList[c] == r.cell) {
+        if (r.fold >= 0 && r.fold < runFolds)
           folds[c][static_cast<std::size_t>(r.fold)] = r.aucPr;
         break;
       }
@@ -516,11 +454,11 @@ void TuningPanel::refreshHeatMaps() {
     }
   for (auto* map : m_maps)
     map->setResults(means, folds, lo, hi);
-  if (m_running && !m_running->progress->cancelled()) {
+  if (isRunning() && !m_controller->isCancelling()) {
     std::size_t done = 0;
     for (double m : means)
       done += !std::isnan(m);
-    updateStatus(tr("Running: %1 of %2 cells finished.").arg(done).arg(m_cells.size()));
+    updateStatus(tr("Running: %1 of %2 cells finished.").arg(done).arg(cellList.size()));
   }
 }
 
@@ -547,8 +485,8 @@ void TuningPanel::updateStatus(const QString& lead) {
 }
 
 void TuningPanel::updateControls() {
-  const bool running = m_running != nullptr;
-  const bool cancelling = running && m_running->progress->cancelled();
+  const bool running = isRunning();
+  const bool cancelling = running && m_controller->isCancelling();
   bool anyKernel = false;
   for (const auto& [k, box] : m_kernelBoxes) {
     anyKernel = anyKernel || box->isChecked();
@@ -561,12 +499,12 @@ void TuningPanel::updateControls() {
   m_folds->setEnabled(!running && !m_validate->isChecked());
   m_validate->setEnabled(!running);
   m_maxSamples->setEnabled(!running);
-  m_exportCsv->setEnabled(!m_rows.empty() || !m_maps.empty());
+  m_exportCsv->setEnabled(!rows().empty() || !m_maps.empty());
   m_exportPng->setEnabled(!m_maps.empty());
 }
 
 bool TuningPanel::exportCsv(const QString& path, QString* error) {
-  auto st = core::writeTuneCsv(path.toStdString(), m_rows);
+  auto st = core::writeTuneCsv(path.toStdString(), rows());
   if (!st.ok() && error)
     *error = QString::fromStdString(st.error().message());
   return st.ok();

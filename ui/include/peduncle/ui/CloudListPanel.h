@@ -1,15 +1,20 @@
 #pragma once
 
-#include <QFutureWatcher>
 #include <QString>
 #include <QWidget>
 #include <map>
 #include <memory>
+#include <vector>
 
+#include "peduncle/core/cloud/LabeledCloud.h"
+
+class QTimer;
 class QTreeWidget;
 class QTreeWidgetItem;
 
 namespace peduncle::ui {
+
+class JobRunner;
 
 /// The clouds of the session or of an open dataset, with field trip, colour and annotation
 /// progress (share of points labelled and the count per class). Counts of clouds not open are
@@ -39,8 +44,12 @@ class CloudListPanel : public QWidget {
   QString neighbour(const QString& path, int step) const;
   /// Updates a row's annotation progress: points per label id.
   void setCounts(const QString& path, const std::map<uint32_t, std::size_t>& counts);
-  /// The open cloud, whose counts come from the window (with unsaved labels), not the file.
-  void setLiveCloud(const QString& path);
+  /// The open cloud, whose counts come from `cloud` in memory (with unsaved labels), not from
+  /// the file; shown now.
+  void setLiveCloud(const QString& path, std::shared_ptr<const core::LabeledCloud> cloud);
+  /// The open cloud's labels changed: its counts follow, after a short pause (a burst of
+  /// strokes recounts once).
+  void liveLabelsChanged();
   /// The shown progress text of a row ("62.5 %"), for tests.
   QString progressText(const QString& path) const;
   /// Blocks until the background counting is done (tests).
@@ -56,11 +65,10 @@ class CloudListPanel : public QWidget {
 
   QTreeWidget* m_tree = nullptr;
   std::vector<QString> m_toCount;
-  bool m_counting = false;  ///< one reader at a time; only its callback clears this
-  uint64_t m_generation = 0;
   QString m_live;
-  QFutureWatcher<void>* m_watcher = nullptr;
-  std::shared_ptr<bool> m_alive;
+  std::shared_ptr<const core::LabeledCloud> m_liveCloud;
+  QTimer* m_liveCounts = nullptr;
+  JobRunner* m_reader = nullptr;  ///< one cloud read at a time
 };
 
 }  // namespace peduncle::ui

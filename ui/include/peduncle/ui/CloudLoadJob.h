@@ -1,6 +1,5 @@
 #pragma once
 
-#include <QFutureWatcher>
 #include <QObject>
 #include <QString>
 #include <memory>
@@ -9,6 +8,8 @@
 #include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::ui {
+
+class JobRunner;
 
 /// What happened to a sidecar next to a loaded cloud.
 struct SidecarOutcome {
@@ -23,18 +24,22 @@ struct SidecarOutcome {
 core::Result<core::LoadedCloud> readCloudAndSidecar(const QString& path, core::Progress* progress,
                                                     SidecarOutcome* sidecar);
 
-/// Loads a cloud on a worker thread. Progress and the result come back as queued signals on
-/// the GUI thread; the worker never touches a widget.
+/// Loads a cloud on a worker thread (through a JobRunner). Progress and the result come back as
+/// signals on the GUI thread; the worker never touches a widget. Only the newest load reports.
 class CloudLoadJob : public QObject {
   Q_OBJECT
  public:
   explicit CloudLoadJob(QObject* parent = nullptr);
   ~CloudLoadJob() override;
 
-  /// Starts loading; a load already running is cancelled first.
+  /// Starts loading; a load already running is cancelled first (and reports nothing).
   void start(const QString& path);
+  /// Cancels the running load; it reports nothing.
   void cancel();
+  /// True from start() until loaded() or failed() (false once cancelled).
   bool isRunning() const;
+  /// The cloud being loaded (empty when none).
+  QString path() const;
   /// Blocks until the current job (if any) has finished; for shutdown and tests.
   void wait();
 
@@ -45,9 +50,8 @@ class CloudLoadJob : public QObject {
   void failed(const QString& path, const QString& message);
 
  private:
-  using Outcome = core::Result<core::LoadedCloud>;
-  struct Running;
-  std::shared_ptr<Running> m_running;
+  JobRunner* m_runner = nullptr;
+  QString m_path;
 };
 
 }  // namespace peduncle::ui

@@ -72,6 +72,10 @@ class CloudView : public QVTKOpenGLNativeWidget {
   void refreshColours(const std::vector<uint32_t>& indices);
   /// Shows `indices` in `colour` until the next refresh of those points (region-grow preview).
   void showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour);
+  /// Shows `indices` in `colour` as the highlight (a review cluster); the previous highlight's
+  /// points get their colours back. Empty clears; a new cloud clears it too.
+  void setHighlight(std::vector<uint32_t> indices, const core::Rgb& colour);
+  const std::vector<uint32_t>& highlight() const { return m_highlight; }
 
   /// Scores from a model for every point (NaN where the model's preprocessing dropped the
   /// point); used by ColourMode::Score instead of the cloud's own. Empty clears.
@@ -178,6 +182,7 @@ class CloudView : public QVTKOpenGLNativeWidget {
   float m_scoreScale = 1.0f;  ///< |score| drawn at full colour (98th percentile)
   std::vector<float> m_scoreOverlay;
   std::vector<uint8_t> m_outcomes;
+  std::vector<uint32_t> m_highlight;
   bool m_outcomeShown[8] = {true, true, true, true, true, true, true, true};
   std::set<uint32_t> m_hidden;
   std::vector<uint8_t> m_shown;  ///< per point when a class is hidden, else empty

@@ -1,6 +1,5 @@
 #pragma once
 
-#include <QFuture>
 #include <QObject>
 #include <QString>
 #include <memory>
@@ -11,10 +10,13 @@
 
 namespace peduncle::ui {
 
+class JobRunner;
+
 /// The detector behind the app's train and review panels: the current model, training (from
 /// clouds in memory or on disk) with validation, scoring the open cloud and evaluating a set of
 /// clouds. Every job runs on a worker through the same core functions as the CLI; results come
-/// back as signals on the GUI thread. A failed or cancelled training keeps the previous model.
+/// back as signals on the GUI thread (one JobRunner per kind of job: a newer job supersedes an
+/// older one of its kind). A failed or cancelled training keeps the previous model.
 class DetectorController : public QObject {
   Q_OBJECT
  public:
@@ -35,9 +37,11 @@ class DetectorController : public QObject {
   /// without, a stratified 25 % of the labelled points are held out of the fit and scored.
   void train(std::vector<TrainInput> inputs, const core::DetectorConfig& config,
              std::vector<core::EvaluationInput> validation);
+  /// Cancels a running training (emits trainingCancelled); its result is dropped.
   void cancelTraining();
-  bool isTraining() const { return m_training; }
-  /// Blocks until every job started so far finished (shutdown, tests).
+  bool isTraining() const;
+  /// Blocks until every job started so far returned (tests). Shutdown (the destructor)
+  /// cancels every job first.
   void waitForJobs();
 
   bool loadModel(const QString& path, QString* error);
@@ -52,24 +56,23 @@ class DetectorController : public QObject {
  signals:
   void progress(double fraction, const QString& message);
   void trained(const QString& summary);
+  /// Training failed (not cancelled): the message is meant for a person.
   void trainingFailed(const QString& message);
+  void trainingCancelled();
   void modelChanged();
   void scored(std::shared_ptr<const core::ScoredCloud> scored);
   void evaluated(std::shared_ptr<const core::ModelEvaluation> evaluation);
   void jobFailed(const QString& what, const QString& message);
 
  private:
-  void track(QFuture<void> job);
-  /// Runs `work()` (returning core::Result<T>) on a worker; `deliver` gets the value.
+  /// Runs `work(progress)` (returning core::Result<T>) on `runner`; `deliver` gets the value,
+  /// a failure (not a cancellation) becomes jobFailed(failTitle, message).
   template <typename T, typename Work, typename Deliver>
-  void runModelJob(uint64_t* counter, const QString& failTitle, Work work, Deliver deliver);
+  void runModelJob(JobRunner* runner, const QString& failTitle, Work work, Deliver deliver);
   std::shared_ptr<const core::Model> m_model;
-  std::shared_ptr<core::Progress> m_trainProgress;
-  std::shared_ptr<core::Progress> m_jobProgress;  ///< cancels scoring and evaluation at shutdown
-  bool m_training = false;
-  uint64_t m_scoreGeneration = 0;
-  uint64_t m_evalGeneration = 0;
-  std::vector<QFuture<void>> m_jobs;
+  JobRunner* m_trainRunner = nullptr;
+  JobRunner* m_scoreRunner = nullptr;
+  JobRunner* m_evalRunner = nullptr;
 };
 
 }  // namespace peduncle::ui

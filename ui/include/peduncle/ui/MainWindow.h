@@ -3,8 +3,8 @@
 #include <QMainWindow>
 #include <QMap>
 #include <QStringList>
+#include <map>
 #include <memory>
-#include <set>
 #include <vector>
 
 #include "peduncle/core/io/CloudIO.h"
@@ -14,14 +14,10 @@ class QAction;
 class QActionGroup;
 class QLabel;
 class QMenu;
-class QProgressBar;
-class QPushButton;
 class QSpinBox;
 class QTimer;
 
 namespace peduncle::core {
-class RegionGrower;
-class LiveTrainer;
 struct Dataset;
 struct ScoredCloud;
 }  // namespace peduncle::core
@@ -33,15 +29,21 @@ class CloudView;
 class DetectorController;
 class LabelDocument;
 class LabelPanel;
+class LiveController;
+class LoadProgress;
+class RegionGrowController;
 class ReviewPanel;
 class TrainPanel;
 class TuningPanel;
+enum class ColourMode;
 enum class Tool;
 
 /// Peduncle Studio's main window: the 3D view of the open cloud, the clouds of the session or
 /// dataset with their annotation progress, and the labelling tools (brush, lasso, region grow,
 /// eraser, fill) with undo, saving into the file or a sidecar, and crash recovery.
-/// Loading and region-grow preparation run on workers; the window never waits for them.
+/// The window builds the menus, docks and status bar and wires the view, the document, the
+/// panels and the controllers (loading, region grow, detector, live mode, tuning), whose work
+/// runs on workers; the window never waits for them.
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
@@ -76,7 +78,9 @@ class MainWindow : public QMainWindow {
   bool stepCloud(int step);
   bool isRegionGrowReady() const;
   /// The region-grow preview on display (empty when none).
-  const std::vector<uint32_t>& regionPreview() const { return m_regionPreview; }
+  const std::vector<uint32_t>& regionPreview() const;
+  RegionGrowController* regionGrow() const { return m_region; }
+  LiveController* live() const { return m_live; }
   void applyRegion();
 
   // Train, tune and review (MainWindowDetector.cpp).
@@ -120,11 +124,11 @@ class MainWindow : public QMainWindow {
   void onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud> cloud,
                 const SidecarOutcome& sidecar);
   void onFailed(const QString& path, const QString& message);
-  void onProgress(double fraction, const QString& message);
   void onStroke(const std::vector<uint32_t>& indices);
   void onLabelsChanged(const std::vector<uint32_t>& indices);
   void onHover(int64_t index);
   void setTool(Tool tool);
+  void setColourMode(ColourMode mode);
   void setPaintClass(uint32_t id);
   void escape();
   void applyPendingRecovery();
@@ -138,79 +142,52 @@ class MainWindow : public QMainWindow {
   void updateStatus();
   void updateTitle();
   void updateEditActions();
-  void prepareRegionGrow();
-  void growFrom(uint32_t seed);
+  void buildRegionGrow();
+  /// Grows again from the seed (parameters or labels changed).
   void regrow();
   void cancelRegion();
+  void showRegionPreview(const std::vector<uint32_t>& previous);
   void buildDetectorDocks();
+  void buildLiveMode();
   void onTrained(const QString& summary);
   void onScored(std::shared_ptr<const core::ScoredCloud> scored);
+  void showScores(const std::vector<float>& scores);
   void scoreOpenCloud();
-  void requestLiveRetrain();
-  void runLiveRetrain();
-  void prepareLive();
+  void startLive();
   void exportScored();
   void exportPrCsv();
   void exportChartPng();
 
+  // The open cloud and the controllers working on it.
   CloudView* m_view = nullptr;
-  CloudLoadJob* m_loader = nullptr;
   LabelDocument* m_doc = nullptr;
-  QString m_loadingPath;
+  std::shared_ptr<core::Dataset> m_dataset;
+  CloudLoadJob* m_loader = nullptr;
+  RegionGrowController* m_region = nullptr;
+  DetectorController* m_detector = nullptr;
+  LiveController* m_live = nullptr;
   QMap<QString, QString> m_pendingRecovery;  ///< cloud path -> recovery file to apply on open
 
-  std::shared_ptr<core::RegionGrower> m_grower;
-  bool m_growerBuilding = false;
-  int64_t m_regionSeed = -1;
-  uint64_t m_growGeneration = 0;   ///< newest region grow (older results are dropped)
-  uint64_t m_cloudGeneration = 0;  ///< which cloud a region grower was built for
-  std::vector<uint32_t> m_regionPreview;
-
-  QMenu* m_recentMenu = nullptr;
-  QActionGroup* m_colourGroup = nullptr;
-  QAction* m_colourRgb = nullptr;
-  QAction* m_colourOverlay = nullptr;
-  QAction* m_colourLabels = nullptr;
-  QAction* m_colourScore = nullptr;
-  QActionGroup* m_toolGroup = nullptr;
-  QAction* m_toolNavigate = nullptr;
-  QAction* m_toolBrush = nullptr;
-  QAction* m_toolLasso = nullptr;
-  QAction* m_toolGrow = nullptr;
-  QAction* m_undo = nullptr;
-  QAction* m_redo = nullptr;
-  QAction* m_save = nullptr;
-  QAction* m_saveAs = nullptr;
-  QAction* m_edl = nullptr;
-  QSpinBox* m_pointSize = nullptr;
+  // Panels, actions, status bar.
   CloudListPanel* m_cloudList = nullptr;
   LabelPanel* m_labelPanel = nullptr;
-  QLabel* m_statusLabel = nullptr;
-  QLabel* m_hoverLabel = nullptr;
-  QProgressBar* m_progressBar = nullptr;
-  QPushButton* m_cancelButton = nullptr;
-  QTimer* m_autosaveTimer = nullptr;
-  QTimer* m_countsTimer = nullptr;
-  QTimer* m_reviewTimer = nullptr;
-  int m_autosaveStrokes = 10;
-
-  DetectorController* m_detector = nullptr;
   TrainPanel* m_trainPanel = nullptr;
   ReviewPanel* m_reviewPanel = nullptr;
   TuningPanel* m_tuningPanel = nullptr;
-  QAction* m_colourOutcome = nullptr;
-  std::shared_ptr<core::Dataset> m_dataset;
-  std::shared_ptr<const core::ScoredCloud> m_scored;
-  std::vector<float> m_openScores;  ///< newest scores of the open cloud's points (model or live)
-  bool m_liveShowScores = false;
-  std::vector<uint32_t> m_highlight;
-  // Live mode: features of the open cloud once, then retrain + re-score after strokes.
-  std::shared_ptr<core::LiveTrainer> m_live;
-  uint64_t m_liveGeneration = 0;
-  bool m_liveBuilding = false;
-  bool m_liveRunning = false;
-  bool m_livePending = false;
-  QTimer* m_liveTimer = nullptr;
+  QMenu* m_recentMenu = nullptr;
+  std::map<ColourMode, QAction*> m_colourActions;
+  std::map<Tool, QAction*> m_toolActions;
+  QAction* m_undo = nullptr;
+  QAction* m_redo = nullptr;
+  QActionGroup* m_documentActions = nullptr;  ///< save, save as
+  QSpinBox* m_pointSize = nullptr;
+  QLabel* m_statusLabel = nullptr;
+  QLabel* m_hoverLabel = nullptr;
+  LoadProgress* m_loadProgress = nullptr;
+
+  // Autosave: every few seconds and every few strokes.
+  QTimer* m_autosaveTimer = nullptr;
+  int m_autosaveStrokes = 10;
 };
 
 }  // namespace peduncle::ui

@@ -14,6 +14,7 @@ class QLabel;
 class QListWidget;
 class QRadioButton;
 class QSlider;
+class QTimer;
 class QSpinBox;
 
 namespace peduncle::ui {
@@ -46,7 +47,10 @@ class ReviewPanel : public QWidget {
   /// The open cloud and the model's scores of its points (NaN where not scored).
   void setOpenCloud(std::shared_ptr<const core::LabeledCloud> cloud, std::vector<float> scores);
   void clearOpenCloud();
-  /// The open cloud's labels changed: outcomes and clusters follow.
+  /// The scores given with setOpenCloud (empty when none).
+  const std::vector<float>& openScores() const { return m_scores; }
+  /// The open cloud's labels changed: outcomes and clusters follow, after a short pause (a
+  /// burst of strokes recomputes them once).
   void labelsChanged();
 
   double threshold() const { return m_threshold; }
@@ -96,6 +100,7 @@ class ReviewPanel : public QWidget {
   double m_threshold = 0;
   double m_sliderLow = -2, m_sliderHigh = 2;
   bool m_settingSlider = false;
+  QTimer* m_labelsTimer = nullptr;
 
   QComboBox* m_set = nullptr;
   QComboBox* m_group = nullptr;

@@ -20,8 +20,11 @@ class QVBoxLayout;
 
 namespace peduncle::ui {
 
+class TuningController;
+
 /// Grid search over the open dataset (kernels x gamma x C, folds grouped by cloud), through
-/// core::runTune as `peduncle tune` does, on a worker thread. A heat map per kernel fills in
+/// core::runTune as `peduncle tune` does, on a worker thread (run by its TuningController; the
+/// panel is the controller's view and its settings form). A heat map per kernel fills in
 /// cell by cell as fits finish; clicking a finished cell asks for that setting
 /// (settingChosen). Cancel keeps the finished cells. Features are cached across runs in
 /// cacheDirectory(), so a second run over the same clouds skips the feature computation.
@@ -72,12 +75,12 @@ class TuningPanel : public QWidget {
 
   void start();   ///< same as pressing Run (nothing happens while a run is going)
   void cancel();  ///< keeps the finished cells
-  bool isRunning() const { return m_running != nullptr; }
+  bool isRunning() const;
   /// Finished fits so far, one core::TuneRow per cell and fold, in grid order.
-  const std::vector<core::TuneRow>& rows() const { return m_rows; }
+  const std::vector<core::TuneRow>& rows() const;
   /// The grid of the current (or last) run and its folds.
-  const std::vector<core::TuneCell>& cells() const { return m_cells; }
-  int runFolds() const { return m_runFolds; }
+  const std::vector<core::TuneCell>& cells() const;
+  int runFolds() const;
   /// Mean validation AUC per cell of cells() (NaN until all its folds are in).
   std::vector<double> cellMeans() const;
   /// The best finished cell; false when none has finished.
@@ -90,6 +93,7 @@ class TuningPanel : public QWidget {
   /// tune`), written atomically.
   bool exportPng(const QString& path, QString* error);
   TuneHeatMap* heatMap(core::Kernel kernel) const;  ///< nullptr if that kernel was not run
+  TuningController* controller() const { return m_controller; }
 
  signals:
   /// A finished cell was clicked: the main window trains that setting and applies it (gamma
@@ -104,8 +108,7 @@ class TuningPanel : public QWidget {
   void failed(const QString& message);
 
  private:
-  struct Running;
-  void addRow(const core::TuneRow& row);
+  void rowAdded(const core::TuneRow& row, int cell);
   void runEnded(bool cancelled, const QString& error);
   void refreshHeatMaps();
   void rebuildHeatMaps();
@@ -121,11 +124,8 @@ class TuningPanel : public QWidget {
   int m_threads = 0;
   QString m_cacheDir;
 
-  std::vector<core::TuneCell> m_cells;
-  int m_runFolds = 0;
-  std::vector<core::TuneRow> m_rows;
+  TuningController* m_controller = nullptr;
   std::vector<TuneHeatMap*> m_maps;
-  std::shared_ptr<Running> m_running;
 
   QLabel* m_datasetLabel = nullptr;
   QComboBox* m_split = nullptr;
