@@ -60,10 +60,12 @@ add_library(peduncle_ui
   "${PROJECT_SOURCE_DIR}/resources/resources.qrc"
 )
 target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+# VTK is an implementation detail: no public header names a VTK type (CloudView keeps its VTK
+# widget and objects in a private Impl), so users of peduncle_ui need no VTK headers.
 target_link_libraries(peduncle_ui
-  PUBLIC peduncle_core peduncle_plot Qt5::Widgets Qt5::Charts VTK::GUISupportQt
-         VTK::RenderingCore
-  PRIVATE peduncle_warnings Qt5::Concurrent VTK::RenderingOpenGL2 VTK::InteractionStyle
-          VTK::CommonCore VTK::CommonDataModel VTK::IOImage)
+  PUBLIC peduncle_core peduncle_plot Qt5::Widgets Qt5::Charts
+  PRIVATE peduncle_warnings Qt5::Concurrent VTK::GUISupportQt VTK::RenderingCore
+          VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::CommonCore VTK::CommonDataModel
+          VTK::IOImage)
 vtk_module_autoinit(TARGETS peduncle_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle
                                                  VTK::GUISupportQt)

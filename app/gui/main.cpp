@@ -1,6 +1,5 @@
 // peduncle-studio: the desktop application. Parses the command line and opens the window.
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QSurfaceFormat>
@@ -9,11 +8,12 @@
 #include <cstdio>
 
 #include "peduncle/core/io/Dataset.h"
+#include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/ContactSheet.h"
 #include "peduncle/ui/MainWindow.h"
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudio");
   QApplication::setApplicationName("Peduncle Studio");

@@ -48,5 +48,3 @@ target_link_libraries(peduncle_bench_labelling PRIVATE peduncle_core peduncle_be
 add_executable(peduncle_bench_view ViewBench.cpp)
 target_link_libraries(peduncle_bench_view PRIVATE peduncle_ui peduncle_bench_support
                                                   peduncle_warnings peduncle::pcl_io)
-vtk_module_autoinit(TARGETS peduncle_bench_view MODULES VTK::RenderingOpenGL2
-                                                        VTK::InteractionStyle)

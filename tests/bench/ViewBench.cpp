@@ -5,11 +5,9 @@
 //
 //   xvfb-run -a -s "-screen 0 1280x1024x24" ./build/tests/bench/peduncle_bench_view
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <pcl/io/ply_io.h>
 #include <pcl/point_types.h>
 
-#include <vtkCamera.h>
 #include <QApplication>
 #include <QSurfaceFormat>
 
@@ -95,7 +93,7 @@ void BM_StrokeApplyAndFrame1M(benchmark::State& state) {
 void BM_Frame1M(benchmark::State& state) {
   Scene& s = scene();
   for (auto _ : state) {
-    s.view->renderer()->GetActiveCamera()->Azimuth(0.5);
+    s.view->orbit(0.5);
     s.view->renderNow();
   }
 }
@@ -150,7 +148,7 @@ BENCHMARK(BM_PclLoadPly1M)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 }  // namespace
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   return bench::runWithRatios(argc, argv,
                               {{"BM_StrokeApplyAndColourUpdate1M", "BM_RebuildScene1M"},

@@ -10,7 +10,6 @@ function(peduncle_ui_test name target source timeout)
   target_compile_definitions(${target} PRIVATE
     PEDUNCLE_UI_BASELINES="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
     PEDUNCLE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
-  vtk_module_autoinit(TARGETS ${target} MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle)
   add_test(NAME ${name} COMMAND ${target})
   set(environment "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
   if(PEDUNCLE_SANITIZE)

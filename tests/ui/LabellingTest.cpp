@@ -2,7 +2,6 @@
 // events, undo/redo, locks, lasso, region grow, saving into the file or a sidecar, autosave and
 // recovery, and screenshots of each colour mode against committed baselines.
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <QCheckBox>
 #include <QDir>
 #include <QMessageBox>
@@ -592,7 +591,7 @@ class LabellingTest : public QObject {
 };
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudioLabellingTests");
   LabellingTest test;

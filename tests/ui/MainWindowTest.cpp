@@ -1,7 +1,6 @@
 // GUI tests of the main window under a real (virtual) display: open clouds, render, grab the
 // frame buffer and look at the pixels; bad files give a dialog and keep the open cloud.
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QSignalSpy>
@@ -218,7 +217,7 @@ class MainWindowTest : public QObject {
 };
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudioTests");
   MainWindowTest test;

@@ -2,7 +2,6 @@
 // the panel, the chart and the counts against core, the false-positive browser against core's
 // clustering, cancelling a training, and live mode.
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
@@ -346,7 +345,7 @@ class TrainReviewTest : public QObject {
 };
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudioTrainReviewTests");
   TrainReviewTest test;

@@ -3,7 +3,6 @@
 // highest, a mouse click on a cell asks for that setting, Cancel keeps the finished cells, and
 // the CSV and PNG exports hold what the panel shows.
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <QApplication>
 #include <QDir>
 #include <QElapsedTimer>
@@ -22,6 +21,7 @@
 #include "TestSupport.h"
 #include "peduncle/core/eval/Tune.h"
 #include "peduncle/core/synth/SynthDataset.h"
+#include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/TuneHeatMap.h"
 #include "peduncle/ui/TuningPanel.h"
 
@@ -403,7 +403,7 @@ class TuningPanelTest : public QObject {
 };
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudioTuningTests");
   TuningPanelTest test;

@@ -1,5 +1,6 @@
 #include "peduncle/ui/CloudView.h"
 
+#include <QVTKOpenGLNativeWidget.h>
 #include <vtkActor.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCamera.h>
@@ -17,9 +18,11 @@
 #include <vtkUniforms.h>
 #include <vtkUnsignedCharArray.h>
 
+#include <QCoreApplication>
 #include <QMouseEvent>
 #include <QPainter>
 #include <QTimer>
+#include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -125,32 +128,93 @@ class BrushOverlay : public QWidget {
   QVector<QPoint> m_lasso;
 };
 
-CloudView::CloudView(QWidget* parent) : QVTKOpenGLNativeWidget(parent) {
+/// The VTK widget filling the view: it renders, and hands every mouse event to the view's tools
+/// after VTK's interactor (camera navigation) saw it. Events do not propagate to the view: the
+/// view forwards the events it gets itself (synthesised ones) here.
+class CloudView::RenderWidget : public QVTKOpenGLNativeWidget {
+ public:
+  explicit RenderWidget(CloudView* view) : QVTKOpenGLNativeWidget(view), m_view(view) {
+    setAttribute(Qt::WA_NoMousePropagation);
+    setMouseTracking(true);
+  }
+
+ protected:
+  void mousePressEvent(QMouseEvent* event) override {
+    QVTKOpenGLNativeWidget::mousePressEvent(event);
+    m_view->toolPress(event);
+  }
+  void mouseMoveEvent(QMouseEvent* event) override {
+    QVTKOpenGLNativeWidget::mouseMoveEvent(event);
+    m_view->toolMove(event);
+  }
+  void mouseReleaseEvent(QMouseEvent* event) override {
+    QVTKOpenGLNativeWidget::mouseReleaseEvent(event);
+    m_view->toolRelease(event);
+  }
+  void mouseDoubleClickEvent(QMouseEvent* event) override {
+    QVTKOpenGLNativeWidget::mouseDoubleClickEvent(event);
+    m_view->toolDoubleClick(event);
+  }
+  void leaveEvent(QEvent* event) override {
+    QVTKOpenGLNativeWidget::leaveEvent(event);
+    m_view->toolLeave();
+  }
+  void resizeEvent(QResizeEvent* event) override {
+    QVTKOpenGLNativeWidget::resizeEvent(event);
+    m_view->viewResized();
+  }
+
+ private:
+  CloudView* m_view;
+};
+
+struct CloudView::Impl {
+  RenderWidget* widget = nullptr;
+  vtkSmartPointer<vtkRenderer> renderer;
+  vtkSmartPointer<vtkActor> actor;
+  vtkSmartPointer<vtkPolyData> polyData;
+  vtkSmartPointer<vtkUnsignedCharArray> colours;
+  vtkSmartPointer<vtkCellArray> allVerts;
+  unsigned long depthObserver = 0;
+  vtkMTimeType selectorCameraTime = 0;
+  vtkRenderWindow* renderWindow() const { return widget->renderWindow(); }
+};
+
+QSurfaceFormat CloudView::defaultSurfaceFormat() {
+  return QVTKOpenGLNativeWidget::defaultFormat();
+}
+
+CloudView::CloudView(QWidget* parent) : QWidget(parent), m_impl(std::make_unique<Impl>()) {
+  m_impl->widget = new RenderWidget(this);
+  auto* layout = new QVBoxLayout(this);
+  layout->setContentsMargins(0, 0, 0, 0);
+  layout->addWidget(m_impl->widget);
   auto window = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
-  setRenderWindow(window);
-  m_renderer = vtkSmartPointer<vtkRenderer>::New();
-  m_renderer->SetBackground(0.08, 0.09, 0.11);
-  window->AddRenderer(m_renderer);
+  m_impl->widget->setRenderWindow(window);
+  m_impl->renderer = vtkSmartPointer<vtkRenderer>::New();
+  m_impl->renderer->SetBackground(0.08, 0.09, 0.11);
+  window->AddRenderer(m_impl->renderer);
   auto style = vtkSmartPointer<QuietTrackballStyle>::New();
   window->GetInteractor()->SetInteractorStyle(style);
 
-  m_polyData = vtkSmartPointer<vtkPolyData>::New();
+  m_impl->polyData = vtkSmartPointer<vtkPolyData>::New();
   auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
-  mapper->SetInputData(m_polyData);
+  mapper->SetInputData(m_impl->polyData);
   mapper->SetColorModeToDirectScalars();
   mapper->SetScalarModeToUsePointData();
   mapper->ScalarVisibilityOn();
-  m_actor = vtkSmartPointer<vtkActor>::New();
-  m_actor->SetMapper(mapper);
-  m_actor->GetProperty()->SetPointSize(m_pointSize);
-  m_actor->GetProperty()->SetRepresentationToPoints();
-  m_actor->GetProperty()->LightingOff();
-  m_actor->VisibilityOff();
-  m_renderer->AddActor(m_actor);
+  m_impl->actor = vtkSmartPointer<vtkActor>::New();
+  m_impl->actor->SetMapper(mapper);
+  m_impl->actor->GetProperty()->SetPointSize(m_pointSize);
+  m_impl->actor->GetProperty()->SetRepresentationToPoints();
+  m_impl->actor->GetProperty()->LightingOff();
+  m_impl->actor->VisibilityOff();
+  m_impl->renderer->AddActor(m_impl->actor);
   setFocusPolicy(Qt::StrongFocus);
+  setFocusProxy(m_impl->widget);
   setMouseTracking(true);
-  m_overlay = new BrushOverlay(this);
-  m_overlay->resize(size());
+  m_overlay = new BrushOverlay(m_impl->widget);
+  m_overlay->resize(m_impl->widget->size());
 }
 
 CloudView::~CloudView() = default;
@@ -159,9 +223,9 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   cancelStroke();
   m_cloud = std::move(cloud);
   const vtkIdType n = m_cloud ? static_cast<vtkIdType>(m_cloud->size()) : 0;
-  m_colours = detail::setPointGeometry(m_polyData, m_cloud.get());
-  m_allVerts = m_polyData->GetVerts();
-  m_actor->SetVisibility(n > 0);
+  m_impl->colours = detail::setPointGeometry(m_impl->polyData, m_cloud.get());
+  m_impl->allVerts = m_impl->polyData->GetVerts();
+  m_impl->actor->SetVisibility(n > 0);
   m_hovered = -1;
   m_highlight.clear();
   m_selectorDirty = true;
@@ -205,9 +269,9 @@ void CloudView::rebuildVisibility() {
   m_selectorDirty = true;
   if (!m_cloud || m_hidden.empty()) {
     m_shown.clear();
-    if (m_allVerts && m_polyData->GetVerts() != m_allVerts) {
-      m_polyData->SetVerts(m_allVerts);
-      m_polyData->Modified();
+    if (m_impl->allVerts && m_impl->polyData->GetVerts() != m_impl->allVerts) {
+      m_impl->polyData->SetVerts(m_impl->allVerts);
+      m_impl->polyData->Modified();
     }
     return;
   }
@@ -234,8 +298,8 @@ void CloudView::rebuildVisibility() {
   off[k] = k;
   auto verts = vtkSmartPointer<vtkCellArray>::New();
   verts->SetData(offsets, connectivity);
-  m_polyData->SetVerts(verts);
-  m_polyData->Modified();
+  m_impl->polyData->SetVerts(verts);
+  m_impl->polyData->Modified();
 }
 
 bool CloudView::hasScores() const {
@@ -281,7 +345,7 @@ core::Rgb CloudView::outcomeColour(uint8_t code) {
 void CloudView::flyTo(const Eigen::AlignedBox3f& box) {
   if (box.isEmpty())
     return;
-  vtkCamera* camera = m_renderer->GetActiveCamera();
+  vtkCamera* camera = m_impl->renderer->GetActiveCamera();
   const Eigen::Vector3d centre = box.center().cast<double>();
   const double radius = std::max(0.01, 0.5 * double(box.diagonal().norm()));
   const double angle = camera->GetViewAngle() * 3.14159265358979 / 180.0;
@@ -289,7 +353,7 @@ void CloudView::flyTo(const Eigen::AlignedBox3f& box) {
   const Eigen::Vector3d from = centre - distance * cameraDirection();
   camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
   camera->SetPosition(from.x(), from.y(), from.z());
-  m_renderer->ResetCameraClippingRange();
+  m_impl->renderer->ResetCameraClippingRange();
   scheduleRender();
 }
 
@@ -353,38 +417,38 @@ core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
 }
 
 void CloudView::writeColour(std::size_t i, const core::Rgb& c) {
-  unsigned char* out = m_colours->GetPointer(0) + 3 * i;
+  unsigned char* out = m_impl->colours->GetPointer(0) + 3 * i;
   out[0] = c[0];
   out[1] = c[1];
   out[2] = c[2];
 }
 
 void CloudView::refreshColours() {
-  if (!m_cloud || !m_colours) {
+  if (!m_cloud || !m_impl->colours) {
     scheduleRender();
     return;
   }
   const std::size_t n = m_cloud->size();
   if (m_mode == ColourMode::Rgb) {
-    std::memcpy(m_colours->GetPointer(0), m_cloud->colours().data(), 3 * n);
+    std::memcpy(m_impl->colours->GetPointer(0), m_cloud->colours().data(), 3 * n);
   } else {
     const auto& labels = m_cloud->labels();
     for (std::size_t i = 0; i < n; ++i)
       writeColour(i, colourFor(i, labels[i]));
   }
-  m_colours->Modified();  // in place: the mapper re-uploads colours only
+  m_impl->colours->Modified();  // in place: the mapper re-uploads colours only
   scheduleRender();
 }
 
 void CloudView::refreshColours(const std::vector<uint32_t>& indices) {
-  if (!m_cloud || !m_colours)
+  if (!m_cloud || !m_impl->colours)
     return;
   const auto& labels = m_cloud->labels();
   const std::size_t n = m_cloud->size();
   for (uint32_t i : indices)
     if (i < n)
       writeColour(i, colourFor(i, labels[i]));
-  m_colours->Modified();
+  m_impl->colours->Modified();
   // A label change can move points into or out of a hidden class.
   if (!m_hidden.empty())
     rebuildVisibility();
@@ -399,25 +463,25 @@ void CloudView::setHighlight(std::vector<uint32_t> indices, const core::Rgb& col
 }
 
 void CloudView::showPreview(const std::vector<uint32_t>& indices, const core::Rgb& colour) {
-  if (!m_cloud || !m_colours)
+  if (!m_cloud || !m_impl->colours)
     return;
   const std::size_t n = m_cloud->size();
   for (uint32_t i : indices)
     if (i < n)
       writeColour(i, colour);
-  m_colours->Modified();
+  m_impl->colours->Modified();
   scheduleRender();
 }
 
 void CloudView::setPointSize(float size) {
   m_pointSize = std::clamp(size, 1.0f, 20.0f);
-  m_actor->GetProperty()->SetPointSize(m_pointSize);
+  m_impl->actor->GetProperty()->SetPointSize(m_pointSize);
   m_selectorDirty = true;
   scheduleRender();
 }
 
 void CloudView::resetToSensorView() {
-  vtkCamera* camera = m_renderer->GetActiveCamera();
+  vtkCamera* camera = m_impl->renderer->GetActiveCamera();
   core::SensorPose pose = m_cloud ? m_cloud->sensorPose() : core::SensorPose{};
   const Eigen::Matrix3f r = pose.orientation.toRotationMatrix();
   Eigen::Vector3f direction = r * Eigen::Vector3f::UnitZ();
@@ -439,7 +503,7 @@ void CloudView::resetToSensorView() {
   camera->SetFocalPoint(focal.x(), focal.y(), focal.z());
   camera->SetViewUp(up.x(), up.y(), up.z());
   camera->SetViewAngle(45.0);  // about a RealSense/Kinect vertical field of view
-  m_renderer->ResetCameraClippingRange();
+  m_impl->renderer->ResetCameraClippingRange();
   scheduleRender();
 }
 
@@ -463,25 +527,25 @@ void CloudView::setStandardView(StandardView view) {
   }
   const Eigen::Vector3f centre = m_cloud->bounds().center();
   const Eigen::Vector3f from = centre - direction;
-  vtkCamera* camera = m_renderer->GetActiveCamera();
+  vtkCamera* camera = m_impl->renderer->GetActiveCamera();
   camera->SetFocalPoint(centre.x(), centre.y(), centre.z());
   camera->SetPosition(from.x(), from.y(), from.z());
   camera->SetViewUp(up.x(), up.y(), up.z());
-  m_renderer->ResetCamera();  // keeps the direction, fits the cloud
+  m_impl->renderer->ResetCamera();  // keeps the direction, fits the cloud
   scheduleRender();
 }
 
 void CloudView::focusOnPoint(uint32_t index) {
   if (!m_cloud || index >= m_cloud->size())
     return;
-  vtkCamera* camera = m_renderer->GetActiveCamera();
+  vtkCamera* camera = m_impl->renderer->GetActiveCamera();
   const Eigen::Vector3d p = m_cloud->positions()[index].cast<double>();
   const Eigen::Vector3d eye = cameraPosition(), dir = cameraDirection();
   const double depth = std::max(1e-3, (p - eye).dot(dir));
   const Eigen::Vector3d from = p - depth * dir;
   camera->SetFocalPoint(p.x(), p.y(), p.z());
   camera->SetPosition(from.x(), from.y(), from.z());
-  m_renderer->ResetCameraClippingRange();
+  m_impl->renderer->ResetCameraClippingRange();
   scheduleRender();
 }
 
@@ -517,16 +581,16 @@ void CloudView::setEyeDomeLighting(bool on) {
   if (on == m_edl)
     return;
   m_edl = on;
-  vtkShaderProperty* shader = m_actor->GetShaderProperty();
+  vtkShaderProperty* shader = m_impl->actor->GetShaderProperty();
   if (on) {
     auto callback = vtkSmartPointer<vtkCallbackCommand>::New();
     callback->SetCallback(updateDepthUniforms);
-    callback->SetClientData(m_actor.Get());
-    m_depthObserver = m_renderer->AddObserver(vtkCommand::StartEvent, callback);
-    updateDepthUniforms(m_renderer, 0, m_actor.Get(), nullptr);
+    callback->SetClientData(m_impl->actor.Get());
+    m_impl->depthObserver = m_impl->renderer->AddObserver(vtkCommand::StartEvent, callback);
+    updateDepthUniforms(m_impl->renderer, 0, m_impl->actor.Get(), nullptr);
     shader->AddFragmentShaderReplacement("//VTK::Light::Impl", true, kDepthShading, false);
   } else {
-    m_renderer->RemoveObserver(m_depthObserver);
+    m_impl->renderer->RemoveObserver(m_impl->depthObserver);
     shader->ClearAllFragmentShaderReplacements();
   }
   scheduleRender();
@@ -537,8 +601,8 @@ void CloudView::setTool(Tool tool) {
     return;
   cancelStroke();
   m_tool = tool;
-  auto* style =
-      QuietTrackballStyle::SafeDownCast(renderWindow()->GetInteractor()->GetInteractorStyle());
+  auto* style = QuietTrackballStyle::SafeDownCast(
+      m_impl->renderWindow()->GetInteractor()->GetInteractorStyle());
   if (style)
     style->toolActive = tool != Tool::Navigate;
   m_overlay->setCircle(m_lastPos, m_brushRadius, tool == Tool::Brush && underMouse());
@@ -562,7 +626,7 @@ bool CloudView::toolUsesLeftButton() const {
 Eigen::Matrix4f CloudView::viewProjection() const {
   const double aspect = height() > 0 ? double(width()) / double(height()) : 1.0;
   vtkMatrix4x4* m =
-      m_renderer->GetActiveCamera()->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
+      m_impl->renderer->GetActiveCamera()->GetCompositeProjectionTransformMatrix(aspect, -1, 1);
   Eigen::Matrix4f out;
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c)
@@ -571,8 +635,9 @@ Eigen::Matrix4f CloudView::viewProjection() const {
 }
 
 const core::ScreenSelector& CloudView::selector() {
-  vtkCamera* camera = m_renderer->GetActiveCamera();
-  if (m_selectorDirty || camera->GetMTime() != m_selectorCameraTime || size() != m_selectorSize) {
+  vtkCamera* camera = m_impl->renderer->GetActiveCamera();
+  if (m_selectorDirty || camera->GetMTime() != m_impl->selectorCameraTime ||
+      size() != m_selectorSize) {
     static const std::vector<Eigen::Vector3f> kNone;
     const auto& positions = m_cloud ? m_cloud->positions() : kNone;
     // Points are drawn as squares of pointSize device pixels; splat the z-buffer alike.
@@ -583,7 +648,7 @@ const core::ScreenSelector& CloudView::selector() {
     const float tolerance = static_cast<float>(std::max(0.001, 0.006 * distance));
     m_selector.setView(positions, viewProjection(), width(), height(), splat, tolerance,
                        m_shown.empty() ? nullptr : &m_shown);
-    m_selectorCameraTime = camera->GetMTime();
+    m_impl->selectorCameraTime = camera->GetMTime();
     m_selectorSize = size();
     m_selectorDirty = false;
   }
@@ -625,7 +690,7 @@ void CloudView::takeIntoStroke(const std::vector<uint32_t>& indices) {
     }
   }
   if (any) {
-    m_colours->Modified();
+    m_impl->colours->Modified();
     scheduleRender();
   }
 }
@@ -657,8 +722,29 @@ bool CloudView::cancelStroke() {
   return true;
 }
 
+// Events sent to the view itself (not to the widget inside it) go the same way as real ones.
 void CloudView::mousePressEvent(QMouseEvent* event) {
-  QVTKOpenGLNativeWidget::mousePressEvent(event);
+  QCoreApplication::sendEvent(m_impl->widget, event);
+}
+
+void CloudView::mouseMoveEvent(QMouseEvent* event) {
+  QCoreApplication::sendEvent(m_impl->widget, event);
+}
+
+void CloudView::mouseReleaseEvent(QMouseEvent* event) {
+  QCoreApplication::sendEvent(m_impl->widget, event);
+}
+
+void CloudView::mouseDoubleClickEvent(QMouseEvent* event) {
+  QCoreApplication::sendEvent(m_impl->widget, event);
+}
+
+void CloudView::leaveEvent(QEvent* event) {
+  QWidget::leaveEvent(event);
+  toolLeave();
+}
+
+void CloudView::toolPress(QMouseEvent* event) {
   if (event->button() != Qt::LeftButton || !toolUsesLeftButton())
     return;
   m_lastPos = event->pos();
@@ -679,8 +765,7 @@ void CloudView::mousePressEvent(QMouseEvent* event) {
   }
 }
 
-void CloudView::mouseMoveEvent(QMouseEvent* event) {
-  QVTKOpenGLNativeWidget::mouseMoveEvent(event);
+void CloudView::toolMove(QMouseEvent* event) {
   const QPoint pos = event->pos();
   if (m_stroking && m_tool == Tool::Brush) {
     brushAlong(m_lastPos, pos);
@@ -701,8 +786,7 @@ void CloudView::mouseMoveEvent(QMouseEvent* event) {
     m_overlay->setCircle(pos, m_brushRadius, true);
 }
 
-void CloudView::mouseReleaseEvent(QMouseEvent* event) {
-  QVTKOpenGLNativeWidget::mouseReleaseEvent(event);
+void CloudView::toolRelease(QMouseEvent* event) {
   if (event->button() != Qt::LeftButton || !m_stroking)
     return;
   if (m_tool == Tool::Lasso) {
@@ -723,8 +807,7 @@ void CloudView::mouseReleaseEvent(QMouseEvent* event) {
     emit strokeFinished(stroke);
 }
 
-void CloudView::mouseDoubleClickEvent(QMouseEvent* event) {
-  QVTKOpenGLNativeWidget::mouseDoubleClickEvent(event);
+void CloudView::toolDoubleClick(QMouseEvent* event) {
   if (event->button() != Qt::LeftButton || m_tool != Tool::Navigate)
     return;
   const int64_t i = pointAt(event->pos());
@@ -732,8 +815,7 @@ void CloudView::mouseDoubleClickEvent(QMouseEvent* event) {
     focusOnPoint(static_cast<uint32_t>(i));
 }
 
-void CloudView::leaveEvent(QEvent* event) {
-  QVTKOpenGLNativeWidget::leaveEvent(event);
+void CloudView::toolLeave() {
   m_overlay->setCircle(m_lastPos, m_brushRadius, false);
   if (m_hovered != -1) {
     m_hovered = -1;
@@ -741,27 +823,26 @@ void CloudView::leaveEvent(QEvent* event) {
   }
 }
 
-void CloudView::resizeEvent(QResizeEvent* event) {
-  QVTKOpenGLNativeWidget::resizeEvent(event);
-  m_overlay->resize(size());
+void CloudView::viewResized() {
+  m_overlay->resize(m_impl->widget->size());
   m_selectorDirty = true;
 }
 
 Eigen::Vector3d CloudView::cameraPosition() const {
   double p[3];
-  m_renderer->GetActiveCamera()->GetPosition(p);
+  m_impl->renderer->GetActiveCamera()->GetPosition(p);
   return {p[0], p[1], p[2]};
 }
 
 Eigen::Vector3d CloudView::cameraDirection() const {
   double d[3];
-  m_renderer->GetActiveCamera()->GetDirectionOfProjection(d);
+  m_impl->renderer->GetActiveCamera()->GetDirectionOfProjection(d);
   return {d[0], d[1], d[2]};
 }
 
 Eigen::Vector3d CloudView::cameraViewUp() const {
   double u[3];
-  m_renderer->GetActiveCamera()->GetViewUp(u);
+  m_impl->renderer->GetActiveCamera()->GetViewUp(u);
   return {u[0], u[1], u[2]};
 }
 
@@ -786,9 +867,17 @@ void CloudView::scheduleRender() {
 
 void CloudView::renderNow() {
   m_renderPending = false;
-  m_renderer->ResetCameraClippingRange();
-  if (renderWindow())
-    renderWindow()->Render();
+  m_impl->renderer->ResetCameraClippingRange();
+  if (m_impl->renderWindow())
+    m_impl->renderWindow()->Render();
+}
+
+void CloudView::orbit(double degrees) {
+  m_impl->renderer->GetActiveCamera()->Azimuth(degrees);
+}
+
+QImage CloudView::grabFramebuffer() {
+  return m_impl->widget->grabFramebuffer();
 }
 
 }  // namespace peduncle::ui

@@ -1,16 +1,11 @@
 #pragma once
 
-#include <QVTKOpenGLNativeWidget.h>
-#include <vtkActor.h>
-#include <vtkCellArray.h>
-#include <vtkPolyData.h>
-#include <vtkRenderer.h>
-#include <vtkSmartPointer.h>
-#include <vtkUnsignedCharArray.h>
-
 #include <Eigen/Core>
+#include <QImage>
 #include <QPoint>
+#include <QSurfaceFormat>
 #include <QVector>
+#include <QWidget>
 #include <cstdint>
 #include <memory>
 #include <set>
@@ -49,11 +44,18 @@ class BrushOverlay;
 ///
 /// The view never changes labels itself: a finished stroke is reported with strokeFinished()
 /// and the owner applies it (with undo) and calls refreshColours().
-class CloudView : public QVTKOpenGLNativeWidget {
+///
+/// Rendering is VTK's (an OpenGL widget inside the view); no VTK type appears here, so users of
+/// the view need no VTK headers.
+class CloudView : public QWidget {
   Q_OBJECT
  public:
   explicit CloudView(QWidget* parent = nullptr);
   ~CloudView() override;
+
+  /// The OpenGL surface format the view renders with; set it as the application's default
+  /// (QSurfaceFormat::setDefaultFormat) before the QApplication is created.
+  static QSurfaceFormat defaultSurfaceFormat();
 
   /// Shows `cloud` (shared with the caller, who keeps it alive and may change its labels).
   void setCloud(std::shared_ptr<const core::LabeledCloud> cloud);
@@ -135,9 +137,13 @@ class CloudView : public QVTKOpenGLNativeWidget {
   /// Widget position of a cloud point (for tests and the review panel), (-1, -1) if off screen.
   QPoint projectPoint(const Eigen::Vector3f& p) const;
 
-  vtkRenderer* renderer() const { return m_renderer; }
+  /// Rotates the camera about the focal point, around the view-up axis; shown by the next
+  /// renderNow() or change (benchmarks).
+  void orbit(double degrees);
   /// Renders now (tests and benchmarks); normally renders are coalesced on the event loop.
   void renderNow();
+  /// The last rendered frame.
+  QImage grabFramebuffer();
 
  signals:
   void colourModeChanged(peduncle::ui::ColourMode mode);
@@ -156,9 +162,17 @@ class CloudView : public QVTKOpenGLNativeWidget {
   void mouseReleaseEvent(QMouseEvent* event) override;
   void mouseDoubleClickEvent(QMouseEvent* event) override;
   void leaveEvent(QEvent* event) override;
-  void resizeEvent(QResizeEvent* event) override;
 
  private:
+  class RenderWidget;
+  struct Impl;
+  // The tools' side of the mouse events, after VTK's interactor saw them.
+  void toolPress(QMouseEvent* event);
+  void toolMove(QMouseEvent* event);
+  void toolRelease(QMouseEvent* event);
+  void toolDoubleClick(QMouseEvent* event);
+  void toolLeave();
+  void viewResized();
   core::Rgb colourFor(std::size_t i, uint32_t label) const;
   void writeColour(std::size_t i, const core::Rgb& c);
   void updateScoreRange();
@@ -170,12 +184,8 @@ class CloudView : public QVTKOpenGLNativeWidget {
   bool toolUsesLeftButton() const;
   Eigen::Matrix4f viewProjection() const;
 
+  std::unique_ptr<Impl> m_impl;  ///< the VTK side: widget, renderer, actor, geometry
   std::shared_ptr<const core::LabeledCloud> m_cloud;
-  vtkSmartPointer<vtkRenderer> m_renderer;
-  vtkSmartPointer<vtkActor> m_actor;
-  vtkSmartPointer<vtkPolyData> m_polyData;
-  vtkSmartPointer<vtkUnsignedCharArray> m_colours;
-  vtkSmartPointer<vtkCellArray> m_allVerts;
   ColourMode m_mode = ColourMode::Rgb;
   float m_opacity = 0.6f;
   float m_pointSize = 2.0f;
@@ -187,7 +197,6 @@ class CloudView : public QVTKOpenGLNativeWidget {
   std::set<uint32_t> m_hidden;
   std::vector<uint8_t> m_shown;  ///< per point when a class is hidden, else empty
   bool m_edl = false;
-  unsigned long m_depthObserver = 0;
   bool m_renderPending = false;
 
   Tool m_tool = Tool::Navigate;
@@ -203,7 +212,6 @@ class CloudView : public QVTKOpenGLNativeWidget {
   int64_t m_hovered = -1;
 
   core::ScreenSelector m_selector;
-  vtkMTimeType m_selectorCameraTime = 0;
   QSize m_selectorSize;
   bool m_selectorDirty = true;
   BrushOverlay* m_overlay = nullptr;
