@@ -1,4 +1,4 @@
-find_package(Qt5 5.15 REQUIRED COMPONENTS Test Charts)
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test Charts Concurrent)
 set(CMAKE_AUTOMOC ON)
 
 # One QtTest executable per source, run by CTest under a display (the README's test command
@@ -27,7 +27,8 @@ peduncle_ui_test(ui.Tuning peduncle_ui_tuning_tests TuningPanelTest.cpp 600)
 
 # The job runner is internal to peduncle_ui (ui/src); its test reaches the private header.
 add_executable(peduncle_ui_job_runner_tests JobRunnerTest.cpp)
-target_link_libraries(peduncle_ui_job_runner_tests PRIVATE peduncle_ui peduncle_warnings Qt5::Test)
+target_link_libraries(peduncle_ui_job_runner_tests PRIVATE peduncle_ui peduncle_warnings Qt5::Test
+                                                          Qt5::Concurrent)
 target_include_directories(peduncle_ui_job_runner_tests PRIVATE "${PROJECT_SOURCE_DIR}/ui/src")
 add_test(NAME ui.JobRunner COMMAND peduncle_ui_job_runner_tests)
 set_tests_properties(ui.JobRunner PROPERTIES LABELS ui TIMEOUT 120)
