@@ -19,6 +19,9 @@ add_library(peduncle_ui
   include/peduncle/ui/LabelPanel.h
   include/peduncle/ui/PrChartView.h
   include/peduncle/ui/DetectorController.h
+  include/peduncle/ui/RegionGrowController.h
+  include/peduncle/ui/LiveController.h
+  include/peduncle/ui/TuningController.h
   include/peduncle/ui/TrainPanel.h
   include/peduncle/ui/ReviewPanel.h
   include/peduncle/ui/TuneHeatMap.h
@@ -28,9 +31,16 @@ add_library(peduncle_ui
   src/LabelDocument.cpp
   src/LabelPanel.cpp
   src/PrChartView.cpp
-  src/Background.h
+  src/JobRunner.h
+  src/JobRunner.cpp
+  src/Scrollable.h
+  src/LoadProgress.h
+  src/LoadProgress.cpp
   src/Swatch.h
   src/DetectorController.cpp
+  src/RegionGrowController.cpp
+  src/LiveController.cpp
+  src/TuningController.cpp
   src/TrainPanel.cpp
   src/ReviewPanel.cpp
   src/MainWindowDetector.cpp
@@ -43,10 +53,12 @@ add_library(peduncle_ui
   "${PROJECT_SOURCE_DIR}/resources/resources.qrc"
 )
 target_include_directories(peduncle_ui PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+# VTK is an implementation detail: no public header names a VTK type (CloudView keeps its VTK
+# widget and objects in a private Impl), so users of peduncle_ui need no VTK headers.
 target_link_libraries(peduncle_ui
-  PUBLIC peduncle_core peduncle_plot Qt5::Widgets Qt5::Charts VTK::GUISupportQt
-         VTK::RenderingCore
-  PRIVATE peduncle_warnings Qt5::Concurrent VTK::RenderingOpenGL2 VTK::InteractionStyle
-          VTK::CommonCore VTK::CommonDataModel VTK::IOImage)
+  PUBLIC peduncle_core peduncle_plot Qt5::Widgets Qt5::Charts
+  PRIVATE peduncle_warnings Qt5::Concurrent VTK::GUISupportQt VTK::RenderingCore
+          VTK::RenderingOpenGL2 VTK::InteractionStyle VTK::CommonCore VTK::CommonDataModel
+          VTK::IOImage)
 vtk_module_autoinit(TARGETS peduncle_ui MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle
                                                  VTK::GUISupportQt)

@@ -1,4 +1,4 @@
-find_package(Qt5 5.15 REQUIRED COMPONENTS Test Charts)
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test Charts Concurrent)
 set(CMAKE_AUTOMOC ON)
 
 # One QtTest executable per source, run by CTest under a display (the README's test command
@@ -10,7 +10,6 @@ function(peduncle_ui_test name target source timeout)
   target_compile_definitions(${target} PRIVATE
     PEDUNCLE_UI_BASELINES="${CMAKE_CURRENT_SOURCE_DIR}/baselines"
     PEDUNCLE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
-  vtk_module_autoinit(TARGETS ${target} MODULES VTK::RenderingOpenGL2 VTK::InteractionStyle)
   add_test(NAME ${name} COMMAND ${target})
   set(environment "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
   if(PEDUNCLE_SANITIZE)
@@ -25,3 +24,11 @@ peduncle_ui_test(ui.Labelling peduncle_ui_labelling_tests LabellingTest.cpp 600)
 peduncle_ui_test(ui.PrChart peduncle_ui_chart_tests PrChartViewTest.cpp 300)
 peduncle_ui_test(ui.TrainReview peduncle_ui_train_review_tests TrainReviewTest.cpp 900)
 peduncle_ui_test(ui.Tuning peduncle_ui_tuning_tests TuningPanelTest.cpp 600)
+
+# The job runner is internal to peduncle_ui (ui/src); its test reaches the private header.
+add_executable(peduncle_ui_job_runner_tests JobRunnerTest.cpp)
+target_link_libraries(peduncle_ui_job_runner_tests PRIVATE peduncle_ui peduncle_warnings Qt5::Test
+                                                          Qt5::Concurrent)
+target_include_directories(peduncle_ui_job_runner_tests PRIVATE "${PROJECT_SOURCE_DIR}/ui/src")
+add_test(NAME ui.JobRunner COMMAND peduncle_ui_job_runner_tests)
+set_tests_properties(ui.JobRunner PROPERTIES LABELS ui TIMEOUT 120)

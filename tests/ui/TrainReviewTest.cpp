@@ -2,7 +2,6 @@
 // the panel, the chart and the counts against core, the false-positive browser against core's
 // clustering, cancelling a training, and live mode.
 
-#include <QVTKOpenGLNativeWidget.h>
 #include <QCheckBox>
 #include <QComboBox>
 #include <QDir>
@@ -50,6 +49,7 @@ struct Session {
   QSignalSpy loaded{&window, &ui::MainWindow::cloudLoaded};
   QSignalSpy trained{window.detector(), &ui::DetectorController::trained};
   QSignalSpy failed{window.detector(), &ui::DetectorController::trainingFailed};
+  QSignalSpy cancelled{window.detector(), &ui::DetectorController::trainingCancelled};
   QSignalSpy evaluated{&window, &ui::MainWindow::evaluationShown};
   QSignalSpy scored{&window, &ui::MainWindow::cloudScored};
 
@@ -260,8 +260,10 @@ class TrainReviewTest : public QObject {
     QVERIFY(s.window.detector()->isTraining());
     QTest::qWait(200);
     const int failures = s.failed.count();
+    const int cancels = s.cancelled.count();
     s.click("trainCancel");
-    QVERIFY(s.failed.count() > failures);
+    QVERIFY(s.cancelled.count() > cancels);
+    QCOMPARE(s.failed.count(), failures);  // a cancel is not a failure
     QVERIFY(!s.window.detector()->isTraining());
     QVERIFY(s.window.trainPanel()->resultText().contains("cancelled"));
     // Responsive: events are processed while the cancelled worker winds down.
@@ -343,7 +345,7 @@ class TrainReviewTest : public QObject {
 };
 
 int main(int argc, char** argv) {
-  QSurfaceFormat::setDefaultFormat(QVTKOpenGLNativeWidget::defaultFormat());
+  QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudioTrainReviewTests");
   TrainReviewTest test;
