@@ -9,6 +9,7 @@ add_library(peduncle_core
   # base
   src/base/AtomicFile.cpp
   src/base/Error.cpp
+  src/base/Progress.cpp
   src/base/FileBytes.h
   # cloud
   src/cloud/LabelHistory.cpp
@@ -18,20 +19,29 @@ add_library(peduncle_core
   # detector
   src/detector/BatchPredictor.cpp
   src/detector/Detector.cpp
+  src/detector/LibsvmSupport.cpp
+  src/detector/LibsvmSupport.h
   src/detector/LiveTrainer.cpp
   src/detector/Model.cpp
   src/detector/NamedConfig.cpp
-  src/detector/Pipeline.cpp
+  src/detector/PreparedCloud.cpp
   src/detector/RbfKernel.h
   src/detector/RbfKernelAvx2.cpp
   src/detector/RbfKernelGeneric.cpp
+  src/detector/Sampling.cpp
+  src/detector/Training.cpp
   # eval
   src/eval/DatasetStats.cpp
   src/eval/Evaluate.cpp
   src/eval/Review.cpp
   src/eval/Tune.cpp
   # features
+  src/features/ColourFeatures.cpp
+  src/features/ContextFeatures.cpp
+  src/features/FeatureBlocks.h
+  src/features/FeatureCache.cpp
   src/features/Features.cpp
+  src/features/GeometryFeatures.cpp
   src/features/Preprocess.cpp
   # io
   src/io/CloudIO.cpp

@@ -29,17 +29,18 @@ core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
   std::vector<CloudRef> out;
   if (dataset.empty()) {
     if (!split.empty() || !subset.empty())
-      return core::Error{"", "--split and --subset need --dataset"};
+      return core::Error{"", "--split and --subset need --dataset", core::ErrorKind::Invalid};
     if (clouds.empty())
-      return core::Error{"", "give clouds, or --dataset MANIFEST --split NAME"};
+      return core::Error{"", "give clouds, or --dataset MANIFEST --split NAME",
+                         core::ErrorKind::Invalid};
     for (const auto& c : clouds)
       out.push_back({c, std::filesystem::path(c).filename().string(), 0, ""});
     return out;
   }
   if (!clouds.empty())
-    return core::Error{"", "give clouds or --dataset, not both"};
+    return core::Error{"", "give clouds or --dataset, not both", core::ErrorKind::Invalid};
   if (split.empty())
-    return core::Error{"", "--dataset needs --split NAME"};
+    return core::Error{"", "--dataset needs --split NAME", core::ErrorKind::Invalid};
   auto d = core::loadManifest(dataset);
   if (!d.ok())
     return d.error();  // carries the file: bad input
@@ -49,8 +50,10 @@ core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
   for (const auto* c : chosen.value())
     out.push_back({c->resolvedPath, c->id, c->trip, c->colour});
   if (out.empty())
-    return core::Error{dataset, "split '" + split + "' has no " +
-                                    (subset.empty() ? m_defaultSubset : subset) + " clouds"};
+    return core::Error{
+        dataset,
+        "split '" + split + "' has no " + (subset.empty() ? m_defaultSubset : subset) + " clouds",
+        core::ErrorKind::Invalid};
   return out;
 }
 

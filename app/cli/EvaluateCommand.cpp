@@ -9,7 +9,7 @@
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/detector/Detector.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/ui/PlotRenderer.h"
 
 namespace peduncle::cli {

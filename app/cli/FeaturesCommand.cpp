@@ -5,7 +5,7 @@
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/base/AtomicFile.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/PreparedCloud.h"
 
 namespace peduncle::cli {
 

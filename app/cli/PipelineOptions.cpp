@@ -15,7 +15,7 @@ std::string PreprocessFlags::apply(core::PreprocessConfig& config) const {
   }
   if (sor) {
     if (auto st = core::parseSorOption(*sor, config); !st.ok())
-      return st.error().reason;
+      return "--sor: " + st.error().reason;
   }
   return {};
 }
@@ -30,7 +30,7 @@ std::string FeatureFlags::apply(core::FeatureConfig& config) const {
   if (features) {
     auto parsed = core::FeatureConfig::fromList(*features);
     if (!parsed.ok())
-      return parsed.error().reason;
+      return "--features: " + parsed.error().reason;
     const double keepRn = config.normalRadius, keepRi = config.featureRadius;
     config = parsed.value();
     config.normalRadius = keepRn;

@@ -5,7 +5,8 @@
 #include "CliProgress.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/BatchPredictor.h"
+#include "peduncle/core/detector/PreparedCloud.h"
 
 namespace peduncle::cli {
 

@@ -15,10 +15,12 @@
 #include "CliProgress.h"
 #include "Commands.h"
 #include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/core/detector/Detector.h"
 #include "peduncle/core/detector/NamedConfig.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/core/eval/Tune.h"
+#include "peduncle/core/features/FeatureCache.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/PlotRenderer.h"
 

@@ -8,7 +8,7 @@
 #include "PipelineOptions.h"
 #include "peduncle/core/detector/Detector.h"
 #include "peduncle/core/detector/NamedConfig.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/PreparedCloud.h"
 
 namespace peduncle::cli {
 
@@ -37,9 +37,10 @@ int runTrain(const TrainCliOptions& o) {
     std::cerr << "peduncle train: " << named.error().reason << "\n";
     return kExitUsage;
   }
-  core::PreprocessConfig pre = named.value().preprocess;
-  core::FeatureConfig feat = named.value().features;
-  core::TrainOptions train = named.value().train;
+  core::DetectorConfig config = named.value();
+  core::PreprocessConfig& pre = config.preprocess;
+  core::FeatureConfig& feat = config.features;
+  core::TrainOptions& train = config.train;
   for (const std::string& why : {o.pre.apply(pre), o.feat.apply(feat)})
     if (!why.empty()) {
       std::cerr << "peduncle train: " << why << "\n";
@@ -89,7 +90,7 @@ int runTrain(const TrainCliOptions& o) {
   for (const auto& p : prepared)
     inputs.push_back(&p);
   core::SubProgress fit(&bar.progress(), 0.5, 0.98);
-  auto model = core::trainDetector(inputs, feat, pre, train, fit.get());
+  auto model = core::trainDetector(inputs, config, fit.get());
   if (!model.ok()) {
     std::string names;
     for (const auto& c : clouds)

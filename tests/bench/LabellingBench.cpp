@@ -10,7 +10,7 @@
 
 #include "RatioReporter.h"
 #include "TestSupport.h"
-#include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/GeometryFeatures.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/io/LabelSidecar.h"
 #include "peduncle/core/label/RegionGrow.h"

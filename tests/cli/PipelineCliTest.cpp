@@ -7,7 +7,9 @@
 #include "CliRunner.h"
 #include "TestSupport.h"
 #include "ToyPepper.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/BatchPredictor.h"
+#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;

@@ -10,7 +10,10 @@ add_executable(peduncle_core_tests
   detector/BatchPredictorTest.cpp
   detector/DetectorTest.cpp
   eval/EvaluateTest.cpp
+  features/ColourFeaturesTest.cpp
+  features/ContextFeaturesTest.cpp
   features/FeaturesTest.cpp
+  features/GeometryFeaturesTest.cpp
   detector/ModelTest.cpp
   io/PclInteropTest.cpp
   features/PreprocessTest.cpp

@@ -81,7 +81,7 @@ core::Status renderContactSheet(const std::string& outPng,
                                 const std::vector<ContactSheetEntry>& clouds, int columns,
                                 int tile) {
   if (clouds.empty())
-    return core::Error{outPng, "no clouds for the contact sheet"};
+    return core::Error{outPng, "no clouds for the contact sheet", core::ErrorKind::Invalid};
   const int rows = (static_cast<int>(clouds.size()) + columns - 1) / columns;
   const int cellW = 2 * tile, cellH = tile + 24;
   QImage sheet(columns * cellW, rows * cellH, QImage::Format_RGB32);

@@ -83,8 +83,7 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
   for (const auto& p : prepared)
     fit.push_back(&p);
   core::SubProgress training(progress, 0.6, validation.empty() ? 0.95 : 0.8);
-  auto model =
-      core::trainDetector(fit, config.features, config.preprocess, config.train, training.get());
+  auto model = core::trainDetector(fit, config, training.get());
   if (progress && progress->cancelled()) {
     out.error = "cancelled";
     return out;

@@ -49,7 +49,7 @@ core::Status savePng(const std::string& path, const QImage& image) {
   QBuffer buffer(&bytes);
   buffer.open(QIODevice::WriteOnly);
   if (!image.save(&buffer, "PNG"))
-    return core::Error{path, "cannot encode the PNG image"};
+    return core::Error{path, "cannot encode the PNG image", core::ErrorKind::Internal};
   return core::writeFileAtomically(
       path, std::string(bytes.constData(), static_cast<std::size_t>(bytes.size())));
 }

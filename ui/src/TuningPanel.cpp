@@ -290,13 +290,15 @@ std::size_t TuningPanel::maxSamples() const {
 core::Result<core::TuneOptions> TuningPanel::tuneOptions() const {
   if (!m_dataset)
     return core::Error{
-        "", m_manifestPath.isEmpty() ? "no dataset is open" : "the dataset could not be read"};
+        "", m_manifestPath.isEmpty() ? "no dataset is open" : "the dataset could not be read",
+        core::ErrorKind::Invalid};
   const std::string splitName = split().toStdString();
   if (splitName.empty())
-    return core::Error{m_dataset->manifestPath, "the dataset has no splits"};
+    return core::Error{m_dataset->manifestPath, "the dataset has no splits",
+                       core::ErrorKind::Invalid};
   const auto ks = kernels();
   if (ks.empty())
-    return core::Error{"", "choose at least one kernel"};
+    return core::Error{"", "choose at least one kernel", core::ErrorKind::Invalid};
   core::TuneOptions t;
   t.preprocess = m_config.preprocess;
   t.features = m_config.features;
@@ -323,7 +325,8 @@ core::Result<core::TuneOptions> TuningPanel::tuneOptions() const {
   for (const auto* c : train.value())
     t.train.push_back({c->id, c->resolvedPath});
   if (t.train.empty())
-    return core::Error{m_dataset->manifestPath, "split '" + splitName + "' has no train clouds"};
+    return core::Error{m_dataset->manifestPath, "split '" + splitName + "' has no train clouds",
+                       core::ErrorKind::Invalid};
   if (validateOnTest()) {
     auto test = m_dataset->subset(splitName, "test");
     if (!test.ok())
@@ -331,7 +334,8 @@ core::Result<core::TuneOptions> TuningPanel::tuneOptions() const {
     for (const auto* c : test.value())
       t.validation.push_back({c->id, c->resolvedPath});
     if (t.validation.empty())
-      return core::Error{m_dataset->manifestPath, "split '" + splitName + "' has no test clouds"};
+      return core::Error{m_dataset->manifestPath, "split '" + splitName + "' has no test clouds",
+                         core::ErrorKind::Invalid};
   }
   return t;
 }

@@ -44,16 +44,18 @@ Status writeFileAtomically(const std::string& path,
   if (folder.empty())
     folder = ".";
   if (!fs::is_directory(folder, ec))
-    return Error{path, "cannot write: folder '" + folder.string() + "' does not exist"};
+    return Error{path, "cannot write: folder '" + folder.string() + "' does not exist",
+                 ErrorKind::Io};
   if (fs::is_directory(target, ec))
-    return Error{path, "cannot write: is a directory"};
+    return Error{path, "cannot write: is a directory", ErrorKind::Io};
 
   const std::string tmp = temporaryNameFor(target);
   std::string reason;
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out)
-      return Error{path, std::string("cannot create temporary file: ") + std::strerror(errno)};
+      return Error{path, std::string("cannot create temporary file: ") + std::strerror(errno),
+                   ErrorKind::Io};
     try {
       reason = writer(out);
     } catch (const std::exception& e) {
@@ -69,7 +71,7 @@ Status writeFileAtomically(const std::string& path,
     reason = std::string("cannot rename the temporary file into place: ") + std::strerror(errno);
   if (!reason.empty()) {
     fs::remove(tmp, ec);
-    return Error{path, reason};
+    return Error{path, reason, ErrorKind::Io};
   }
   return {};
 }

@@ -42,21 +42,23 @@ Result<LabelMap> parseLabelMap(const std::string& text) {
       continue;
     const auto eq = item.find('=');
     if (eq == std::string::npos)
-      return Error{"", "label map entry '" + item + "' is not FROM=TO"};
+      return Error{"", "label map entry '" + item + "' is not FROM=TO", ErrorKind::Invalid};
     uint32_t from = 0, to = 0;
     const std::string a = trim(item.substr(0, eq)), b = trim(item.substr(eq + 1));
     if (!parseId(a, from))
-      return Error{"", "label map entry '" + item + "': '" + a + "' is not a label id"};
+      return Error{"", "label map entry '" + item + "': '" + a + "' is not a label id",
+                   ErrorKind::Invalid};
     if (!parseId(b, to))
-      return Error{"", "label map entry '" + item + "': '" + b +
-                           "' is not a label id or class name (" +
-                           LabelSchema::instance().describe() + ")"};
+      return Error{"",
+                   "label map entry '" + item + "': '" + b + "' is not a label id or class name (" +
+                       LabelSchema::instance().describe() + ")",
+                   ErrorKind::Invalid};
     if (map.count(from) && map[from] != to)
-      return Error{"", "label map maps " + a + " twice"};
+      return Error{"", "label map maps " + a + " twice", ErrorKind::Invalid};
     map[from] = to;
   }
   if (map.empty())
-    return Error{"", "empty label map (expected FROM=TO,...)"};
+    return Error{"", "empty label map (expected FROM=TO,...)", ErrorKind::Invalid};
   return map;
 }
 

@@ -8,14 +8,13 @@
 namespace peduncle::core {
 
 Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
-                            const FeatureConfig& features, const PreprocessConfig& preprocess,
-                            const TrainOptions& options, Progress* progress) {
+                            const DetectorConfig& config, Progress* progress) {
   TrainingSet set;
-  set.dimension = features.dimension();
+  set.dimension = config.features.dimension();
   for (const PreparedCloud* p : clouds)
     set.append(p->features, p->cloud.labels(), p->name);
   SubProgress fit(progress, 0.0, 0.9);
-  auto model = trainModel(set, features, preprocess, options, fit.get());
+  auto model = trainModel(set, config.features, config.preprocess, config.train, fit.get());
   if (!model.ok())
     return model;
   Model& m = model.value();
@@ -56,7 +55,7 @@ Result<ModelEvaluation> evaluateModel(const Model& model,
     if (!p.ok())
       return p.error();
     if (progress && progress->cancelled())
-      return Error{"", "cancelled"};
+      return Error::cancelled();
     const auto scores = predictor.decision(p.value().features);
     out.scores.append(scores, p.value().cloud.labels());
     if (clouds[c].group.empty())
@@ -74,7 +73,7 @@ Result<ModelEvaluation> evaluateModel(const Model& model,
     std::string names;
     for (const auto& c : clouds)
       names += (names.empty() ? "" : ", ") + c.path;
-    return Error{"", names + ": " + overall.error().reason};
+    return Error{"", names + ": " + overall.error().reason, overall.error().kind};
   }
   out.overall = std::move(overall).value();
   for (const auto& [name, scores] : groups) {
@@ -92,7 +91,7 @@ Result<ScoredCloud> scoreCloud(const Model& model, const LabeledCloud& cloud,
   if (!prepared.ok())
     return prepared.error();
   if (progress && progress->cancelled())
-    return Error{"", "cancelled"};
+    return Error::cancelled();
   ScoredCloud out;
   out.prepared = std::move(prepared).value();
   SubProgress scoring(progress, 0.7, 1.0);

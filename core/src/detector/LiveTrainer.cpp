@@ -5,7 +5,6 @@
 #include <utility>
 
 #include "peduncle/core/detector/BatchPredictor.h"
-#include "peduncle/core/detector/Pipeline.h"
 
 namespace peduncle::core {
 
@@ -29,18 +28,16 @@ LiveTrainer::LiveTrainer(const LabeledCloud& cloud, const DetectorConfig& config
                          Progress* progress)
     : m_config(liveConfig(config)) {
   if (isCancelled(progress)) {
-    m_cancelled = true;
-    m_error = "cancelled";
+    m_failure = Error::cancelled();
     return;
   }
   auto features = computeFeatures(cloud, m_config.features, progress);
   if (isCancelled(progress)) {
-    m_cancelled = true;
-    m_error = "cancelled";
+    m_failure = Error::cancelled();
     return;
   }
   if (!features.ok()) {
-    m_error = features.error().reason;
+    m_failure = features.error();
     return;
   }
   m_features = std::move(features).value();
@@ -75,9 +72,9 @@ LiveTrainer::Result LiveTrainer::retrain(const std::vector<uint32_t>& labels,
                                          const TrainOptions& options, Progress* progress) const {
   Result r;
   if (!ready()) {
-    r.cancelled = m_cancelled;
-    r.message = m_cancelled ? "the features were cancelled; open the cloud again"
-                            : "no features: " + m_error;
+    r.cancelled = cancelled();
+    r.message = r.cancelled ? "the features were cancelled; open the cloud again"
+                            : "no features: " + m_failure->reason;
     return r;
   }
   if (labels.size() != size()) {
@@ -109,7 +106,7 @@ LiveTrainer::Result LiveTrainer::retrain(const std::vector<uint32_t>& labels,
   auto model = trainModel(set, m_config.features, m_config.preprocess, options, fitting.get());
   r.trainSeconds = secondsSince(trainStart);
   if (!model.ok() || isCancelled(progress)) {
-    r.cancelled = isCancelled(progress);
+    r.cancelled = isCancelled(progress) || (!model.ok() && model.error().isCancelled());
     r.message = r.cancelled ? "cancelled" : model.error().reason;
     return r;
   }

@@ -18,7 +18,7 @@ Result<DetectorConfig> namedConfig(const std::string& name) {
     c.train.svm.C = 10;
     return c;
   }
-  return Error{"", "unknown configuration '" + name + "' (paper or best)"};
+  return Error{"", "unknown configuration '" + name + "' (paper or best)", ErrorKind::Invalid};
 }
 
 }  // namespace peduncle::core

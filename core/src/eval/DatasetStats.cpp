@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "peduncle/core/cloud/LabelSchema.h"
-#include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/ColourFeatures.h"
 #include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::core {
@@ -45,7 +45,7 @@ Result<DatasetStats> datasetStatistics(const Dataset& dataset, Progress* progres
   }
   st.clouds = dataset.clouds.size();
   if (st.clouds == 0)
-    return Error{dataset.manifestPath, "the dataset has no clouds"};
+    return Error{dataset.manifestPath, "the dataset has no clouds", ErrorKind::Invalid};
   st.meanPoints = double(total) / double(st.clouds);
   st.peduncleFraction = total ? double(peduncle) / double(total) : 0;
   for (auto& [key, h] : counts) {

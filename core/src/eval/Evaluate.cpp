@@ -7,19 +7,22 @@
 #include <sstream>
 
 #include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
 
 Result<PrCurve> precisionRecall(const std::vector<float>& scores,
                                 const std::vector<uint8_t>& positive) {
   if (scores.size() != positive.size())
-    return Error{"", "precision-recall: " + std::to_string(scores.size()) + " scores for " +
-                         std::to_string(positive.size()) + " labels"};
+    return Error{"",
+                 "precision-recall: " + std::to_string(scores.size()) + " scores for " +
+                     std::to_string(positive.size()) + " labels",
+                 ErrorKind::Invalid};
   if (scores.empty())
-    return Error{"", "precision-recall: no labelled points to evaluate"};
+    return Error{"", "precision-recall: no labelled points to evaluate", ErrorKind::Invalid};
   for (float s : scores)
     if (!std::isfinite(s))
-      return Error{"", "precision-recall: a score is NaN or infinite"};
+      return Error{"", "precision-recall: a score is NaN or infinite", ErrorKind::Invalid};
   const std::size_t n = scores.size();
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
@@ -83,6 +86,30 @@ Status writePrCsv(const std::string& path, const PrCurve& curve) {
     }
     return {};
   });
+}
+
+void LabelledScores::append(const std::vector<float>& s, const std::vector<uint32_t>& labels) {
+  for (std::size_t i = 0; i < s.size() && i < labels.size(); ++i) {
+    const uint32_t l = labels[i];
+    if (l != kPeduncle && l != kPepper && l != kOtherPlant)
+      continue;
+    scores.push_back(s[i]);
+    positive.push_back(l == kPeduncle ? 1 : 0);
+  }
+}
+
+Result<EvaluationSummary> summarise(const LabelledScores& scores) {
+  if (scores.scores.empty())
+    return Error{"", "no labelled points to evaluate (label some points pepper, peduncle or other)",
+                 ErrorKind::Invalid};
+  auto curve = precisionRecall(scores.scores, scores.positive);
+  if (!curve.ok())
+    return curve.error();
+  EvaluationSummary s;
+  s.curve = std::move(curve).value();
+  s.points = s.curve.points;
+  s.positives = s.curve.positives;
+  return s;
 }
 
 }  // namespace peduncle::core

@@ -9,14 +9,16 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
 
-#include "base/FileBytes.h"
 #include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/core/detector/BatchPredictor.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/Training.h"
+#include "peduncle/core/eval/Evaluate.h"
+#include "peduncle/core/features/FeatureCache.h"
 #include "peduncle/core/synth/Synth.h"
 
 namespace peduncle::core {
@@ -222,71 +224,24 @@ TrainOptions trainOptionsFor(const TuneCell& c, const TuneOptions& o) {
 
 }  // namespace
 
-Result<CloudFeatures> cachedFeatures(const std::string& cloudPath,
-                                     const FeatureConfig& featureConfig,
-                                     const PreprocessConfig& preprocess,
-                                     const std::string& cacheDir) {
-  const std::string bytes = detail::readFileBytes(cloudPath);
-  if (bytes.empty())
-    return Error{cloudPath, "cannot read the cloud (missing or empty)"};
-  const std::string config = featureConfig.toJson() + "|" + core::describe(preprocess);
-  char name[40];
-  std::snprintf(name, sizeof(name), "%016llx.features",
-                static_cast<unsigned long long>(detail::fnv1a64(config, detail::fnv1a64(bytes))));
-  const std::string path = cacheDir + "/" + name;
-  const std::string cached = detail::readFileBytes(path);
-  CloudFeatures out;
-  if (cached.size() >= 16 && cached.compare(0, 8, "PDFEAT1\n") == 0) {
-    uint32_t rows, cols;
-    std::memcpy(&rows, cached.data() + 8, 4);
-    std::memcpy(&cols, cached.data() + 12, 4);
-    const std::size_t need = 16 + std::size_t(rows) * cols * 4 + std::size_t(rows) * 4;
-    if (cached.size() == need && static_cast<int>(cols) == featureConfig.dimension()) {
-      out.features.values.resize(rows, cols);
-      std::memcpy(out.features.values.data(), cached.data() + 16, std::size_t(rows) * cols * 4);
-      out.labels.resize(rows);
-      std::memcpy(out.labels.data(), cached.data() + 16 + std::size_t(rows) * cols * 4,
-                  std::size_t(rows) * 4);
-      out.features.columns = featureConfig.columnNames();
-      return out;
-    }
-  }
-  auto p = core::prepareCloud(cloudPath, preprocess, featureConfig);
-  if (!p.ok())
-    return p.error();
-  out.features = std::move(p.value().features);
-  out.labels = p.value().cloud.labels();
-  const auto rows = static_cast<uint32_t>(out.features.rows()),
-             cols = static_cast<uint32_t>(out.features.cols());
-  std::string blob = "PDFEAT1\n";
-  blob.append(reinterpret_cast<const char*>(&rows), 4);
-  blob.append(reinterpret_cast<const char*>(&cols), 4);
-  blob.append(reinterpret_cast<const char*>(out.features.values.data()),
-              std::size_t(rows) * cols * 4);
-  blob.append(reinterpret_cast<const char*>(out.labels.data()), std::size_t(rows) * 4);
-  if (auto st = writeFileAtomically(path, blob); !st.ok())
-    return st.error();
-  return out;
-}
-
 Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
   namespace fs = std::filesystem;
   if (o.cells.empty())
-    return Error{"", "the grid is empty"};
+    return Error{"", "the grid is empty", ErrorKind::Invalid};
   if (o.train.empty())
-    return Error{"", "no clouds to tune on"};
+    return Error{"", "no clouds to tune on", ErrorKind::Invalid};
   const bool fixedValidation = !o.validation.empty();
   if (!fixedValidation && o.train.size() < 2)
-    return Error{"", "cross-validation grouped by cloud needs at least 2 clouds"};
+    return Error{"", "cross-validation grouped by cloud needs at least 2 clouds",
+                 ErrorKind::Invalid};
   const int folds = tuneFolds(o);
   std::error_code ec;
-  const std::string cacheDir = o.cacheDir.empty() ? o.outDir + "/cache" : o.cacheDir;
   fs::create_directories(o.outDir, ec);
   if (ec)
-    return Error{o.outDir, "cannot create the output folder: " + ec.message()};
-  fs::create_directories(cacheDir, ec);
-  if (ec)
-    return Error{cacheDir, "cannot create the feature cache folder: " + ec.message()};
+    return Error{o.outDir, "cannot create the output folder: " + ec.message(), ErrorKind::Io};
+  const std::string cacheDir = featureCacheDir(o.outDir, o.cacheDir);
+  if (Status st = createFeatureCacheDir(cacheDir); !st.ok())
+    return st.error();
 
   // Features, once per cloud (cached on disk).
   std::vector<TuneCloud> all = o.train;
@@ -294,7 +249,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   std::vector<CloudFeatures> features(all.size());
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (isCancelled(progress))
-      return Error{"", "cancelled"};
+      return Error::cancelled();
     reportProgress(progress, 0.2 * double(i) / double(all.size()), "Features " + all[i].id);
     auto f = cachedFeatures(all[i].path, o.features, o.preprocess, cacheDir);
     if (!f.ok())
@@ -328,7 +283,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
 
   std::mutex mutex;
   std::atomic<std::size_t> next{0}, finished{0};
-  std::string firstError;
+  std::optional<Error> firstError;
   auto worker = [&] {
     while (true) {
       const std::size_t t = next++;
@@ -358,8 +313,10 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
         row.validationClouds.push_back(all[i].id);
       if (!model.ok()) {
         std::lock_guard<std::mutex> lock(mutex);
-        if (model.error().reason != "cancelled" && firstError.empty())
-          firstError = std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason;
+        if (!model.error().isCancelled() && !firstError)
+          firstError =
+              Error{"", std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason,
+                    model.error().kind};
         continue;
       }
       BatchPredictor predictor(model.value());
@@ -393,11 +350,11 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
     pool.emplace_back(worker);
   for (auto& t : pool)
     t.join();
-  if (!firstError.empty())
-    return Error{"", firstError};
+  if (firstError)
+    return *firstError;
   if (isCancelled(progress)) {
     writeTuneCsv(csv, rows);  // keep the finished cells
-    return Error{"", "cancelled"};
+    return Error::cancelled();
   }
   // Rows in grid order, so the CSV reads the same however the threads finished.
   std::vector<TuneRow> ordered;

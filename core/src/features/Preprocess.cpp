@@ -21,7 +21,8 @@ Status parseSorOption(const std::string& text, PreprocessConfig& config) {
   }
   const auto colon = text.find(':');
   if (colon == std::string::npos)
-    return Error{"", "--sor expects K:STD (for example 50:1.0) or off"};
+    return Error{"", "expected K:STD (for example 50:1.0) or off, got '" + text + "'",
+                 ErrorKind::Invalid};
   try {
     std::size_t used = 0;
     const int k = std::stoi(text.substr(0, colon), &used);
@@ -32,12 +33,14 @@ Status parseSorOption(const std::string& text, PreprocessConfig& config) {
     if (used != stdText.size())
       throw std::invalid_argument("std");
     if (k < 2 || !(s > 0))
-      return Error{"", "--sor needs K >= 2 and STD > 0, got '" + text + "'"};
+      return Error{"", "statistical outlier removal needs K >= 2 and STD > 0, got '" + text + "'",
+                   ErrorKind::Invalid};
     config.sorEnabled = true;
     config.sorMeanK = k;
     config.sorStddevMul = s;
   } catch (const std::exception&) {
-    return Error{"", "--sor expects K:STD (for example 50:1.0) or off, got '" + text + "'"};
+    return Error{"", "expected K:STD (for example 50:1.0) or off, got '" + text + "'",
+                 ErrorKind::Invalid};
   }
   return {};
 }
@@ -103,8 +106,10 @@ Result<PreprocessResult> voxelGrid(const LabeledCloud& cloud, double leaf) {
   const Eigen::Vector3d extent = (box.max() - box.min()).cast<double>() / leaf;
   constexpr double kMaxCells = double(1u << 21);
   if (extent.maxCoeff() >= kMaxCells - 1)
-    return Error{"", "the cloud spans " + std::to_string(extent.maxCoeff() * leaf) +
-                         " m, too large for a voxel grid of " + std::to_string(leaf) + " m"};
+    return Error{"",
+                 "the cloud spans " + std::to_string(extent.maxCoeff() * leaf) +
+                     " m, too large for a voxel grid of " + std::to_string(leaf) + " m",
+                 ErrorKind::Invalid};
   std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
   const double inv = 1.0 / leaf;
   for (std::size_t i = 0; i < n; ++i) {
@@ -167,7 +172,7 @@ Result<PreprocessResult> voxelGrid(const LabeledCloud& cloud, double leaf) {
 Result<PreprocessResult> preprocess(const LabeledCloud& cloud, const PreprocessConfig& config,
                                     Progress* progress) {
   if (cloud.empty())
-    return Error{"", "the cloud has no points"};
+    return Error{"", "the cloud has no points", ErrorKind::Invalid};
   reportProgress(progress, 0.0, "Removing outliers");
   PreprocessResult cleaned;
   if (config.sorEnabled && cloud.size() > static_cast<std::size_t>(config.sorMeanK)) {
@@ -191,7 +196,7 @@ Result<PreprocessResult> preprocess(const LabeledCloud& cloud, const PreprocessC
     cleaned = subset(cloud, all);
   }
   if (isCancelled(progress))
-    return Error{"", "cancelled"};
+    return Error::cancelled();
   reportProgress(progress, 0.5, "Voxel grid");
   auto voxels = voxelGrid(cleaned.cloud, config.voxelLeaf);
   if (!voxels.ok())
@@ -207,7 +212,7 @@ Result<PreprocessResult> preprocess(const LabeledCloud& cloud, const PreprocessC
   out.sourceToOut = std::move(composed);
   out.outliersRemoved = cleaned.outliersRemoved;
   if (out.cloud.empty())
-    return Error{"", "no points left after preprocessing"};
+    return Error{"", "no points left after preprocessing", ErrorKind::Invalid};
   reportProgress(progress, 1.0, "Preprocessed");
   return out;
 }

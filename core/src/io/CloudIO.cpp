@@ -40,9 +40,9 @@ Result<LoadedCloud> readCloud(const std::string& path, const ReadOptions& option
                               Progress* progress) {
   detail::MappedFile file;
   if (std::string reason = file.open(path); !reason.empty())
-    return Error{path, reason};
+    return Error{path, reason, ErrorKind::Io};
   if (file.size() == 0)
-    return Error{path, "the file is empty"};
+    return Error{path, "the file is empty", ErrorKind::Format};
   reportProgress(progress, 0.0, "Reading " + path);
 
   const char* data = file.data();
@@ -58,10 +58,11 @@ Result<LoadedCloud> readCloud(const std::string& path, const ReadOptions& option
 
   if (format == CloudFormat::Unknown) {
     if (byExtension == CloudFormat::Ply)
-      return Error{path, "not a PLY file (no 'ply' magic line)"};
+      return Error{path, "not a PLY file (no 'ply' magic line)", ErrorKind::Format};
     if (byExtension == CloudFormat::Pcd)
-      return Error{path, "not a PCD file (no VERSION or FIELDS header)"};
-    return Error{path, "unknown cloud format (expected PLY, PCD, or a .xyz/.txt text cloud)"};
+      return Error{path, "not a PCD file (no VERSION or FIELDS header)", ErrorKind::Format};
+    return Error{path, "unknown cloud format (expected PLY, PCD, or a .xyz/.txt text cloud)",
+                 ErrorKind::Format};
   }
   try {
     switch (format) {
@@ -73,9 +74,9 @@ Result<LoadedCloud> readCloud(const std::string& path, const ReadOptions& option
         return detail::readText(path, data, size, options, progress);
     }
   } catch (const std::bad_alloc&) {
-    return Error{path, "not enough memory to load the cloud"};
+    return Error{path, "not enough memory to load the cloud", ErrorKind::Internal};
   } catch (const std::exception& e) {
-    return Error{path, std::string("cannot read: ") + e.what()};
+    return Error{path, std::string("cannot read: ") + e.what(), ErrorKind::Io};
   }
 }
 
@@ -95,9 +96,10 @@ Status writeCloud(const std::string& path, const LabeledCloud& cloud, const Writ
         break;
     }
   } catch (const std::exception& e) {
-    return Error{path, std::string("cannot write: ") + e.what()};
+    return Error{path, std::string("cannot write: ") + e.what(), ErrorKind::Io};
   }
-  return Error{path, "cannot tell the output format from the extension (use .ply, .pcd or .xyz)"};
+  return Error{path, "cannot tell the output format from the extension (use .ply, .pcd or .xyz)",
+               ErrorKind::Invalid};
 }
 
 }  // namespace peduncle::core

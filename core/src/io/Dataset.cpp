@@ -30,11 +30,14 @@ Result<std::vector<const DatasetCloud*>> Dataset::subset(const std::string& spli
     std::string known;
     for (const auto& n : splitNames())
       known += (known.empty() ? "" : ", ") + n;
-    return Error{manifestPath, "unknown split '" + split + "' (the manifest has: " +
-                                   (known.empty() ? "none" : known) + ")"};
+    return Error{manifestPath,
+                 "unknown split '" + split +
+                     "' (the manifest has: " + (known.empty() ? "none" : known) + ")",
+                 ErrorKind::Invalid};
   }
   if (which != "train" && which != "test")
-    return Error{manifestPath, "unknown subset '" + which + "' (train or test)"};
+    return Error{manifestPath, "unknown subset '" + which + "' (train or test)",
+                 ErrorKind::Invalid};
   std::vector<const DatasetCloud*> out;
   for (const auto& id : which == "train" ? it->second.train : it->second.test)
     out.push_back(find(id));
@@ -45,16 +48,17 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec))
-    return Error{path, "no such file"};
+    return Error{path, "no such file", ErrorKind::Io};
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (text.empty())
-    return Error{path, "the manifest is empty"};
+    return Error{path, "the manifest is empty", ErrorKind::Format};
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
-    return Error{path, std::string("the manifest is not valid JSON (") + e.what() + ")"};
+    return Error{path, std::string("the manifest is not valid JSON (") + e.what() + ")",
+                 ErrorKind::Format};
   }
   Dataset d;
   d.manifestPath = path;
@@ -63,7 +67,8 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
   try {
     d.version = j.at("version").get<int>();
     if (d.version != 1)
-      return Error{path, "manifest version " + std::to_string(d.version) + " is not supported (1)"};
+      return Error{path, "manifest version " + std::to_string(d.version) + " is not supported (1)",
+                   ErrorKind::Unsupported};
     d.name = j.value("name", std::string());
     where = "clouds";
     std::set<std::string> ids;
@@ -72,16 +77,18 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
       dc.id = c.at("id").get<std::string>();
       where = "cloud '" + dc.id + "'";
       if (dc.id.empty())
-        return Error{path, "a cloud has an empty id"};
+        return Error{path, "a cloud has an empty id", ErrorKind::Invalid};
       if (!ids.insert(dc.id).second)
-        return Error{path, "duplicate cloud id '" + dc.id + "'"};
+        return Error{path, "duplicate cloud id '" + dc.id + "'", ErrorKind::Invalid};
       dc.path = c.at("path").get<std::string>();
       dc.resolvedPath = (folder / dc.path).string();
       dc.trip = c.value("trip", 0);
       dc.colour = c.value("colour", std::string("red"));
       if (dc.colour != "red" && dc.colour != "green" && dc.colour != "mixed")
-        return Error{path, "cloud '" + dc.id + "' has colour '" + dc.colour +
-                               "' (expected red, green or mixed)"};
+        return Error{
+            path,
+            "cloud '" + dc.id + "' has colour '" + dc.colour + "' (expected red, green or mixed)",
+            ErrorKind::Invalid};
       dc.redFraction = c.value("red_fraction", dc.colour == "green" ? 0.0 : 1.0);
       dc.seed = c.value("seed", uint64_t{0});
       nlohmann::json extra = nlohmann::json::object();
@@ -91,7 +98,8 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
           extra[it.key()] = it.value();
       dc.extraJson = extra.dump();
       if (checkFiles && !fs::exists(dc.resolvedPath, ec))
-        return Error{path, "cloud '" + dc.id + "': file '" + dc.path + "' is missing"};
+        return Error{path, "cloud '" + dc.id + "': file '" + dc.path + "' is missing",
+                     ErrorKind::Io};
       d.clouds.push_back(std::move(dc));
       where = "clouds";
     }
@@ -105,16 +113,19 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
         for (const auto* list : {&s.train, &s.test})
           for (const auto& id : *list)
             if (!ids.count(id))
-              return Error{path, "split '" + it.key() + "' names unknown cloud '" + id + "'"};
+              return Error{path, "split '" + it.key() + "' names unknown cloud '" + id + "'",
+                           ErrorKind::Invalid};
         for (const auto& id : s.test)
           if (train.count(id))
             return Error{path,
-                         "split '" + it.key() + "' has cloud '" + id + "' in both train and test"};
+                         "split '" + it.key() + "' has cloud '" + id + "' in both train and test",
+                         ErrorKind::Invalid};
         d.splits[it.key()] = std::move(s);
       }
     }
   } catch (const std::exception& e) {
-    return Error{path, "manifest: missing or bad field in " + where + " (" + e.what() + ")"};
+    return Error{path, "manifest: missing or bad field in " + where + " (" + e.what() + ")",
+                 ErrorKind::Format};
   }
   return d;
 }

@@ -200,9 +200,11 @@ Result<LoadedCloud> CloudBuilder::finish() {
     cloud.setScores(std::move(m_scores));
   if (cloud.empty()) {
     if (m_dropped)
-      return Error{m_path, "all " + withCommas(m_dropped) +
-                               " points have NaN or infinite coordinates; nothing to load"};
-    return Error{m_path, "the cloud has no points"};
+      return Error{m_path,
+                   "all " + withCommas(m_dropped) +
+                       " points have NaN or infinite coordinates; nothing to load",
+                   ErrorKind::Format};
+    return Error{m_path, "the cloud has no points", ErrorKind::Format};
   }
   if (m_options.validateLabels) {
     const auto& schema = LabelSchema::instance();
@@ -218,9 +220,10 @@ Result<LoadedCloud> CloudBuilder::finish() {
     if (listed) {
       if (listed > 8)
         bad += ", ...";
-      return Error{m_path, "label values outside the label schema: " + bad + "; the schema has " +
-                               schema.describe() +
-                               " (remap foreign ids with `peduncle convert --map FROM=TO`)"};
+      return Error{m_path,
+                   "label values outside the label schema: " + bad + "; the schema has " +
+                       schema.describe() + " (remap foreign ids with a label map, FROM=TO)",
+                   ErrorKind::Format};
     }
   }
   return std::move(m_cloud);

@@ -91,17 +91,17 @@ Result<std::string> readWholeFile(const std::string& path) {
   std::error_code ec;
   const auto status = fs::status(path, ec);
   if (!fs::exists(status))
-    return Error{path, "cannot read labels: the file does not exist"};
+    return Error{path, "cannot read labels: the file does not exist", ErrorKind::Io};
   if (fs::is_directory(status))
-    return Error{path, "cannot read labels: is a directory"};
+    return Error{path, "cannot read labels: is a directory", ErrorKind::Io};
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe)
-      return Error{path, std::string("cannot read labels: ") + std::strerror(errno)};
+      return Error{path, std::string("cannot read labels: ") + std::strerror(errno), ErrorKind::Io};
   }
   std::string bytes = detail::readFileBytes(path);
   if (bytes.empty())
-    return Error{path, "not a label sidecar: the file is empty"};
+    return Error{path, "not a label sidecar: the file is empty", ErrorKind::Format};
   return bytes;
 }
 
@@ -120,14 +120,17 @@ std::string sidecarPath(const std::string& cloudPath) {
 
 Status writeSidecar(const std::string& path, const LabeledCloud& cloud, const std::string& source) {
   if (source.find_first_of("\r\n") != std::string::npos)
-    return Error{path, "cannot write labels: the source path contains a line break"};
+    return Error{path, "cannot write labels: the source path contains a line break",
+                 ErrorKind::Invalid};
   const auto allowed = allowedLabels();
   const auto& labels = cloud.labels();
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= allowed.size() || !allowed[labels[i]])
-      return Error{path, "cannot write labels: point " + std::to_string(i) + " has label " +
-                             std::to_string(labels[i]) + ", which is not in the label schema (" +
-                             LabelSchema::instance().describe() + ")"};
+      return Error{path,
+                   "cannot write labels: point " + std::to_string(i) + " has label " +
+                       std::to_string(labels[i]) + ", which is not in the label schema (" +
+                       LabelSchema::instance().describe() + ")",
+                   ErrorKind::Invalid};
 
   std::string text;
   text.reserve(128 + source.size() + 2 * labels.size());
@@ -154,9 +157,9 @@ Result<SidecarContents> readSidecar(const std::string& path) {
   const std::string& data = bytes.value();
   const char* const end = data.data() + data.size();
   LineCursor lines(data.data(), end);
-  auto fail = [&](const std::string& reason) { return Error{path, reason}; };
+  auto fail = [&](const std::string& reason) { return Error{path, reason, ErrorKind::Format}; };
   auto failAt = [&](std::size_t line, const std::string& reason) {
-    return Error{path, "line " + std::to_string(line) + ": " + reason};
+    return Error{path, "line " + std::to_string(line) + ": " + reason, ErrorKind::Format};
   };
 
   // Magic and version.
@@ -269,13 +272,15 @@ Result<std::vector<uint32_t>> readSidecarFor(const std::string& path, const Labe
   if (!contents)
     return contents.error();
   if (contents.value().points != cloud.size())
-    return Error{path, "made for " + std::to_string(contents.value().points) +
-                           " points, the cloud has " + std::to_string(cloud.size()) +
-                           "; refusing to assign labels"};
+    return Error{path,
+                 "made for " + std::to_string(contents.value().points) + " points, the cloud has " +
+                     std::to_string(cloud.size()) + "; refusing to assign labels",
+                 ErrorKind::Invalid};
   if (contents.value().checksum != positionsChecksum(cloud))
     return Error{path,
                  "positions checksum differs from the cloud's (the cloud was changed after the "
-                 "labels were saved); refusing to assign labels"};
+                 "labels were saved); refusing to assign labels",
+                 ErrorKind::Invalid};
   return std::move(contents.value().labels);
 }
 

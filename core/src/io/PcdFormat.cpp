@@ -219,16 +219,17 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
                             const ReadOptions& options, Progress* progress) {
   PcdHeader h;
   if (std::string reason = parseHeader(data, size, h); !reason.empty())
-    return Error{path, reason};
+    return Error{path, reason, ErrorKind::Format};
 
   const int ix = fieldIndex(h, {"x"}), iy = fieldIndex(h, {"y"}), iz = fieldIndex(h, {"z"});
   if (ix < 0 || iy < 0 || iz < 0)
-    return Error{path, "the PCD file has no x, y and z fields"};
+    return Error{path, "the PCD file has no x, y and z fields", ErrorKind::Format};
   const int iPacked = fieldIndex(h, {"rgb", "rgba"});
   const int iLabel = fieldIndex(h, labelFieldNames());
   const int iScore = fieldIndex(h, scoreFieldNames());
   if (iPacked >= 0 && h.fields[iPacked].size != 4)
-    return Error{path, "packed colour field '" + h.fields[iPacked].name + "' is not 4 bytes"};
+    return Error{path, "packed colour field '" + h.fields[iPacked].name + "' is not 4 bytes",
+                 ErrorKind::Format};
 
   const char* body = data + h.bodyOffset;
   const std::size_t bodySize = size - h.bodyOffset;
@@ -240,34 +241,41 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
   std::vector<char> decompressed;
   if (h.data == "binary") {
     if (h.recordSize && n > bodySize / h.recordSize)
-      return Error{path, "truncated binary body: the header declares " + withCommas(n) +
-                             " points of " + std::to_string(h.recordSize) + " bytes (" +
-                             withCommas(n * h.recordSize) + " bytes) but only " +
-                             withCommas(bodySize) + " bytes follow the header"};
+      return Error{path,
+                   "truncated binary body: the header declares " + withCommas(n) + " points of " +
+                       std::to_string(h.recordSize) + " bytes (" + withCommas(n * h.recordSize) +
+                       " bytes) but only " + withCommas(bodySize) + " bytes follow the header",
+                   ErrorKind::Format};
     for (std::size_t k = 0; k < h.fields.size(); ++k) {
       base[k] = body + h.fields[k].offset;
       stride[k] = h.recordSize;
     }
   } else if (h.data == "binary_compressed") {
     if (bodySize < 8)
-      return Error{path, "truncated binary_compressed body: no size words after the header"};
+      return Error{path, "truncated binary_compressed body: no size words after the header",
+                   ErrorKind::Format};
     uint32_t compressedSize, rawSize;
     std::memcpy(&compressedSize, body, 4);
     std::memcpy(&rawSize, body + 4, 4);
     if (compressedSize > bodySize - 8)
-      return Error{path, "truncated binary_compressed body: " + withCommas(compressedSize) +
-                             " compressed bytes declared but only " + withCommas(bodySize - 8) +
-                             " follow"};
+      return Error{path,
+                   "truncated binary_compressed body: " + withCommas(compressedSize) +
+                       " compressed bytes declared but only " + withCommas(bodySize - 8) +
+                       " follow",
+                   ErrorKind::Format};
     if (std::size_t(rawSize) != n * h.recordSize)
-      return Error{path, "binary_compressed body holds " + withCommas(rawSize) +
-                             " bytes uncompressed, but the header's " + withCommas(n) +
-                             " points need " + withCommas(n * h.recordSize)};
+      return Error{path,
+                   "binary_compressed body holds " + withCommas(rawSize) +
+                       " bytes uncompressed, but the header's " + withCommas(n) + " points need " +
+                       withCommas(n * h.recordSize),
+                   ErrorKind::Format};
     decompressed.resize(rawSize);
     if (rawSize > 0) {
       const unsigned int got = pcl::lzfDecompress(body + 8, compressedSize, decompressed.data(),
                                                   static_cast<unsigned int>(rawSize));
       if (got != rawSize)
-        return Error{path, "binary_compressed body is corrupt (LZF decompression failed)"};
+        return Error{path, "binary_compressed body is corrupt (LZF decompression failed)",
+                     ErrorKind::Format};
     }
     // Decompressed data is stored field by field (column-major).
     for (std::size_t k = 0; k < h.fields.size(); ++k) {
@@ -319,8 +327,10 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
           ++p;
         }
         if (p >= end)
-          return Error{path, "the header declares " + withCommas(n) +
-                                 " points but the ascii body ends after " + withCommas(i)};
+          return Error{path,
+                       "the header declares " + withCommas(n) +
+                           " points but the ascii body ends after " + withCommas(i),
+                       ErrorKind::Format};
         const char* start = p;
         while (p < end && !std::isspace(static_cast<unsigned char>(*p)))
           ++p;
@@ -332,18 +342,22 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
           if (ec != std::errc() || q != p) {
             double d;
             if (!parseNumber(start, p, d))
-              return Error{path, "body line " + std::to_string(line) + ": '" +
-                                     std::string(start, std::min<std::ptrdiff_t>(p - start, 24)) +
-                                     "' is not a number"};
+              return Error{path,
+                           "body line " + std::to_string(line) + ": '" +
+                               std::string(start, std::min<std::ptrdiff_t>(p - start, 24)) +
+                               "' is not a number",
+                           ErrorKind::Format};
             const float f = static_cast<float>(d);
             std::memcpy(&bits, &f, 4);
           }
           packedBits = bits;
           values[v] = 0;
         } else if (!parseNumber(start, p, values[v])) {
-          return Error{path, "body line " + std::to_string(line) + ": '" +
-                                 std::string(start, std::min<std::ptrdiff_t>(p - start, 24)) +
-                                 "' is not a number"};
+          return Error{path,
+                       "body line " + std::to_string(line) + ": '" +
+                           std::string(start, std::min<std::ptrdiff_t>(p - start, 24)) +
+                           "' is not a number",
+                       ErrorKind::Format};
         }
       }
       const Rgb colour = iPacked >= 0 ? unpackRgb(packedBits) : Rgb{255, 255, 255};
@@ -352,10 +366,10 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
                        static_cast<float>(values[firstValue[iz]]), colour,
                        iLabel >= 0 ? values[firstValue[iLabel]] : nan,
                        iScore >= 0 ? static_cast<float>(values[firstValue[iScore]]) : 0.0f))
-        return Error{path, builder.error()};
+        return Error{path, builder.error(), ErrorKind::Format};
       if ((i + 1) % progressStep == 0) {
         if (isCancelled(progress))
-          return Error{path, "cancelled"};
+          return Error::cancelled(path);
         reportProgress(progress, double(i + 1) / double(n), "Reading " + path);
       }
     }
@@ -383,10 +397,10 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
                              : Rgb{255, 255, 255};
       if (!builder.add(x, y, z, colour, iLabel >= 0 ? get(iLabel, i) : nan,
                        iScore >= 0 ? static_cast<float>(get(iScore, i)) : 0.0f))
-        return Error{path, builder.error()};
+        return Error{path, builder.error(), ErrorKind::Format};
       if ((i + 1) % progressStep == 0) {
         if (isCancelled(progress))
-          return Error{path, "cancelled"};
+          return Error::cancelled(path);
         reportProgress(progress, double(i + 1) / double(n), "Reading " + path);
       }
     }

@@ -317,7 +317,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
                             const ReadOptions& options, Progress* progress) {
   PlyHeader header;
   if (std::string reason = parseHeader(data, size, header); !reason.empty())
-    return Error{path, reason};
+    return Error{path, reason, ErrorKind::Format};
 
   int vertexIndex = -1, cameraIndex = -1;
   for (std::size_t i = 0; i < header.elements.size(); ++i) {
@@ -327,11 +327,11 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
       cameraIndex = static_cast<int>(i);
   }
   if (vertexIndex < 0)
-    return Error{path, "the PLY header declares no vertex element"};
+    return Error{path, "the PLY header declares no vertex element", ErrorKind::Format};
   const PlyElement& vertex = header.elements[vertexIndex];
   VertexLayout layout;
   if (std::string reason = resolveLayout(vertex, layout); !reason.empty())
-    return Error{path, reason};
+    return Error{path, reason, ErrorKind::Format};
 
   const bool binary = header.encoding != PlyEncoding::Ascii;
   const bool swap = header.encoding == PlyEncoding::BinaryBig;
@@ -388,10 +388,12 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
     if (binary && !e.hasList()) {
       const std::size_t stride = e.fixedStride();
       if (stride && e.count > (bodySize - pos) / stride) {
-        return Error{path, "truncated binary body: the header declares " + withCommas(e.count) +
-                               " " + e.name + " rows of " + std::to_string(stride) + " bytes (" +
-                               withCommas(e.count * stride) + " bytes) but only " +
-                               withCommas(bodySize - pos) + " bytes remain"};
+        return Error{path,
+                     "truncated binary body: the header declares " + withCommas(e.count) + " " +
+                         e.name + " rows of " + std::to_string(stride) + " bytes (" +
+                         withCommas(e.count * stride) + " bytes) but only " +
+                         withCommas(bodySize - pos) + " bytes remain",
+                     ErrorKind::Format};
       }
       if (isVertex) {
         // Fast path: precomputed offsets into fixed-size rows.
@@ -438,10 +440,10 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
           const double label = layout.label >= 0 ? get(r, layout.label) : nan;
           const float score = layout.score >= 0 ? static_cast<float>(get(r, layout.score)) : 0.0f;
           if (!builder.add(x, y, z, colour, label, score))
-            return Error{path, builder.error()};
+            return Error{path, builder.error(), ErrorKind::Format};
           if ((i + 1) % progressStep == 0) {
             if (isCancelled(progress))
-              return Error{path, "cancelled"};
+              return Error::cancelled(path);
             reportProgress(progress, double(i + 1) / double(e.count), "Reading " + path);
           }
         }
@@ -468,7 +470,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
                    " rows but the body ends after " + withCommas(i);
       }
       if (!ok)
-        return Error{path, reason};
+        return Error{path, reason, ErrorKind::Format};
       if (isVertex) {
         // Packed colour in ascii: the integer value holds the bits (or a float's bits).
         if (layout.packed >= 0 && !binary) {
@@ -484,13 +486,13 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
                            static_cast<float>(row[layout.z]), unpackRgb(bits),
                            layout.label >= 0 ? row[layout.label] : nan,
                            layout.score >= 0 ? static_cast<float>(row[layout.score]) : 0.0f))
-            return Error{path, builder.error()};
+            return Error{path, builder.error(), ErrorKind::Format};
         } else if (!addRow(row)) {
-          return Error{path, builder.error()};
+          return Error{path, builder.error(), ErrorKind::Format};
         }
         if ((i + 1) % progressStep == 0) {
           if (isCancelled(progress))
-            return Error{path, "cancelled"};
+            return Error::cancelled(path);
           reportProgress(progress, double(i + 1) / double(e.count), "Reading " + path);
         }
       } else if (isCamera && i == 0) {

@@ -111,7 +111,8 @@ bool columnsFromHeader(const std::vector<std::string>& names, Columns& c, std::s
 Result<LoadedCloud> readText(const std::string& path, const char* data, std::size_t size,
                              const ReadOptions& options, Progress* progress) {
   if (std::memchr(data, '\0', std::min<std::size_t>(size, 1 << 16)))
-    return Error{path, "holds binary data; not a text cloud (X Y Z R G B [class [instance]])"};
+    return Error{path, "holds binary data; not a text cloud (X Y Z R G B [class [instance]])",
+                 ErrorKind::Format};
 
   std::vector<std::pair<const char*, const char*>> tokens;
   Columns cols;
@@ -153,8 +154,10 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
         if (!columnsFromHeader(names, cols, reason)) {
           if (comment)
             continue;  // an ordinary comment line
-          return Error{path, "line " + std::to_string(lineNo) + ": " + reason +
-                                 " (expected X Y Z R G B [class [instance]])"};
+          return Error{path,
+                       "line " + std::to_string(lineNo) + ": " + reason +
+                           " (expected X Y Z R G B [class [instance]])",
+                       ErrorKind::Format};
         }
         haveColumns = true;
         continue;
@@ -162,16 +165,20 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
       if (comment)
         continue;
       if (tokens.size() < 3)
-        return Error{path, "line " + std::to_string(lineNo) +
-                               ": fewer than 3 columns (expected X Y Z R G B [class [instance]])"};
+        return Error{path,
+                     "line " + std::to_string(lineNo) +
+                         ": fewer than 3 columns (expected X Y Z R G B [class [instance]])",
+                     ErrorKind::Format};
       cols = columnsFromCount(tokens.size());
       haveColumns = true;
     }
     if (comment)
       continue;
     if (tokens.size() != cols.count)
-      return Error{path, "line " + std::to_string(lineNo) + ": " + std::to_string(tokens.size()) +
-                             " columns where earlier lines have " + std::to_string(cols.count)};
+      return Error{path,
+                   "line " + std::to_string(lineNo) + ": " + std::to_string(tokens.size()) +
+                       " columns where earlier lines have " + std::to_string(cols.count),
+                   ErrorKind::Format};
     v.resize(tokens.size());
     for (std::size_t k = 0; k < tokens.size(); ++k) {
       const int ik = static_cast<int>(k);
@@ -182,7 +189,8 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
       if (!parseNumber(tokens[k].first, tokens[k].second, v[k])) {
         std::string t(tokens[k].first,
                       std::min<std::ptrdiff_t>(tokens[k].second - tokens[k].first, 24));
-        return Error{path, "line " + std::to_string(lineNo) + ": '" + t + "' is not a number"};
+        return Error{path, "line " + std::to_string(lineNo) + ": '" + t + "' is not a number",
+                     ErrorKind::Format};
       }
     }
     xyz.push_back(static_cast<float>(v[cols.x]));
@@ -203,12 +211,12 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
     if (pos - lastProgress > (8u << 20)) {
       lastProgress = pos;
       if (isCancelled(progress))
-        return Error{path, "cancelled"};
+        return Error::cancelled(path);
       reportProgress(progress, double(pos) / double(size), "Reading " + path);
     }
   }
   if (!haveColumns)
-    return Error{path, "the file holds no points"};
+    return Error{path, "the file holds no points", ErrorKind::Format};
 
   // Colour scale for the whole file: 0..1 floats or 0..255.
   const bool unitRange = colourHasFraction && maxColour <= 1.0;
@@ -235,7 +243,7 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
     if (!builder.add(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2], colour,
                      cols.label >= 0 ? labels[i] : nan,
                      cols.score >= 0 ? static_cast<float>(scores[i]) : 0.0f))
-      return Error{path, builder.error()};
+      return Error{path, builder.error(), ErrorKind::Format};
   }
   reportProgress(progress, 1.0, "Read " + path);
   return builder.finish();

@@ -11,7 +11,7 @@
 #include <string>
 #include <utility>
 
-#include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/GeometryFeatures.h"
 
 namespace peduncle::core {
 

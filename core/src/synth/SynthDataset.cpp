@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "peduncle/core/io/CloudIO.h"
 
@@ -123,13 +124,13 @@ Result<Dataset> writeSynthDataset(const SynthDatasetSpec& spec, const std::strin
   std::error_code ec;
   fs::create_directories(folder, ec);
   if (ec)
-    return Error{folder, "cannot create the folder: " + ec.message()};
+    return Error{folder, "cannot create the folder: " + ec.message(), ErrorKind::Io};
   Dataset d;
   d.name = spec.name;
   d.manifestPath = (fs::path(folder) / "manifest.json").string();
   d.splits = spec.splits;
   d.clouds.resize(spec.clouds.size());
-  std::vector<std::string> errors(spec.clouds.size());
+  std::vector<std::optional<Error>> errors(spec.clouds.size());
   std::atomic<int> done{0};
   const int n = static_cast<int>(spec.clouds.size());
 #pragma omp parallel for schedule(dynamic, 1)
@@ -149,15 +150,15 @@ Result<Dataset> writeSynthDataset(const SynthDatasetSpec& spec, const std::strin
     c.extraJson = std::string("{\"clutter\":\"") + clutterName(s.params.clutter) +
                   "\",\"points\":" + std::to_string(cloud.size()) + "}";
     if (auto st = writeCloud(c.resolvedPath, cloud); !st.ok())
-      errors[static_cast<std::size_t>(i)] = st.error().message();
+      errors[static_cast<std::size_t>(i)] = st.error();
     const int finished = ++done;
     reportProgress(progress, double(finished) / n, "Generated " + s.id);
   }
   if (isCancelled(progress))
-    return Error{folder, "cancelled"};
+    return Error::cancelled(folder);
   for (const auto& e : errors)
-    if (!e.empty())
-      return Error{"", e};
+    if (e)
+      return *e;
   if (auto st = writeManifest(d.manifestPath, d); !st.ok())
     return st.error();
   return d;

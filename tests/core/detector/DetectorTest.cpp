@@ -28,7 +28,7 @@ TEST(Detector, ScoresMapBackToEveryInputPointAndEvaluationAgreesWithTheFilePath)
   const core::FeatureConfig feat;
   auto train = core::prepareCloud(test::toyPepper(1), "train", pre, feat);
   ASSERT_TRUE(train.ok()) << train.error().message();
-  auto model = core::trainDetector({&train.value()}, feat, pre, quickTraining());
+  auto model = core::trainDetector({&train.value()}, {pre, feat, quickTraining()});
   ASSERT_TRUE(model.ok()) << model.error().message();
   EXPECT_GT(model.value().training.trainAucPr, 0.5);
 
@@ -73,7 +73,7 @@ TEST(Detector, EvaluatingUnlabelledCloudsNamesThem) {
   const core::FeatureConfig feat;
   auto train = core::prepareCloud(test::toyPepper(3), "train", pre, feat);
   ASSERT_TRUE(train.ok());
-  auto model = core::trainDetector({&train.value()}, feat, pre, quickTraining());
+  auto model = core::trainDetector({&train.value()}, {pre, feat, quickTraining()});
   ASSERT_TRUE(model.ok());
   auto cloud = test::toyPepper(4);
   for (auto& l : cloud.labels())

@@ -6,6 +6,8 @@
 #include "TestSupport.h"
 #include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/core/detector/Model.h"
+#include "peduncle/core/detector/Sampling.h"
+#include "peduncle/core/detector/Training.h"
 #include "peduncle/core/eval/Evaluate.h"
 
 using namespace peduncle;

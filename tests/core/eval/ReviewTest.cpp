@@ -5,7 +5,7 @@
 
 #include "TestSupport.h"
 #include "peduncle/core/cloud/LabelSchema.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/core/eval/Review.h"
 
 using namespace peduncle;

@@ -11,7 +11,8 @@ namespace peduncle::core {
 /// Writes a file atomically: the writer fills a temporary file in the destination's folder,
 /// which is flushed, synced and renamed over the destination only when the writer succeeded.
 /// The writer returns an empty string on success or a reason for failure. A failed write leaves
-/// any existing file untouched and no temporary file behind.
+/// any existing file untouched and no temporary file behind. Every failure, the writer's
+/// included, is an ErrorKind::Io error.
 Status writeFileAtomically(const std::string& path,
                            const std::function<std::string(std::ostream&)>& writer);
 

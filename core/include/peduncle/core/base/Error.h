@@ -29,7 +29,8 @@ struct Error {
   ErrorKind kind = ErrorKind::Invalid;
 
   Error() = default;
-  Error(std::string inFile, std::string inReason, ErrorKind inKind = ErrorKind::Invalid)
+  /// Every error states its kind; there is no default, so a new site has to choose one.
+  Error(std::string inFile, std::string inReason, ErrorKind inKind)
       : file(std::move(inFile)), reason(std::move(inReason)), kind(inKind) {}
   /// The error cancelled work returns (reason "cancelled").
   static Error cancelled(std::string file = {}) {

@@ -46,4 +46,16 @@ inline bool isCancelled(const Progress* progress) {
   return progress && progress->cancelled();
 }
 
+/// Scales a Progress into [begin, end) of a parent's range, for multi-step work. Cancelling the
+/// parent cancels the child; get() is null when there is no parent.
+class SubProgress {
+ public:
+  SubProgress(Progress* parent, double begin, double end, std::string prefix = {});
+  Progress* get() { return m_parent ? &m_child : nullptr; }
+
+ private:
+  Progress* m_parent;
+  Progress m_child;
+};
+
 }  // namespace peduncle::core

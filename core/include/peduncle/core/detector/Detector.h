@@ -7,17 +7,19 @@
 #include <utility>
 #include <vector>
 
+#include "peduncle/core/detector/DetectorConfig.h"
 #include "peduncle/core/detector/Model.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/eval/Evaluate.h"
 
 namespace peduncle::core {
 
-/// Trains on the labelled points of `clouds` (already prepared with `preprocess` and
-/// `features`) and records the fit quality on every labelled training point (not only a
-/// --max-samples subset) in training.trainAucPr / trainAveragePrecision.
+/// Trains with config.train on the labelled points of `clouds` (already prepared with
+/// config.preprocess and config.features, which the model records) and records the fit quality
+/// on every labelled training point (not only a maxSamples subset) in training.trainAucPr /
+/// trainAveragePrecision.
 Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
-                            const FeatureConfig& features, const PreprocessConfig& preprocess,
-                            const TrainOptions& options, Progress* progress = nullptr);
+                            const DetectorConfig& config, Progress* progress = nullptr);
 
 /// A cloud to evaluate on and the group it counts towards (colour, trip, cloud id; may be empty).
 struct EvaluationInput {

@@ -3,12 +3,15 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "peduncle/core/base/Error.h"
 #include "peduncle/core/base/Progress.h"
+#include "peduncle/core/detector/DetectorConfig.h"
 #include "peduncle/core/detector/Model.h"
-#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/detector/Training.h"
 #include "peduncle/core/features/Features.h"
 
 namespace peduncle::core {
@@ -52,10 +55,13 @@ class LiveTrainer {
   /// the support vectors); unscaled they reach 0.71 at most.
   static DetectorConfig liveConfig(const DetectorConfig& base = {});
 
-  bool ready() const { return m_error.empty(); }
-  bool cancelled() const { return m_cancelled; }
-  /// Why the trainer is not ready ("cancelled" or the feature error); empty when ready.
-  const std::string& error() const { return m_error; }
+  bool ready() const { return !m_failure; }
+  /// True when the feature computation was cancelled (failure() has kind Cancelled).
+  bool cancelled() const { return m_failure && m_failure->isCancelled(); }
+  /// Why the trainer is not ready (a Cancelled error or the feature error); empty when ready.
+  const std::optional<Error>& failure() const { return m_failure; }
+  /// failure()'s message for a person; empty when ready.
+  std::string error() const { return m_failure ? m_failure->message() : std::string(); }
   std::size_t size() const { return static_cast<std::size_t>(m_features.rows()); }
   const FeatureMatrix& features() const { return m_features; }
   /// liveConfig() of the config given at construction: what retrain() trains with.
@@ -69,6 +75,8 @@ class LiveTrainer {
     std::size_t supportVectors = 0;
     double trainSeconds = 0, scoreSeconds = 0;
     bool trained = false;
+    /// Cancelled through the Progress (or the trainer's features were): decide on this, not on
+    /// the message.
     bool cancelled = false;
     std::string message;  ///< for a person: what happened, or why nothing was trained
     /// The model just trained, so the GUI can save it (Model::save) or predict with it.
@@ -91,8 +99,7 @@ class LiveTrainer {
  private:
   DetectorConfig m_config;
   FeatureMatrix m_features;
-  std::string m_error;
-  bool m_cancelled = false;
+  std::optional<Error> m_failure;
 };
 
 }  // namespace peduncle::core

@@ -1,12 +1,10 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "peduncle/core/base/Error.h"
-#include "peduncle/core/base/Progress.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
 
@@ -94,36 +92,5 @@ class Model {
   std::string m_libsvmText;
   double m_orientation = 1.0;
 };
-
-/// Training options beyond the SVM: which points, how many.
-struct TrainOptions {
-  SvmParams svm;
-  bool standardise = false;
-  std::size_t maxSamples = 0;  ///< 0 = all; else stratified subsample with `seed`
-  uint32_t seed = 1;
-};
-
-/// Training points: labelled only. Positive = peduncle (2), negative = pepper (1) and other
-/// plant (3); unlabelled (0) are skipped.
-struct TrainingSet {
-  std::vector<float> values;  ///< row-major, `dimension` per row
-  std::vector<int8_t> y;      ///< +1 peduncle, -1 other
-  int dimension = 0;
-  std::vector<std::string> clouds;
-  std::size_t rows() const { return y.size(); }
-  /// Appends the labelled rows of one cloud's features.
-  void append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
-              const std::string& cloudName = "");
-};
-
-/// Trains a C-SVC with libsvm; libsvm's console output goes to the progress sink; cancel is
-/// honoured between solver iterations.
-Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
-                         const PreprocessConfig& preprocess, const TrainOptions& options,
-                         Progress* progress = nullptr);
-
-/// Stratified subsample indices (sorted), keeping each class's share; deterministic in `seed`.
-std::vector<std::size_t> stratifiedSample(const std::vector<int8_t>& y, std::size_t maxSamples,
-                                          uint32_t seed);
 
 }  // namespace peduncle::core

@@ -46,4 +46,19 @@ Confusion confusionAt(const std::vector<float>& scores, const std::vector<uint8_
 /// Writes threshold,precision,recall rows (atomically).
 Status writePrCsv(const std::string& path, const PrCurve& curve);
 
+/// Scores and ground truth of the labelled points of some clouds, for PR curves.
+struct LabelledScores {
+  std::vector<float> scores;
+  std::vector<uint8_t> positive;
+  /// Appends the points labelled pepper, peduncle (positive) or other plant; skips the rest.
+  void append(const std::vector<float>& s, const std::vector<uint32_t>& labels);
+};
+
+/// The summary `evaluate --json` prints, for all points or a group.
+struct EvaluationSummary {
+  PrCurve curve;
+  std::size_t points = 0, positives = 0;
+};
+Result<EvaluationSummary> summarise(const LabelledScores& scores);
+
 }  // namespace peduncle::core

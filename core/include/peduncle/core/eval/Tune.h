@@ -49,8 +49,8 @@ struct TuneOptions {
   uint32_t seed = 1;
   int threads = 0;     ///< grid cells in parallel (0 = all cores)
   std::string outDir;  ///< tune.csv, heatmap.png, best.model, cache/
-  /// Feature cache folder; empty = outDir/cache. Lets runs in different output folders (the
-  /// app's, one per run) share one cache.
+  /// Feature cache folder; empty = outDir/cache (featureCacheDir). Lets runs in different
+  /// output folders (the app's, one per run) share one cache.
   std::string cacheDir;
 };
 
@@ -88,16 +88,6 @@ std::vector<int> groupedFolds(std::size_t clouds, int folds, uint32_t seed);
 using TuneRowCallback = std::function<void(const TuneRow&)>;
 Result<TuneResult> runTune(const TuneOptions& options, Progress* progress = nullptr,
                            const TuneRowCallback& onRow = {});
-
-/// Features of one cloud (after preprocessing) with its labels, read from `cacheDir` when the
-/// file's bytes and the configuration match an earlier computation, else computed and cached.
-struct CloudFeatures {
-  FeatureMatrix features;
-  std::vector<uint32_t> labels;
-};
-Result<CloudFeatures> cachedFeatures(const std::string& path, const FeatureConfig& features,
-                                     const PreprocessConfig& preprocess,
-                                     const std::string& cacheDir);
 
 /// Mean validation AUC per distinct cell, in the order of `cells`.
 std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,

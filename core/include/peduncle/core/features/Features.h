@@ -63,24 +63,15 @@ struct FeatureMatrix {
   Eigen::Index cols() const { return values.cols(); }
 };
 
-/// HSV in PCL's convention: H in degrees [0, 360), S and V in [0, 1].
-Eigen::Vector3f rgbToHsv(const Rgb& rgb);
-
-/// Per-point normals (radius r_N, PCL's OpenMP estimator) oriented towards the sensor origin.
-/// A point with fewer than 3 neighbours within r_N gets the unit vector towards the sensor.
-std::vector<Eigen::Vector3f> estimateNormals(const LabeledCloud& cloud, double radius,
-                                             std::size_t* fallbacks = nullptr);
-
-/// Computes the features of every point. Defined fallbacks, so no NaN ever reaches the SVM:
+/// Computes the features of every point, the columns in columnNames() order: colour
+/// (ColourFeatures.cpp), geometry (GeometryFeatures.cpp: PCL's normals, FPFH and PFH),
+/// context (ContextFeatures.cpp). Defined fallbacks, so no NaN ever reaches the SVM:
 /// - normals that cannot be estimated (fewer than 3 neighbours within r_N) are replaced by the
 ///   unit vector towards the sensor origin;
 /// - a histogram that cannot be computed (no neighbour within r_I other than the point itself,
 ///   or any non-finite bin) is all zeros, a value no real histogram takes (each of FPFH's three
 ///   11-bin blocks sums to 100, PFH's 125 bins sum to 100).
-/// The fruit as a sphere fitted robustly (RANSAC, radius 2.5-6 cm) to the cloud; false when no
-/// sphere explains enough points (then centroid and 4 cm are used).
-bool fitFruitSphere(const LabeledCloud& cloud, Eigen::Vector3f& centre, float& radius);
-
+/// Cancelled (through `progress`) between the stages.
 Result<FeatureMatrix> computeFeatures(const LabeledCloud& cloud, const FeatureConfig& config,
                                       Progress* progress = nullptr);
 

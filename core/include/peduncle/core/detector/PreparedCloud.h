@@ -1,11 +1,13 @@
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
-#include "peduncle/core/detector/BatchPredictor.h"
-#include "peduncle/core/detector/Model.h"
-#include "peduncle/core/eval/Evaluate.h"
+#include "peduncle/core/base/Error.h"
+#include "peduncle/core/base/Progress.h"
+#include "peduncle/core/cloud/LabeledCloud.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
 #include "peduncle/core/io/CloudIO.h"
@@ -31,30 +33,5 @@ Result<PreparedCloud> prepareCloud(const std::string& path, const PreprocessConf
 Result<PreparedCloud> prepareCloud(const LabeledCloud& cloud, const std::string& name,
                                    const PreprocessConfig& preprocess,
                                    const FeatureConfig& features, Progress* progress = nullptr);
-
-/// Scores and ground truth of the labelled points of some clouds, for PR curves.
-struct LabelledScores {
-  std::vector<float> scores;
-  std::vector<uint8_t> positive;
-  void append(const std::vector<float>& s, const std::vector<uint32_t>& labels);
-};
-
-/// The summary `evaluate --json` prints, for all points or a group.
-struct EvaluationSummary {
-  PrCurve curve;
-  std::size_t points = 0, positives = 0;
-};
-Result<EvaluationSummary> summarise(const LabelledScores& scores);
-
-/// Scales a Progress into [begin, end) of a parent's range, for multi-step work.
-class SubProgress {
- public:
-  SubProgress(Progress* parent, double begin, double end, std::string prefix = {});
-  Progress* get() { return m_parent ? &m_child : nullptr; }
-
- private:
-  Progress* m_parent;
-  Progress m_child;
-};
 
 }  // namespace peduncle::core
