@@ -169,7 +169,15 @@ TEST_F(PipelineCli, BadInputsExitTwoWithTheReason) {
                             test::quote(clouds[0]));
   EXPECT_EQ(usage.code, 1);
   EXPECT_NE(usage.err.find("unknown kernel 'cubic'"), std::string::npos);
-  EXPECT_EQ(test::runCli("features --in a.ply --out b.csv --sor 5").code, 1);
+  auto badSor = test::runCli("features --in a.ply --out b.csv --sor 5");
+  EXPECT_EQ(badSor.code, 1);
+  EXPECT_NE(badSor.err.find("--sor: expected K:STD (for example 50:1.0) or off, got '5'"),
+            std::string::npos)
+      << badSor.err;
+  auto badFeatures = test::runCli("features --in a.ply --out b.csv --features hsv,sift");
+  EXPECT_EQ(badFeatures.code, 1);
+  EXPECT_NE(badFeatures.err.find("--features: unknown feature 'sift' (known: "), std::string::npos)
+      << badFeatures.err;
 }
 
 TEST(PipelineCliHelp, EverySubcommandHasHelp) {

@@ -1,27 +1,31 @@
 add_executable(peduncle_core_tests
   base/AtomicFileTest.cpp
-  io/CloudIOTest.cpp
-  io/CloudIOErrorTest.cpp
-  io/ForeignFormatsTest.cpp
+  base/ErrorTest.cpp
   cloud/LabelHistoryTest.cpp
   cloud/LabelSchemaTest.cpp
+  io/CloudIOErrorTest.cpp
+  io/CloudIOTest.cpp
+  io/ForeignFormatsTest.cpp
   io/LabelSidecarTest.cpp
-  detector/LiveTrainerTest.cpp
-  detector/BatchPredictorTest.cpp
-  detector/DetectorTest.cpp
-  eval/EvaluateTest.cpp
+  io/PclInteropTest.cpp
   features/ColourFeaturesTest.cpp
   features/ContextFeaturesTest.cpp
+  features/FeatureCacheTest.cpp
   features/FeaturesTest.cpp
   features/GeometryFeaturesTest.cpp
-  detector/ModelTest.cpp
-  io/PclInteropTest.cpp
   features/PreprocessTest.cpp
-  label/RegionGrowTest.cpp
+  detector/BatchPredictorTest.cpp
+  detector/DetectorTest.cpp
+  detector/LiveTrainerTest.cpp
+  detector/ModelTest.cpp
+  detector/NamedConfigTest.cpp
+  detector/PreparedCloudTest.cpp
+  eval/EvaluateTest.cpp
   eval/ReviewTest.cpp
+  eval/TuneTest.cpp
+  label/RegionGrowTest.cpp
   label/ScreenSelectorTest.cpp
   synth/SynthTest.cpp
-  eval/TuneTest.cpp
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)

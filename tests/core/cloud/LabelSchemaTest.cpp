@@ -40,3 +40,12 @@ TEST(LabelMap, RejectsMalformedEntries) {
   EXPECT_NE(core::parseLabelMap("1=stalk").error().reason.find("stalk"), std::string::npos);
   EXPECT_FALSE(core::parseLabelMap("1=2,1=3").ok());
 }
+
+TEST(LabelMap, BadEntriesAreInvalidAndNameNoFlag) {
+  for (const char* bad : {"2", "", "x=1", "1=stalk", "1=2,1=3"}) {
+    auto r = core::parseLabelMap(bad);
+    ASSERT_FALSE(r.ok()) << bad;
+    EXPECT_EQ(r.error().kind, core::ErrorKind::Invalid) << bad;
+    EXPECT_EQ(r.error().reason.find("--"), std::string::npos) << r.error().reason;
+  }
+}

@@ -20,6 +20,23 @@ core::TrainOptions quickTraining() {
   return t;
 }
 
+TEST(Detector, CancelledTrainingIsCancelled) {
+  const core::PreprocessConfig pre;
+  const core::FeatureConfig feat;
+  auto train = core::prepareCloud(test::toyPepper(1), "train", pre, feat);
+  ASSERT_TRUE(train.ok()) << train.error().message();
+  core::Progress cancelled;
+  cancelled.cancel();
+  auto model = core::trainDetector({&train.value()}, {pre, feat, quickTraining()}, &cancelled);
+  ASSERT_FALSE(model.ok());
+  EXPECT_TRUE(model.error().isCancelled()) << model.error().message();
+  auto scored =
+      core::scoreCloud(core::trainDetector({&train.value()}, {pre, feat, quickTraining()}).value(),
+                       test::toyPepper(2), "test", &cancelled);
+  ASSERT_FALSE(scored.ok());
+  EXPECT_TRUE(scored.error().isCancelled()) << scored.error().message();
+}
+
 }  // namespace
 
 TEST(Detector, ScoresMapBackToEveryInputPointAndEvaluationAgreesWithTheFilePath) {

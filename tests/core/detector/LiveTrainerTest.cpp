@@ -168,6 +168,8 @@ TEST(LiveTrainer, CancelStopsRetrainAndFeatures) {
   const core::LiveTrainer none(pepper().cloud, core::DetectorConfig{}, &early);
   EXPECT_TRUE(none.cancelled());
   EXPECT_FALSE(none.ready());
+  ASSERT_TRUE(none.failure().has_value());
+  EXPECT_EQ(none.failure()->kind, core::ErrorKind::Cancelled);
   const auto n = none.retrain(pepper().painted);
   EXPECT_FALSE(n.trained);
   EXPECT_TRUE(n.cancelled);

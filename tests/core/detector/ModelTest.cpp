@@ -138,6 +138,7 @@ TEST(Model, CancelStopsTrainingAndLibsvmStaysOffStdout) {
   const std::string out = testing::internal::GetCapturedStdout();
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().reason, "cancelled");
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Cancelled);
   EXPECT_TRUE(out.empty()) << out;
   // After a cancel the next training runs normally, with libsvm's chatter in the sink.
   std::vector<std::string> sink;
@@ -211,6 +212,46 @@ TEST_F(ModelFile, OtherFilesAreNotModels) {
   auto missing = core::Model::load(dir.file("nope.model"));
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().reason.find("no such file"), std::string::npos);
+}
+
+TEST_F(ModelFile, MissingIsIoDamagedIsFormatForeignVersionUnsupported) {
+  auto missing = core::Model::load(dir.file("nope.model"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().kind, core::ErrorKind::Io) << missing.error().message();
+  const std::string bad = dir.file("bad.model");
+  for (const std::string& damaged :
+       {bytes.substr(0, bytes.size() - 200), std::string("not a model\n"), std::string()}) {
+    test::writeBytes(bad, damaged);
+    auto r = core::Model::load(bad);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().kind, core::ErrorKind::Format) << r.error().message();
+  }
+  std::string foreign = bytes;
+  foreign.replace(0, std::string("peduncle-model 1").size(), "peduncle-model 7");
+  test::writeBytes(bad, foreign);
+  auto r = core::Model::load(bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Unsupported) << r.error().message();
+}
+
+TEST(Model, BadTrainingValuesAreInvalidAndCancelIsCancelled) {
+  core::TrainOptions bad;
+  bad.svm.C = -1;
+  auto rejected =
+      core::trainModel(trainingSet(300, 6), core::FeatureConfig{}, core::PreprocessConfig{}, bad);
+  ASSERT_FALSE(rejected.ok());
+  EXPECT_EQ(rejected.error().kind, core::ErrorKind::Invalid) << rejected.error().message();
+  auto kernel = core::kernelFromName("cubic");
+  ASSERT_FALSE(kernel.ok());
+  EXPECT_EQ(kernel.error().kind, core::ErrorKind::Invalid);
+  EXPECT_EQ(kernel.error().reason.find("--"), std::string::npos) << kernel.error().reason;
+
+  core::Progress cancelled;
+  cancelled.cancel();
+  auto r = core::trainModel(trainingSet(3000, 4), core::FeatureConfig{}, core::PreprocessConfig{},
+                            {}, &cancelled);
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.error().isCancelled()) << r.error().message();
 }
 
 }  // namespace

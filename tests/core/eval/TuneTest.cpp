@@ -248,10 +248,38 @@ TEST_F(Tuning, CancelKeepsFinishedRowsForTheNextRun) {
   });
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().reason, "cancelled");
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Cancelled);
   auto resumed = core::runTune(options);
   ASSERT_TRUE(resumed.ok()) << resumed.error().message();
   EXPECT_EQ(resumed.value().resumed, 3u);
   EXPECT_EQ(resumed.value().rows.size(), 12u);
+}
+
+TEST_F(Tuning, CancelledBeforeTheFeaturesIsCancelled) {
+  core::Progress cancelled;
+  cancelled.cancel();
+  auto r = core::runTune(options, &cancelled);
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.error().isCancelled()) << r.error().message();
+}
+
+TEST_F(Tuning, BadOptionsAreInvalidAndAMissingCloudIsIo) {
+  core::TuneOptions empty = options;
+  empty.cells.clear();
+  auto r = core::runTune(empty);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Invalid) << r.error().message();
+  core::TuneOptions one = options;
+  one.train.resize(1);
+  r = core::runTune(one);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Invalid) << r.error().message();
+  core::TuneOptions missing = options;
+  missing.train[1].path = dir.file("nope.ply");
+  r = core::runTune(missing);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Io) << r.error().message();
+  EXPECT_EQ(r.error().file, missing.train[1].path);
 }
 
 }  // namespace

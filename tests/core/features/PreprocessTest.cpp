@@ -103,4 +103,26 @@ TEST(Preprocess, ParsesSorOption) {
   EXPECT_FALSE(core::parseSorOption("1:1", cfg).ok());
 }
 
+TEST(Preprocess, BadSorValuesAreInvalidAndNameTheValueNotAFlag) {
+  core::PreprocessConfig cfg;
+  for (const char* bad : {"30", "a:b", "1:1", "50:-1", ""}) {
+    const auto st = core::parseSorOption(bad, cfg);
+    ASSERT_FALSE(st.ok()) << bad;
+    EXPECT_EQ(st.error().kind, core::ErrorKind::Invalid) << bad;
+    EXPECT_EQ(st.error().reason.find("--"), std::string::npos) << st.error().reason;
+    EXPECT_NE(st.error().reason.find(std::string("'") + bad + "'"), std::string::npos)
+        << st.error().reason;
+  }
+  EXPECT_NE(core::parseSorOption("x", cfg).error().reason.find("expected K:STD"),
+            std::string::npos);
+}
+
+TEST(Preprocess, CancelIsCancelled) {
+  core::Progress cancelled;
+  cancelled.cancel();
+  auto r = core::preprocess(test::makeCloud(2000, false), core::PreprocessConfig{}, &cancelled);
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(r.error().isCancelled()) << r.error().message();
+}
+
 }  // namespace

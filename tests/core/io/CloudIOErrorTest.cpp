@@ -230,4 +230,50 @@ TEST(CloudIOErrors, TruncationAndCorruptionNeverCrash) {
   }
 }
 
+TEST(CloudIOErrors, KindsSayWhatFailed) {
+  TempDir dir;
+  auto missing = core::readCloud(dir.file("nope.ply"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().kind, core::ErrorKind::Io) << missing.error().message();
+  auto folder = core::readCloud(dir.path().string());
+  ASSERT_FALSE(folder.ok());
+  EXPECT_EQ(folder.error().kind, core::ErrorKind::Io) << folder.error().message();
+
+  // Damaged PLY and PCD files: their contents are not what the format says.
+  for (const std::string name : {"full.ply", "full.pcd"}) {
+    ASSERT_TRUE(core::writeCloud(dir.file(name), test::makeCloud(1000, false)).ok());
+    const std::string bytes = test::readBytes(dir.file(name));
+    const std::string cut = dir.file("cut-" + name);
+    test::writeBytes(cut, bytes.substr(0, bytes.size() - 100));
+    auto r = core::readCloud(cut);
+    ASSERT_FALSE(r.ok()) << name;
+    EXPECT_EQ(r.error().kind, core::ErrorKind::Format) << r.error().message();
+  }
+  test::writeBytes(dir.file("junk.ply"), "ply\nformat nonsense 1.0\nend_header\n");
+  auto junk = core::readCloud(dir.file("junk.ply"));
+  ASSERT_FALSE(junk.ok());
+  EXPECT_EQ(junk.error().kind, core::ErrorKind::Format) << junk.error().message();
+
+  auto unwritable =
+      core::writeCloud(dir.file("no/such/folder/out.ply"), test::makeCloud(10, false));
+  ASSERT_FALSE(unwritable.ok());
+  EXPECT_EQ(unwritable.error().kind, core::ErrorKind::Io) << unwritable.error().message();
+  auto noFormat = core::writeCloud(dir.file("out.las"), test::makeCloud(10, false));
+  ASSERT_FALSE(noFormat.ok());
+  EXPECT_EQ(noFormat.error().kind, core::ErrorKind::Invalid) << noFormat.error().message();
+}
+
+TEST(CloudIOErrors, CancelledReadIsCancelled) {
+  TempDir dir;
+  for (const std::string name : {"big.ply", "big.pcd"}) {
+    ASSERT_TRUE(core::writeCloud(dir.file(name), test::makeCloud(600000, false)).ok());
+    core::Progress cancelled;
+    cancelled.cancel();
+    auto r = core::readCloud(dir.file(name), {}, &cancelled);
+    ASSERT_FALSE(r.ok()) << name;
+    EXPECT_TRUE(r.error().isCancelled()) << r.error().message();
+    EXPECT_EQ(r.error().file, dir.file(name));
+  }
+}
+
 }  // namespace
