@@ -12,6 +12,9 @@
 
 #include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/core/detector/Detector.h"
+#include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/detector/Training.h"
+#include "peduncle/core/features/FeatureCache.h"
 #include "peduncle/core/io/Dataset.h"
 
 namespace peduncle::core {

@@ -20,6 +20,23 @@ core::TrainOptions quickTraining() {
   return t;
 }
 
+TEST(Detector, CancelledTrainingIsCancelled) {
+  const core::PreprocessConfig pre;
+  const core::FeatureConfig feat;
+  auto train = core::prepareCloud(test::toyPepper(1), "train", pre, feat);
+  ASSERT_TRUE(train.ok()) << train.error().message();
+  core::Progress cancelled;
+  cancelled.cancel();
+  auto model = core::trainDetector({&train.value()}, {pre, feat, quickTraining()}, &cancelled);
+  ASSERT_FALSE(model.ok());
+  EXPECT_TRUE(model.error().isCancelled()) << model.error().message();
+  auto scored =
+      core::scoreCloud(core::trainDetector({&train.value()}, {pre, feat, quickTraining()}).value(),
+                       test::toyPepper(2), "test", &cancelled);
+  ASSERT_FALSE(scored.ok());
+  EXPECT_TRUE(scored.error().isCancelled()) << scored.error().message();
+}
+
 }  // namespace
 
 TEST(Detector, ScoresMapBackToEveryInputPointAndEvaluationAgreesWithTheFilePath) {
@@ -28,7 +45,7 @@ TEST(Detector, ScoresMapBackToEveryInputPointAndEvaluationAgreesWithTheFilePath)
   const core::FeatureConfig feat;
   auto train = core::prepareCloud(test::toyPepper(1), "train", pre, feat);
   ASSERT_TRUE(train.ok()) << train.error().message();
-  auto model = core::trainDetector({&train.value()}, feat, pre, quickTraining());
+  auto model = core::trainDetector({&train.value()}, {pre, feat, quickTraining()});
   ASSERT_TRUE(model.ok()) << model.error().message();
   EXPECT_GT(model.value().training.trainAucPr, 0.5);
 
@@ -73,7 +90,7 @@ TEST(Detector, EvaluatingUnlabelledCloudsNamesThem) {
   const core::FeatureConfig feat;
   auto train = core::prepareCloud(test::toyPepper(3), "train", pre, feat);
   ASSERT_TRUE(train.ok());
-  auto model = core::trainDetector({&train.value()}, feat, pre, quickTraining());
+  auto model = core::trainDetector({&train.value()}, {pre, feat, quickTraining()});
   ASSERT_TRUE(model.ok());
   auto cloud = test::toyPepper(4);
   for (auto& l : cloud.labels())

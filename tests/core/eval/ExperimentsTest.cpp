@@ -188,11 +188,9 @@ void expectTheSameAsEvaluateModel(const core::ExperimentsResult& r,
     std::vector<const core::PreparedCloud*> train;
     for (const auto& p : prepared)
       train.push_back(&p);
-    core::TrainOptions trainOptions = run.config.train;
-    trainOptions.maxSamples = options.maxSamples;
-    const auto model =
-        core::trainDetector(train, run.config.features, run.config.preprocess, trainOptions)
-            .value();
+    core::DetectorConfig config = run.config;
+    config.train.maxSamples = options.maxSamples;
+    const auto model = core::trainDetector(train, config).value();
     EXPECT_EQ(model.supportVectors(), run.supportVectors) << split;
     for (const char* by : {"colour", "trip"}) {
       std::vector<core::EvaluationInput> test;

@@ -11,8 +11,8 @@
 
 #include "peduncle/core/base/Error.h"
 #include "peduncle/core/base/Progress.h"
-#include "peduncle/core/detector/NamedConfig.h"
-#include "peduncle/core/detector/Pipeline.h"
+#include "peduncle/core/detector/DetectorConfig.h"
+#include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/core/eval/Tune.h"
 
 namespace peduncle::core {
