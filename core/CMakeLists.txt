@@ -9,6 +9,7 @@ add_library(peduncle_core
   # base
   src/base/AtomicFile.cpp
   src/base/Error.cpp
+  src/base/Random.cpp
   src/base/Progress.cpp
   src/base/FileBytes.h
   # cloud
@@ -24,7 +25,6 @@ add_library(peduncle_core
   src/detector/LiveTrainer.cpp
   src/detector/Model.cpp
   src/detector/NamedConfig.cpp
-  src/detector/PreparedCloud.cpp
   src/detector/RbfKernel.h
   src/detector/RbfKernelAvx2.cpp
   src/detector/RbfKernelGeneric.cpp
@@ -44,6 +44,7 @@ add_library(peduncle_core
   src/features/FeatureCache.cpp
   src/features/Features.cpp
   src/features/GeometryFeatures.cpp
+  src/features/PreparedCloud.cpp
   src/features/Preprocess.cpp
   # io
   src/io/CloudIO.cpp

@@ -5,7 +5,7 @@
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/base/AtomicFile.h"
-#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/features/PreparedCloud.h"
 
 namespace peduncle::cli {
 

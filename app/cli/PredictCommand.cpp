@@ -6,7 +6,7 @@
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/detector/BatchPredictor.h"
-#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/features/PreparedCloud.h"
 
 namespace peduncle::cli {
 

@@ -8,7 +8,7 @@
 #include "PipelineOptions.h"
 #include "peduncle/core/detector/Detector.h"
 #include "peduncle/core/detector/NamedConfig.h"
-#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/features/PreparedCloud.h"
 
 namespace peduncle::cli {
 

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "RatioReporter.h"
+#include "peduncle/core/base/Random.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/LiveTrainer.h"
 #include "peduncle/core/detector/NamedConfig.h"
@@ -67,8 +68,9 @@ struct Scene {
       core::SynthTruth truth;
       const auto one =
           core::generatePepperCloud(preset.clouds[k % preset.clouds.size()].params, &truth);
-      const Eigen::Vector3f shift(0.3f * float(peppers % 4) - 0.45f,
-                                  0.3f * float(peppers / 4) - 0.3f, 0.0f);
+      const int row = peppers / 4;  // four peppers a row
+      const Eigen::Vector3f shift(0.3f * float(peppers % 4) - 0.45f, 0.3f * float(row) - 0.3f,
+                                  0.0f);
       for (std::size_t i = 0; i < one.size(); ++i) {
         cloud.addPoint(one.positions()[i] + shift, one.colours()[i], one.labels()[i]);
         centreX.push_back(truth.calyxCentre.x() + shift.x());
@@ -185,7 +187,7 @@ void BM_FromScratch(benchmark::State& state) {
 const std::vector<uint32_t>& randomPainting() {
   static const std::vector<uint32_t> labels = [] {
     std::vector<uint32_t> l = scene().painted;
-    core::SynthRandom rng(5);
+    core::Random rng(5);
     for (auto& v : l)
       if (v != core::kUnlabelled)
         v = rng.uniform() < 0.5 ? core::kPeduncle : core::kOtherPlant;

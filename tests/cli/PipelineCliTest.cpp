@@ -8,8 +8,8 @@
 #include "TestSupport.h"
 #include "ToyPepper.h"
 #include "peduncle/core/detector/BatchPredictor.h"
-#include "peduncle/core/detector/PreparedCloud.h"
 #include "peduncle/core/eval/Evaluate.h"
+#include "peduncle/core/features/PreparedCloud.h"
 #include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;

@@ -1,6 +1,7 @@
 add_executable(peduncle_core_tests
   base/AtomicFileTest.cpp
   base/ErrorTest.cpp
+  base/RandomTest.cpp
   cloud/LabelHistoryTest.cpp
   cloud/LabelSchemaTest.cpp
   io/CloudIOErrorTest.cpp
@@ -13,13 +14,13 @@ add_executable(peduncle_core_tests
   features/FeatureCacheTest.cpp
   features/FeaturesTest.cpp
   features/GeometryFeaturesTest.cpp
+  features/PreparedCloudTest.cpp
   features/PreprocessTest.cpp
   detector/BatchPredictorTest.cpp
   detector/DetectorTest.cpp
   detector/LiveTrainerTest.cpp
   detector/ModelTest.cpp
   detector/NamedConfigTest.cpp
-  detector/PreparedCloudTest.cpp
   eval/EvaluateTest.cpp
   eval/ExperimentsTest.cpp
   eval/PaperReferenceTest.cpp

@@ -15,11 +15,11 @@
 #include <thread>
 
 #include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/base/Random.h"
 #include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/core/detector/Training.h"
 #include "peduncle/core/eval/Evaluate.h"
 #include "peduncle/core/features/FeatureCache.h"
-#include "peduncle/core/synth/Synth.h"
 
 namespace peduncle::core {
 
@@ -71,7 +71,7 @@ std::vector<int> groupedFolds(std::size_t clouds, int folds, uint32_t seed) {
   std::vector<std::size_t> order(clouds);
   for (std::size_t i = 0; i < clouds; ++i)
     order[i] = i;
-  SynthRandom rng(seed);
+  Random rng(seed);
   for (std::size_t i = clouds; i > 1; --i)
     std::swap(order[i - 1], order[rng.next() % i]);
   std::vector<int> fold(clouds, 0);

@@ -6,7 +6,7 @@
 
 #include "base/FileBytes.h"
 #include "peduncle/core/base/AtomicFile.h"
-#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/features/PreparedCloud.h"
 
 namespace peduncle::core {
 

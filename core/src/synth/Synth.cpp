@@ -5,6 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "peduncle/core/base/Random.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
@@ -31,61 +32,6 @@ const char* clutterName(Clutter c) {
       return "high";
   }
   return "low";
-}
-
-// ---------------------------------------------------------------------------------------------
-// Random numbers
-
-namespace {
-uint64_t splitmix(uint64_t& x) {
-  uint64_t z = (x += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-uint64_t rotl(uint64_t x, int k) {
-  return (x << k) | (x >> (64 - k));
-}
-}  // namespace
-
-SynthRandom::SynthRandom(uint64_t seed) {
-  for (auto& s : m_s)
-    s = splitmix(seed);
-}
-
-uint64_t SynthRandom::next() {
-  const uint64_t result = rotl(m_s[1] * 5, 7) * 9;
-  const uint64_t t = m_s[1] << 17;
-  m_s[2] ^= m_s[0];
-  m_s[3] ^= m_s[1];
-  m_s[1] ^= m_s[2];
-  m_s[0] ^= m_s[3];
-  m_s[2] ^= t;
-  m_s[3] = rotl(m_s[3], 45);
-  return result;
-}
-
-double SynthRandom::uniform() {
-  return double(next() >> 11) * (1.0 / 9007199254740992.0);
-}
-
-double SynthRandom::normal(double mean, double sigma) {
-  if (m_haveSpare) {
-    m_haveSpare = false;
-    return mean + sigma * m_spare;
-  }
-  double u = 0;
-  while (u <= 1e-300)
-    u = uniform();
-  const double v = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u));
-  m_spare = r * std::sin(6.283185307179586 * v);
-  m_haveSpare = true;
-  return mean + sigma * r * std::cos(6.283185307179586 * v);
-}
-
-int SynthRandom::integer(int lo, int hi) {
-  return lo + static_cast<int>(next() % static_cast<uint64_t>(hi - lo + 1));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -254,7 +200,7 @@ void addBody(std::vector<Sample>& out, const BodyShape& body, Part part, double 
                 });
 }
 
-Scene buildScene(const SynthParams& params, SynthRandom& rng) {
+Scene buildScene(const SynthParams& params, Random& rng) {
   Scene scene;
   auto& out = scene.samples;
   const double spacing = 0.0011;  // dense enough for the visibility test at 0.3-0.6 m
@@ -410,7 +356,7 @@ Scene buildScene(const SynthParams& params, SynthRandom& rng) {
 // ---------------------------------------------------------------------------------------------
 // Colour and shading
 
-void colourScene(Scene& scene, const SynthParams& params, SynthRandom& rng) {
+void colourScene(Scene& scene, const SynthParams& params, Random& rng) {
   auto draw = [&](double h0, double dh, double s0, double s1, double v0, double v1) {
     return Hsv{h0 + rng.uniform(-dh, dh), rng.uniform(s0, s1), rng.uniform(v0, v1)};
   };
@@ -497,7 +443,7 @@ struct View {
   Eigen::Matrix3d toCamera;  // rows: camera x, y, z axes in world coordinates
 };
 
-std::vector<View> scanViews(const Vec& target, SynthRandom& rng) {
+std::vector<View> scanViews(const Vec& target, Random& rng) {
   // A short triangular scan in front of the fruit: the first view at the origin, then the
   // corners of a triangle a few centimetres across, all looking at the fruit.
   const int count = rng.integer(3, 5);
@@ -580,7 +526,7 @@ uint32_t labelOf(Part p) {
 }  // namespace
 
 LabeledCloud generatePepperCloud(const SynthParams& params, SynthTruth* truth) {
-  SynthRandom rng(params.seed * 0x9e3779b97f4a7c15ull + 0x5eed);
+  Random rng(params.seed * 0x9e3779b97f4a7c15ull + 0x5eed);
   Scene scene = buildScene(params, rng);
   colourScene(scene, params, rng);
   const auto views = scanViews(scene.body.frame.origin, rng);

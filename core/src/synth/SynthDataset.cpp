@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 
+#include "peduncle/core/base/Random.h"
 #include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::core {
@@ -28,7 +29,7 @@ SynthCloudSpec cloudSpec(int trip, int index, PepperColour colour, double redFra
 /// test.
 void assign(std::vector<std::string> ids, std::size_t train, std::size_t test, uint64_t seed,
             DatasetSplit& split) {
-  SynthRandom rng(seed);
+  Random rng(seed);
   for (std::size_t i = ids.size(); i > 1; --i)
     std::swap(ids[i - 1], ids[rng.next() % i]);
   for (std::size_t i = 0; i < train + test && i < ids.size(); ++i)
@@ -101,7 +102,7 @@ SynthDatasetSpec customPreset(int count, uint64_t seed, PepperColour colour, Clu
   SynthDatasetSpec spec;
   spec.name = "generated";
   DatasetSplit split;
-  SynthRandom rng(seed);
+  Random rng(seed);
   for (int i = 1; i <= count; ++i) {
     SynthCloudSpec s = cloudSpec(trip, i, colour, colour == PepperColour::Green ? 0.0 : 1.0);
     if (colour == PepperColour::Mixed)

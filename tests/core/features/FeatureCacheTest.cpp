@@ -6,7 +6,7 @@
 
 #include "TestSupport.h"
 #include "ToyPepper.h"
-#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/features/PreparedCloud.h"
 #include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;

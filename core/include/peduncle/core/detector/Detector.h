@@ -9,8 +9,8 @@
 
 #include "peduncle/core/detector/DetectorConfig.h"
 #include "peduncle/core/detector/Model.h"
-#include "peduncle/core/detector/PreparedCloud.h"
 #include "peduncle/core/eval/Evaluate.h"
+#include "peduncle/core/features/PreparedCloud.h"
 
 namespace peduncle::core {
 

@@ -40,21 +40,4 @@ struct SynthTruth {
 /// distance, 2-3 mm resampling, outliers and small holes.
 LabeledCloud generatePepperCloud(const SynthParams& params, SynthTruth* truth = nullptr);
 
-/// A deterministic random generator (SplitMix64-seeded xoshiro256**), the same on every
-/// platform, unlike the standard library's distributions.
-class SynthRandom {
- public:
-  explicit SynthRandom(uint64_t seed);
-  uint64_t next();
-  double uniform();  ///< [0, 1)
-  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  double normal(double mean = 0.0, double sigma = 1.0);
-  int integer(int lo, int hi);  ///< inclusive
-
- private:
-  uint64_t m_s[4];
-  bool m_haveSpare = false;
-  double m_spare = 0;
-};
-
 }  // namespace peduncle::core

@@ -1,4 +1,4 @@
-#include "peduncle/core/detector/PreparedCloud.h"
+#include "peduncle/core/features/PreparedCloud.h"
 
 #include <gtest/gtest.h>
 
