@@ -7,7 +7,7 @@
 
 namespace peduncle::cli {
 
-/// Exit codes of the command line (DESIGN §4).
+/// Exit codes of the command line: 0 success, 1 usage error, 2 bad input (see the README).
 enum ExitCode : int { kExitOk = 0, kExitUsage = 1, kExitBadInput = 2 };
 
 /// Each subcommand registers itself on the app and sets `run` when it is chosen.

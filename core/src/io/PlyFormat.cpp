@@ -164,6 +164,7 @@ class AsciiCursor {
       ++m_pos;
     }
     if (m_pos >= m_end) {
+      m_ended = true;
       reason = "end of data";
       return false;
     }
@@ -181,11 +182,14 @@ class AsciiCursor {
     return true;
   }
   int line() const { return m_line; }
+  /// True once next() failed because the data ended (not because of a bad token).
+  bool ended() const { return m_ended; }
 
  private:
   const char* m_pos;
   const char* m_end;
   int m_line;
+  bool m_ended = false;
 };
 
 /// Reads one row of an element into `values` (one entry per non-list property; list
@@ -465,7 +469,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
                    withCommas(i) + " of " + withCommas(e.count);
       } else {
         ok = readAsciiRow(e, cursor, row, reason);
-        if (!ok && reason == "end of data")
+        if (!ok && cursor.ended())
           reason = "the header declares " + withCommas(e.count) + " " + e.name +
                    " rows but the body ends after " + withCommas(i);
       }

@@ -10,7 +10,8 @@
 
 namespace peduncle::core {
 
-/// One cloud of a dataset manifest (DESIGN §3). Paths are relative to the manifest's folder.
+/// One cloud of a dataset manifest (`manifest.json`, see datasets/README.md). Paths are relative to
+/// the manifest's folder.
 struct DatasetCloud {
   std::string id;
   std::string path;          ///< as written in the manifest
