@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace peduncle::cli {
@@ -21,7 +22,7 @@ void CliProgress::draw(double fraction, const std::string& message) {
   if (m_quiet)
     return;
   fraction = std::clamp(fraction, 0.0, 1.0);
-  const int percent = static_cast<int>(fraction * 100.0 + 0.5);
+  const int percent = static_cast<int>(std::lround(fraction * 100.0));
   if (m_tty) {
     const auto now = std::chrono::steady_clock::now();
     if (m_drawn && fraction < 1.0 && now - m_lastDraw < std::chrono::milliseconds(100))

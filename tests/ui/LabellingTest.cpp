@@ -335,9 +335,11 @@ class LabellingTest : public QObject {
         "ply\nformat ascii 1.0\nelement vertex 400\nproperty float x\n"
         "property float y\nproperty float z\nelement face 1\n"
         "property list uchar int vertex_indices\nend_header\n";
-    for (int i = 0; i < 400; ++i)
-      mesh += std::to_string(0.002 * (i % 20 - 10)) + " " + std::to_string(0.002 * (i / 20 - 10)) +
+    for (int i = 0; i < 400; ++i) {
+      const int row = i / 20;  // a 20 x 20 grid
+      mesh += std::to_string(0.002 * (i % 20 - 10)) + " " + std::to_string(0.002 * (row - 10)) +
               " 0.3\n";
+    }
     mesh += "3 0 1 2\n";
     const std::string plyPath = dir.file("mesh.ply");
     test::writeBytes(plyPath, mesh);

@@ -28,7 +28,7 @@ inline vtkSmartPointer<vtkUnsignedCharArray> setPointGeometry(vtkPolyData* poly,
   coords->SetNumberOfComponents(3);
   coords->SetNumberOfTuples(n);
   if (n)
-    std::memcpy(coords->GetPointer(0), cloud->positions().data(),
+    std::memcpy(coords->GetPointer(0), cloud->positions().front().data(),
                 sizeof(float) * 3 * static_cast<std::size_t>(n));
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(coords);

@@ -246,7 +246,8 @@ TEST(RegionGrow, FlippedNormalsDoNotStopGrowthAndUnusableOnesAreSkipped) {
 TEST(RegionGrow, OutlivesTheCloudAndIgnoresLaterEdits) {
   auto cloud = flatPatch(kGreen, kRed);
   core::RegionGrower grower(cloud, kNormalRadius);
-  const core::RegionGrower copy = grower;
+  // The copy is what is tested: it must keep growing on the cloud as it was.
+  const core::RegionGrower copy = grower;  // NOLINT(performance-unnecessary-copy-initialization)
   const auto before = grower.grow(flatIndex(-20, 0), params());
   for (auto& c : cloud.colours())
     c = kGreen;

@@ -17,7 +17,8 @@ namespace {
 float distanceToPolyline(const Eigen::Vector3f& p, const std::vector<Eigen::Vector3f>& line) {
   float best = 1e9f;
   for (std::size_t i = 0; i + 1 < line.size(); ++i) {
-    const Eigen::Vector3f a = line[i], ab = line[i + 1] - line[i];
+    const Eigen::Vector3f& a = line[i];
+    const Eigen::Vector3f ab = line[i + 1] - line[i];
     const float t = std::clamp((p - a).dot(ab) / std::max(1e-12f, ab.squaredNorm()), 0.0f, 1.0f);
     best = std::min(best, (a + t * ab - p).norm());
   }
