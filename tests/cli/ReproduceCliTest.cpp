@@ -8,6 +8,7 @@
 #include <set>
 #include "CliRunner.h"
 #include "TestSupport.h"
+#include "TinyPaperDataset.h"
 
 #include "peduncle/core/synth/SynthDataset.h"
 
@@ -18,28 +19,7 @@ namespace {
 
 TEST(ReproduceCli, TinyRunWritesEverySection) {
   TempDir dir;
-  core::SynthDatasetSpec spec;
-  spec.name = "tiny";
-  const std::pair<core::PepperColour, int> kinds[] = {
-      {core::PepperColour::Red, 1},   {core::PepperColour::Red, 1},
-      {core::PepperColour::Red, 2},   {core::PepperColour::Red, 2},
-      {core::PepperColour::Green, 2}, {core::PepperColour::Green, 2},
-      {core::PepperColour::Mixed, 2}, {core::PepperColour::Mixed, 2}};
-  int i = 0;
-  for (const auto& [colour, trip] : kinds) {
-    core::SynthCloudSpec c;
-    c.id = "c" + std::to_string(i);
-    c.params.seed = 500 + static_cast<uint64_t>(i);
-    c.params.colour = colour;
-    c.params.redFraction = colour == core::PepperColour::Mixed ? 0.5
-                           : colour == core::PepperColour::Red ? 1
-                                                               : 0;
-    c.params.trip = trip;
-    spec.clouds.push_back(c);
-    ++i;
-  }
-  spec.splits["50-50"] = {{"c0", "c2", "c4", "c6"}, {"c1", "c3", "c5", "c7"}};
-  spec.splits["79-21"] = {{"c0", "c1", "c2", "c4", "c6", "c7"}, {"c3", "c5"}};
+  const auto spec = test::tinyPaperDataset(500, core::Clutter::Low);
   ASSERT_TRUE(core::writeSynthDataset(spec, dir.file("data")).ok());
   auto r = test::runCli(
       "reproduce --json --dataset " + test::quote(dir.file("data/manifest.json")) + " --report " +

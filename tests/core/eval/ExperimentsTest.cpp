@@ -9,6 +9,7 @@
 #include <set>
 
 #include "TestSupport.h"
+#include "TinyPaperDataset.h"
 #include "peduncle/core/detector/Detector.h"
 #include "peduncle/core/eval/Experiments.h"
 #include "peduncle/core/eval/PaperReference.h"
@@ -29,29 +30,7 @@ struct TinyDataset {
 const TinyDataset& tinyDataset() {
   static const std::unique_ptr<TinyDataset> data = [] {
     auto d = std::make_unique<TinyDataset>();
-    core::SynthDatasetSpec spec;
-    spec.name = "tiny";
-    const std::pair<core::PepperColour, int> kinds[] = {
-        {core::PepperColour::Red, 1},   {core::PepperColour::Red, 1},
-        {core::PepperColour::Red, 2},   {core::PepperColour::Red, 2},
-        {core::PepperColour::Green, 2}, {core::PepperColour::Green, 2},
-        {core::PepperColour::Mixed, 2}, {core::PepperColour::Mixed, 2}};
-    int i = 0;
-    for (const auto& [colour, trip] : kinds) {
-      core::SynthCloudSpec c;
-      c.id = "c" + std::to_string(i);
-      c.params.seed = 700 + static_cast<uint64_t>(i);
-      c.params.colour = colour;
-      c.params.redFraction = colour == core::PepperColour::Mixed ? 0.5
-                             : colour == core::PepperColour::Red ? 1
-                                                                 : 0;
-      c.params.clutter = core::Clutter::None;
-      c.params.trip = trip;
-      spec.clouds.push_back(c);
-      ++i;
-    }
-    spec.splits["50-50"] = {{"c0", "c2", "c4", "c6"}, {"c1", "c3", "c5", "c7"}};
-    spec.splits["79-21"] = {{"c0", "c1", "c2", "c4", "c6", "c7"}, {"c3", "c5"}};
+    const auto spec = test::tinyPaperDataset(700, core::Clutter::None);
     const auto written = core::writeSynthDataset(spec, d->dir.file("data"));
     EXPECT_TRUE(written.ok()) << written.error().message();
     d->options.manifest = d->dir.file("data/manifest.json");
