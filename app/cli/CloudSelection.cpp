@@ -20,7 +20,7 @@ void CloudSelection::add(CLI::App* sub, const std::string& defaultSubset) {
 
 int CloudSelection::fail(const char* command, const core::Error& error) {
   if (!error.file.empty())
-    return failInput(error.message());
+    return failInput(error);
   std::cerr << "peduncle " << command << ": " << error.reason << "\n";
   return kExitUsage;
 }

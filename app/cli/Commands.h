@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "peduncle/core/base/Error.h"
 #include "peduncle/core/eval/Tune.h"
 
 namespace peduncle::cli {
@@ -26,5 +27,7 @@ void addReproduceCommand(CLI::App& app, Runner& run);
 
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);
+/// The error's message, plus what the command line offers for its remedy; exit 2.
+int failInput(const core::Error& error);
 
 }  // namespace peduncle::cli

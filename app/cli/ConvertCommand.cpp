@@ -36,7 +36,7 @@ int runConvert(const ConvertOptions& o) {
   readOptions.validateLabels = false;  // foreign ids are what --map is for
   auto loaded = core::readCloud(o.in, readOptions, &bar.progress());
   if (!loaded.ok())
-    return failInput(loaded.error().message());
+    return failInput(loaded.error());
   auto& cloud = loaded.value().cloud;
   const std::size_t changed = map.empty() ? 0 : core::remapLabels(cloud, map);
 
@@ -44,7 +44,7 @@ int runConvert(const ConvertOptions& o) {
   w.ascii = o.ascii;
   w.pcdEncoding = o.compressed ? core::PcdEncoding::BinaryCompressed : core::PcdEncoding::Binary;
   if (auto st = core::writeCloud(o.out, cloud, w); !st.ok())
-    return failInput(st.error().message());
+    return failInput(st.error());
 
   std::cerr << "wrote " << cloud.size() << " points to " << o.out;
   if (loaded.value().info.dropped)

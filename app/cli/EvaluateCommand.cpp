@@ -40,7 +40,7 @@ int runEvaluate(const EvaluateOptions& o) {
   CliProgress bar(o.json);
   auto model = core::Model::load(o.model);
   if (!model.ok())
-    return failInput(model.error().message());
+    return failInput(model.error());
   const auto& m = model.value();
   core::PreprocessConfig pre = m.preprocess;
   if (auto why = o.pre.apply(pre); !why.empty()) {
@@ -61,7 +61,7 @@ int runEvaluate(const EvaluateOptions& o) {
     inputs.push_back({c.path, core::evaluationGroup(o.by, c.id, c.colour, c.trip)});
   auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress());
   if (!evaluation.ok())
-    return failInput(evaluation.error().message());
+    return failInput(evaluation.error());
   const core::ModelEvaluation& ev = evaluation.value();
   nlohmann::ordered_json j = summaryJson(ev.overall);
   const auto& groupSummaries = ev.groups;
@@ -76,7 +76,7 @@ int runEvaluate(const EvaluateOptions& o) {
     if (ec)
       return failInput(o.report + ": cannot create the report folder: " + ec.message());
     if (auto st = core::writePrCsv(o.report + "/pr.csv", ev.overall.curve); !st.ok())
-      return failInput(st.error().message());
+      return failInput(st.error());
     std::vector<plot::PrSeries> series{{"all", &ev.overall.curve}};
     for (const auto& [name, s] : groupSummaries)
       series.push_back({name, &s.curve});
@@ -85,7 +85,7 @@ int runEvaluate(const EvaluateOptions& o) {
                                           std::filesystem::path(o.model).filename().string() + ")",
                                       series);
         !st.ok())
-      return failInput(st.error().message());
+      return failInput(st.error());
   }
   if (o.json) {
     std::cout << j.dump() << "\n";

@@ -28,7 +28,7 @@ int runFeatures(const FeaturesOptions& o) {
   CliProgress bar;
   auto prepared = core::prepareCloud(o.in, pre, feat, &bar.progress());
   if (!prepared.ok())
-    return failInput(prepared.error().message());
+    return failInput(prepared.error());
   const auto& p = prepared.value();
   const auto st = core::writeFileAtomically(o.out, [&](std::ostream& out) -> std::string {
     out << "x,y,z,label";
@@ -51,7 +51,7 @@ int runFeatures(const FeaturesOptions& o) {
     return {};
   });
   if (!st.ok())
-    return failInput(st.error().message());
+    return failInput(st.error());
   std::cerr << "wrote " << p.cloud.size() << " rows x " << p.features.cols() << " features ("
             << feat.toList() << "; " << core::describe(pre) << "; " << p.features.fallbackNormals
             << " fallback normals, " << p.features.fallbackHistograms << " fallback histograms) to "

@@ -38,7 +38,7 @@ int runGenerate(const GenerateOptions& o) {
   CliProgress bar(o.json);
   auto d = core::writeSynthDataset(spec, o.out, &bar.progress());
   if (!d.ok())
-    return failInput(d.error().message());
+    return failInput(d.error());
   std::size_t points = 0;
   for (const auto& c : d.value().clouds) {
     const auto extra = nlohmann::json::parse(c.extraJson);

@@ -22,7 +22,7 @@ int runInfo(const InfoOptions& o) {
   readOptions.validateLabels = false;  // report foreign ids rather than refuse the file
   auto loaded = core::readCloud(o.cloud, readOptions, &bar.progress());
   if (!loaded.ok())
-    return failInput(loaded.error().message());
+    return failInput(loaded.error());
   const auto& cloud = loaded.value().cloud;
   const auto& info = loaded.value().info;
   const auto& schema = core::LabelSchema::instance();

@@ -23,7 +23,7 @@ int runPredict(const PredictOptions& o) {
   CliProgress bar(o.json);
   auto model = core::Model::load(o.model);
   if (!model.ok())
-    return failInput(model.error().message());
+    return failInput(model.error());
   const auto& m = model.value();
   core::PreprocessConfig pre = m.preprocess;  // what the model was trained with
   if (auto why = o.pre.apply(pre); !why.empty()) {
@@ -34,7 +34,7 @@ int runPredict(const PredictOptions& o) {
   core::SubProgress prep(&bar.progress(), 0.0, 0.6);
   auto prepared = core::prepareCloud(o.in, pre, m.features, prep.get());
   if (!prepared.ok())
-    return failInput(prepared.error().message());
+    return failInput(prepared.error());
   auto& p = prepared.value();
   core::SubProgress scoring(&bar.progress(), 0.6, 0.95);
   core::BatchPredictor predictor(m);
@@ -51,7 +51,7 @@ int runPredict(const PredictOptions& o) {
   core::WriteOptions w;
   w.extraFields = {{"predicted", &predicted}};
   if (auto st = core::writeCloud(o.out, p.cloud, w); !st.ok())
-    return failInput(st.error().message());
+    return failInput(st.error());
   nlohmann::ordered_json j;
   j["points"] = p.cloud.size();
   j["input_points"] = p.sourcePoints;

@@ -28,10 +28,10 @@ int runReproduce(const ReproduceOptions& o) {
   // linear fits; the fits still finish and are reported.
   auto result = core::runExperiments(o.experiments, &bar.progress());
   if (!result.ok())
-    return failInput(result.error().message());
+    return failInput(result.error());
   auto json = writeReproduceReport(o.experiments, result.value(), start);
   if (!json.ok())
-    return failInput(json.error().message());
+    return failInput(json.error());
   if (o.json)
     std::cout << json.value().dump() << "\n";
   else

@@ -18,11 +18,11 @@ struct StatsOptions {
 int runStats(const StatsOptions& o) {
   auto d = core::loadManifest(o.dataset);
   if (!d.ok())
-    return failInput(d.error().message());
+    return failInput(d.error());
   CliProgress bar(o.json);
   auto s = core::datasetStatistics(d.value(), &bar.progress());
   if (!s.ok())
-    return failInput(s.error().message());
+    return failInput(s.error());
   const auto& st = s.value();
   if (o.json) {
     nlohmann::ordered_json j;

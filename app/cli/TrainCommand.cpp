@@ -82,7 +82,7 @@ int runTrain(const TrainCliOptions& o) {
                           0.5 * double(c + 1) / double(clouds.size()));
     auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get());
     if (!p.ok())
-      return failInput(p.error().message());
+      return failInput(p.error());
     p.value().name = clouds[c].id;
     prepared.push_back(std::move(p).value());
   }
@@ -95,11 +95,11 @@ int runTrain(const TrainCliOptions& o) {
     std::string names;
     for (const auto& c : clouds)
       names += (names.empty() ? "" : ", ") + c.path;
-    return failInput(names + ": " + model.error().reason);
+    return failInput(model.error().rephrased("", names + ": " + model.error().reason));
   }
   auto& m = model.value();
   if (auto st = m.save(o.out); !st.ok())
-    return failInput(st.error().message());
+    return failInput(st.error());
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   nlohmann::ordered_json j;

@@ -72,7 +72,7 @@ int runTuneCommand(const TuneCliOptions& o) {
     auto d = core::loadManifest(o.clouds.dataset);
     auto test = d.value().subset(o.clouds.split, "test");
     if (!test.ok())
-      return failInput(test.error().message());
+      return failInput(test.error());
     for (const auto* c : test.value())
       t.validation.push_back({c->id, c->resolvedPath});
   }
@@ -86,13 +86,13 @@ int runTuneCommand(const TuneCliOptions& o) {
   auto r = core::runTune(t, &bar.progress());
   if (!r.ok()) {
     if (!r.error().file.empty())
-      return failInput(r.error().message());
-    return failInput(o.out + ": " + r.error().reason);
+      return failInput(r.error());
+    return failInput(r.error().rephrased("", o.out + ": " + r.error().reason));
   }
   const auto& res = r.value();
   if (auto st = plot::renderTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best);
       !st.ok())
-    return failInput(st.error().message());
+    return failInput(st.error());
   nlohmann::ordered_json j;
   j["kernel"] = core::kernelName(res.best.kernel);
   j["gamma"] = res.best.gamma;

@@ -50,4 +50,11 @@ int failInput(const std::string& message) {
   std::cerr << "peduncle: " << message << "\n";
   return kExitBadInput;
 }
+
+int failInput(const core::Error& error) {
+  std::string message = error.message();
+  if (error.remedy == core::ErrorRemedy::RemapLabels)
+    message += "; `peduncle convert IN OUT --map FROM=TO` writes a copy with the ids remapped";
+  return failInput(message);
+}
 }  // namespace peduncle::cli

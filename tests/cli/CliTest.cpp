@@ -81,6 +81,23 @@ TEST(Cli, ConvertRemapsLastStrawClassesAndChangesFormat) {
   EXPECT_EQ(strict.value().cloud.labels(), (std::vector<uint32_t>{1, 2, 3, 0}));
 }
 
+TEST(Cli, ForeignLabelIdsAreRefusedWithTheConvertCommandThatRemapsThem) {
+  TempDir dir;
+  auto cloud = test::makeCloud(200, false);
+  cloud.labels()[3] = 300;
+  ASSERT_TRUE(core::writeCloud(dir.file("foreign.ply"), cloud).ok());
+  for (const std::string& args :
+       {"train --max-samples 100 --out " + quote(dir.file("m.model")) + " " +
+            quote(dir.file("foreign.ply")),
+        "features --in " + quote(dir.file("foreign.ply")) + " --out " + quote(dir.file("f.csv"))}) {
+    CliRun r = run(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_NE(r.err.find("foreign.ply"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("300 (1 point)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("peduncle convert IN OUT --map FROM=TO"), std::string::npos) << r.err;
+  }
+}
+
 TEST(Cli, BadInputExitsTwoAndNamesTheFile) {
   TempDir dir;
   CliRun missing = run("info " + quote(dir.file("missing.ply")));

@@ -73,7 +73,7 @@ Result<ModelEvaluation> evaluateModel(const Model& model,
     std::string names;
     for (const auto& c : clouds)
       names += (names.empty() ? "" : ", ") + c.path;
-    return Error{"", names + ": " + overall.error().reason, overall.error().kind};
+    return overall.error().rephrased("", names + ": " + overall.error().reason);
   }
   out.overall = std::move(overall).value();
   for (const auto& [name, scores] : groups) {

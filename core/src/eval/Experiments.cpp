@@ -36,7 +36,7 @@ struct Context {
 Error within(const std::string& file, const std::string& context, const Error& e) {
   if (e.isCancelled())
     return e;
-  return Error(file, context + e.reason, e.kind);
+  return e.rephrased(file, context + e.reason);
 }
 
 Result<CloudFeatures> featuresOf(const Context& ctx, const DatasetCloud& cloud,

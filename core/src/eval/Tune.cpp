@@ -314,9 +314,8 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
       if (!model.ok()) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!model.error().isCancelled() && !firstError)
-          firstError =
-              Error{"", std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason,
-                    model.error().kind};
+          firstError = model.error().rephrased(
+              "", std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason);
         continue;
       }
       BatchPredictor predictor(model.value());

@@ -13,7 +13,7 @@ Result<PreparedCloud> prepareCloud(const LabeledCloud& cloud, const std::string&
   SubProgress pre(progress, 0.0, 0.3, name + ": ");
   auto cleaned = core::preprocess(cloud, preprocess, pre.get());
   if (!cleaned.ok())
-    return Error{name, cleaned.error().reason, cleaned.error().kind};
+    return cleaned.error().rephrased(name, cleaned.error().reason);
   out.cloud = std::move(cleaned.value().cloud);
   out.sourceToOut = std::move(cleaned.value().sourceToOut);
   if (isCancelled(progress))
@@ -21,7 +21,7 @@ Result<PreparedCloud> prepareCloud(const LabeledCloud& cloud, const std::string&
   SubProgress feat(progress, 0.3, 1.0, name + ": ");
   auto f = computeFeatures(out.cloud, features, feat.get());
   if (!f.ok())
-    return Error{name, f.error().reason, f.error().kind};
+    return f.error().rephrased(name, f.error().reason);
   out.features = std::move(f).value();
   return out;
 }
@@ -36,7 +36,7 @@ Result<PreparedCloud> prepareCloud(const std::string& path, const PreprocessConf
   SubProgress rest(progress, 0.15, 1.0, "");
   auto prepared = prepareCloud(loaded.value().cloud, name, preprocess, features, rest.get());
   if (!prepared.ok())
-    return Error{path, prepared.error().reason, prepared.error().kind};
+    return prepared.error().rephrased(path, prepared.error().reason);
   prepared.value().path = path;
   prepared.value().info = loaded.value().info;
   return prepared;

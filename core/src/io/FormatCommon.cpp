@@ -220,10 +220,12 @@ Result<LoadedCloud> CloudBuilder::finish() {
     if (listed) {
       if (listed > 8)
         bad += ", ...";
-      return Error{m_path,
-                   "label values outside the label schema: " + bad + "; the schema has " +
-                       schema.describe() + " (remap foreign ids with a label map, FROM=TO)",
-                   ErrorKind::Format};
+      Error error{m_path,
+                  "label values outside the label schema: " + bad + "; the schema has " +
+                      schema.describe() + " (remap foreign ids with a label map, FROM=TO)",
+                  ErrorKind::Format};
+      error.remedy = ErrorRemedy::RemapLabels;
+      return error;
     }
   }
   return std::move(m_cloud);

@@ -48,6 +48,25 @@ TEST(PreparedCloud, ErrorsNameTheFileAndKeepTheirKind) {
   EXPECT_EQ(invalid.error().file, "toy");
 }
 
+TEST(PreparedCloud, AnErrorKeepsItsRemedyWhenItIsWrapped) {
+  core::Error foreign("a.ply", "foreign label ids", core::ErrorKind::Format);
+  foreign.remedy = core::ErrorRemedy::RemapLabels;
+  const auto wrapped = foreign.rephrased("list.txt", "a.ply: " + foreign.reason);
+  EXPECT_EQ(wrapped.file, "list.txt");
+  EXPECT_EQ(wrapped.kind, core::ErrorKind::Format);
+  EXPECT_EQ(wrapped.remedy, core::ErrorRemedy::RemapLabels);
+
+  TempDir dir;
+  auto cloud = test::makeCloud(50, false);
+  cloud.labels()[2] = 40;
+  ASSERT_TRUE(core::writeCloud(dir.file("foreign.pcd"), cloud).ok());
+  auto refused =
+      core::prepareCloud(dir.file("foreign.pcd"), core::PreprocessConfig{}, core::FeatureConfig{});
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().remedy, core::ErrorRemedy::RemapLabels) << refused.error().message();
+  EXPECT_EQ(refused.error().file, dir.file("foreign.pcd"));
+}
+
 TEST(PreparedCloud, CancelIsCancelledFromMemoryAndFromAFile) {
   TempDir dir;
   const std::string path = dir.file("toy.ply");

@@ -142,6 +142,11 @@ TEST(CloudIOErrors, LabelsOutsideTheSchemaAreNamed) {
     const std::string path = dir.file(std::string("foreign") + ext);
     ASSERT_TRUE(core::writeCloud(path, cloud).ok());
     expectError(path, "label values outside the label schema: 7 (2 points), 12 (1 point)");
+    const auto refused = core::readCloud(path);
+    ASSERT_FALSE(refused.ok());
+    EXPECT_EQ(refused.error().kind, core::ErrorKind::Format);
+    EXPECT_EQ(refused.error().remedy, core::ErrorRemedy::RemapLabels);
+    EXPECT_EQ(refused.error().message().find("--"), std::string::npos) << refused.error().message();
     // Without validation (convert, info) the ids come through unchanged.
     core::ReadOptions lenient;
     lenient.validateLabels = false;

@@ -20,6 +20,13 @@ enum class ErrorKind {
 /// "io", "format", "invalid", "unsupported", "cancelled", "internal".
 const char* errorKindName(ErrorKind kind);
 
+/// Something the user can do about an error that a front end says in its own words (the CLI
+/// names its command and flag). The reason already says it in plain words.
+enum class ErrorRemedy {
+  None,
+  RemapLabels,  ///< the file's label ids are foreign: map them onto the schema's
+};
+
 /// An error meant for a person: the file it concerns (may be empty), the reason, and its kind.
 /// Reasons say what is wrong with the value, never which command-line flag carried it; the CLI
 /// adds flag names where it passes values on.
@@ -27,6 +34,7 @@ struct Error {
   std::string file;
   std::string reason;
   ErrorKind kind = ErrorKind::Invalid;
+  ErrorRemedy remedy = ErrorRemedy::None;
 
   Error() = default;
   /// Every error states its kind; there is no default, so a new site has to choose one.
@@ -37,6 +45,12 @@ struct Error {
     return Error(std::move(file), "cancelled", ErrorKind::Cancelled);
   }
   bool isCancelled() const { return kind == ErrorKind::Cancelled; }
+  /// The same error (kind and remedy kept) about `newFile` with `newReason`, for wrapping.
+  Error rephrased(std::string newFile, std::string newReason) const {
+    Error e(std::move(newFile), std::move(newReason), kind);
+    e.remedy = remedy;
+    return e;
+  }
 
   /// "FILE: REASON", or just the reason when no file is involved.
   std::string message() const { return file.empty() ? reason : file + ": " + reason; }
