@@ -21,7 +21,10 @@ std::string PreprocessFlags::apply(core::PreprocessConfig& config) const {
 }
 
 void FeatureFlags::add(CLI::App* sub) {
-  sub->add_option("--features", features, "feature list: hsv, fpfh, pfh (default hsv,fpfh)");
+  sub->add_option(
+      "--features", features,
+      "comma-separated features: hsv or hue2 (colour), fpfh, pfh or fpfh-ms (geometry), "
+      "context (default hsv,fpfh)");
   sub->add_option("--rn", rn, "normal radius r_N in metres (default 0.01)");
   sub->add_option("--ri", ri, "feature influence radius r_I in metres (default 0.01)");
 }

@@ -49,7 +49,7 @@ int runTrain(const TrainCliOptions& o) {
   if (o.kernel) {
     auto k = core::kernelFromName(*o.kernel);
     if (!k.ok()) {
-      std::cerr << "peduncle train: " << k.error().reason << "\n";
+      std::cerr << "peduncle train: --kernel: " << k.error().reason << "\n";
       return kExitUsage;
     }
     train.svm.kernel = k.value();
@@ -144,8 +144,9 @@ void addTrainCommand(CLI::App& app, Runner& run) {
   opts->feat.add(sub);
   opts->pre.add(sub);
   sub->add_option("--kernel", opts->kernel, "rbf, linear, poly or sigmoid (default rbf)");
-  sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)");
-  sub->add_option("--C", opts->C, "soft-margin C (default 100)");
+  sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--C", opts->C, "soft-margin C (default 100)")->check(CLI::PositiveNumber);
   sub->add_option("--degree", opts->degree, "poly degree (default 3)");
   sub->add_option("--coef0", opts->coef0, "poly/sigmoid coef0 (default 0)");
   sub->add_option("--max-samples", opts->maxSamples,

@@ -50,7 +50,7 @@ int runTuneCommand(const TuneCliOptions& o) {
   while (std::getline(ks, k, ',')) {
     auto kernel = core::kernelFromName(k);
     if (!kernel.ok()) {
-      std::cerr << "peduncle tune: " << kernel.error().reason << "\n";
+      std::cerr << "peduncle tune: --kernels: " << kernel.error().reason << "\n";
       return kExitUsage;
     }
     kernels.push_back(kernel.value());

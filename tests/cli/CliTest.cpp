@@ -131,6 +131,21 @@ TEST(Cli, UsageErrorsExitOne) {
   EXPECT_NE(badMap.err.find("stalk"), std::string::npos);
   CliRun badExt = run("convert " + quote(dir.file("c.ply")) + " " + quote(dir.file("d.las")));
   EXPECT_EQ(badExt.code, 1);
+  // Bad training values are usage errors that name their flag, not errors of the cloud.
+  const std::string train =
+      "train --out " + quote(dir.file("m.model")) + " " + quote(dir.file("c.ply"));
+  for (const auto& [args, flag] : std::vector<std::pair<std::string, std::string>>{
+           {" --gamma -1", "--gamma"}, {" --C 0", "--C"}, {" --kernel banana", "--kernel"}}) {
+    CliRun bad = run(train + args);
+    EXPECT_EQ(bad.code, 1) << args << ": " << bad.err;
+    EXPECT_NE(bad.err.find(flag), std::string::npos) << bad.err;
+    EXPECT_EQ(bad.err.find("c.ply"), std::string::npos) << bad.err;
+  }
+  CliRun badKernels =
+      run("tune --out " + quote(dir.file("t")) + " --kernels foo " + quote(dir.file("c.ply")));
+  EXPECT_EQ(badKernels.code, 1);
+  EXPECT_NE(badKernels.err.find("--kernels: unknown kernel 'foo'"), std::string::npos)
+      << badKernels.err;
 }
 
 TEST(Cli, EverySubcommandHasHelp) {
