@@ -54,6 +54,14 @@ int runTrain(const TrainCliOptions& o) {
     }
     train.svm.kernel = k.value();
   }
+  if (o.gamma && !(*o.gamma >= 0)) {
+    std::cerr << "peduncle train: --gamma: expected a number >= 0, got " << *o.gamma << "\n";
+    return kExitUsage;
+  }
+  if (o.C && !(*o.C > 0)) {
+    std::cerr << "peduncle train: --C: expected a number > 0, got " << *o.C << "\n";
+    return kExitUsage;
+  }
   if (o.gamma)
     train.svm.gamma = *o.gamma;
   if (o.C)
@@ -144,9 +152,8 @@ void addTrainCommand(CLI::App& app, Runner& run) {
   opts->feat.add(sub);
   opts->pre.add(sub);
   sub->add_option("--kernel", opts->kernel, "rbf, linear, poly or sigmoid (default rbf)");
-  sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--C", opts->C, "soft-margin C (default 100)")->check(CLI::PositiveNumber);
+  sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)");
+  sub->add_option("--C", opts->C, "soft-margin C (default 100)");
   sub->add_option("--degree", opts->degree, "poly degree (default 3)");
   sub->add_option("--coef0", opts->coef0, "poly/sigmoid coef0 (default 0)");
   sub->add_option("--max-samples", opts->maxSamples,
