@@ -39,8 +39,8 @@ namespace {
 constexpr double kAxisMin = -0.02;
 constexpr double kAxisMax = 1.02;
 constexpr double kAxisSpan = kAxisMax - kAxisMin;
+/// Marker index: no marker at all; -1 is the curve's start point (recall 0, precision 1).
 constexpr long kNoMarker = -2;
-constexpr long kStartPoint = -1;
 /// How far outside the plot area (in pixels) a click still picks a point.
 constexpr double kPickMargin = 10;
 
@@ -300,16 +300,18 @@ void PrChartView::placeLegend(const Parts& parts) const {
               numbers;
     }
     text->setText(label);
+    const auto row = i / columns;  // legend entries fill rows of `columns`
     const double x = x0 + double(i % columns) * columnWidth;
-    const double y = y0 + double(i / columns) * rowHeight;
+    const double y = y0 + double(row) * rowHeight;
     sample->setLine(x, y + rowHeight / 2, x + sampleWidth, y + rowHeight / 2);
     text->setPos(x + sampleWidth + sampleGap, y + (rowHeight - text->boundingRect().height()) / 2);
   }
   parts.legendMore->setVisible(shown < n);
   if (shown < n) {
     parts.legendMore->setText(tr("+ %1 more").arg(n - shown));
+    const auto row = shown / columns;
     parts.legendMore->setPos(x0 + double(shown % columns) * columnWidth + sampleWidth + sampleGap,
-                             y0 + double(shown / columns) * rowHeight);
+                             y0 + double(row) * rowHeight);
   }
   const QMargins margins(6, 8, 10, n ? static_cast<int>(std::ceil(height + side + 6)) : 6);
   if (parts.chart->margins() != margins)
