@@ -77,27 +77,21 @@ void copyHistograms(const Histograms& hist, int bins, FeatureMatrix& fm, int& co
   col += bins;
 }
 
-void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& col) {
-  pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fpfh;
-  fpfh.setInputCloud(c.xyz);
-  fpfh.setInputNormals(c.normals);
-  fpfh.setSearchMethod(c.tree);
-  fpfh.setRadiusSearch(radius);
-  pcl::PointCloud<pcl::FPFHSignature33> hist;
-  fpfh.compute(hist);
-  copyHistograms(hist, 33, fm, col);
+/// Runs one of PCL's histogram estimators (FPFH-33, PFH-125) over the neighbourhood at `radius`
+/// and appends its histogram columns.
+template <typename Estimator>
+void writeHistograms(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& col) {
+  Estimator estimator;
+  estimator.setInputCloud(c.xyz);
+  estimator.setInputNormals(c.normals);
+  estimator.setSearchMethod(c.tree);
+  estimator.setRadiusSearch(radius);
+  typename Estimator::PointCloudOut hist;
+  estimator.compute(hist);
+  copyHistograms(hist, Estimator::PointCloudOut::PointType::descriptorSize(), fm, col);
 }
-
-void writePfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& col) {
-  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfh;
-  pfh.setInputCloud(c.xyz);
-  pfh.setInputNormals(c.normals);
-  pfh.setSearchMethod(c.tree);
-  pfh.setRadiusSearch(radius);
-  pcl::PointCloud<pcl::PFHSignature125> hist;
-  pfh.compute(hist);
-  copyHistograms(hist, 125, fm, col);
-}
+using FpfhEstimator = pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>;
+using PfhEstimator = pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>;
 
 }  // namespace
 
@@ -116,19 +110,19 @@ Status writeGeometryColumns(GeometryFeature geometry, const PclNeighbourhood& cl
   switch (geometry) {
     case GeometryFeature::Fpfh33:
       reportProgress(progress, 0.35, "FPFH-33");
-      writeFpfh(cloud, featureRadius, fm, col);
+      writeHistograms<FpfhEstimator>(cloud, featureRadius, fm, col);
       break;
     case GeometryFeature::FpfhMultiScale:
       for (double scale : {1.0, 1.5, 2.0}) {
         reportProgress(progress, 0.2 + 0.2 * scale, "FPFH-33 at " + std::to_string(scale) + " r_I");
-        writeFpfh(cloud, scale * featureRadius, fm, col);
+        writeHistograms<FpfhEstimator>(cloud, scale * featureRadius, fm, col);
         if (isCancelled(progress))
           return Error::cancelled();
       }
       break;
     case GeometryFeature::Pfh125:
       reportProgress(progress, 0.35, "PFH-125");
-      writePfh(cloud, featureRadius, fm, col);
+      writeHistograms<PfhEstimator>(cloud, featureRadius, fm, col);
       break;
     case GeometryFeature::None:
       break;
