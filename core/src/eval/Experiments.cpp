@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -252,11 +251,10 @@ Result<ExperimentsResult> runExperiments(const ExperimentsOptions& o, Progress* 
                    "the manifest has no '" + std::string(split) +
                        "' split (the synthetic paper preset has both)",
                    ErrorKind::Invalid);
-  std::error_code ec;
-  std::filesystem::create_directories(o.workDir + "/cache", ec);
-  if (ec)
-    return Error(o.workDir, "cannot create the folder: " + ec.message(), ErrorKind::Io);
-  Context ctx{o, o.workDir + "/cache", progress, Progress({}, progress)};
+  const std::string cache = featureCacheDir(o.workDir);
+  if (auto made = createFeatureCacheDir(cache); !made.ok())
+    return made.error();
+  Context ctx{o, cache, progress, Progress({}, progress)};
   const auto paper = namedConfig("paper").value();
   const auto best = namedConfig("best").value();
   ExperimentsResult result;
