@@ -57,12 +57,20 @@ add_library(peduncle_core
   src/io/PcdFormat.cpp
   src/io/PlyFormat.cpp
   src/io/TextFormat.cpp
+  src/io/TruthFile.cpp
   # label
   src/label/RegionGrow.cpp
   src/label/ScreenSelector.cpp
+  # pose
+  src/pose/CloudCuts.cpp
+  src/pose/CutEvaluation.cpp
+  src/pose/CutPose.cpp
   # synth
   src/synth/Synth.cpp
   src/synth/SynthDataset.cpp
+  src/synth/SynthGeometry.cpp
+  src/synth/SynthGeometry.h
+  src/synth/SynthScene.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp"
 )
 target_include_directories(peduncle_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"

@@ -5,6 +5,7 @@ add_executable(peduncle
   CloudSelection.cpp
   InfoCommand.cpp
   ConvertCommand.cpp
+  CutposeCommand.cpp
   EvaluateCommand.cpp
   FeaturesCommand.cpp
   GenerateCommand.cpp

@@ -6,6 +6,7 @@
 #include "Commands.h"
 
 #include "peduncle/core/io/Dataset.h"
+#include "peduncle/core/io/TruthFile.h"
 
 namespace peduncle::cli {
 
@@ -33,8 +34,12 @@ core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
     if (clouds.empty())
       return core::Error{"", "give clouds, or --dataset MANIFEST --split NAME",
                          core::ErrorKind::Invalid};
-    for (const auto& c : clouds)
-      out.push_back({c, std::filesystem::path(c).filename().string(), 0, ""});
+    for (const auto& c : clouds) {
+      std::error_code ec;
+      const std::string truth = core::truthPathFor(c);
+      out.push_back({c, std::filesystem::path(c).filename().string(), 0, "",
+                     std::filesystem::exists(truth, ec) ? truth : ""});
+    }
     return out;
   }
   if (!clouds.empty())
@@ -44,11 +49,12 @@ core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
   auto d = core::loadManifest(dataset);
   if (!d.ok())
     return d.error();  // carries the file: bad input
+  m_cutDistance = d.value().cutDistance;
   auto chosen = d.value().subset(split, subset.empty() ? m_defaultSubset : subset);
   if (!chosen.ok())
     return chosen.error();
   for (const auto* c : chosen.value())
-    out.push_back({c->resolvedPath, c->id, c->trip, c->colour});
+    out.push_back({c->resolvedPath, c->id, c->trip, c->colour, c->resolvedTruth});
   if (out.empty())
     return core::Error{
         dataset,

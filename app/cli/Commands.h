@@ -24,6 +24,7 @@ void addGenerateCommand(CLI::App& app, Runner& run);
 void addStatsCommand(CLI::App& app, Runner& run);
 void addTuneCommand(CLI::App& app, Runner& run);
 void addReproduceCommand(CLI::App& app, Runner& run);
+void addCutposeCommand(CLI::App& app, Runner& run);
 
 /// Prints "peduncle: MESSAGE" to stderr and returns kExitBadInput.
 int failInput(const std::string& message);

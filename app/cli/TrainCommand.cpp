@@ -6,6 +6,7 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/Detector.h"
 #include "peduncle/core/detector/NamedConfig.h"
 #include "peduncle/core/features/PreparedCloud.h"
@@ -18,6 +19,7 @@ struct TrainCliOptions {
   std::string out;
   CloudSelection clouds;
   std::string config = "paper";
+  std::string target = "peduncle";
   PreprocessFlags pre;
   FeatureFlags feat;
   std::optional<std::string> kernel;
@@ -54,6 +56,7 @@ int runTrain(const TrainCliOptions& o) {
     }
     train.svm.kernel = k.value();
   }
+  train.positiveLabel = o.target == "pepper" ? core::kPepper : core::kPeduncle;
   if (o.gamma && !(*o.gamma >= 0)) {
     std::cerr << "peduncle train: --gamma: expected a number >= 0, got " << *o.gamma << "\n";
     return kExitUsage;
@@ -114,6 +117,7 @@ int runTrain(const TrainCliOptions& o) {
   j["model"] = o.out;
   j["support_vectors"] = m.supportVectors();
   j["train_points"] = m.training.points;
+  j["target"] = core::LabelSchema::instance().nameOf(m.positiveLabel);
   j["train_positives"] = m.training.positives;
   j["available_points"] = m.training.available;
   j["seconds"] = m.training.seconds;
@@ -129,8 +133,9 @@ int runTrain(const TrainCliOptions& o) {
   } else {
     std::cout << "trained " << j["kernel"].get<std::string>() << " SVM (gamma " << m.params.gamma
               << ", C " << m.params.C << ") on " << m.training.points << " points ("
-              << m.training.positives << " peduncle) from " << clouds.size() << " cloud(s) in "
-              << m.training.seconds << " s: " << m.supportVectors() << " support vectors; "
+              << m.training.positives << " " << j["target"].get<std::string>() << ") from "
+              << clouds.size() << " cloud(s) in " << m.training.seconds
+              << " s: " << m.supportVectors() << " support vectors; "
               << "training-set AUC " << m.training.trainAucPr << ", AP "
               << m.training.trainAveragePrecision << "\nwrote " << o.out << "\n";
   }
@@ -151,6 +156,10 @@ void addTrainCommand(CLI::App& app, Runner& run) {
       ->check(CLI::IsMember({"paper", "best"}));
   opts->feat.add(sub);
   opts->pre.add(sub);
+  sub->add_option("--target", opts->target,
+                  "the class to find: peduncle (the detector, default) or pepper (the fruit "
+                  "finder that cutpose --pepper-model uses on clouds without painted peppers)")
+      ->check(CLI::IsMember({"peduncle", "pepper"}));
   sub->add_option("--kernel", opts->kernel, "rbf, linear, poly or sigmoid (default rbf)");
   sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)");
   sub->add_option("--C", opts->C, "soft-margin C (default 100)");

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   addStatsCommand(app, run);
   addTuneCommand(app, run);
   addReproduceCommand(app, run);
+  addCutposeCommand(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

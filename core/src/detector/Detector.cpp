@@ -12,7 +12,7 @@ Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
   TrainingSet set;
   set.dimension = config.features.dimension();
   for (const PreparedCloud* p : clouds)
-    set.append(p->features, p->cloud.labels(), p->name);
+    set.append(p->features, p->cloud.labels(), p->name, config.train.positiveLabel);
   SubProgress fit(progress, 0.0, 0.9);
   auto model = trainModel(set, config.features, config.preprocess, config.train, fit.get());
   if (!model.ok())
@@ -21,7 +21,7 @@ Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
   BatchPredictor predictor(m);
   LabelledScores scores;
   for (const PreparedCloud* p : clouds)
-    scores.append(predictor.decision(p->features), p->cloud.labels());
+    scores.append(predictor.decision(p->features), p->cloud.labels(), m.positiveLabel);
   if (auto s = summarise(scores); s.ok()) {
     m.training.trainAucPr = s.value().curve.aucPr;
     m.training.trainAveragePrecision = s.value().curve.averagePrecision;
@@ -57,7 +57,7 @@ Result<ModelEvaluation> evaluateModel(const Model& model,
     if (progress && progress->cancelled())
       return Error::cancelled();
     const auto scores = predictor.decision(p.value().features);
-    out.scores.append(scores, p.value().cloud.labels());
+    out.scores.append(scores, p.value().cloud.labels(), model.positiveLabel);
     if (clouds[c].group.empty())
       continue;
     auto it = std::find_if(groups.begin(), groups.end(),
@@ -66,7 +66,7 @@ Result<ModelEvaluation> evaluateModel(const Model& model,
       groups.emplace_back(clouds[c].group, LabelledScores{});
       it = groups.end() - 1;
     }
-    it->second.append(scores, p.value().cloud.labels());
+    it->second.append(scores, p.value().cloud.labels(), model.positiveLabel);
   }
   auto overall = summarise(out.scores);
   if (!overall.ok()) {

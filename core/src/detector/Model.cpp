@@ -205,8 +205,14 @@ Status Model::save(const std::string& path) const {
                    {"seconds", training.seconds},
                    {"train_auc_pr", training.trainAucPr},
                    {"train_average_precision", training.trainAveragePrecision}};
-  h["labels"] = {{"positive", LabelSchema::instance().nameOf(kPeduncle)},
-                 {"negative", {"pepper", "other"}}};
+  {
+    const auto& schema = LabelSchema::instance();
+    std::vector<std::string> negative;
+    for (uint32_t id : {kPepper, kPeduncle, kOtherPlant})
+      if (id != positiveLabel)
+        negative.push_back(schema.nameOf(id));
+    h["labels"] = {{"positive", schema.nameOf(positiveLabel)}, {"negative", negative}};
+  }
   h["libsvm_bytes"] = m_libsvmText.size();
   h["libsvm_fnv1a64"] = hex64(detail::fnv1a64(m_libsvmText));
   const std::string contents = std::string(kMagic) + " " + std::to_string(kFormatVersion) + "\n" +
@@ -295,6 +301,17 @@ Result<Model> Model::load(const std::string& path) {
       for (float v : m.scaling.scale)
         if (!(v > 0) || !std::isfinite(v))
           return Error{path, "model header: a scale is not positive", ErrorKind::Format};
+    }
+    field = "labels";
+    if (h.contains("labels") && h["labels"].contains("positive")) {
+      const auto name = h["labels"]["positive"].get<std::string>();
+      const auto id = LabelSchema::instance().idForName(name);
+      if (!id || (*id != kPeduncle && *id != kPepper))
+        return Error{path,
+                     "model header: the positive class '" + name +
+                         "' is not one a model can find (peduncle or pepper)",
+                     ErrorKind::Format};
+      m.positiveLabel = *id;
     }
     field = "training";
     const auto& t = h.at("training");

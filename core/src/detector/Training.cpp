@@ -47,7 +47,7 @@ void installPrintHook() {
 }  // namespace
 
 void TrainingSet::append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
-                         const std::string& cloudName) {
+                         const std::string& cloudName, uint32_t positive) {
   if (dimension == 0)
     dimension = static_cast<int>(features.cols());
   if (!cloudName.empty())
@@ -56,7 +56,7 @@ void TrainingSet::append(const FeatureMatrix& features, const std::vector<uint32
     const uint32_t l = labels[static_cast<std::size_t>(i)];
     if (l != kPeduncle && l != kPepper && l != kOtherPlant)
       continue;
-    y.push_back(l == kPeduncle ? 1 : -1);
+    y.push_back(l == positive ? 1 : -1);
     values.insert(values.end(), features.values.row(i).data(),
                   features.values.row(i).data() + features.cols());
   }
@@ -76,12 +76,14 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
                  ErrorKind::Invalid};
   const std::size_t nPos = static_cast<std::size_t>(std::count(set.y.begin(), set.y.end(), 1));
   const std::size_t nNeg = set.rows() - nPos;
-  if (nPos == 0 || nNeg == 0)
+  if (nPos == 0 || nNeg == 0) {
+    const std::string name = LabelSchema::instance().nameOf(options.positiveLabel);
     return Error{"",
-                 "training needs both peduncle and non-peduncle labelled points (got " +
-                     std::to_string(nPos) + " peduncle and " + std::to_string(nNeg) +
-                     " pepper/other)",
+                 "training needs both " + name + " and non-" + name + " labelled points (got " +
+                     std::to_string(nPos) + " " + name + " and " + std::to_string(nNeg) +
+                     " of the other classes)",
                  ErrorKind::Invalid};
+  }
   const auto chosen = stratifiedSample(set.y, options.maxSamples, options.seed);
   const std::size_t n = chosen.size();
 
@@ -89,6 +91,7 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   model.features = features;
   model.preprocess = preprocess;
   model.params = options.svm;
+  model.positiveLabel = options.positiveLabel;
   if (options.standardise) {
     model.scaling.mean.assign(static_cast<std::size_t>(d), 0.0f);
     model.scaling.scale.assign(static_cast<std::size_t>(d), 1.0f);

@@ -88,13 +88,14 @@ Status writePrCsv(const std::string& path, const PrCurve& curve) {
   });
 }
 
-void LabelledScores::append(const std::vector<float>& s, const std::vector<uint32_t>& labels) {
+void LabelledScores::append(const std::vector<float>& s, const std::vector<uint32_t>& labels,
+                            uint32_t positiveLabel) {
   for (std::size_t i = 0; i < s.size() && i < labels.size(); ++i) {
     const uint32_t l = labels[i];
     if (l != kPeduncle && l != kPepper && l != kOtherPlant)
       continue;
     scores.push_back(s[i]);
-    positive.push_back(l == kPeduncle ? 1 : 0);
+    positive.push_back(l == positiveLabel ? 1 : 0);
   }
 }
 

@@ -70,6 +70,13 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
       return Error{path, "manifest version " + std::to_string(d.version) + " is not supported (1)",
                    ErrorKind::Unsupported};
     d.name = j.value("name", std::string());
+    where = "cut_distance";
+    d.cutDistance = j.value("cut_distance", 0.015);
+    if (!(d.cutDistance > 0 && d.cutDistance < 1))
+      return Error{path,
+                   "cut_distance " + std::to_string(d.cutDistance) +
+                       " is not a distance in metres between 0 and 1",
+                   ErrorKind::Invalid};
     where = "clouds";
     std::set<std::string> ids;
     for (const auto& c : j.at("clouds")) {
@@ -91,10 +98,13 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
             ErrorKind::Invalid};
       dc.redFraction = c.value("red_fraction", dc.colour == "green" ? 0.0 : 1.0);
       dc.seed = c.value("seed", uint64_t{0});
+      dc.truth = c.value("truth", std::string());
+      if (!dc.truth.empty())
+        dc.resolvedTruth = (folder / dc.truth).string();
       nlohmann::json extra = nlohmann::json::object();
       for (auto it = c.begin(); it != c.end(); ++it)
         if (it.key() != "id" && it.key() != "path" && it.key() != "trip" && it.key() != "colour" &&
-            it.key() != "red_fraction" && it.key() != "seed")
+            it.key() != "red_fraction" && it.key() != "seed" && it.key() != "truth")
           extra[it.key()] = it.value();
       dc.extraJson = extra.dump();
       if (checkFiles && !fs::exists(dc.resolvedPath, ec))
@@ -134,6 +144,7 @@ Status writeManifest(const std::string& path, const Dataset& d) {
   nlohmann::ordered_json j;
   j["version"] = d.version;
   j["name"] = d.name;
+  j["cut_distance"] = d.cutDistance;
   j["clouds"] = nlohmann::ordered_json::array();
   for (const auto& c : d.clouds) {
     nlohmann::ordered_json e;
@@ -143,6 +154,8 @@ Status writeManifest(const std::string& path, const Dataset& d) {
     e["colour"] = c.colour;
     e["red_fraction"] = c.redFraction;
     e["seed"] = c.seed;
+    if (!c.truth.empty())
+      e["truth"] = c.truth;
     if (!c.extraJson.empty()) {
       const auto extra = nlohmann::json::parse(c.extraJson, nullptr, false);
       if (extra.is_object())

@@ -97,6 +97,29 @@ SynthDatasetSpec samplePreset() {
   return spec;
 }
 
+SynthDatasetSpec scenesPreset() {
+  SynthDatasetSpec spec;
+  spec.name = "scenes";
+  DatasetSplit split;
+  for (int i = 1; i <= 40; ++i) {
+    SynthCloudSpec s;
+    char id[32];
+    std::snprintf(id, sizeof(id), "scene_%03d", i);
+    s.id = id;
+    s.params.seed = static_cast<uint64_t>(5000 + i);
+    s.params.colour = PepperColour::Mixed;
+    s.params.redFraction = 0.5;
+    s.params.trip = i <= 20 ? 1 : 2;
+    s.params.clutter = i <= 20 ? Clutter::Low : Clutter::High;
+    s.params.minPeppers = 2;
+    s.params.maxPeppers = 6;
+    (i % 2 ? split.train : split.test).push_back(s.id);
+    spec.clouds.push_back(s);
+  }
+  spec.splits["50-50"] = split;
+  return spec;
+}
+
 SynthDatasetSpec customPreset(int count, uint64_t seed, PepperColour colour, Clutter clutter,
                               int trip) {
   SynthDatasetSpec spec;
@@ -120,7 +143,7 @@ SynthDatasetSpec customPreset(int count, uint64_t seed, PepperColour colour, Clu
 }
 
 Result<Dataset> writeSynthDataset(const SynthDatasetSpec& spec, const std::string& folder,
-                                  Progress* progress) {
+                                  Progress* progress, double cutDistance) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(folder, ec);
@@ -128,6 +151,7 @@ Result<Dataset> writeSynthDataset(const SynthDatasetSpec& spec, const std::strin
     return Error{folder, "cannot create the folder: " + ec.message(), ErrorKind::Io};
   Dataset d;
   d.name = spec.name;
+  d.cutDistance = cutDistance;
   d.manifestPath = (fs::path(folder) / "manifest.json").string();
   d.splits = spec.splits;
   d.clouds.resize(spec.clouds.size());
@@ -139,19 +163,26 @@ Result<Dataset> writeSynthDataset(const SynthDatasetSpec& spec, const std::strin
     const auto& s = spec.clouds[static_cast<std::size_t>(i)];
     if (isCancelled(progress))
       continue;
-    const LabeledCloud cloud = generatePepperCloud(s.params);
+    CloudTruth truth;
+    const LabeledCloud cloud = generateCloud(s.params, &truth);
+    placeTruthCuts(truth, cutDistance);
     DatasetCloud& c = d.clouds[static_cast<std::size_t>(i)];
     c.id = s.id;
     c.path = s.id + ".ply";
     c.resolvedPath = (fs::path(folder) / c.path).string();
     c.trip = s.params.trip;
     c.colour = colourName(s.params.colour);
+    c.truth = s.id + ".truth.json";
+    c.resolvedTruth = (fs::path(folder) / c.truth).string();
     c.redFraction = s.params.redFraction;
     c.seed = s.params.seed;
     c.extraJson = std::string("{\"clutter\":\"") + clutterName(s.params.clutter) +
-                  "\",\"points\":" + std::to_string(cloud.size()) + "}";
+                  "\",\"points\":" + std::to_string(cloud.size()) +
+                  ",\"peppers\":" + std::to_string(truth.peppers.size()) + "}";
     if (auto st = writeCloud(c.resolvedPath, cloud); !st.ok())
       errors[static_cast<std::size_t>(i)] = st.error();
+    else if (auto tt = writeTruth(c.resolvedTruth, truth); !tt.ok())
+      errors[static_cast<std::size_t>(i)] = tt.error();
     const int finished = ++done;
     reportProgress(progress, double(finished) / n, "Generated " + s.id);
   }

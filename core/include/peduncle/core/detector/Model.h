@@ -67,11 +67,14 @@ class Model {
   Scaling scaling;
   SvmParams params;
   TrainingInfo training;
+  /// The class positive decision values mean: peduncle (2) for the detector, pepper (1) for a
+  /// fruit finder (`train --target pepper`).
+  uint32_t positiveLabel = 2;
 
   const svm_model* svm() const { return m_svm; }
   std::size_t supportVectors() const;
   int dimension() const { return features.dimension(); }
-  /// libsvm's decision value oriented so that positive means peduncle.
+  /// libsvm's decision value oriented so that positive means the positive class.
   double orientation() const { return m_orientation; }
 
   /// Reference prediction through libsvm's svm_predict_values for one (unscaled) row.

@@ -21,19 +21,22 @@ struct TrainOptions {
   bool standardise = false;
   std::size_t maxSamples = 0;  ///< 0 = all; else stratified subsample with `seed`
   uint32_t seed = 1;
+  /// The class the SVM learns to find: peduncle (2, the paper's detector) or, for the cut
+  /// pose's fruit finder, pepper (1). Every other labelled class is negative.
+  uint32_t positiveLabel = 2;
 };
 
-/// Training points: labelled only. Positive = peduncle (2), negative = pepper (1) and other
-/// plant (3); unlabelled (0) are skipped.
+/// Training points: labelled only. Positive = `positive` (peduncle, 2, unless told), negative =
+/// the other labelled classes (pepper 1, peduncle 2, other plant 3); unlabelled (0) are skipped.
 struct TrainingSet {
   std::vector<float> values;  ///< row-major, `dimension` per row
-  std::vector<int8_t> y;      ///< +1 peduncle, -1 other
+  std::vector<int8_t> y;      ///< +1 positive class, -1 other
   int dimension = 0;
   std::vector<std::string> clouds;
   std::size_t rows() const { return y.size(); }
   /// Appends the labelled rows of one cloud's features.
   void append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
-              const std::string& cloudName = "");
+              const std::string& cloudName = "", uint32_t positive = 2);
 };
 
 /// Trains a C-SVC with libsvm; libsvm's console output goes to the progress sink; cancel is

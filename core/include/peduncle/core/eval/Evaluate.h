@@ -50,8 +50,10 @@ Status writePrCsv(const std::string& path, const PrCurve& curve);
 struct LabelledScores {
   std::vector<float> scores;
   std::vector<uint8_t> positive;
-  /// Appends the points labelled pepper, peduncle (positive) or other plant; skips the rest.
-  void append(const std::vector<float>& s, const std::vector<uint32_t>& labels);
+  /// Appends the points labelled pepper, peduncle or other plant (positive: those labelled
+  /// `positiveLabel`, peduncle unless told); skips the rest.
+  void append(const std::vector<float>& s, const std::vector<uint32_t>& labels,
+              uint32_t positiveLabel = 2);
 };
 
 /// The summary `evaluate --json` prints, for all points or a group.

@@ -20,6 +20,8 @@ struct DatasetCloud {
   std::string colour;  ///< red, green or mixed
   double redFraction = 1.0;
   uint64_t seed = 0;
+  std::string truth;          ///< the cut's truth file as written in the manifest; may be empty
+  std::string resolvedTruth;  ///< manifest folder + truth (empty when there is none)
   std::string extraJson;  ///< other keys of the entry, kept as they were ("{}" when none)
 };
 
@@ -31,6 +33,7 @@ struct Dataset {
   int version = 1;
   std::string name;
   std::string manifestPath;
+  double cutDistance = 0.015;  ///< `cut_distance`: where the truth files' cuts are, metres
   std::vector<DatasetCloud> clouds;
   std::map<std::string, DatasetSplit> splits;
 

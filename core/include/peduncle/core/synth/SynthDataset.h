@@ -25,13 +25,19 @@ struct SynthDatasetSpec {
 SynthDatasetSpec paperPreset();
 /// The small committed sample in datasets/sample: 2 red, 2 green, 2 mixed, split "50-50".
 SynthDatasetSpec samplePreset();
+/// Crop-row scenes for the cut pose: 40 clouds of 2-6 peppers of mixed ripeness on one main
+/// stem (trip 1 light and low clutter for the first half, trip 2 and high clutter for the
+/// second), split "50-50" (20 train, 20 test, both halves in each).
+SynthDatasetSpec scenesPreset();
 /// N clouds of one colour and clutter from `seed`, with a 50-50 split (alternating).
 SynthDatasetSpec customPreset(int count, uint64_t seed, PepperColour colour, Clutter clutter,
                               int trip);
 
-/// Writes every cloud (binary PLY, x y z rgb label) and manifest.json into `folder`, the clouds
-/// in parallel; byte-identical for the same spec.
+/// Writes every cloud (binary PLY, x y z rgb label), its cut truth (NAME.truth.json, cut at
+/// `cutDistance` along the stalk) and manifest.json into `folder`, the clouds in parallel;
+/// byte-identical for the same spec.
 Result<Dataset> writeSynthDataset(const SynthDatasetSpec& spec, const std::string& folder,
-                                  Progress* progress = nullptr);
+                                  Progress* progress = nullptr,
+                                  double cutDistance = kDefaultCutDistance);
 
 }  // namespace peduncle::core

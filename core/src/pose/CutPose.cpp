@@ -1,0 +1,455 @@
+#include "peduncle/core/pose/CutPose.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <queue>
+
+namespace peduncle::core {
+
+const char* cutStatusName(CutStatus status) {
+  switch (status) {
+    case CutStatus::Ok:
+      return "ok";
+    case CutStatus::NoPeduncle:
+      return "no_peduncle";
+    case CutStatus::Occluded:
+      return "occluded";
+    case CutStatus::Ambiguous:
+      return "ambiguous";
+  }
+  return "ambiguous";
+}
+
+Eigen::Vector3f sensorUp(const SensorPose& sensor) {
+  return (sensor.orientation * Eigen::Vector3f(0, -1, 0)).normalized();
+}
+
+namespace {
+
+using Vec3 = Eigen::Vector3f;
+using Cloud = pcl::PointCloud<pcl::PointXYZ>;
+
+Cloud::Ptr toPcl(const std::vector<Vec3>& all, const std::vector<uint32_t>& indices) {
+  Cloud::Ptr c(new Cloud);
+  c->resize(indices.size());
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    const Vec3& p = all[indices[i]];
+    (*c)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+  }
+  return c;
+}
+
+/// Euclidean clusters of the points `indices` (region growing over a PCL kd-tree at
+/// `tolerance`, as PCL's EuclideanClusterExtraction does; that class lives in pcl_segmentation,
+/// which links pcl_ml and its bundled libsvm, so the core does not use it), largest first, as
+/// indices into `all`.
+std::vector<std::vector<uint32_t>> clustersOf(const std::vector<Vec3>& all,
+                                              const std::vector<uint32_t>& indices,
+                                              double tolerance, std::size_t minSize) {
+  std::vector<std::vector<uint32_t>> out;
+  if (indices.empty() || indices.size() < minSize)
+    return out;
+  auto cloud = toPcl(all, indices);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<uint8_t> done(indices.size(), 0);
+  std::vector<int> nbr;
+  std::vector<float> nbrD;
+  for (std::size_t s = 0; s < indices.size(); ++s) {
+    if (done[s])
+      continue;
+    std::vector<uint32_t> cluster;
+    std::vector<std::size_t> stack{s};
+    done[s] = 1;
+    while (!stack.empty()) {
+      const std::size_t cur = stack.back();
+      stack.pop_back();
+      cluster.push_back(indices[cur]);
+      tree.radiusSearch((*cloud)[cur], tolerance, nbr, nbrD);
+      for (int m : nbr)
+        if (!done[static_cast<std::size_t>(m)]) {
+          done[static_cast<std::size_t>(m)] = 1;
+          stack.push_back(static_cast<std::size_t>(m));
+        }
+    }
+    if (cluster.size() >= std::max<std::size_t>(minSize, 1))
+      out.push_back(std::move(cluster));
+  }
+  std::sort(out.begin(), out.end(),
+            [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  return out;
+}
+
+struct Fruit {
+  Vec3 centre, top;
+  float radius = 0;
+  std::vector<uint32_t> points;
+};
+
+/// A sphere through the visible cap (algebraic least squares), checked against what a pepper
+/// can be; else the centroid pushed half a radius away from the sensor.
+Fruit fitFruit(const std::vector<Vec3>& all, std::vector<uint32_t> points, const Vec3& sensor,
+               const Vec3& up) {
+  Fruit f;
+  const auto n = static_cast<Eigen::Index>(points.size());
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (uint32_t i : points)
+    centroid += all[i].cast<double>();
+  centroid /= static_cast<double>(n);
+  Eigen::MatrixXd A(n, 4);
+  Eigen::VectorXd b(n);
+  double extent = 0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const Eigen::Vector3d p = all[points[static_cast<std::size_t>(k)]].cast<double>() - centroid;
+    A.row(k) << 2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0;
+    b[k] = p.squaredNorm();
+    extent = std::max(extent, p.norm());
+  }
+  const Eigen::Vector4d s = A.colPivHouseholderQr().solve(b);
+  const Eigen::Vector3d c = s.head<3>();
+  const double r2 = s[3] + c.squaredNorm();
+  const Eigen::Vector3d view = (centroid - sensor.cast<double>()).normalized();
+  Eigen::Vector3d centre;
+  double radius;
+  if (r2 > 0 && std::sqrt(r2) > 0.012 && std::sqrt(r2) < 0.08 && c.dot(view) > 0 &&
+      c.norm() < 0.08) {
+    radius = std::sqrt(r2);
+    centre = centroid + c;
+  } else {
+    radius = std::clamp(extent * 0.7, 0.015, 0.06);
+    centre = centroid + 0.5 * radius * view;
+  }
+  f.centre = centre.cast<float>();
+  f.radius = static_cast<float>(radius);
+  // The top: where the fruit's points end along up (a high percentile, robust to a stray
+  // point), on the fruit's axis.
+  std::vector<float> heights;
+  heights.reserve(points.size());
+  for (uint32_t i : points)
+    heights.push_back((all[i] - f.centre).dot(up));
+  const std::size_t q = std::min(heights.size() - 1, heights.size() * 97 / 100);
+  std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(q),
+                   heights.end());
+  f.top = f.centre + std::max(0.0f, heights[q]) * up;
+  f.points = std::move(points);
+  return f;
+}
+
+/// Principal axis of `points` and how line-like they are (1 = a line, 0 = isotropic).
+std::pair<Vec3, float> principalAxis(const std::vector<Vec3>& points) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points)
+    mean += p.cast<double>();
+  mean /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+  const float linearity = ev[2] > 0 ? static_cast<float>(1.0 - ev[1] / ev[2]) : 0.0f;
+  return {eig.eigenvectors().col(2).cast<float>().normalized(), linearity};
+}
+
+/// Geodesic distance of each point from the points nearest `origin`, through neighbours closer
+/// than `tolerance` (Dijkstra); unreachable points get infinity.
+std::vector<float> geodesicFrom(const std::vector<Vec3>& pts, const Vec3& origin, float tolerance) {
+  const std::size_t n = pts.size();
+  std::vector<float> dist(n, std::numeric_limits<float>::infinity());
+  if (n == 0)
+    return dist;
+  float nearest = std::numeric_limits<float>::infinity();
+  for (const auto& p : pts)
+    nearest = std::min(nearest, (p - origin).norm());
+  using Item = std::pair<float, std::size_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (std::size_t i = 0; i < n; ++i)
+    if ((pts[i] - origin).norm() <= nearest + 0.003f) {
+      dist[i] = 0;
+      queue.push({0.0f, i});
+    }
+  const float t2 = tolerance * tolerance;
+  while (!queue.empty()) {
+    const auto [d, i] = queue.top();
+    queue.pop();
+    if (d > dist[i])
+      continue;
+    for (std::size_t j = 0; j < n; ++j) {
+      const float e2 = (pts[j] - pts[i]).squaredNorm();
+      if (e2 > t2)
+        continue;
+      const float nd = d + std::sqrt(e2);
+      if (nd < dist[j]) {
+        dist[j] = nd;
+        queue.push({nd, j});
+      }
+    }
+  }
+  return dist;
+}
+
+/// The centroid of the points in each band of `width` of their geodesic distance, in order.
+std::vector<Vec3> bandCentroids(const std::vector<Vec3>& pts, const std::vector<float>& geo,
+                                float width) {
+  float maxGeo = 0;
+  for (float g : geo)
+    if (std::isfinite(g))
+      maxGeo = std::max(maxGeo, g);
+  const auto bands = static_cast<std::size_t>(maxGeo / width) + 1;
+  std::vector<Vec3> sum(bands, Vec3::Zero());
+  std::vector<int> count(bands, 0);
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (!std::isfinite(geo[i]))
+      continue;
+    const auto b = std::min(bands - 1, static_cast<std::size_t>(geo[i] / width));
+    sum[b] += pts[i];
+    ++count[b];
+  }
+  std::vector<Vec3> line;
+  for (std::size_t b = 0; b < bands; ++b)
+    if (count[b] >= 2)
+      line.push_back(sum[b] / static_cast<float>(count[b]));
+  return line;
+}
+
+/// Is the space just above the fruit's top hidden from the sensor by something in front of it?
+bool aboveTopHidden(const std::vector<Vec3>& all, const std::vector<uint8_t>& isFruit,
+                    const Fruit& f, const Vec3& up, const Vec3& sensor) {
+  int hidden = 0;
+  const float offsets[] = {0.008f, 0.016f, 0.026f};
+  for (float h : offsets) {
+    const Vec3 probe = f.top + h * up;
+    const Vec3 ray = probe - sensor;
+    const float length = ray.norm();
+    if (length < 1e-6f)
+      continue;
+    const Vec3 dir = ray / length;
+    bool blocked = false;
+    for (std::size_t i = 0; i < all.size() && !blocked; ++i) {
+      const Vec3 d = all[i] - sensor;
+      const float t = d.dot(dir);
+      if (t <= 0 || t > length - 0.012f)
+        continue;
+      if ((d - t * dir).squaredNorm() < 0.004f * 0.004f && !(isFruit[i] && t > length - 0.03f))
+        blocked = true;
+    }
+    hidden += blocked;
+  }
+  return hidden >= 2;
+}
+
+}  // namespace
+
+std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPoseParams& params,
+                                         Progress* progress) {
+  std::vector<PepperPose> poses;
+  if (!input.positions || input.positions->empty())
+    return poses;
+  const auto& all = *input.positions;
+  const std::size_t n = all.size();
+  const Vec3 sensor = input.sensor.origin;
+  const Vec3 up = params.up.norm() > 1e-6f ? Vec3(params.up.normalized()) : sensorUp(input.sensor);
+
+  std::vector<uint8_t> isFruit(n, 0);
+  std::vector<uint32_t> fruitIdx, detections;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i < input.isPepper.size() && input.isPepper[i]) {
+      isFruit[i] = 1;
+      fruitIdx.push_back(static_cast<uint32_t>(i));
+    } else if (i < input.peduncleScores.size() && std::isfinite(input.peduncleScores[i]) &&
+               input.peduncleScores[i] > params.threshold) {
+      detections.push_back(static_cast<uint32_t>(i));
+    }
+  }
+  reportProgress(progress, 0.1, "grouping peppers");
+  std::vector<Fruit> fruits;
+  for (auto& c : clustersOf(all, fruitIdx, params.clusterTolerance, params.minPepperPoints))
+    fruits.push_back(fitFruit(all, std::move(c), sensor, up));
+  if (isCancelled(progress))
+    return poses;
+  std::sort(fruits.begin(), fruits.end(),
+            [&](const Fruit& a, const Fruit& b) { return a.centre.dot(up) > b.centre.dot(up); });
+
+  // Detections in a kd-tree of their own, for the per-pepper region growing.
+  auto detCloud = toPcl(all, detections);
+  pcl::KdTreeFLANN<pcl::PointXYZ> detTree;
+  if (!detections.empty())
+    detTree.setInputCloud(detCloud);
+  reportProgress(progress, 0.3, "fitting peduncles");
+
+  for (std::size_t k = 0; k < fruits.size(); ++k) {
+    const Fruit& f = fruits[k];
+    PepperPose pose;
+    pose.id = static_cast<int>(k) + 1;
+    pose.fruitCentre = f.centre;
+    pose.fruitTop = f.top;
+    pose.fruitRadius = f.radius;
+    pose.fruitPoints = f.points;
+    auto nearestTop = [&](const Vec3& p) {
+      std::size_t best = k;
+      float bestD = (p - f.top).norm();
+      for (std::size_t j = 0; j < fruits.size(); ++j)
+        if ((p - fruits[j].top).norm() < bestD - 0.005f) {
+          bestD = (p - fruits[j].top).norm();
+          best = j;
+        }
+      return best;
+    };
+    // Detections above this fruit's centre, within reach of its top, that no other fruit's top
+    // is clearly nearer to.
+    std::vector<uint8_t> candidate(detections.size(), 0);
+    const float reach = static_cast<float>(params.maxStalkLength);
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      const Vec3& p = all[detections[d]];
+      if ((p - f.top).norm() < reach && (p - f.centre).dot(up) > 0.3f * f.radius &&
+          nearestTop(p) == k)
+        candidate[d] = 1;
+    }
+    // Connected groups of candidates (region growing at the cluster tolerance), each with its
+    // distance from the fruit's top.
+    std::vector<int> group(detections.size(), -1);
+    std::vector<std::vector<std::size_t>> groups;
+    std::vector<float> groupGap;
+    std::vector<int> nbr;
+    std::vector<float> nbrD;
+    for (std::size_t d = 0; d < detections.size(); ++d) {
+      if (!candidate[d] || group[d] >= 0)
+        continue;
+      const int g = static_cast<int>(groups.size());
+      groups.emplace_back();
+      groupGap.push_back(1e9f);
+      std::vector<std::size_t> stack{d};
+      group[d] = g;
+      while (!stack.empty()) {
+        const std::size_t cur = stack.back();
+        stack.pop_back();
+        groups[static_cast<std::size_t>(g)].push_back(cur);
+        groupGap.back() = std::min(groupGap.back(), (all[detections[cur]] - f.top).norm());
+        detTree.radiusSearch((*detCloud)[cur], params.clusterTolerance, nbr, nbrD);
+        for (int m : nbr) {
+          const auto mi = static_cast<std::size_t>(m);
+          if (candidate[mi] && group[mi] < 0) {
+            group[mi] = g;
+            stack.push_back(mi);
+          }
+        }
+      }
+    }
+    // The stalk starts at the fruit's top: groups that begin near it, by support.
+    const float startGap = 0.7f * f.radius + 0.015f;
+    std::vector<std::size_t> starting;
+    for (std::size_t g = 0; g < groups.size(); ++g)
+      if (groupGap[g] < startGap)
+        starting.push_back(g);
+    std::sort(starting.begin(), starting.end(),
+              [&](std::size_t a, std::size_t b) { return groups[a].size() > groups[b].size(); });
+    const std::size_t support = starting.empty() ? 0 : groups[starting[0]].size();
+    pose.support = support;
+    if (support < params.minSupport) {
+      const bool hidden = aboveTopHidden(all, isFruit, f, up, sensor);
+      pose.status = hidden ? CutStatus::Occluded : CutStatus::NoPeduncle;
+      pose.reason = hidden ? "the space above the fruit is hidden from the sensor"
+                           : (support == 0 ? "no peduncle detections above the fruit"
+                                           : "only " + std::to_string(support) +
+                                                 " peduncle detections above the fruit");
+      poses.push_back(std::move(pose));
+      continue;
+    }
+    std::vector<Vec3> stalk;
+    for (std::size_t d : groups[starting[0]]) {
+      stalk.push_back(all[detections[d]]);
+      pose.peduncleIndices.push_back(detections[d]);
+    }
+    if (starting.size() > 1 && groups[starting[1]].size() >= params.minSupport &&
+        groups[starting[1]].size() * 2 >= support) {
+      pose.status = CutStatus::Ambiguous;
+      pose.reason = "two stalk-like groups of detections above the fruit (" +
+                    std::to_string(support) + " and " + std::to_string(groups[starting[1]].size()) +
+                    " points)";
+      poses.push_back(std::move(pose));
+      continue;
+    }
+
+    // The centreline from the fruit's end: geodesic distance from the detections nearest the
+    // fruit's top through the stalk's own points (so bends and the calyx do not mislead it),
+    // then the centroid of each 3 mm band of that distance.
+    const auto geo = geodesicFrom(stalk, f.top, static_cast<float>(params.clusterTolerance));
+    const std::vector<Vec3> line = bandCentroids(stalk, geo, 0.003f);
+    Vec3 dir = line.size() >= 2 ? Vec3((line.back() - line.front()).normalized()) : up;
+    pose.centreline = line;
+    // The cut: the detections within 1 cm (geodesically) of the cut distance, their centroid
+    // and principal axis, oriented away from the fruit; where the visible stalk ends sooner,
+    // the last centimetre extrapolated along its axis.
+    float maxGeo = 0;
+    for (float g : geo)
+      if (std::isfinite(g))
+        maxGeo = std::max(maxGeo, g);
+    const double traced = maxGeo;
+    const float gc = static_cast<float>(params.cutDistance);
+    const float lo = std::max(0.0f, std::min(gc, maxGeo) - 0.01f),
+                hi = std::min(gc, maxGeo) + 0.01f;
+    std::vector<Vec3> near;
+    std::vector<float> nearGeo;
+    for (std::size_t i = 0; i < stalk.size(); ++i)
+      if (geo[i] >= lo && geo[i] <= hi) {
+        near.push_back(stalk[i]);
+        nearGeo.push_back(geo[i]);
+      }
+    Vec3 axis = dir, cut = line.empty() ? f.top : line.back();
+    float linearity = 0;
+    if (near.size() >= 3) {
+      auto [a, lin] = principalAxis(near);
+      Vec3 centroid = Vec3::Zero();
+      float gMean = 0;
+      for (std::size_t i = 0; i < near.size(); ++i) {
+        centroid += near[i];
+        gMean += nearGeo[i];
+      }
+      centroid /= static_cast<float>(near.size());
+      gMean /= static_cast<float>(near.size());
+      float orient = 0;
+      for (std::size_t i = 0; i < near.size(); ++i)
+        orient += (near[i] - centroid).dot(a) * (nearGeo[i] - gMean);
+      axis = orient < 0 ? Vec3(-a) : a;
+      linearity = lin;
+      cut = centroid + (gc - gMean) * axis;
+    }
+    double sq = 0;
+    for (const auto& p : near) {
+      const Vec3 d = p - cut;
+      sq += (d - d.dot(axis) * axis).squaredNorm();
+    }
+    pose.residual = near.empty() ? 0.0f : static_cast<float>(std::sqrt(sq / near.size()));
+    pose.cutPoint = cut;
+    pose.axis = axis;
+    Vec3 v = cut - sensor;
+    v -= v.dot(axis) * axis;
+    pose.approach = v.norm() > 1e-6f ? Vec3(v.normalized()) : Vec3(axis.unitOrthogonal());
+    const float supportTerm = std::min(1.0f, static_cast<float>(support) / 30.0f);
+    const float fitTerm = std::exp(-std::max(0.0f, pose.residual - 0.004f) / 0.004f);
+    const float lengthTerm = std::min(1.0f, static_cast<float>(traced / params.cutDistance));
+    pose.confidence =
+        supportTerm * fitTerm * (0.5f + 0.5f * linearity) * (0.5f + 0.5f * lengthTerm);
+    pose.status = CutStatus::Ok;
+    pose.reason = "cut " +
+                  std::to_string(static_cast<int>(std::lround(params.cutDistance * 1000))) +
+                  " mm along a stalk traced for " +
+                  std::to_string(static_cast<int>(std::lround(traced * 1000))) + " mm";
+    poses.push_back(std::move(pose));
+    if (isCancelled(progress))
+      return poses;
+  }
+  reportProgress(progress, 1.0, "poses");
+  return poses;
+}
+
+}  // namespace peduncle::core
