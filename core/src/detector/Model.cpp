@@ -75,6 +75,7 @@ Model::Model(Model&& o) noexcept
       scaling(std::move(o.scaling)),
       params(o.params),
       training(std::move(o.training)),
+      positiveLabel(o.positiveLabel),
       m_svm(o.m_svm),
       m_libsvmText(std::move(o.m_libsvmText)),
       m_orientation(o.m_orientation) {
@@ -89,6 +90,7 @@ Model& Model::operator=(Model&& o) noexcept {
     scaling = std::move(o.scaling);
     params = o.params;
     training = std::move(o.training);
+    positiveLabel = o.positiveLabel;
     m_svm = o.m_svm;
     m_libsvmText = std::move(o.m_libsvmText);
     m_orientation = o.m_orientation;

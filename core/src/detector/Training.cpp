@@ -91,7 +91,6 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   model.features = features;
   model.preprocess = preprocess;
   model.params = options.svm;
-  model.positiveLabel = options.positiveLabel;
   if (options.standardise) {
     model.scaling.mean.assign(static_cast<std::size_t>(d), 0.0f);
     model.scaling.scale.assign(static_cast<std::size_t>(d), 1.0f);
@@ -200,6 +199,7 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   model = std::move(adopted).value();
   model.preprocess = preprocess;
   model.scaling = std::move(scaling);
+  model.positiveLabel = options.positiveLabel;
 
   model.training.clouds = set.clouds;
   model.training.points = n;

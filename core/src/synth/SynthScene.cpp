@@ -77,9 +77,10 @@ CropScene buildCropScene(const SynthParams& params, Random& rng) {
       const double azimuth =
           behind ? rng.uniform(0.62 * kPi, 1.38 * kPi) : rng.uniform(-0.55 * kPi, 0.55 * kPi);
       const Vec out2(std::sin(azimuth), 0, -std::cos(azimuth));  // from the stem outwards
+      // Stalks 3-6 cm long, as on greenhouse sweet pepper.
       const double offset =
-          stemRadius + p.body.radius * rng.uniform(0.7, 1.0) + rng.uniform(0.012, 0.03);
-      const double drop = rng.uniform(0.008, 0.03);
+          stemRadius + p.body.radius * rng.uniform(0.55, 0.85) + rng.uniform(0.004, 0.018);
+      const double drop = rng.uniform(0.006, 0.022);
       const Vec attachAxis = stemAt(attachY);
       // Hanging fruit lean away from the stem a little.
       const double tilt = rng.uniform(0.0, 0.35);
@@ -112,7 +113,7 @@ CropScene buildCropScene(const SynthParams& params, Random& rng) {
       const Vec attach = attachAxis + stemRadius * 0.6 * out2;
       const double chord = (attach - start).norm();
       p.stalk.ctrl[0] = start;
-      p.stalk.ctrl[1] = start + 0.45 * chord * up;
+      p.stalk.ctrl[1] = start + 0.4 * chord * up;
       p.stalk.ctrl[2] = attach + 0.4 * chord * out2 + 0.2 * chord * Vec(0, -1, 0);
       p.stalk.ctrl[3] = attach;
       p.stalk.length = curveLength(p.stalk);
