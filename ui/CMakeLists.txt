@@ -26,6 +26,8 @@ add_library(peduncle_ui
   include/peduncle/ui/ReviewPanel.h
   include/peduncle/ui/TuneHeatMap.h
   include/peduncle/ui/TuningPanel.h
+  include/peduncle/ui/CutPoseController.h
+  include/peduncle/ui/CutPosePanel.h
   src/PointPolyData.h
   src/CloudListPanel.cpp
   src/LabelDocument.cpp
@@ -44,6 +46,9 @@ add_library(peduncle_ui
   src/TrainPanel.cpp
   src/ReviewPanel.cpp
   src/MainWindowDetector.cpp
+  src/MainWindowCutPose.cpp
+  src/CutPoseController.cpp
+  src/CutPosePanel.cpp
   src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp

@@ -9,6 +9,7 @@
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkMatrix4x4.h>
 #include <vtkObjectFactory.h>
+#include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
@@ -169,6 +170,17 @@ class CloudView::RenderWidget : public QVTKOpenGLNativeWidget {
 };
 
 struct CloudView::Impl {
+  /// One shape of the cut overlays and the pepper it belongs to.
+  struct CutActor {
+    int pepper = 0;
+    bool truth = false;
+    vtkSmartPointer<vtkActor> actor;
+    core::Rgb colour{};
+    float lineWidth = 1;
+    double opacity = 1;
+  };
+  std::vector<CutActor> cutActors;
+  vtkSmartPointer<vtkActor> annotationMarker;
   RenderWidget* widget = nullptr;
   vtkSmartPointer<vtkRenderer> renderer;
   vtkSmartPointer<vtkActor> actor;
@@ -228,6 +240,10 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   m_impl->actor->SetVisibility(n > 0);
   m_hovered = -1;
   m_highlight.clear();
+  m_selectedPepper = 0;
+  setCutPoses({});
+  setTruthCuts({});
+  setAnnotationMarker(std::nullopt);
   m_selectorDirty = true;
   m_scoreOverlay.clear();
   m_outcomes.clear();
@@ -355,6 +371,287 @@ void CloudView::flyTo(const Eigen::AlignedBox3f& box) {
   camera->SetPosition(from.x(), from.y(), from.z());
   m_impl->renderer->ResetCameraClippingRange();
   scheduleRender();
+}
+
+namespace {
+
+// Cut overlays: small hand-built meshes (a disc, an arrow, a polyline, a marker), each one
+// actor with a flat colour, drawn over the points.
+
+Eigen::Vector3f anyPerpendicular(const Eigen::Vector3f& n) {
+  return n.unitOrthogonal();
+}
+
+vtkSmartPointer<vtkPolyData> makePolyData(const std::vector<Eigen::Vector3f>& points,
+                                          vtkSmartPointer<vtkCellArray> lines,
+                                          vtkSmartPointer<vtkCellArray> polys) {
+  auto pts = vtkSmartPointer<vtkPoints>::New();
+  pts->SetNumberOfPoints(static_cast<vtkIdType>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i)
+    pts->SetPoint(static_cast<vtkIdType>(i), points[i].x(), points[i].y(), points[i].z());
+  auto pd = vtkSmartPointer<vtkPolyData>::New();
+  pd->SetPoints(pts);
+  if (lines)
+    pd->SetLines(lines);
+  if (polys)
+    pd->SetPolys(polys);
+  return pd;
+}
+
+/// A filled disc of `radius` at `centre` across `normal`, with its rim as a line.
+vtkSmartPointer<vtkPolyData> discData(const Eigen::Vector3f& centre, Eigen::Vector3f normal,
+                                      float radius) {
+  constexpr int kSegments = 32;
+  if (normal.norm() < 1e-6f)
+    normal = Eigen::Vector3f::UnitY();
+  normal.normalize();
+  const Eigen::Vector3f u = anyPerpendicular(normal), v = normal.cross(u);
+  std::vector<Eigen::Vector3f> points{centre};
+  for (int k = 0; k < kSegments; ++k) {
+    const float a = 6.2831853f * float(k) / float(kSegments);
+    points.push_back(centre + radius * (std::cos(a) * u + std::sin(a) * v));
+  }
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  lines->InsertNextCell(kSegments + 1);
+  for (int k = 0; k < kSegments; ++k) {
+    const vtkIdType tri[3] = {0, 1 + k, 1 + (k + 1) % kSegments};
+    polys->InsertNextCell(3, tri);
+    lines->InsertCellPoint(1 + k);
+  }
+  lines->InsertCellPoint(1);
+  return makePolyData(points, lines, polys);
+}
+
+/// An arrow from `from` to `to`: a shaft line and a cone at the tip.
+vtkSmartPointer<vtkPolyData> arrowData(const Eigen::Vector3f& from, const Eigen::Vector3f& to) {
+  constexpr int kSegments = 12;
+  const Eigen::Vector3f d = to - from;
+  const float length = d.norm();
+  const Eigen::Vector3f dir =
+      length > 1e-6f ? Eigen::Vector3f(d / length) : Eigen::Vector3f::UnitZ();
+  const Eigen::Vector3f u = anyPerpendicular(dir), v = dir.cross(u);
+  const float coneLength = 0.3f * length, coneRadius = 0.1f * length;
+  const Eigen::Vector3f base = to - coneLength * dir;
+  std::vector<Eigen::Vector3f> points{from, to};
+  for (int k = 0; k < kSegments; ++k) {
+    const float a = 6.2831853f * float(k) / float(kSegments);
+    points.push_back(base + coneRadius * (std::cos(a) * u + std::sin(a) * v));
+  }
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  const vtkIdType shaft[2] = {0, 1};
+  lines->InsertNextCell(2, shaft);
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  for (int k = 0; k < kSegments; ++k) {
+    const vtkIdType tri[3] = {1, 2 + k, 2 + (k + 1) % kSegments};
+    polys->InsertNextCell(3, tri);
+  }
+  return makePolyData(points, lines, polys);
+}
+
+vtkSmartPointer<vtkPolyData> polylineData(const std::vector<Eigen::Vector3f>& line) {
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  lines->InsertNextCell(static_cast<vtkIdType>(line.size()));
+  for (std::size_t i = 0; i < line.size(); ++i)
+    lines->InsertCellPoint(static_cast<vtkIdType>(i));
+  return makePolyData(line, lines, nullptr);
+}
+
+/// An octahedron of half-size `size` at `centre`.
+vtkSmartPointer<vtkPolyData> markerData(const Eigen::Vector3f& centre, float size) {
+  std::vector<Eigen::Vector3f> points;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const float sign : {1.0f, -1.0f}) {
+      Eigen::Vector3f p = centre;
+      p[axis] += sign * size;
+      points.push_back(p);
+    }
+  // Vertices: 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z.
+  auto polys = vtkSmartPointer<vtkCellArray>::New();
+  for (const vtkIdType x : {0, 1})
+    for (const vtkIdType y : {2, 3})
+      for (const vtkIdType z : {4, 5}) {
+        const vtkIdType tri[3] = {x, y, z};
+        polys->InsertNextCell(3, tri);
+      }
+  return makePolyData(points, nullptr, polys);
+}
+
+vtkSmartPointer<vtkActor> overlayActor(vtkSmartPointer<vtkPolyData> data) {
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
+  mapper->SetInputData(data);
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->LightingOff();
+  actor->PickableOff();
+  return actor;
+}
+
+constexpr float kDiscRadius = 0.008f;     ///< about a stalk's width and a half, metres
+constexpr float kArrowLength = 0.04f;     ///< approach arrow, ends at the cut point
+constexpr float kMarkerSize = 0.006f;     ///< non-ok peppers, at the fruit centre
+const core::Rgb kCutColour{0, 230, 255};  ///< cyan: not a label colour
+const core::Rgb kApproachColour{255, 120, 255};
+const core::Rgb kNoCutColour{170, 170, 255};
+const core::Rgb kTruthColour{120, 255, 120};
+const core::Rgb kAnnotationColour{255, 255, 255};
+
+}  // namespace
+
+core::Rgb CloudView::cutColour() {
+  return kCutColour;
+}
+
+core::Rgb CloudView::truthColour() {
+  return kTruthColour;
+}
+
+void CloudView::setCutPoses(const std::vector<core::PepperPose>& poses) {
+  auto& actors = m_impl->cutActors;
+  for (auto it = actors.begin(); it != actors.end();) {
+    if (!it->truth) {
+      m_impl->renderer->RemoveActor(it->actor);
+      it = actors.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  m_anchors.clear();
+  auto add = [&](int id, vtkSmartPointer<vtkPolyData> shape, const core::Rgb& colour, float width,
+                 double opacity) {
+    Impl::CutActor a;
+    a.pepper = id;
+    a.actor = overlayActor(std::move(shape));
+    a.colour = colour;
+    a.lineWidth = width;
+    a.opacity = opacity;
+    m_impl->renderer->AddActor(a.actor);
+    actors.push_back(std::move(a));
+  };
+  for (const auto& p : poses) {
+    Eigen::AlignedBox3f box;
+    box.extend(p.fruitCentre - Eigen::Vector3f::Constant(std::max(0.01f, p.fruitRadius)));
+    box.extend(p.fruitCentre + Eigen::Vector3f::Constant(std::max(0.01f, p.fruitRadius)));
+    if (p.status == core::CutStatus::Ok) {
+      add(p.id, discData(p.cutPoint, p.axis, kDiscRadius), kCutColour, 2, 0.55);
+      add(p.id, arrowData(p.cutPoint - kArrowLength * p.approach, p.cutPoint), kApproachColour, 3,
+          1);
+      if (p.centreline.size() >= 2)
+        add(p.id, polylineData(p.centreline), kCutColour, 3, 1);
+      box.extend(p.cutPoint + Eigen::Vector3f::Constant(0.01f));
+      box.extend(p.cutPoint - Eigen::Vector3f::Constant(0.01f));
+      m_anchors.push_back({p.id, p.cutPoint, box});
+    } else {
+      add(p.id, markerData(p.fruitCentre, kMarkerSize), kNoCutColour, 1, 1);
+      m_anchors.push_back({p.id, p.fruitCentre, box});
+    }
+  }
+  restyleCutActors();
+}
+
+void CloudView::setTruthCuts(const std::vector<core::PepperTruth>& truth) {
+  auto& actors = m_impl->cutActors;
+  for (auto it = actors.begin(); it != actors.end();) {
+    if (it->truth) {
+      m_impl->renderer->RemoveActor(it->actor);
+      it = actors.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  for (const auto& t : truth) {
+    auto add = [&](vtkSmartPointer<vtkPolyData> shape, float width, double opacity) {
+      Impl::CutActor a;
+      a.pepper = -t.id;  // truth ids are not pose ids: never selected with them
+      a.truth = true;
+      a.actor = overlayActor(std::move(shape));
+      a.colour = kTruthColour;
+      a.lineWidth = width;
+      a.opacity = opacity;
+      m_impl->renderer->AddActor(a.actor);
+      actors.push_back(std::move(a));
+    };
+    if (t.centreline.size() >= 2)
+      add(polylineData(t.centreline), 2, 1);
+    if (t.cutAxis.norm() > 1e-6f)
+      add(discData(t.cutPoint, t.cutAxis, kDiscRadius), 2, 0.35);
+  }
+  restyleCutActors();
+}
+
+void CloudView::setSelectedPepper(int id) {
+  m_selectedPepper = id;
+  restyleCutActors();
+}
+
+void CloudView::restyleCutActors() {
+  for (auto& a : m_impl->cutActors) {
+    const bool selected = !a.truth && a.pepper == m_selectedPepper && m_selectedPepper != 0;
+    const bool dim = !a.truth && m_selectedPepper != 0 && !selected;
+    double rgb[3];
+    for (int k = 0; k < 3; ++k) {
+      const double c = a.colour[k] / 255.0;
+      rgb[k] = selected ? 0.5 * c + 0.5 : dim ? 0.6 * c : c;  // towards white when selected
+    }
+    vtkProperty* prop = a.actor->GetProperty();
+    prop->SetColor(rgb);
+    prop->SetLineWidth(selected ? 2.0f * a.lineWidth : a.lineWidth);
+    prop->SetOpacity(selected ? std::min(1.0, a.opacity + 0.25) : a.opacity);
+  }
+  scheduleRender();
+}
+
+bool CloudView::flyToPepper(int id) {
+  for (const auto& a : m_anchors)
+    if (a.id == id) {
+      flyTo(a.box);
+      return true;
+    }
+  return false;
+}
+
+int CloudView::pepperAt(const QPoint& pos) const {
+  int best = 0;
+  double bestDistance = 14.0;  // pixels
+  for (const auto& a : m_anchors) {
+    const QPoint q = projectPoint(a.point);
+    if (q.x() < 0)
+      continue;
+    const double d = std::hypot(double(q.x() - pos.x()), double(q.y() - pos.y()));
+    if (d < bestDistance) {
+      bestDistance = d;
+      best = a.id;
+    }
+  }
+  return best;
+}
+
+int CloudView::poseActorCount() const {
+  return static_cast<int>(std::count_if(m_impl->cutActors.begin(), m_impl->cutActors.end(),
+                                        [](const Impl::CutActor& a) { return !a.truth; }));
+}
+
+int CloudView::truthActorCount() const {
+  return static_cast<int>(m_impl->cutActors.size()) - poseActorCount();
+}
+
+void CloudView::setAnnotationMarker(std::optional<Eigen::Vector3f> point) {
+  if (m_impl->annotationMarker) {
+    m_impl->renderer->RemoveActor(m_impl->annotationMarker);
+    m_impl->annotationMarker = nullptr;
+  }
+  if (point) {
+    m_impl->annotationMarker = overlayActor(markerData(*point, 0.003f));
+    m_impl->annotationMarker->GetProperty()->SetColor(
+        kAnnotationColour[0] / 255.0, kAnnotationColour[1] / 255.0, kAnnotationColour[2] / 255.0);
+    m_impl->renderer->AddActor(m_impl->annotationMarker);
+  }
+  scheduleRender();
+}
+
+bool CloudView::hasAnnotationMarker() const {
+  return m_impl->annotationMarker != nullptr;
 }
 
 void CloudView::updateScoreRange() {
@@ -745,13 +1042,17 @@ void CloudView::leaveEvent(QEvent* event) {
 }
 
 void CloudView::toolPress(QMouseEvent* event) {
+  m_navigatePress = event->button() == Qt::LeftButton && m_tool == Tool::Navigate;
+  m_pressPos = event->pos();
   if (event->button() != Qt::LeftButton || !toolUsesLeftButton())
     return;
   m_lastPos = event->pos();
-  if (m_tool == Tool::RegionGrow) {
-    const int64_t seed = pointAt(event->pos());
-    if (seed >= 0)
-      emit seedPicked(static_cast<uint32_t>(seed));
+  if (m_tool == Tool::RegionGrow || m_tool == Tool::AnnotateCut) {
+    const int64_t picked = pointAt(event->pos());
+    if (picked >= 0 && m_tool == Tool::RegionGrow)
+      emit seedPicked(static_cast<uint32_t>(picked));
+    if (picked >= 0 && m_tool == Tool::AnnotateCut)
+      emit cutPointPicked(static_cast<uint32_t>(picked));
     return;
   }
   m_stroking = true;
@@ -787,6 +1088,14 @@ void CloudView::toolMove(QMouseEvent* event) {
 }
 
 void CloudView::toolRelease(QMouseEvent* event) {
+  if (event->button() == Qt::LeftButton && m_navigatePress && m_tool == Tool::Navigate) {
+    m_navigatePress = false;
+    // A click, not a rotation: select the pepper under it.
+    if ((event->pos() - m_pressPos).manhattanLength() <= 3)
+      if (const int id = pepperAt(event->pos()); id != 0)
+        emit pepperClicked(id);
+    return;
+  }
   if (event->button() != Qt::LeftButton || !m_stroking)
     return;
   if (m_tool == Tool::Lasso) {

@@ -30,6 +30,8 @@
 #include "peduncle/core/io/LabelSidecar.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
+#include "peduncle/ui/CutPoseController.h"
+#include "peduncle/ui/CutPosePanel.h"
 #include "peduncle/ui/DetectorController.h"
 #include "peduncle/ui/LabelDocument.h"
 #include "peduncle/ui/LabelPanel.h"
@@ -81,6 +83,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   buildDocks();
   buildRegionGrow();
   buildDetectorDocks();
+  buildCutPoseDock();
   buildLiveMode();
   buildMenus();
   buildStatusBar();
@@ -142,7 +145,7 @@ void MainWindow::buildMenus() {
   // Save and Save As need an open document (enabled together in updateEditActions).
   m_documentActions = new QActionGroup(this);
   m_documentActions->setExclusionPolicy(QActionGroup::ExclusionPolicy::None);
-  QAction* save = file->addAction("&Save labels", this, &MainWindow::saveLabels);
+  QAction* save = file->addAction("&Save labels", this, &MainWindow::saveAll);
   save->setShortcut(QKeySequence::Save);
   save->setObjectName("actionSave");
   m_documentActions->addAction(save);
@@ -238,7 +241,8 @@ void MainWindow::buildMenus() {
       {Tool::Navigate, "&Navigate", "Esc"},
       {Tool::Brush, "&Brush", "B"},
       {Tool::Lasso, "&Lasso", "L"},
-      {Tool::RegionGrow, "Region &grow", "W"}};
+      {Tool::RegionGrow, "Region &grow", "W"},
+      {Tool::AnnotateCut, "Annotate &cut", "K"}};
   for (const auto& [which, name, key] : toolDefs) {
     const Tool t = which;
     QAction* a = tools->addAction(name);
@@ -438,7 +442,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   m_loadProgress->end();
   statusBar()->clearMessage();
   // Strokes painted while the new cloud was loading: ask again before dropping them.
-  if (m_doc && m_doc->path() != path && m_doc->isDirty() && !maybeSave()) {
+  if (m_doc && m_doc->path() != path && hasUnsavedWork() && !maybeSave()) {
     statusBar()->showMessage("Kept " + QFileInfo(m_doc->path()).fileName() + " open", 4000);
     return;
   }
@@ -450,6 +454,13 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
   m_view->setCloud(m_doc->sharedCloud());
+  // Its cut truth (if a file lies beside it); the previous cloud's cuts are gone.
+  {
+    QString truthError;
+    if (!m_cutPoses->setCloud(path, &truthError))
+      showError("Cannot read the cut truth", truthError + "\n\nThe cloud is open without it.");
+    onCutsFound();
+  }
   // A new cloud: the previous one's scores and outcomes no longer apply (live mode computes
   // the new one's features below).
   m_reviewPanel->clearOpenCloud();
@@ -541,6 +552,11 @@ void MainWindow::onHover(int64_t index) {
 void MainWindow::setTool(Tool tool) {
   if (tool != Tool::RegionGrow)
     cancelRegion();
+  if (tool != Tool::AnnotateCut) {
+    m_cutPoses->cancelAnnotation();
+    m_view->setAnnotationMarker(std::nullopt);
+  }
+  m_cutPanel->setAnnotating(tool == Tool::AnnotateCut);
   m_view->setTool(tool);
   m_toolActions.at(tool)->setChecked(true);
   if (tool == Tool::RegionGrow)
@@ -566,7 +582,13 @@ void MainWindow::setPaintClass(uint32_t id) {
 }
 
 void MainWindow::escape() {
-  // Esc undoes the innermost thing: a stroke in progress, a region preview, then the tool.
+  // Esc undoes the innermost thing: a stroke in progress, a region preview, a cut's first
+  // click, then the tool.
+  if (m_cutPoses->pendingPoint()) {
+    m_cutPoses->cancelAnnotation();
+    m_view->setAnnotationMarker(std::nullopt);
+    return;
+  }
   if (m_view->cancelStroke()) {
     setTool(m_view->tool());
     return;
@@ -612,6 +634,14 @@ void MainWindow::saveAs() {
 }
 
 bool MainWindow::maybeSave() {
+  return maybeSaveLabels() && maybeSaveTruth();
+}
+
+bool MainWindow::hasUnsavedWork() const {
+  return (m_doc && m_doc->isDirty()) || m_cutPoses->isTruthDirty();
+}
+
+bool MainWindow::maybeSaveLabels() {
   if (!m_doc || !m_doc->isDirty())
     return true;
   QMessageBox box(QMessageBox::Warning, "Unsaved labels",
@@ -735,7 +765,7 @@ void MainWindow::updateTitle() {
     return;
   }
   setWindowTitle(QFileInfo(m_doc->path()).fileName() + "[*] - Peduncle Studio");
-  setWindowModified(m_doc->isDirty());
+  setWindowModified(hasUnsavedWork());
 }
 
 void MainWindow::updateEditActions() {

@@ -8,11 +8,14 @@
 #include <QWidget>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <set>
 #include <vector>
 
 #include "peduncle/core/cloud/LabeledCloud.h"
+#include "peduncle/core/io/TruthFile.h"
 #include "peduncle/core/label/ScreenSelector.h"
+#include "peduncle/core/pose/CutPose.h"
 
 class QTimer;
 
@@ -32,8 +35,9 @@ enum OutcomeCode : uint8_t {
   kTrueNegative
 };
 /// The active tool: with Brush, Lasso or RegionGrow the left button labels (or picks a seed),
-/// the right button rotates, the middle button pans and the wheel zooms.
-enum class Tool { Navigate, Brush, Lasso, RegionGrow };
+/// with AnnotateCut it picks points on the stalk (cutPointPicked); the right button rotates,
+/// the middle button pans and the wheel zooms.
+enum class Tool { Navigate, Brush, Lasso, RegionGrow, AnnotateCut };
 enum class StandardView { Front, Top, Side };
 
 class BrushOverlay;
@@ -95,6 +99,31 @@ class CloudView : public QWidget {
   float pointSize() const { return m_pointSize; }
   void setPointSize(float size);
 
+  /// Cut poses drawn over the cloud: per pepper with status ok a disc across the stalk at the
+  /// cut point (normal = axis), an arrow along the approach ending at the cut point and the
+  /// traced centreline; other peppers a small marker at the fruit centre. Empty clears; a new
+  /// cloud clears them too.
+  void setCutPoses(const std::vector<core::PepperPose>& poses);
+  /// The true cuts beside the prediction (centreline and cut disc, in their own colour).
+  void setTruthCuts(const std::vector<core::PepperTruth>& truth);
+  /// Draws the selected pepper's shapes thicker and brighter (0 = none).
+  void setSelectedPepper(int id);
+  int selectedPepper() const { return m_selectedPepper; }
+  /// Flies the camera to the pepper `id` of the poses (its fruit and cut); false if unknown.
+  bool flyToPepper(int id);
+  /// The pepper whose cut point or marker is nearest widget position `pos` (within a few
+  /// pixels), or 0.
+  int pepperAt(const QPoint& pos) const;
+  /// Actors the view draws for the poses and for the truth (tests, status).
+  int poseActorCount() const;
+  int truthActorCount() const;
+  /// The first click of a cut annotation, marked until cleared (nullopt).
+  void setAnnotationMarker(std::optional<Eigen::Vector3f> point);
+  bool hasAnnotationMarker() const;
+  /// Colours of the cut overlays (distinct from the label colours).
+  static core::Rgb cutColour();
+  static core::Rgb truthColour();
+
   /// The view a capturing camera had: from the sensor origin, looking along the sensor's +z,
   /// with its -y up (identity pose: from (0,0,0) along +z with -y up, as pcl_viewer does).
   void resetToSensorView();
@@ -155,6 +184,10 @@ class CloudView : public QWidget {
   void seedPicked(uint32_t index);
   /// The point under the cursor changed (-1 = none).
   void hoveredPoint(int64_t index);
+  /// Navigation: a click (no drag) on a pepper's cut or marker.
+  void pepperClicked(int id);
+  /// Annotate cut: the user clicked on point `index`.
+  void cutPointPicked(uint32_t index);
 
  protected:
   void mousePressEvent(QMouseEvent* event) override;
@@ -183,6 +216,7 @@ class CloudView : public QWidget {
   void takeIntoStroke(const std::vector<uint32_t>& indices);
   bool toolUsesLeftButton() const;
   Eigen::Matrix4f viewProjection() const;
+  void restyleCutActors();
 
   std::unique_ptr<Impl> m_impl;  ///< the VTK side: widget, renderer, actor, geometry
   std::shared_ptr<const core::LabeledCloud> m_cloud;
@@ -210,6 +244,17 @@ class CloudView : public QWidget {
   std::vector<uint32_t> m_strokeIndices;
   QVector<QPoint> m_lasso;
   int64_t m_hovered = -1;
+  QPoint m_pressPos;
+  bool m_navigatePress = false;
+
+  /// Where each drawn pepper can be clicked: its cut point (ok) or fruit centre.
+  struct PepperAnchor {
+    int id;
+    Eigen::Vector3f point;
+    Eigen::AlignedBox3f box;
+  };
+  std::vector<PepperAnchor> m_anchors;
+  int m_selectedPepper = 0;
 
   core::ScreenSelector m_selector;
   QSize m_selectorSize;

@@ -26,6 +26,8 @@ namespace peduncle::ui {
 
 class CloudListPanel;
 class CloudView;
+class CutPoseController;
+class CutPosePanel;
 class DetectorController;
 class LabelDocument;
 class LabelPanel;
@@ -101,6 +103,20 @@ class MainWindow : public QMainWindow {
   /// The open dataset (null when none).
   const core::Dataset* dataset() const { return m_dataset.get(); }
 
+  // Cut poses and their ground truth (MainWindowCutPose.cpp).
+  CutPoseController* cutPoses() const { return m_cutPoses; }
+  CutPosePanel* cutPosePanel() const { return m_cutPanel; }
+  /// Finds the open cloud's cuts with the panel's settings (its Find cuts button); a dialog
+  /// says what is missing (a cloud, a detector, a fruit source). Returns whether it started.
+  bool findCuts();
+  /// Shows pepper `id`: selected in the list and the view, its points highlighted, the camera
+  /// flown there.
+  void selectPepper(int id);
+  /// Writes the truth file beside the cloud (dialog on error).
+  bool saveTruth();
+  /// Ctrl+S: unsaved cut truth, and the labels.
+  void saveAll();
+
  signals:
   /// The open cloud was scored by the current model (its scores are in the view and review).
   void cloudScored();
@@ -110,6 +126,8 @@ class MainWindow : public QMainWindow {
   void loadFailed(const QString& path, const QString& message);
   void regionGrowReady();
   void regionPreviewChanged(int points);
+  /// The cuts of the open cloud are on display.
+  void cutsShown();
 
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
@@ -132,8 +150,11 @@ class MainWindow : public QMainWindow {
   void setPaintClass(uint32_t id);
   void escape();
   void applyPendingRecovery();
-  /// Save / Discard / Cancel for unsaved labels; false = cancel.
+  /// Save / Discard / Cancel for unsaved labels, then for unsaved cut truth; false = cancel.
   bool maybeSave();
+  bool maybeSaveLabels();
+  bool maybeSaveTruth();
+  bool hasUnsavedWork() const;
   void saveAs();
   void showError(const QString& title, const QString& message);
   void addRecent(const QString& path);
@@ -157,6 +178,11 @@ class MainWindow : public QMainWindow {
   void exportScored();
   void exportPrCsv();
   void exportChartPng();
+  void buildCutPoseDock();
+  void onCutsFound();
+  void onCutPointPicked(uint32_t index);
+  void showTruth();
+  void loadPepperModel();
 
   // The open cloud and the controllers working on it.
   CloudView* m_view = nullptr;
@@ -166,6 +192,7 @@ class MainWindow : public QMainWindow {
   RegionGrowController* m_region = nullptr;
   DetectorController* m_detector = nullptr;
   LiveController* m_live = nullptr;
+  CutPoseController* m_cutPoses = nullptr;
   QMap<QString, QString> m_pendingRecovery;  ///< cloud path -> recovery file to apply on open
 
   // Panels, actions, status bar.
@@ -174,6 +201,7 @@ class MainWindow : public QMainWindow {
   TrainPanel* m_trainPanel = nullptr;
   ReviewPanel* m_reviewPanel = nullptr;
   TuningPanel* m_tuningPanel = nullptr;
+  CutPosePanel* m_cutPanel = nullptr;
   QMenu* m_recentMenu = nullptr;
   std::map<ColourMode, QAction*> m_colourActions;
   std::map<Tool, QAction*> m_toolActions;
