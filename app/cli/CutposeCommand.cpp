@@ -24,7 +24,7 @@ struct CutposeOptions {
   std::string model, pepperModel, out, fruit = "auto", detections = "model";
   CloudSelection clouds;
   std::optional<double> cutDistance;
-  float threshold = 0.0f;
+  float threshold = core::kDefaultCutThreshold;
   bool json = false, truth = false;
 };
 
@@ -236,7 +236,7 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
                   "0.015)")
       ->check(CLI::Range(0.001, 0.2));
   sub->add_option("--threshold", opts->threshold,
-                  "decision value above which a point is a peduncle detection (default 0)");
+                  "decision value above which a point is a peduncle detection (default -0.8)");
   sub->add_flag("--truth", opts->truth,
                 "compare with the truth files (NAME.truth.json beside each cloud, or the "
                 "manifest's): distance to the centreline, axis error, success");

@@ -9,6 +9,7 @@ add_executable(peduncle_core_tests
   io/ForeignFormatsTest.cpp
   io/LabelSidecarTest.cpp
   io/PclInteropTest.cpp
+  io/TruthFileTest.cpp
   features/ColourFeaturesTest.cpp
   features/ContextFeaturesTest.cpp
   features/FeatureCacheTest.cpp
@@ -27,6 +28,7 @@ add_executable(peduncle_core_tests
   eval/ReviewTest.cpp
   eval/TuneTest.cpp
   label/RegionGrowTest.cpp
+  pose/CutPoseTest.cpp
   label/ScreenSelectorTest.cpp
   synth/SynthTest.cpp
 )

@@ -41,7 +41,7 @@ CutPosePanel::CutPosePanel(QWidget* parent) : QWidget(parent) {
   m_threshold->setRange(-5.0, 5.0);
   m_threshold->setSingleStep(0.1);
   m_threshold->setDecimals(2);
-  m_threshold->setValue(0.0);
+  m_threshold->setValue(core::kDefaultCutThreshold);
   m_threshold->setToolTip("A point is a peduncle detection when its score is above this");
   form->addRow("Threshold", m_threshold);
   layout->addLayout(form);

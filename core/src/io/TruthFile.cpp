@@ -158,7 +158,11 @@ Result<CloudTruth> readTruth(const std::string& path) {
                    ErrorKind::Unsupported};
     if (j.contains("up"))
       t.up = unitFrom(j["up"], "up");
-    t.cutDistance = numberFrom(j, "cut_distance", static_cast<float>(kDefaultCutDistance));
+    if (j.contains("cut_distance")) {
+      if (!j["cut_distance"].is_number() || !std::isfinite(j["cut_distance"].get<double>()))
+        throw std::runtime_error("cut_distance is not a finite number");
+      t.cutDistance = j["cut_distance"].get<double>();
+    }
     if (t.cutDistance <= 0)
       throw std::runtime_error("cut_distance is not positive");
     const auto& peppers = j.at("peppers");

@@ -156,7 +156,7 @@ TEST(Synth, CommittedSampleEqualsAFreshGeneration) {
         << name << " differs from a fresh generation";
     ++files;
   }
-  EXPECT_EQ(files, 7u);  // 6 clouds and the manifest
+  EXPECT_EQ(files, 13u);  // 6 clouds, their truth files and the manifest
 }
 
 class ManifestErrors : public ::testing::Test {
@@ -215,3 +215,68 @@ TEST(Manifest, ExtraKeysAreKeptOnRewrite) {
 }
 
 }  // namespace
+
+TEST(SynthScene, SeveralPeppersWithTruthThatMatchesTheirPoints) {
+  core::SynthParams p;
+  p.seed = 77;
+  p.colour = core::PepperColour::Mixed;
+  p.clutter = core::Clutter::Low;
+  p.minPeppers = 3;
+  p.maxPeppers = 5;
+  core::CloudTruth truth, again;
+  const auto cloud = core::generateSceneCloud(p, &truth);
+  EXPECT_TRUE(test::cloudsEqual(cloud, core::generateSceneCloud(p, &again)));
+  ASSERT_GE(truth.peppers.size(), 3u);
+  ASSERT_LE(truth.peppers.size(), 5u);
+  EXPECT_EQ(truth.peppers.size(), again.peppers.size());
+  std::size_t seenStalks = 0;
+  for (const auto& t : truth.peppers) {
+    ASSERT_EQ(t.centreline.size(), 51u);
+    const double length = core::polylineLength(t.centreline);
+    EXPECT_GT(length, 0.025);
+    EXPECT_LT(length, 0.08);
+    // The cut: 15 mm along, on the centreline, axis a unit tangent pointing away from the fruit.
+    Eigen::Vector3f at, tangent;
+    core::pointAlong(t.centreline, 0.015, at, tangent);
+    EXPECT_TRUE(at.isApprox(t.cutPoint, 1e-6f));
+    EXPECT_NEAR(t.cutAxis.norm(), 1.0f, 1e-5f);
+    EXPECT_GT((t.centreline.front() - t.fruitCentre).dot(t.fruitUp), 0.0f);
+    EXPECT_GE(t.peduncleVisible, 0.0f);
+    EXPECT_LE(t.peduncleVisible, 1.0f);
+    seenStalks += t.peduncleVisible > 0.5f;
+  }
+  EXPECT_GE(seenStalks, 1u);
+  // Every peduncle point of the cloud lies on some pepper's calyx or stalk: within its radius
+  // (plus depth noise) of a true centreline, or on the calyx around the fruit's top.
+  std::size_t peduncle = 0, explained = 0;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (cloud.labels()[i] != core::kPeduncle)
+      continue;
+    ++peduncle;
+    for (const auto& t : truth.peppers) {
+      float best = 1e9f;
+      for (const auto& q : t.centreline)
+        best = std::min(best, (cloud.positions()[i] - q).norm());
+      if (best < t.stalkRadius + 0.006f ||
+          (cloud.positions()[i] - t.centreline.front()).norm() < 0.02f) {
+        ++explained;
+        break;
+      }
+    }
+  }
+  ASSERT_GT(peduncle, 50u);
+  EXPECT_GT(double(explained) / double(peduncle), 0.97);
+}
+
+TEST(SynthScene, OnePepperCloudsGetATruthOfTheirStalk) {
+  core::SynthParams p;
+  p.seed = 5;
+  core::SynthTruth geometry;
+  core::CloudTruth truth;
+  core::generatePepperCloud(p, &geometry, &truth);
+  ASSERT_EQ(truth.peppers.size(), 1u);
+  EXPECT_EQ(truth.peppers[0].centreline.size(), geometry.stalk.size());
+  EXPECT_TRUE(truth.peppers[0].fruitCentre.isApprox(geometry.fruitCentre));
+  EXPECT_FLOAT_EQ(truth.peppers[0].stalkRadius, geometry.stalkRadius);
+  EXPECT_GT(truth.peppers[0].peduncleVisible, 0.0f);
+}

@@ -20,9 +20,14 @@ namespace peduncle::core {
 enum class CutStatus { Ok, NoPeduncle, Occluded, Ambiguous };
 const char* cutStatusName(CutStatus status);
 
+constexpr float kDefaultCutThreshold = -0.8f;
+
 struct CutPoseParams {
   double cutDistance = kDefaultCutDistance;  ///< along the stalk from the fruit top, metres
-  float threshold = 0.0f;  ///< a point is a peduncle detection when its score is above this
+  /// A point is a peduncle detection when its score is above this. Below the detector's 0: the
+  /// thin stalk needs its points found more than it needs them pure (chosen on the scenes
+  /// preset's train clouds, see docs/CUTPOSE.md).
+  float threshold = kDefaultCutThreshold;
   /// Against gravity in the cloud's frame; zero = the sensor's -y (what a camera held upright
   /// sees as up), from the cloud's sensor pose.
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
