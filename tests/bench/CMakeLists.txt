@@ -20,18 +20,6 @@ add_executable(peduncle_bench_features FeaturesBench.cpp)
 target_link_libraries(peduncle_bench_features PRIVATE peduncle_core peduncle_bench_support
                                                       peduncle_warnings)
 
-# The metric cross-check against scikit-learn runs in CTest (python3-sklearn is installed by
-# .ci/install-deps.sh; without it the script reports a skip).
-add_executable(peduncle_metrics_tool MetricsTool.cpp)
-target_link_libraries(peduncle_metrics_tool PRIVATE peduncle_core peduncle_warnings)
-find_program(PEDUNCLE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
-if(PEDUNCLE_SYSTEM_PYTHON)
-  add_test(NAME core.MetricsAgreeWithScikitLearn
-           COMMAND ${PEDUNCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_metrics_sklearn.py
-                   $<TARGET_FILE:peduncle_metrics_tool>)
-  set_tests_properties(core.MetricsAgreeWithScikitLearn PROPERTIES LABELS core TIMEOUT 300)
-endif()
-
 add_executable(peduncle_bench_toyclouds ToyClouds.cpp)
 target_link_libraries(peduncle_bench_toyclouds PRIVATE peduncle_core peduncle_test_support
                                                        peduncle_warnings)

@@ -34,3 +34,16 @@ target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_su
   peduncle_warnings peduncle::pcl_io GTest::gtest_main)
 gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS core ${PEDUNCLE_TEST_PROPERTIES})
+
+# The metric cross-check against scikit-learn (Debian's python3-sklearn, installed by
+# .ci/install-deps.sh). It runs in every build; without /usr/bin/python3 or scikit-learn it fails.
+add_executable(peduncle_metrics_tool eval/MetricsTool.cpp)
+target_link_libraries(peduncle_metrics_tool PRIVATE peduncle_core peduncle_warnings)
+find_program(PEDUNCLE_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT PEDUNCLE_SYSTEM_PYTHON)
+  set(PEDUNCLE_SYSTEM_PYTHON /usr/bin/python3)  # missing: the test fails and says so
+endif()
+add_test(NAME core.MetricsAgreeWithScikitLearn
+         COMMAND ${PEDUNCLE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/eval/check_metrics_sklearn.py
+                 $<TARGET_FILE:peduncle_metrics_tool>)
+set_tests_properties(core.MetricsAgreeWithScikitLearn PROPERTIES LABELS core TIMEOUT 300)

@@ -1,20 +1,25 @@
 #!/usr/bin/env python3
 """Cross-checks peduncle_core's PR AUC (trapezoid) and average precision against Debian's
 scikit-learn: auc(recall, precision) over precision_recall_curve, and average_precision_score,
-on random scores with many ties. Exits 0 when they agree to 1e-9; prints a skip notice (exit 0)
-when scikit-learn is not installed.
+on random scores with many ties. Exits 0 when they agree to 1e-9; fails (exit 1) when
+scikit-learn is not installed: the reference is part of the suite, not optional
+(.ci/install-deps.sh installs python3-sklearn).
 
-    python3 tests/bench/check_metrics_sklearn.py build/tests/bench/peduncle_metrics_tool
+Guards against: a wrong tie rule, interpolation or end point in the PR curve, AUC or AP.
+
+    /usr/bin/python3 tests/core/eval/check_metrics_sklearn.py build/tests/core/peduncle_metrics_tool
 """
 import random
 import subprocess
 import sys
 
 try:
+    import numpy as np
     from sklearn.metrics import auc, average_precision_score, precision_recall_curve
 except ImportError:
-    print("scikit-learn not installed: skipped (apt-get install python3-sklearn)")
-    sys.exit(0)
+    print("FAIL: scikit-learn is not installed for " + sys.executable +
+          " (bash .ci/install-deps.sh, or apt-get install python3-sklearn)")
+    sys.exit(1)
 
 
 def main():
@@ -39,7 +44,6 @@ def main():
         out = subprocess.run([tool], input=text, capture_output=True, text=True, check=True)
         ours_auc, ours_ap = (float(v) for v in out.stdout.split())
         # Score the same float32 values sklearn sees.
-        import numpy as np
         s32 = np.array(scores, dtype=np.float32)
         precision, recall, _ = precision_recall_curve(labels, s32)
         ref_auc = auc(recall, precision)

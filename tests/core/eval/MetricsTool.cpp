@@ -1,5 +1,6 @@
 // Reads "score,label" rows (label 1 = positive) from stdin and prints the trapezoidal PR AUC and
-// the average precision as computed by peduncle_core, for check_metrics_sklearn.py.
+// the average precision as computed by peduncle_core, for check_metrics_sklearn.py (the
+// scikit-learn reference CTest runs as core.MetricsAgreeWithScikitLearn).
 
 #include <cstdio>
 #include <iostream>
