@@ -1,27 +1,38 @@
+// Guards against a wrong normal, FPFH-33, PFH-125 or multi-scale FPFH: a wrong radius, bin or
+// block order, neighbour set or normal orientation. Every histogram is compared element-wise
+// with PCL's own single-threaded estimators on the same points and normals, on a real capture
+// (PCL's test data) and on synthetic shapes; plus the shape-level behaviour and the fallbacks.
 #include "peduncle/core/features/GeometryFeatures.h"
 
 #include <gtest/gtest.h>
+#include <pcl/features/fpfh.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/features/pfh.h>
+#include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <string>
 
+#include "TestSupport.h"
 #include "peduncle/core/features/Features.h"
+#include "peduncle/core/features/Preprocess.h"
+#include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
 
 namespace {
 
 // Shapes sampled on a 2 mm grid, seen from a sensor at the origin (points at z ~ 0.4 m).
-core::LabeledCloud plane() {
+core::LabeledCloud plane(float half = 0.04f) {
   core::LabeledCloud c;
-  for (float x = -0.04f; x <= 0.04f; x += 0.002f)
-    for (float y = -0.04f; y <= 0.04f; y += 0.002f)
+  for (float x = -half; x <= half; x += 0.002f)
+    for (float y = -half; y <= half; y += 0.002f)
       c.addPoint({x, y, 0.4f}, {100, 100, 100});
   return c;
 }
 
-core::LabeledCloud sphere(float r) {
+core::LabeledCloud sphere(float r, int n = 6000) {
   core::LabeledCloud c;
-  const int n = 6000;
   const float golden = 3.14159265f * (3.0f - std::sqrt(5.0f));
   for (int i = 0; i < n; ++i) {
     const float y = 1.0f - 2.0f * (i + 0.5f) / n;
@@ -32,9 +43,9 @@ core::LabeledCloud sphere(float r) {
   return c;
 }
 
-core::LabeledCloud cylinder(float r) {
+core::LabeledCloud cylinder(float r, float halfLength = 0.04f) {
   core::LabeledCloud c;
-  for (float y = -0.04f; y <= 0.04f; y += 0.002f)
+  for (float y = -halfLength; y <= halfLength; y += 0.002f)
     for (float a = 0; a < 2 * 3.14159265f; a += 0.002f / r)
       c.addPoint({r * std::cos(a), y, 0.4f + r * std::sin(a)}, {1, 2, 3});
   return c;
@@ -107,7 +118,7 @@ TEST(GeometryFeatures, SparsePointsGetDefinedFallbacksAndNoNaN) {
 TEST(GeometryFeatures, MultiScaleFpfhHasThreeHistograms) {
   auto cfg = core::FeatureConfig::fromList("hsv,fpfh-ms").value();
   EXPECT_EQ(cfg.dimension(), 3 + 99);
-  const auto s = sphere(0.03f);
+  const auto s = sphere(0.03f, 2000);
   auto f = core::computeFeatures(s, cfg).value();
   for (Eigen::Index i = 0; i < f.rows(); i += 211)
     for (int block = 0; block < 9; ++block)
@@ -116,5 +127,206 @@ TEST(GeometryFeatures, MultiScaleFpfhHasThreeHistograms) {
   EXPECT_GT((f.values.block(0, 3, f.rows(), 33) - f.values.block(0, 69, f.rows(), 33)).norm(),
             1.0f);
 }
+
+// ---- References: PCL's own estimators on the same points and normals ----
+
+/// A piece of a real capture (PCL's test data): voxel-gridded at 4 mm, then the points within
+/// 8 cm of a point near the middle of the file, so the references stay quick.
+core::LabeledCloud realPatch(const std::string& name) {
+  auto loaded = core::readCloud(test::dataFile(name));
+  EXPECT_TRUE(loaded.ok()) << loaded.error().message();
+  auto grid = core::voxelGrid(loaded.value().cloud, 0.004);
+  EXPECT_TRUE(grid.ok());
+  const auto& all = grid.value().cloud;
+  const Eigen::Vector3f centre = all.positions()[all.size() / 2];
+  core::LabeledCloud patch;
+  patch.setSensorPose(all.sensorPose());
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if ((all.positions()[i] - centre).norm() < 0.08f)
+      patch.addPoint(all.positions()[i], all.colours()[i]);
+  return patch;
+}
+
+struct PclInput {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree;
+};
+
+PclInput pclInput(const core::LabeledCloud& c) {
+  PclInput in;
+  in.xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : c.positions())
+    in.xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  in.tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+  in.tree->setInputCloud(in.xyz);
+  return in;
+}
+
+/// Our normals as a PCL cloud, for the histogram references ("the same normals").
+pcl::PointCloud<pcl::Normal>::Ptr asPclNormals(const std::vector<Eigen::Vector3f>& normals) {
+  auto out = pcl::make_shared<pcl::PointCloud<pcl::Normal>>();
+  for (const auto& n : normals)
+    out->push_back(pcl::Normal(n.x(), n.y(), n.z()));
+  return out;
+}
+
+/// Compares fm's columns [col, col + bins) with PCL's histograms at `indices` (all points when
+/// empty): element-wise within 1e-4; a histogram PCL cannot compute (NaN, or all zero) must be
+/// our all-zero fallback. Returns how many rows were compared.
+template <typename Histograms>
+std::size_t expectHistogramsEqual(const Histograms& ref, const std::vector<int>& indices,
+                                  const core::FeatureMatrix& fm, int col, int bins,
+                                  const std::string& what) {
+  std::size_t compared = 0, mismatches = 0;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    const Eigen::Index row =
+        indices.empty() ? static_cast<Eigen::Index>(k) : static_cast<Eigen::Index>(indices[k]);
+    const float* h = ref[k].histogram;
+    bool finite = true;
+    float sum = 0;
+    for (int b = 0; b < bins; ++b) {
+      finite = finite && std::isfinite(h[b]);
+      sum += h[b];
+    }
+    for (int b = 0; b < bins; ++b) {
+      const float expected = finite && sum > 0 ? h[b] : 0.0f;
+      if (std::abs(fm.values(row, col + b) - expected) > 1e-4f && ++mismatches <= 5)
+        ADD_FAILURE() << what << ": point " << row << " bin " << b << ": ours "
+                      << fm.values(row, col + b) << ", PCL " << expected;
+    }
+    ++compared;
+  }
+  EXPECT_EQ(mismatches, 0u) << what;
+  return compared;
+}
+
+pcl::PointCloud<pcl::FPFHSignature33> pclFpfh(const PclInput& in,
+                                              const pcl::PointCloud<pcl::Normal>::Ptr& normals,
+                                              double radius) {
+  pcl::FPFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fpfh;
+  fpfh.setInputCloud(in.xyz);
+  fpfh.setInputNormals(normals);
+  fpfh.setSearchMethod(in.tree);
+  fpfh.setRadiusSearch(radius);
+  pcl::PointCloud<pcl::FPFHSignature33> out;
+  fpfh.compute(out);
+  return out;
+}
+
+/// Normals: PCL's NormalEstimation at r_N with the cloud's sensor as view point, element-wise;
+/// where PCL has none (too few neighbours) ours is the unit vector towards the sensor.
+void expectNormalsMatchPcl(const core::LabeledCloud& c, double radius) {
+  const auto in = pclInput(c);
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(in.xyz);
+  ne.setSearchMethod(in.tree);
+  ne.setRadiusSearch(radius);
+  const Eigen::Vector3f sensor = c.sensorPose().origin;
+  ne.setViewPoint(sensor.x(), sensor.y(), sensor.z());
+  pcl::PointCloud<pcl::Normal> ref;
+  ne.compute(ref);
+  std::size_t fallbacks = 0;
+  const auto ours = core::estimateNormals(c, radius, &fallbacks);
+  ASSERT_EQ(ours.size(), ref.size());
+  std::size_t undefined = 0, mismatches = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    Eigen::Vector3f expected = ref[i].getNormalVector3fMap();
+    if (!expected.allFinite()) {
+      ++undefined;
+      expected = (sensor - c.positions()[i]).normalized();
+    }
+    if (!((ours[i] - expected).cwiseAbs().maxCoeff() <= 1e-4f) && ++mismatches <= 5)
+      ADD_FAILURE() << "normal " << i << ": ours " << ours[i].transpose() << ", PCL "
+                    << expected.transpose();
+  }
+  EXPECT_EQ(mismatches, 0u);
+  EXPECT_EQ(fallbacks, undefined);
+}
+
+/// FPFH-33 (r_I), the three fpfh-ms radii (1, 1.5, 2 r_I) and PCL's PFH-125 (r_I, on every
+/// `pfhStride`-th point), each against PCL on our normals. r_N and r_I differ on purpose, so a
+/// radius taken from the wrong setting shows.
+void expectGeometryMatchesPcl(const core::LabeledCloud& c, int pfhStride) {
+  core::FeatureConfig cfg;
+  cfg.colour = core::ColourFeature::None;
+  cfg.normalRadius = 0.01;
+  cfg.featureRadius = 0.012;
+  const auto in = pclInput(c);
+  const auto normals = asPclNormals(core::estimateNormals(c, cfg.normalRadius));
+
+  cfg.geometry = core::GeometryFeature::Fpfh33;
+  auto fpfh = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(fpfh.ok());
+  ASSERT_EQ(fpfh.value().cols(), 33);
+  expectHistogramsEqual(pclFpfh(in, normals, cfg.featureRadius), {}, fpfh.value(), 0, 33, "fpfh");
+
+  cfg.geometry = core::GeometryFeature::FpfhMultiScale;
+  auto ms = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(ms.ok());
+  ASSERT_EQ(ms.value().cols(), 99);
+  const double scales[] = {1.0, 1.5, 2.0};
+  for (int s = 0; s < 3; ++s)
+    expectHistogramsEqual(pclFpfh(in, normals, scales[s] * cfg.featureRadius), {}, ms.value(),
+                          33 * s, 33, "fpfh-ms at " + std::to_string(scales[s]) + " r_I");
+
+  cfg.geometry = core::GeometryFeature::Pfh125;
+  auto pfh = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(pfh.ok());
+  ASSERT_EQ(pfh.value().cols(), 125);
+  auto indices = pcl::make_shared<std::vector<int>>();
+  for (int i = 0; i < static_cast<int>(c.size()); i += pfhStride)
+    indices->push_back(i);
+  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfhRef;
+  pfhRef.setInputCloud(in.xyz);
+  pfhRef.setInputNormals(normals);
+  pfhRef.setIndices(indices);
+  pfhRef.setSearchMethod(in.tree);
+  pfhRef.setRadiusSearch(cfg.featureRadius);
+  pcl::PointCloud<pcl::PFHSignature125> pfhOut;
+  pfhRef.compute(pfhOut);
+  ASSERT_EQ(pfhOut.size(), indices->size());
+  EXPECT_EQ(expectHistogramsEqual(pfhOut, *indices, pfh.value(), 0, 125, "pfh"), indices->size());
+}
+
+class RealCaptureGeometry : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(RealCaptureGeometry, NormalsMatchPclNormalEstimation) {
+  const auto c = realPatch(GetParam());
+  ASSERT_GT(c.size(), 500u);
+  expectNormalsMatchPcl(c, 0.01);
+}
+
+TEST_P(RealCaptureGeometry, FpfhPfhAndMultiScaleMatchPcl) {
+  const auto c = realPatch(GetParam());
+  ASSERT_GT(c.size(), 500u);
+  expectGeometryMatchesPcl(c, 5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Captures, RealCaptureGeometry,
+                         ::testing::Values("milk_cartoon_all_small_clorox.pcd",
+                                           "table_scene_mug_stereo_textured.pcd"));
+
+core::LabeledCloud syntheticShape(const std::string& name) {
+  if (name == "cylinder")
+    return cylinder(0.02f, 0.015f);
+  if (name == "sphere")
+    return sphere(0.03f, 700);
+  auto c = plane(0.02f);
+  c.addPoint({0.5f, 0.5f, 0.9f}, {1, 2, 3});   // alone: the fallbacks are compared too
+  c.addPoint({-0.5f, 0.5f, 0.9f}, {1, 2, 3});  // a pair
+  c.addPoint({-0.5f, 0.505f, 0.9f}, {1, 2, 3});
+  return c;
+}
+
+class SyntheticShapeGeometry : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SyntheticShapeGeometry, NormalsFpfhPfhAndMultiScaleMatchPcl) {
+  const auto c = syntheticShape(GetParam());
+  expectNormalsMatchPcl(c, 0.01);
+  expectGeometryMatchesPcl(c, 11);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, SyntheticShapeGeometry,
+                         ::testing::Values("plane", "cylinder", "sphere"));
 
 }  // namespace
