@@ -1,6 +1,11 @@
+// Guards against a brush or lasso that misses front points or takes hidden ones: the brush is
+// checked point by point against the camera's own projection, and the depth tolerance on a
+// slanted surface and on layers 1-2 cm apart (hidden), as well as 10 cm.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 #include "SensorCamera.h"
 #include "peduncle/core/label/ScreenSelector.h"
@@ -23,23 +28,111 @@ std::vector<Eigen::Vector3f> twoLayers(std::size_t& frontCount) {
   return p;
 }
 
+/// Where the camera puts a point on an 800 x 600 screen (pixel, top-left origin).
+Eigen::Vector2f project(const Eigen::Matrix4f& vp, const Eigen::Vector3f& p) {
+  const Eigen::Vector4f c = vp * p.homogeneous();
+  return {(c.x() / c.w() * 0.5f + 0.5f) * 800.0f, (0.5f - c.y() / c.w() * 0.5f) * 600.0f};
+}
+
+/// The brush at (cx, cy) with `radius` px takes every one of `expected` within radius - 1 px and
+/// nothing outside radius + 1 px, and nothing that is not in `expected`.
+void expectBrushTakes(const std::vector<Eigen::Vector3f>& points,
+                      const std::vector<uint32_t>& selected, const std::vector<uint8_t>& expected,
+                      const Eigen::Matrix4f& vp, float cx, float cy, float radius) {
+  std::vector<uint8_t> taken(points.size(), 0);
+  for (uint32_t i : selected)
+    taken[i] = 1;
+  std::size_t inside = 0, missed = 0, extra = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const float d = (project(vp, points[i]) - Eigen::Vector2f(cx, cy)).norm();
+    if (expected[i] && d <= radius - 1) {
+      ++inside;
+      if (!taken[i] && ++missed <= 5)
+        ADD_FAILURE() << "point " << i << " at " << d << " px was not taken";
+    }
+    if (taken[i] && (!expected[i] || d > radius + 1) && ++extra <= 5)
+      ADD_FAILURE() << "point " << i << " at " << d << " px was taken";
+  }
+  EXPECT_GT(inside, 20u);
+  EXPECT_EQ(missed, 0u);
+  EXPECT_EQ(extra, 0u);
+}
+
 TEST(ScreenSelector, BrushTakesTheVisibleSurfaceOnly) {
   std::size_t front = 0;
   const auto points = twoLayers(front);
+  const Eigen::Matrix4f vp = test::sensorViewProjection(800, 600);
   core::ScreenSelector s;
-  s.setView(points, test::sensorViewProjection(800, 600), 800, 600, 2, 0.01f);
+  s.setView(points, vp, 800, 600, 2, 0.01f);
+  // With this camera (45 degrees over 600 px) 30 px at 0.4 m is 1.66 cm.
+  const float cmPer30px = 0.4f * std::tan(22.5f * 3.14159265f / 180.0f) / 300.0f * 30.0f;
+  EXPECT_NEAR(cmPer30px, 0.0166f, 0.0001f);
   const auto visible = s.selectCircle(400, 300, 30);
-  ASSERT_FALSE(visible.empty());
+  std::vector<uint8_t> isFront(points.size(), 0);
+  std::fill(isFront.begin(), isFront.begin() + static_cast<std::ptrdiff_t>(front), 1);
+  expectBrushTakes(points, visible, isFront, vp, 400, 300, 30);
   for (uint32_t i : visible)
-    EXPECT_LT(i, front) << "a hidden point was selected";
+    EXPECT_LT(points[i].head<2>().norm(), cmPer30px + 0.002f);
+  // Off centre too, where the brush straddles pixel boundaries differently.
+  expectBrushTakes(points, s.selectCircle(437.5f, 261.25f, 12), isFront, vp, 437.5f, 261.25f, 12);
+
+  // Paint-through takes both layers, each where the brush covers it on screen.
   const auto through = s.selectCircle(400, 300, 30, true);
-  std::size_t hidden = 0;
-  for (uint32_t i : through)
-    hidden += i >= front;
-  EXPECT_GT(hidden, visible.size() / 3);  // paint-through reaches the back layer
-  // Everything selected lies inside the circle on screen (about 30 px = 2.4 cm at 0.4 m).
-  for (uint32_t i : visible)
-    EXPECT_LT(points[i].head<2>().norm(), 0.03f);
+  expectBrushTakes(points, through, std::vector<uint8_t>(points.size(), 1), vp, 400, 300, 30);
+}
+
+/// A front grid at z = 0.4 m and a second one `gap` behind it, both 2 mm spacing.
+std::vector<Eigen::Vector3f> layersApart(float gap, std::size_t& frontCount) {
+  std::vector<Eigen::Vector3f> p;
+  for (float z : {0.4f, 0.4f + gap}) {
+    for (float x = -0.03f; x <= 0.03f; x += 0.002f)
+      for (float y = -0.03f; y <= 0.03f; y += 0.002f)
+        p.emplace_back(x, y, z);
+    if (frontCount == 0)
+      frontCount = p.size();
+  }
+  return p;
+}
+
+TEST(ScreenSelector, DepthToleranceSeparatesLayersOneToTwoCentimetresApart) {
+  const Eigen::Matrix4f vp = test::sensorViewProjection(800, 600);
+  for (float gap : {0.011f, 0.015f, 0.02f, 0.1f}) {
+    SCOPED_TRACE(gap);
+    std::size_t front = 0;
+    const auto points = layersApart(gap, front);
+    core::ScreenSelector s;
+    s.setView(points, vp, 800, 600, 2, 0.01f);
+    std::vector<uint8_t> isFront(points.size(), 0);
+    std::fill(isFront.begin(), isFront.begin() + static_cast<std::ptrdiff_t>(front), 1);
+    expectBrushTakes(points, s.selectCircle(400, 300, 25), isFront, vp, 400, 300, 25);
+  }
+  // Within the tolerance (a layer 6 mm behind, tolerance 1 cm) both count as the surface.
+  std::size_t front = 0;
+  const auto close = layersApart(0.006f, front);
+  core::ScreenSelector s;
+  s.setView(close, vp, 800, 600, 2, 0.01f);
+  expectBrushTakes(close, s.selectCircle(400, 300, 25), std::vector<uint8_t>(close.size(), 1), vp,
+                   400, 300, 25);
+  // A tighter tolerance hides it again.
+  s.setView(close, vp, 800, 600, 2, 0.004f);
+  std::vector<uint8_t> isFront(close.size(), 0);
+  std::fill(isFront.begin(), isFront.begin() + static_cast<std::ptrdiff_t>(front), 1);
+  expectBrushTakes(close, s.selectCircle(400, 300, 25), isFront, vp, 400, 300, 25);
+}
+
+TEST(ScreenSelector, SlantedSurfaceIsTakenWhole) {
+  // A plane at 70 degrees to the view direction: depth changes by ~0.3 mm per pixel, so the
+  // splatted z-buffer must not hide points of the same surface from each other.
+  const Eigen::Matrix4f vp = test::sensorViewProjection(800, 600);
+  std::vector<Eigen::Vector3f> points;
+  const float slope = std::tan(70.0f * 3.14159265f / 180.0f);
+  for (float x = -0.01f; x <= 0.01f; x += 0.0005f)
+    for (float y = -0.03f; y <= 0.03f; y += 0.001f)
+      points.emplace_back(x, y, 0.4f + slope * x);
+  core::ScreenSelector s;
+  s.setView(points, vp, 800, 600, 2, 0.01f);
+  expectBrushTakes(points, s.selectCircle(400, 300, 20), std::vector<uint8_t>(points.size(), 1), vp,
+                   400, 300, 20);
 }
 
 TEST(ScreenSelector, LassoAndPick) {
