@@ -5,6 +5,7 @@ add_executable(peduncle_core_tests
   cloud/LabelHistoryTest.cpp
   cloud/LabelSchemaTest.cpp
   io/CloudIOErrorTest.cpp
+  io/CloudIORefusalTest.cpp
   io/CloudIOTest.cpp
   io/ForeignFormatsTest.cpp
   io/LabelSidecarTest.cpp

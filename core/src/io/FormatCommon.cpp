@@ -188,7 +188,7 @@ CloudBuilder::CloudBuilder(const std::string& path, const ReadOptions& options,
 bool CloudBuilder::failLabel(double label) {
   char text[64];
   std::snprintf(text, sizeof(text), "%.9g", label);
-  m_error = "label of point " + withCommas(pointsRead()) + " is " + text +
+  m_error = "label of point " + withCommas(pointsRead() + 1) + " is " + text +
             ", not a non-negative integer class id";
   return false;
 }

@@ -77,13 +77,16 @@ std::string parseHeader(const char* data, std::size_t size, PlyHeader& header) {
   int lineNo = 0;
   bool sawFormat = false;
   const std::size_t limit = std::min(size, kMaxHeaderBytes);
+  // Past the 1 MiB limit it is not a header we read, whether or not a line ends at the limit.
+  const char* noEnd = size > kMaxHeaderBytes
+                          ? "PLY header has no end_header within the first 1 MiB"
+                          : "PLY header ends before end_header (file is truncated)";
   while (true) {
     if (pos >= limit)
-      return size > kMaxHeaderBytes ? "PLY header has no end_header within the first 1 MiB"
-                                    : "PLY header ends before end_header (file is truncated)";
+      return noEnd;
     const char* nl = static_cast<const char*>(std::memchr(data + pos, '\n', limit - pos));
     if (!nl)
-      return "PLY header ends before end_header (file is truncated)";
+      return noEnd;
     std::string_view line(data + pos, static_cast<std::size_t>(nl - (data + pos)));
     pos = static_cast<std::size_t>(nl - data) + 1;
     ++lineNo;
@@ -176,7 +179,7 @@ class AsciiCursor {
       for (char& c : token)
         if (!std::isprint(static_cast<unsigned char>(c)))
           c = '?';
-      reason = "line " + std::to_string(m_line) + ": '" + token + "' is not a number";
+      reason = "body line " + std::to_string(m_line) + ": '" + token + "' is not a number";
       return false;
     }
     return true;
@@ -231,7 +234,7 @@ bool readAsciiRow(const PlyElement& e, AsciiCursor& cursor, std::vector<double>&
       return false;
     if (p.isList) {
       if (v < 0 || v != std::floor(v)) {
-        reason = "line " + std::to_string(cursor.line()) + ": bad list length";
+        reason = "body line " + std::to_string(cursor.line()) + ": bad list length";
         return false;
       }
       for (std::size_t k = 0, n = static_cast<std::size_t>(v); k < n; ++k)
@@ -367,7 +370,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
   const std::size_t lastNeeded = static_cast<std::size_t>(std::max(vertexIndex, cameraIndex));
   std::vector<double> row;
   std::size_t pos = 0;
-  AsciiCursor cursor(body, body + bodySize, 0);
+  AsciiCursor cursor(body, body + bodySize, 1);  // body lines count from 1, as in PCD
   std::string reason;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::size_t progressStep = 1 << 18;
