@@ -32,7 +32,7 @@ add_executable(peduncle_core_tests
   synth/SynthTest.cpp
 )
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
-  peduncle_warnings peduncle::pcl_io GTest::gtest_main)
+  peduncle_warnings peduncle::pcl_io libsvm::svm nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS core ${PEDUNCLE_TEST_PROPERTIES})
 

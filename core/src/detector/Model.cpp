@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -148,8 +149,10 @@ Status Model::adopt(const std::string& text) {
   return {};
 }
 
-double Model::decisionLibsvm(const float* row) const {
-  const int d = dimension();
+namespace {
+
+/// One row as libsvm's sparse nodes, standardised when the model is.
+std::vector<svm_node> libsvmNodes(const float* row, int d, const Scaling& scaling) {
   std::vector<svm_node> nodes;
   nodes.reserve(static_cast<std::size_t>(d) + 1);
   for (int k = 0; k < d; ++k) {
@@ -160,9 +163,29 @@ double Model::decisionLibsvm(const float* row) const {
       nodes.push_back({k + 1, v});
   }
   nodes.push_back({-1, 0.0});
+  return nodes;
+}
+
+}  // namespace
+
+double Model::decisionLibsvm(const float* row) const {
+  const auto nodes = libsvmNodes(row, dimension(), scaling);
   double value = 0;
   svm_predict_values(m_svm, nodes.data(), &value);
   return m_orientation * value;
+}
+
+bool Model::hasProbabilities() const {
+  return m_svm && svm_check_probability_model(m_svm) == 1;
+}
+
+double Model::peduncleProbability(const float* row) const {
+  if (!hasProbabilities())
+    return std::numeric_limits<double>::quiet_NaN();
+  const auto nodes = libsvmNodes(row, dimension(), scaling);
+  double p[2] = {0, 0};
+  svm_predict_probability(m_svm, nodes.data(), p);
+  return p[m_orientation > 0 ? 0 : 1];  // libsvm orders them as model->label; +1 is peduncle
 }
 
 Result<Model> Model::fromLibsvmText(const std::string& text, const FeatureConfig& features,

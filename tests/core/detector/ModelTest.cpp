@@ -1,5 +1,13 @@
+// Guards against a model file that loads but predicts differently from the model trained, one
+// that is inconsistent with itself (scaling, support vectors, classes, kernel) and still loads,
+// and Platt probabilities that are lost between training, saving and loading.
 #include <gtest/gtest.h>
+#include <libsvm/svm.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <numeric>
 #include <random>
 
 #include "SyntheticModel.h"
@@ -252,6 +260,162 @@ TEST(Model, BadTrainingValuesAreInvalidAndCancelIsCancelled) {
                             {}, &cancelled);
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(r.error().isCancelled()) << r.error().message();
+}
+
+/// A model file rebuilt from its parts: the header JSON and the libsvm text, with the size and
+/// checksum the format records (FNV-1a 64 with the format's start value) recomputed, so only
+/// the change made on purpose is wrong.
+std::string modelFile(nlohmann::ordered_json header, const std::string& libsvm) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : libsvm) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  header["libsvm_bytes"] = libsvm.size();
+  header["libsvm_fnv1a64"] = hex;
+  return "peduncle-model 1\n" + header.dump() + "\n" + libsvm;
+}
+
+struct ModelParts {
+  nlohmann::ordered_json header;
+  std::string libsvm;
+};
+
+ModelParts split(const std::string& bytes) {
+  const auto first = bytes.find('\n');
+  const auto second = bytes.find('\n', first + 1);
+  return {nlohmann::ordered_json::parse(bytes.substr(first + 1, second - first - 1)),
+          bytes.substr(second + 1)};
+}
+
+TEST_F(ModelFile, RebuiltUnchangedItLoads) {
+  // The helper below must itself produce a file that loads, or the refusals prove nothing.
+  const auto parts = split(bytes);
+  test::writeBytes(dir.file("same.model"), modelFile(parts.header, parts.libsvm));
+  auto r = core::Model::load(dir.file("same.model"));
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  EXPECT_EQ(test::readBytes(dir.file("same.model")), bytes);
+}
+
+TEST_F(ModelFile, InconsistentModelsAreRefused) {
+  const auto parts = split(bytes);
+  const std::size_t svs = parts.header["svm"]["support_vectors"].get<std::size_t>();
+  ASSERT_GT(svs, 1u);
+  // Support-vector count in the header against the libsvm section.
+  auto h = parts.header;
+  h["svm"]["support_vectors"] = svs + 1;
+  expectRefused(modelFile(h, parts.libsvm), "model header announces " + std::to_string(svs + 1) +
+                                                " support vectors, the libsvm model has " +
+                                                std::to_string(svs));
+  // Kernel in the header against the libsvm section.
+  h = parts.header;
+  h["svm"]["kernel"] = "linear";
+  expectRefused(modelFile(h, parts.libsvm),
+                "the libsvm model's kernel does not match the header's 'linear'");
+  // Feature indices of the support vectors against the header's dimension (hsv only: 3).
+  h = parts.header;
+  h["features"]["geometry"] = "none";
+  expectRefused(modelFile(h, parts.libsvm), "has feature index 4 outside 1..3");
+  // Scaling: one entry short, and a zero scale.
+  h = parts.header;
+  std::vector<float> ones(36, 1.0f), zeros(36, 0.0f);
+  h["scaling"] = {{"mean", std::vector<float>(35, 0.0f)}, {"scale", ones}};
+  expectRefused(modelFile(h, parts.libsvm), "model header: scaling has 35 entries for 36 features");
+  ones[7] = 0.0f;
+  h["scaling"] = {{"mean", zeros}, {"scale", ones}};
+  expectRefused(modelFile(h, parts.libsvm), "model header: a scale is not positive");
+  // Bytes after the libsvm section, and a libsvm section that is not one.
+  std::string extra = modelFile(parts.header, parts.libsvm);
+  expectRefused(extra + "x\n", "model has 2 unexpected bytes after its libsvm model");
+  expectRefused(modelFile(parts.header, "svm_type c_svc\nnonsense 1\n"),
+                "the libsvm model section is malformed");
+}
+
+TEST_F(ModelFile, LibsvmSectionsThatAreNotADetectorAreRefused) {
+  const auto parts = split(bytes);
+  const std::string sv = "1 1:0.5 2:0.25\n";
+  const std::string two = "kernel_type rbf\ngamma 0.01\nnr_class 2\ntotal_sv 2\nrho 0.1\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"svm_type c_svc\nkernel_type rbf\ngamma 0.01\nnr_class 3\ntotal_sv 3\nrho 0 0 0\n"
+       "label 1 -1 2\nnr_sv 1 1 1\nSV\n1 1 1:0.5\n-1 1 1:0.25\n-1 -1 1:0.75\n",
+       "the libsvm model has 3 classes; a detector has 2 (peduncle, other)"},
+      {"svm_type c_svc\n" + two + "label 1 2\nnr_sv 1 1\nSV\n" + sv + "-1 1:0.25\n",
+       "the libsvm model's class labels are not +1/-1"},
+      {"svm_type nu_svc\n" + two + "label 1 -1\nnr_sv 1 1\nSV\n" + sv + "-1 1:0.25\n",
+       "the libsvm model is not a C-SVC"},
+      {"svm_type c_svc\nkernel_type rbf\ngamma 0.01\nnr_class 2\ntotal_sv 0\nrho 0.1\n"
+       "label 1 -1\nnr_sv 0 0\nSV\n",
+       "the libsvm model has no support vectors"},
+  };
+  for (const auto& [libsvm, reason] : cases) {
+    auto h = parts.header;
+    h["svm"].erase("support_vectors");
+    expectRefused(modelFile(h, libsvm), reason);
+  }
+  // The header's first line and its end.
+  expectRefused("peduncle-model one\n{}\n", "model version 'one' is not a number");
+  expectRefused("peduncle-model 1", "model is truncated: no header");
+  expectRefused("peduncle-model 1\n{\"format\":", "model is truncated inside its header");
+}
+
+TEST(Model, PlattProbabilitiesAreTrainedSavedLoadedAndUsed) {
+  TempDir dir;
+  const auto set = trainingSet(500, 8);
+  // Settings that generalise on these clusters (standardised, a smooth kernel): Platt's sigmoid
+  // is fitted on libsvm's internal cross-validation, so a memorising fit would give it nothing.
+  core::TrainOptions options;
+  options.standardise = true;
+  options.svm.gamma = 0.01;
+  options.svm.C = 1;
+  options.svm.probability = true;
+  auto trained = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, options);
+  ASSERT_TRUE(trained.ok()) << trained.error().message();
+  const auto& m = trained.value();
+  ASSERT_TRUE(m.hasProbabilities());
+  ASSERT_TRUE(m.save(dir.file("p.model")).ok());
+  auto loaded = core::Model::load(dir.file("p.model"));
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  const auto& l = loaded.value();
+  EXPECT_TRUE(l.params.probability);
+  ASSERT_TRUE(l.hasProbabilities());
+  ASSERT_EQ(svm_check_probability_model(l.svm()), 1);
+  EXPECT_NEAR(l.svm()->probA[0], m.svm()->probA[0], 1e-6 * std::abs(m.svm()->probA[0]));
+  EXPECT_NEAR(l.svm()->probB[0], m.svm()->probB[0], 1e-6 + 1e-6 * std::abs(m.svm()->probB[0]));
+  // Used: P(peduncle) from the loaded model for rows it has not seen, the same as from the
+  // trained model.
+  // Platt's sigmoid is monotone in the decision value, so the probabilities rank the rows as
+  // the decisions do, and the peduncle rows are the likely ones.
+  const auto unseen = trainingSet(500, 9);
+  const auto decisions = core::BatchPredictor(l).decision(asMatrix(unseen));
+  std::vector<double> p(unseen.rows());
+  for (std::size_t i = 0; i < unseen.rows(); ++i) {
+    p[i] = l.peduncleProbability(&unseen.values[i * 36]);
+    ASSERT_TRUE(p[i] >= 0.0 && p[i] <= 1.0) << p[i];
+    EXPECT_NEAR(p[i], m.peduncleProbability(&unseen.values[i * 36]), 1e-6);
+  }
+  std::vector<std::size_t> order(unseen.rows());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return decisions[a] < decisions[b]; });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    EXPECT_LE(p[order[k - 1]], p[order[k]] + 1e-7) << k;
+  double meanPos = 0, meanNeg = 0;
+  std::size_t pos = 0;
+  for (std::size_t i = 0; i < unseen.rows(); ++i) {
+    (unseen.y[i] > 0 ? meanPos : meanNeg) += p[i];
+    pos += unseen.y[i] > 0;
+  }
+  meanPos /= static_cast<double>(pos);
+  meanNeg /= static_cast<double>(unseen.rows() - pos);
+  EXPECT_GT(meanPos, 0.6);
+  EXPECT_LT(meanNeg, 0.4);
+  // Without --probability the model has no Platt parameters.
+  auto plain = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, {});
+  ASSERT_TRUE(plain.ok());
+  EXPECT_FALSE(plain.value().hasProbabilities());
+  EXPECT_TRUE(std::isnan(plain.value().peduncleProbability(&set.values[0])));
 }
 
 }  // namespace

@@ -76,6 +76,11 @@ class Model {
 
   /// Reference prediction through libsvm's svm_predict_values for one (unscaled) row.
   double decisionLibsvm(const float* row) const;
+  /// True when the model carries Platt's sigmoid (trained with SvmParams::probability).
+  bool hasProbabilities() const;
+  /// Platt's probability that one (unscaled) row is peduncle, through libsvm's
+  /// svm_predict_probability; NaN when the model has no probabilities.
+  double peduncleProbability(const float* row) const;
 
   Status save(const std::string& path) const;
   static Result<Model> load(const std::string& path);
