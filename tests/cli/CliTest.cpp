@@ -1,11 +1,16 @@
 // End-to-end tests of the `peduncle` command line: run the real binary, read stdout, stderr
-// and the exit code.
+// and the exit code. Guards against wrong JSON fields or counts, lost label ids in convert,
+// wrong exit codes and messages, and a subcommand without --help.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "CliRunner.h"
 #include "TestSupport.h"
@@ -148,16 +153,43 @@ TEST(Cli, UsageErrorsExitOne) {
       << badKernels.err;
 }
 
-TEST(Cli, EverySubcommandHasHelp) {
-  for (const char* sub : {"info", "convert"}) {
-    CliRun r = run(std::string(sub) + " --help");
-    EXPECT_EQ(r.code, 0) << sub;
-    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub << ": " << r.out;
+/// The subcommands `peduncle --help` lists (CLI11's "Subcommands:" section, one per line).
+std::vector<std::string> listedSubcommands(const std::string& help) {
+  std::vector<std::string> names;
+  const auto at = help.find("Subcommands:");
+  if (at == std::string::npos)
+    return names;
+  std::istringstream in(help.substr(at + std::string("Subcommands:").size()));
+  std::string line;
+  std::getline(in, line);  // rest of the heading line
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] != ' ')
+      break;
+    std::istringstream words(line);
+    std::string name;
+    if (words >> name)
+      names.push_back(name);
   }
+  return names;
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
   CliRun top = run("--help");
-  EXPECT_EQ(top.code, 0);
-  EXPECT_NE(top.out.find("info"), std::string::npos);
-  EXPECT_NE(top.out.find("convert"), std::string::npos);
+  ASSERT_EQ(top.code, 0) << top.err;
+  const auto subs = listedSubcommands(top.out);
+  // The list comes from the binary, so a new command is covered without editing this test;
+  // the commands that exist today must be among them (or the parse above is broken).
+  for (const char* known : {"info", "convert", "features", "train", "predict", "evaluate",
+                            "generate", "stats", "tune", "reproduce"})
+    EXPECT_NE(std::find(subs.begin(), subs.end(), known), subs.end()) << known << "\n" << top.out;
+  for (const auto& sub : subs) {
+    CliRun r = run(sub + " --help");
+    EXPECT_EQ(r.code, 0) << sub << ": " << r.err;
+    EXPECT_NE(r.out.find("Usage: "), std::string::npos) << sub << ": " << r.out;
+    EXPECT_NE(r.out.find(" " + sub), std::string::npos) << sub << ": " << r.out;
+    EXPECT_NE(r.out.find("--help"), std::string::npos) << sub << ": " << r.out;
+    EXPECT_TRUE(r.err.empty()) << sub << ": " << r.err;
+  }
 }
 
 }  // namespace

@@ -1,8 +1,12 @@
-// End-to-end: features, train, predict and evaluate on small labelled toy scenes.
+// End-to-end: features, train, predict and evaluate on small labelled toy scenes. Guards against
+// the CLI printing numbers other than core's (and core's being wrong: an independent AP and AUC
+// computed here from the definition), and against predict ignoring the model's preprocessing.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "CliRunner.h"
 #include "TestSupport.h"
@@ -16,6 +20,39 @@ using namespace peduncle;
 using peduncle::test::TempDir;
 
 namespace {
+
+/// Average precision and the trapezoidal PR AUC from their definitions, independent of
+/// core/eval: group equal scores, walk thresholds from the highest down; AP sums
+/// (R_k - R_{k-1}) P_k, the AUC adds trapezoids from (recall 0, precision 1) on.
+std::pair<double, double> referenceApAndAuc(const std::vector<float>& scores,
+                                            const std::vector<uint32_t>& labels) {
+  std::vector<std::pair<float, bool>> rows;
+  std::size_t positives = 0;
+  for (std::size_t i = 0; i < scores.size(); ++i)
+    if (labels[i] != 0) {
+      rows.push_back({scores[i], labels[i] == 2});
+      positives += labels[i] == 2;
+    }
+  std::sort(rows.begin(), rows.end(),
+            [](const auto& a, const auto& b) { return a.first > b.first; });
+  double ap = 0, auc = 0, lastRecall = 0, lastPrecision = 1;
+  std::size_t tp = 0, taken = 0;
+  for (std::size_t i = 0; i < rows.size();) {
+    std::size_t j = i;
+    while (j < rows.size() && rows[j].first == rows[i].first) {
+      tp += rows[j].second;
+      ++j;
+    }
+    taken = j;
+    const double recall = double(tp) / double(positives), precision = double(tp) / double(taken);
+    ap += (recall - lastRecall) * precision;
+    auc += (recall - lastRecall) * (precision + lastPrecision) / 2;
+    lastRecall = recall;
+    lastPrecision = precision;
+    i = j;
+  }
+  return {ap, auc};
+}
 
 class PipelineCli : public ::testing::Test {
  protected:
@@ -41,7 +78,7 @@ TEST_F(PipelineCli, TrainPrintsTheJsonContract) {
   const auto j = nlohmann::json::parse(trainModel());
   EXPECT_GT(j.at("support_vectors").get<int>(), 0);
   EXPECT_GT(j.at("train_points").get<int>(), 1000);
-  EXPECT_GE(j.at("seconds").get<double>(), 0.0);
+  EXPECT_TRUE(j.at("seconds").is_number_float()) << j.at("seconds");
   EXPECT_EQ(j.at("kernel"), "rbf");
   EXPECT_DOUBLE_EQ(j.at("gamma").get<double>(), 0.01);
   EXPECT_DOUBLE_EQ(j.at("C").get<double>(), 100.0);
@@ -49,6 +86,30 @@ TEST_F(PipelineCli, TrainPrintsTheJsonContract) {
   ASSERT_TRUE(loaded.ok()) << loaded.error().message();
   EXPECT_EQ(loaded.value().supportVectors(), j["support_vectors"].get<std::size_t>());
   EXPECT_EQ(loaded.value().training.clouds.size(), 2u);
+}
+
+TEST_F(PipelineCli, ProbabilityFlagStoresPlattProbabilities) {
+  trainModel("--probability");
+  auto m = core::Model::load(model);
+  ASSERT_TRUE(m.ok()) << m.error().message();
+  EXPECT_TRUE(m.value().params.probability);
+  ASSERT_TRUE(m.value().hasProbabilities());
+  auto p = core::prepareCloud(clouds[2], m.value().preprocess, m.value().features).value();
+  // Peduncle points of the unseen cloud are likelier peduncle than the others.
+  double pos = 0, neg = 0;
+  std::size_t np = 0, nn = 0;
+  for (Eigen::Index i = 0; i < p.features.rows(); ++i) {
+    const uint32_t l = p.cloud.labels()[static_cast<std::size_t>(i)];
+    if (l == 0)
+      continue;
+    const double prob = m.value().peduncleProbability(p.features.values.row(i).data());
+    ASSERT_TRUE(prob >= 0 && prob <= 1) << prob;
+    (l == 2 ? pos : neg) += prob;
+    (l == 2 ? np : nn) += 1;
+  }
+  ASSERT_GT(np, 0u);
+  ASSERT_GT(nn, 0u);
+  EXPECT_GT(pos / double(np), neg / double(nn) + 0.3);
 }
 
 TEST_F(PipelineCli, EvaluateMatchesCoreOnTheSamePoints) {
@@ -77,6 +138,22 @@ TEST_F(PipelineCli, EvaluateMatchesCoreOnTheSamePoints) {
   EXPECT_EQ(j["points"].get<std::size_t>(), s.points);
   EXPECT_EQ(j["positives"].get<std::size_t>(), s.positives);
   EXPECT_GT(s.curve.aucPr, 0.8);  // the toy problem is learnable
+  // One number that does not come from core/eval: AP and AUC recomputed from the definition.
+  std::vector<float> scores;
+  std::vector<uint32_t> labels;
+  for (const auto& c : {clouds[2], clouds[1]}) {
+    auto p = core::prepareCloud(c, m.preprocess, m.features).value();
+    const auto d = predictor.decision(p.features);
+    scores.insert(scores.end(), d.begin(), d.end());
+    labels.insert(labels.end(), p.cloud.labels().begin(), p.cloud.labels().end());
+  }
+  const auto [ap, auc] = referenceApAndAuc(scores, labels);
+  EXPECT_NEAR(j["average_precision"].get<double>(), ap, 1e-9);
+  EXPECT_NEAR(j["auc_pr"].get<double>(), auc, 1e-9);
+  EXPECT_EQ(j["positives"].get<std::size_t>(),
+            static_cast<std::size_t>(std::count(labels.begin(), labels.end(), 2u)));
+  EXPECT_EQ(j["points"].get<std::size_t>(),
+            labels.size() - static_cast<std::size_t>(std::count(labels.begin(), labels.end(), 0u)));
   const std::string png = test::readBytes(dir.file("report/pr.png"));
   ASSERT_GT(png.size(), 1000u);
   EXPECT_EQ(png.substr(1, 3), "PNG");
@@ -178,14 +255,6 @@ TEST_F(PipelineCli, BadInputsExitTwoWithTheReason) {
   EXPECT_EQ(badFeatures.code, 1);
   EXPECT_NE(badFeatures.err.find("--features: unknown feature 'sift' (known: "), std::string::npos)
       << badFeatures.err;
-}
-
-TEST(PipelineCliHelp, EverySubcommandHasHelp) {
-  for (const char* sub : {"features", "train", "predict", "evaluate"}) {
-    auto r = test::runCli(std::string(sub) + " --help");
-    EXPECT_EQ(r.code, 0) << sub;
-    EXPECT_NE(r.out.find("Usage"), std::string::npos) << sub;
-  }
 }
 
 }  // namespace
