@@ -123,6 +123,24 @@ std::pair<double, double> imageDifference(const QImage& a, const QImage& b) {
   return {sum / pixels, double(differing) / pixels};
 }
 
+/// Paints a stroke on `path`, writes the recovery file and "crashes"; returns the labels.
+std::vector<uint32_t> paintAndCrash(const std::string& path) {
+  auto* f = new Fixture;
+  if (!f->open(path)) {
+    delete f;
+    return {};
+  }
+  f->key(Qt::Key_B);
+  f->key(Qt::Key_2);
+  f->stroke({f->centre(), f->centre() + QPoint(15, 5)});
+  std::vector<uint32_t> painted = f->labels();
+  if (!f->window.autosaveNow())
+    painted.clear();
+  f->window.hide();
+  delete f;  // a crash: no close, no save
+  return painted;
+}
+
 }  // namespace
 
 class LabellingTest : public QObject {
@@ -501,6 +519,94 @@ class LabellingTest : public QObject {
     box->findChild<QPushButton*>("restoreButton")->click();
     QVERIFY(h.loaded.count() > 0 || h.loaded.wait(60000));
     QVERIFY(h.labels() == painted);
+  }
+
+  void discardRemovesTheRecoveryFileAndKeepsTheCloudAsSaved() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    const auto painted = paintAndCrash(path);
+    QVERIFY(std::count(painted.begin(), painted.end(), core::kPeduncle) > 0);
+    Fixture g;
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    auto* box = g.window.findChild<QMessageBox*>("recoveryDialog");
+    QVERIFY(box && box->isVisible());
+    auto* discard = box->findChild<QPushButton*>("discardButton");
+    QVERIFY(discard);
+    discard->click();
+    QVERIFY(QDir(ui::LabelDocument::recoveryFolder()).entryList(QDir::Files).isEmpty());
+    QVERIFY(g.open(path));
+    QVERIFY(g.labels() == std::vector<uint32_t>(painted.size(), core::kUnlabelled));
+    QVERIFY(!g.window.isWindowModified());
+    // Nothing is offered again.
+    Fixture h;
+    h.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&h.window));
+    h.window.checkRecovery();
+    QVERIFY(!h.window.findChild<QMessageBox*>("recoveryDialog"));
+  }
+
+  void restoreOntoACloudThatChangedIsRefusedAndKept() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    auto cloud = twoLayers(&front);
+    const std::string path = writeTemp(dir, "layers.ply", cloud);
+    const auto painted = paintAndCrash(path);
+    QVERIFY(!painted.empty());
+    // Between the sessions the file changed: same number of points, one of them moved.
+    cloud.positions()[7].z() += 0.003f;
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    Fixture g;
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    auto* box = g.window.findChild<QMessageBox*>("recoveryDialog");
+    QVERIFY(box && box->isVisible());
+    box->findChild<QPushButton*>("restoreButton")->click();
+    QVERIFY(g.loaded.count() > 0 || g.loaded.wait(60000));
+    QMessageBox* error = nullptr;
+    QTRY_VERIFY((error = g.window.findChild<QMessageBox*>("errorDialog")) != nullptr);
+    QCOMPARE(error->windowTitle(), QString("Cannot restore labels"));
+    QVERIFY2(error->text().contains("the cloud was changed after the labels were saved"),
+             qPrintable(error->text()));
+    // The cloud is as the file holds it, nothing applied, and the recovery stays for later.
+    QVERIFY(g.labels() == std::vector<uint32_t>(painted.size(), core::kUnlabelled));
+    QVERIFY(!g.window.isWindowModified());
+    const QStringList kept =
+        QDir(ui::LabelDocument::recoveryFolder()).entryList({"*.labels.pending"}, QDir::Files);
+    QCOMPARE(kept.size(), 1);
+  }
+
+  void anUnreadableRecoveryFileIsReportedAndKept() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    const QString recovery = ui::LabelDocument::recoveryPathFor(QString::fromStdString(path));
+    QVERIFY(QDir().mkpath(ui::LabelDocument::recoveryFolder()));
+    {
+      QFile f(recovery);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("peduncle-labels 1\nthis is not what autosave writes\n");
+    }
+    Fixture g;
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    QVERIFY(!g.window.findChild<QMessageBox*>("recoveryDialog"));  // nothing to restore
+    auto* warning = g.window.findChild<QMessageBox*>("unreadableRecoveryDialog");
+    QVERIFY(warning && warning->isVisible());
+    const QString kept = recovery + ".unreadable";
+    QVERIFY2(warning->text().contains(kept), qPrintable(warning->text()));
+    QVERIFY(warning->text().contains("cannot be read"));
+    QVERIFY(QFileInfo::exists(kept));
+    warning->accept();
+    QTRY_VERIFY(!g.window.findChild<QMessageBox*>("unreadableRecoveryDialog"));
+    // Said once: the next start is quiet, and the file is still there.
+    g.window.checkRecovery();
+    QVERIFY(!g.window.findChild<QMessageBox*>("unreadableRecoveryDialog"));
+    QVERIFY(QFileInfo::exists(kept));
   }
 
   void closeAsksAndPageDownSavesAndMoves() {

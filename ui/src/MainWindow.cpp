@@ -21,6 +21,7 @@
 #include <QTimer>
 #include <QToolBar>
 #include <QUrl>
+#include <cstring>
 #include <set>
 
 #include "LoadProgress.h"
@@ -665,14 +666,34 @@ void MainWindow::checkRecovery() {
     QFile::remove(dir.filePath(f + ".pending"));
     QFile::rename(dir.filePath(f), dir.filePath(f + ".pending"));
   }
-  QStringList sources, recoveries;
+  QStringList sources, recoveries, unreadable;
   for (const QString& f : dir.entryList({"*.labels.pending"}, QDir::Files, QDir::Time)) {
     const QString full = dir.filePath(f);
     auto contents = core::readSidecar(full.toStdString());
-    if (!contents.ok() || contents.value().source.empty())
+    if (!contents.ok() || contents.value().source.empty()) {
+      // Kept for the user to look at, under a name that is not offered again; said once.
+      const QString kept = full.left(full.size() - int(std::strlen(".pending"))) + ".unreadable";
+      QFile::remove(kept);
+      QFile::rename(full, kept);
+      unreadable << QString("%1 (%2)").arg(
+          kept, contents.ok() ? QString("it does not name its cloud")
+                              : QString::fromStdString(contents.error().reason));
       continue;
+    }
     sources << QString::fromStdString(contents.value().source);
     recoveries << full;
+  }
+  if (!unreadable.isEmpty()) {
+    auto* box = new QMessageBox(
+        QMessageBox::Warning, "Unreadable recovery files",
+        QString("Peduncle Studio did not close normally, but these files of unsaved labels "
+                "cannot be read, so their labels cannot be restored:\n\n%1\n\nThe files are "
+                "kept as they are.")
+            .arg(unreadable.join("\n")),
+        QMessageBox::Ok, this);
+    box->setObjectName("unreadableRecoveryDialog");
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();
   }
   if (sources.isEmpty())
     return;

@@ -58,7 +58,8 @@ class MainWindow : public QMainWindow {
   /// Lists a dataset manifest's clouds (with trip and colour) and opens its first cloud.
   bool openDataset(const QString& manifestPath);
   /// Looks for recovery files of unsaved labels from an earlier session and offers to restore
-  /// them (a non-modal dialog named "recoveryDialog").
+  /// them (a non-modal dialog named "recoveryDialog"). Files that cannot be read are named in
+  /// a warning ("unreadableRecoveryDialog") and kept, renamed to *.labels.unreadable.
   void checkRecovery();
 
   CloudView* view() const { return m_view; }
