@@ -1,6 +1,7 @@
 // GUI tests of the labelling tool under a real (virtual) display: strokes driven with mouse
 // events, undo/redo, locks, lasso, region grow, saving into the file or a sidecar, autosave and
-// recovery, and screenshots of each colour mode against committed baselines.
+// recovery, and screenshots of each colour mode against committed baselines, compared class
+// region by class region so one class drawn in the wrong colour fails.
 
 #include <QCheckBox>
 #include <QDir>
@@ -13,6 +14,8 @@
 #include <QtTest/QtTest>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <string>
 
 #include "TestSupport.h"
 #include "UiTestSupport.h"
@@ -139,6 +142,36 @@ std::vector<uint32_t> paintAndCrash(const std::string& path) {
   f->window.hide();
   delete f;  // a crash: no close, no save
   return painted;
+}
+
+/// Largest mean absolute channel difference a class region may have against its baseline: far
+/// below the distance between any two class colours (or a class colour and the unlabelled grey).
+constexpr double kRegionTolerance = 6.0;
+
+QColor regionMean(const QImage& image, const std::vector<QPoint>& region) {
+  double r = 0, g = 0, b = 0;
+  for (const QPoint& q : region) {
+    const QRgb p = image.pixel(q);
+    r += qRed(p);
+    g += qGreen(p);
+    b += qBlue(p);
+  }
+  const double n = std::max<double>(1, double(region.size()));
+  return QColor(int(std::lround(r / n)), int(std::lround(g / n)), int(std::lround(b / n)));
+}
+
+/// Mean absolute channel difference over the region's pixels.
+double regionDifference(const QImage& a, const QImage& b, const std::vector<QPoint>& region) {
+  if (a.size() != b.size() || region.empty())
+    return 255.0;
+  double sum = 0;
+  for (const QPoint& q : region) {
+    const QRgb p = a.pixel(q), r = b.pixel(q);
+    sum += (std::abs(qRed(p) - qRed(r)) + std::abs(qGreen(p) - qGreen(r)) +
+            std::abs(qBlue(p) - qBlue(r))) /
+           3.0;
+  }
+  return sum / double(region.size());
 }
 
 }  // namespace
@@ -660,6 +693,17 @@ class LabellingTest : public QObject {
     view.setCloud(std::make_shared<const core::LabeledCloud>(cloud));
     view.setPointSize(4);
     view.setLabelOpacity(0.6f);
+    view.renderNow();
+    // Each class's region on screen: the pixel at the centre of each of its points (the 4 px
+    // squares do not touch, so a centre pixel shows that point's colour alone).
+    std::vector<std::vector<QPoint>> regions(4);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const QPoint q = view.projectPoint(cloud.positions()[i]);
+      if (q.x() >= 0)
+        regions[cloud.labels()[i]].push_back(q);
+    }
+    for (const auto& r : regions)
+      QVERIFY2(r.size() > 100, qPrintable(QString("a region of %1 pixels").arg(r.size())));
     const QString baselines = PEDUNCLE_UI_BASELINES;
     const bool update = qEnvironmentVariableIsSet("PEDUNCLE_UPDATE_BASELINES");
     const std::pair<ui::ColourMode, const char*> modes[] = {
@@ -667,34 +711,83 @@ class LabellingTest : public QObject {
         {ui::ColourMode::LabelsOverRgb, "mode_labels_over_rgb"},
         {ui::ColourMode::Labels, "mode_labels"},
         {ui::ColourMode::Score, "mode_score"}};
-    std::vector<QImage> shots;
-    for (const auto& [mode, name] : modes) {
+    auto shoot = [&](ui::ColourMode mode) {
       view.setColourMode(mode);
       view.renderNow();
       QApplication::processEvents();
-      const QImage shot = view.grabFramebuffer().convertToFormat(QImage::Format_RGB32);
+      return view.grabFramebuffer().convertToFormat(QImage::Format_RGB32);
+    };
+    std::vector<QImage> shots;
+    std::map<std::string, QImage> baselineOf;
+    for (const auto& [mode, name] : modes) {
+      const QImage shot = shoot(mode);
       QCOMPARE(shot.size(), QSize(640, 480));
       const QString file = baselines + "/" + name + ".png";
       if (qEnvironmentVariableIsSet("PEDUNCLE_SCREENSHOT_DIR"))
         shot.save(qEnvironmentVariable("PEDUNCLE_SCREENSHOT_DIR") + "/" + name + ".png");
       if (update)
         QVERIFY(shot.save(file));
-      const QImage baseline(file);
+      const QImage baseline = QImage(file).convertToFormat(QImage::Format_RGB32);
       QVERIFY2(!baseline.isNull(), qPrintable("no baseline " + file));
-      const auto [mean, share] =
-          imageDifference(shot, baseline.convertToFormat(QImage::Format_RGB32));
+      baselineOf[name] = baseline;
+      // The whole frame (background, gaps) loosely, each class region tightly.
+      const auto [mean, share] = imageDifference(shot, baseline);
       QVERIFY2(mean < 3.0 && share < 0.01,
                qPrintable(QString("%1: mean difference %2, %3 of pixels differ")
                               .arg(name)
                               .arg(mean)
                               .arg(share)));
+      for (uint32_t c = 0; c < regions.size(); ++c) {
+        const double d = regionDifference(shot, baseline, regions[c]);
+        QVERIFY2(
+            d <= kRegionTolerance,
+            qPrintable(
+                QString("%1, class %2: region differs by %3 per channel").arg(name).arg(c).arg(d)));
+      }
       shots.push_back(shot);
+    }
+    // Independent of the baselines: in the labels mode each region has its class's colour
+    // from the label schema.
+    for (uint32_t c = 0; c < regions.size(); ++c) {
+      const core::Rgb expected = core::LabelSchema::instance().find(c)->colour;
+      const QColor got = regionMean(shots[2], regions[c]);
+      QVERIFY2(std::abs(got.red() - expected[0]) + std::abs(got.green() - expected[1]) +
+                       std::abs(got.blue() - expected[2]) <=
+                   3 * 12,
+               qPrintable(QString("class %1 is drawn %2,%3,%4")
+                              .arg(c)
+                              .arg(got.red())
+                              .arg(got.green())
+                              .arg(got.blue())));
     }
     // The modes really differ from each other.
     for (std::size_t i = 0; i < shots.size(); ++i)
       for (std::size_t j = i + 1; j < shots.size(); ++j)
         QVERIFY2(imageDifference(shots[i], shots[j]).second > 0.01,
                  qPrintable(QString("modes %1 and %2 look alike").arg(i).arg(j)));
+
+    // The comparison catches a one-class colour swap: draw with a deliberately wrong palette
+    // (peduncle points in the pepper colour and the other way round) and the two regions fail
+    // by far, while the regions whose colour is unchanged still pass.
+    auto swapped = cloud;
+    for (auto& l : swapped.labels())
+      l = l == core::kPeduncle ? core::kPepper : l == core::kPepper ? core::kPeduncle : l;
+    view.setCloud(std::make_shared<const core::LabeledCloud>(swapped));
+    view.renderNow();
+    for (const auto& [mode, name] :
+         {std::pair<ui::ColourMode, const char*>{ui::ColourMode::Labels, "mode_labels"},
+          {ui::ColourMode::LabelsOverRgb, "mode_labels_over_rgb"}}) {
+      const QImage wrong = shoot(mode);
+      const QImage& baseline = baselineOf[name];
+      for (uint32_t c : {core::kPepper, core::kPeduncle}) {
+        const double d = regionDifference(wrong, baseline, regions[c]);
+        QVERIFY2(
+            d > 5 * kRegionTolerance,
+            qPrintable(QString("%1: swapped class %2 differs by only %3").arg(name).arg(c).arg(d)));
+      }
+      for (uint32_t c : {core::kUnlabelled, core::kOtherPlant})
+        QVERIFY(regionDifference(wrong, baseline, regions[c]) <= kRegionTolerance);
+    }
   }
 };
 
