@@ -1,7 +1,9 @@
 // GUI tests of the tuning panel under a real (virtual) display: a small grid over a generated
 // dataset fills the heat map cell by cell with core::runTune's numbers, the best cell is the
 // highest, a mouse click on a cell asks for that setting, Cancel keeps the finished cells, and
-// the CSV and PNG exports hold what the panel shows.
+// the CSV and PNG exports hold what the panel shows. Guards against the panel showing numbers
+// other than core's (core run separately, with its own feature cache), a wrong best cell, and
+// a lost cancel.
 
 #include <QApplication>
 #include <QDir>
@@ -188,7 +190,8 @@ class TuningPanelTest : public QObject {
     QCOMPARE(o.cells.size(), std::size_t(4));
     QCOMPARE(o.train.size(), std::size_t(3));
     o.outDir = m_dir->file("core-tune");
-    o.cacheDir = m_cache.toStdString();
+    // Its own feature cache: features computed afresh, not read back from what the panel wrote.
+    o.cacheDir = m_dir->file("core-cache");
     auto direct = core::runTune(o);
     QVERIFY2(direct.ok(), direct.ok() ? "" : direct.error().message().c_str());
     const auto means = core::meanAucPerCell(o.cells, direct.value().rows);
@@ -229,8 +232,10 @@ class TuningPanelTest : public QObject {
     QCOMPARE(panelAuc, direct.value().bestMeanAucPr);
     QVERIFY(panel.statusText().contains("Best so far"));
 
-    // Features were cached once per training cloud, in the panel's cache folder.
+    // Features were cached once per training cloud, in the panel's cache folder (and the
+    // direct run's in its own).
     QCOMPARE(filesIn(m_cache), std::size_t(3));
+    QCOMPARE(filesIn(QString::fromStdString(o.cacheDir)), std::size_t(3));
 
     const QString shot = screenshotPath("tuning-panel.png");
     QVERIFY(panel.grab().save(shot));
