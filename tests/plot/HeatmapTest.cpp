@@ -81,14 +81,25 @@ TEST(Heatmap, TuneHeatmapsDrawOneMapPerKernelWithTheBestCellOutlined) {
     }
   const auto means = core::meanAucPerCell(cells, rows);
   const auto best = core::bestMeanIndex(means);
-  ASSERT_GE(best, 0);
+  // The AUCs rise with the cell index, so the best cell is the last one.
+  ASSERT_EQ(best, static_cast<std::ptrdiff_t>(cells.size()) - 1);
   const auto layouts = core::tuneHeatmapLayouts(cells);
   ASSERT_EQ(layouts.size(), 2u);
   const auto spec = plot::tuneHeatmapSpec(layouts[1], means, 0.4, 0.8, best);
   EXPECT_EQ(spec.title, "rbf: mean validation AUC");
   EXPECT_EQ(spec.xLabel, "log2 C");
   EXPECT_EQ(spec.values.size(), 2u);
-  EXPECT_GE(spec.bestRow, 0);
+  // The outline sits where the layout put the best cell.
+  int row = -1, col = -1;
+  for (std::size_t r = 0; r < layouts[1].cell.size(); ++r)
+    for (std::size_t c = 0; c < layouts[1].cell[r].size(); ++c)
+      if (layouts[1].cell[r][c] == best) {
+        row = static_cast<int>(r);
+        col = static_cast<int>(c);
+      }
+  ASSERT_GE(row, 0);
+  EXPECT_EQ(spec.bestRow, row);
+  EXPECT_EQ(spec.bestCol, col);
 
   TempDir dir;
   const std::string path = dir.file("heatmap.png");

@@ -421,8 +421,9 @@ class PrChartViewTest : public QObject {
     QCOMPARE(differingShare(poor, view.toImage(QSize(640, 480))), 0.0);  // deterministic
   }
 
-  /// Not a check: pictures of the widget and of its export to look at.
-  void screenshot() {
+  /// Pictures of the widget and of its export to look at, written at the sizes asked for and
+  /// showing the chart (not a blank or clipped picture).
+  void screenshotsAreWrittenAtTheirSizes() {
     Shown s;
     QVERIFY(s.show());
     const double t = s.overall.thresholdAtBestF1;
@@ -435,6 +436,11 @@ class PrChartViewTest : public QObject {
     s.view.resize(420, 320);
     QTest::qWait(50);
     QVERIFY(s.view.grab().save(dir + "/prchart-small.png"));
+    const QImage exported(dir + "/prchart-export.png"), small(dir + "/prchart-small.png");
+    QCOMPARE(exported.size(), QSize(900, 700));
+    QCOMPARE(small.size(), QSize(420, 320) * s.view.devicePixelRatioF());
+    QVERIFY(distinctColours(exported) > 20);
+    QVERIFY(distinctColours(small) > 20);
   }
 };
 

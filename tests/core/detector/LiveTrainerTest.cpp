@@ -1,3 +1,6 @@
+// Guards against live mode training with settings other than liveConfig(), scoring a wrong
+// number of points, fits that ignore the cap or the cached features, and unsafe concurrent
+// retrains.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -86,8 +89,6 @@ TEST(LiveTrainer, ScoresEveryPointAndReturnsTheModel) {
   EXPECT_GT(r.positives, 0u);
   EXPECT_GT(r.supportVectors, 0u);
   EXPECT_EQ(r.trainPoints, std::min(r.labelledPoints, core::LiveTrainer::kDefaultMaxSamples));
-  EXPECT_GE(r.trainSeconds, 0.0);
-  EXPECT_GE(r.scoreSeconds, 0.0);
   // The model is the one that scored, records no preprocessing, and can be used again.
   ASSERT_TRUE(r.model);
   EXPECT_EQ(r.model->supportVectors(), r.supportVectors);
