@@ -1,6 +1,10 @@
 // Prediction speed: the batched predictor against a loop over libsvm's svm_predict_values, on
 // the same paper-config model (RBF, gamma 0.01, >= 12,000 support vectors), the same points and
-// in the same run. The paper: 40 s for 6,094 points. Goal: >= 30x on 2 cores.
+// in the same run. The paper: 40 s for 6,094 points (one process). Goal: >= 30x threads-equal.
+//
+// Headline ratios compare like with like: one thread against one thread, and all threads
+// against the libsvm loop parallelised over the points with OpenMP on as many threads (the
+// paper's "4x with 4 processes"). The reference runs are repeated (median of 3, or 2 for 100k).
 //
 //   ./build/tests/bench/peduncle_bench_predict
 //
@@ -54,16 +58,21 @@ Fixture& fixture() {
   return f;
 }
 
-void libsvmLoop(benchmark::State& state, const core::FeatureMatrix& rows) {
+/// libsvm's svm_predict_values per point; with `threads` > 1 the points are split over OpenMP
+/// threads (the model is read-only, so the calls are independent).
+void libsvmLoop(benchmark::State& state, const core::FeatureMatrix& rows, int threads) {
   const auto& m = fixture().model;
+  const int n = threads > 0 ? threads : omp_get_max_threads();
   for (auto _ : state) {
     double sum = 0;
+#pragma omp parallel for num_threads(n) reduction(+ : sum) schedule(dynamic, 64)
     for (Eigen::Index i = 0; i < rows.rows(); ++i)
       sum += m.decisionLibsvm(rows.values.row(i).data());
     benchmark::DoNotOptimize(sum);
   }
   state.counters["points/s"] =
       benchmark::Counter(double(rows.rows()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["threads"] = n;
 }
 
 void batched(benchmark::State& state, const core::FeatureMatrix& rows, int threads) {
@@ -77,16 +86,22 @@ void batched(benchmark::State& state, const core::FeatureMatrix& rows, int threa
   state.counters["threads"] = threads > 0 ? threads : omp_get_max_threads();
 }
 
-void BM_Libsvm6094(benchmark::State& s) {
-  libsvmLoop(s, fixture().small);
+void BM_Libsvm6094OneCore(benchmark::State& s) {
+  libsvmLoop(s, fixture().small, 1);
 }
-void BM_Libsvm100k(benchmark::State& s) {
-  libsvmLoop(s, fixture().large);
+void BM_Libsvm6094AllCores(benchmark::State& s) {
+  libsvmLoop(s, fixture().small, 0);
 }
-void BM_Batched6094(benchmark::State& s) {
+void BM_Libsvm100kOneCore(benchmark::State& s) {
+  libsvmLoop(s, fixture().large, 1);
+}
+void BM_Libsvm100kAllCores(benchmark::State& s) {
+  libsvmLoop(s, fixture().large, 0);
+}
+void BM_Batched6094AllCores(benchmark::State& s) {
   batched(s, fixture().small, 0);
 }
-void BM_Batched100k(benchmark::State& s) {
+void BM_Batched100kAllCores(benchmark::State& s) {
   batched(s, fixture().large, 0);
 }
 void BM_Batched6094OneCore(benchmark::State& s) {
@@ -96,21 +111,45 @@ void BM_Batched100kOneCore(benchmark::State& s) {
   batched(s, fixture().large, 1);
 }
 
-BENCHMARK(BM_Libsvm6094)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_Batched6094)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+// The references are slow (seconds to a minute each): one iteration, repeated, median kept.
+BENCHMARK(BM_Libsvm6094OneCore)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+BENCHMARK(BM_Libsvm6094AllCores)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
 BENCHMARK(BM_Batched6094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
-BENCHMARK(BM_Libsvm100k)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
-BENCHMARK(BM_Batched100k)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_Batched6094AllCores)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Libsvm100kOneCore)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(2)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
+BENCHMARK(BM_Libsvm100kAllCores)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->Repetitions(2)
+    ->ReportAggregatesOnly(true)
+    ->UseRealTime();
 BENCHMARK(BM_Batched100kOneCore)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_Batched100kAllCores)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::printf("model: %zu support vectors, %d features, RBF gamma 0.01\n",
               fixture().model.supportVectors(), fixture().model.dimension());
+  // Threads-equal pairs only: one core against one core, all against all.
   return bench::runWithRatios(argc, argv,
-                              {{"BM_Batched6094", "BM_Libsvm6094"},
-                               {"BM_Batched6094OneCore", "BM_Libsvm6094"},
-                               {"BM_Batched100k", "BM_Libsvm100k"},
-                               {"BM_Batched100kOneCore", "BM_Libsvm100k"}});
+                              {{"BM_Batched6094OneCore", "BM_Libsvm6094OneCore"},
+                               {"BM_Batched6094AllCores", "BM_Libsvm6094AllCores"},
+                               {"BM_Batched100kOneCore", "BM_Libsvm100kOneCore"},
+                               {"BM_Batched100kAllCores", "BM_Libsvm100kAllCores"}});
 }
