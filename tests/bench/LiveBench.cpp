@@ -1,8 +1,12 @@
 // Live mode: one retrain (fit on the painted points, then score every point of the open cloud)
 // on a synthetic scene of ~100,000 points with 5,000 painted points. Budget: <= 1 s on 2 cores,
-// features excluded (LiveTrainer computes them once per cloud). The reference, measured in the
-// same run, is the same work from scratch the way the CLI's train and predict do it: features
-// of the whole cloud, fit, score.
+// features excluded (LiveTrainer computes them once per cloud). The references, measured in
+// the same run, are the same work from scratch: features of the whole cloud (paper features,
+// no preprocessing, as live mode), fit and score, with the same SVM settings, features and
+// labels as the retrain each is compared with: BM_FromScratchLive uses the live settings
+// (liveConfig(): unscaled, gamma 0.001, C 10), BM_FromScratchPaper the paper's (the CLI's
+// defaults: gamma 0.01, C 100). Every ratio names both sides; where the sides differ in one
+// thing (settings, labels) the names say which.
 //
 //   ./build/tests/bench/peduncle_bench_live                  # timings and ratios
 //   ./build/tests/bench/peduncle_bench_live --quality paper  # the study behind liveConfig()
@@ -171,15 +175,21 @@ void retrain(benchmark::State& state, const core::LiveTrainer& t,
   report(state, r);
 }
 
-// The reference: features of the whole cloud, fit and score, from scratch (the CLI's train and
-// predict without preprocessing, which live mode does not do).
-void BM_FromScratch(benchmark::State& state) {
+// The references: features of the whole cloud, fit and score, from scratch, with the given
+// training options (no preprocessing on either side).
+void fromScratch(benchmark::State& state, const core::TrainOptions& options) {
   core::LiveTrainer::Result r;
   for (auto _ : state) {
     core::LiveTrainer t(scene().cloud, core::DetectorConfig{});
-    r = t.retrain(scene().painted);
+    r = t.retrain(scene().painted, options);
   }
   report(state, r);
+}
+void BM_FromScratchLive(benchmark::State& s) {
+  fromScratch(s, trainer().config().train);
+}
+void BM_FromScratchPaper(benchmark::State& s) {
+  fromScratch(s, core::DetectorConfig{}.train);
 }
 
 /// The painted points with random labels, half of them peduncle: nothing to learn, so nearly
@@ -233,7 +243,8 @@ void BM_RetrainLiveBestFeatures(benchmark::State& s) {
   retrain(s, best, scene().painted, best.config().train);
 }
 
-BENCHMARK(BM_FromScratch)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_FromScratchLive)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_FromScratchPaper)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 BENCHMARK(BM_RetrainLive)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 BENCHMARK(BM_RetrainPaper)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_RetrainLiveCap2000)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
@@ -338,9 +349,11 @@ int main(int argc, char** argv) {
       trainer().config().features.toList().c_str(), trainer().config().features.dimension(),
       omp_get_max_threads());
   return bench::runWithRatios(argc, argv,
-                              {{"BM_RetrainLive", "BM_FromScratch"},
-                               {"BM_RetrainPaper", "BM_FromScratch"},
+                              {// Same settings, features and labels on both sides.
+                               {"BM_RetrainLive", "BM_FromScratchLive"},
+                               {"BM_RetrainPaper", "BM_FromScratchPaper"},
+                               // One difference each, named: settings; labels; features.
                                {"BM_RetrainLive", "BM_RetrainPaper"},
-                               {"BM_RetrainLiveRandomLabels", "BM_FromScratch"},
-                               {"BM_RetrainLiveBestFeatures", "BM_FromScratch"}});
+                               {"BM_RetrainLiveRandomLabels", "BM_RetrainLive"},
+                               {"BM_RetrainLiveBestFeatures", "BM_RetrainLive"}});
 }
