@@ -1,7 +1,9 @@
 // The labelling view on a 1M-point cloud (issue 6's goals): applying a stroke and updating the
 // view, the frame time under the display's renderer (Xvfb's software renderer in CI), and Open
 // to first frame of a 1M-point binary PLY. References from the same run: rebuilding the scene
-// (what an update in place avoids) and PCL's PLY loader.
+// (what an update in place avoids) and PCL's PLY loader. Rebuilding draws a frame (setCloud
+// renders), so it is compared only with the stroke timed with its frame; the stroke without a
+// frame is reported on its own.
 //
 //   xvfb-run -a -s "-screen 0 1280x1024x24" ./build/tests/bench/peduncle_bench_view
 
@@ -151,7 +153,9 @@ int main(int argc, char** argv) {
   QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   return bench::runWithRatios(argc, argv,
-                              {{"BM_StrokeApplyAndColourUpdate1M", "BM_RebuildScene1M"},
+                              {// Both sides draw one frame.
                                {"BM_StrokeApplyAndFrame1M", "BM_RebuildScene1M"},
+                               {"BM_StrokeApplyAndFrame1M", "BM_Frame1M"},
+                               // Both end with the cloud in memory (ours also draws a frame).
                                {"BM_OpenToFirstFrame1M", "BM_PclLoadPly1M"}});
 }
