@@ -1,4 +1,5 @@
-// generate, stats and the --dataset forms of train and evaluate, end to end.
+// generate, stats and the --dataset forms of train and evaluate, end to end. Guards against a
+// generated dataset or manifest that differs from core's and splits read wrongly by the CLI.
 
 #include <gtest/gtest.h>
 

@@ -1,3 +1,5 @@
+// Guards against a write that leaves a half-written file or a stray temporary when it fails,
+// or that reports a missing folder without naming it.
 #include <gtest/gtest.h>
 
 #include <filesystem>

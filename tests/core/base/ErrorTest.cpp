@@ -1,3 +1,5 @@
+// Guards against errors that lose their kind on the way through Result, or a cancellation
+// that is not recognisable as one.
 #include "peduncle/core/base/Error.h"
 
 #include <gtest/gtest.h>

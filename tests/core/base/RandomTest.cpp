@@ -1,3 +1,5 @@
+// Guards against random numbers that differ between platforms or runs with the same seed,
+// integers outside their range, and uniform or normal draws with the wrong moments.
 #include "peduncle/core/base/Random.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Guards against undo or redo that does not restore the labels exactly, locked classes that
+// change, no-op strokes recorded as steps, and an unbounded history.
 #include <gtest/gtest.h>
 
 #include "peduncle/core/cloud/LabelHistory.h"

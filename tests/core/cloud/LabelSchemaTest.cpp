@@ -1,3 +1,5 @@
+// Guards against a compiled-in schema that drifts from the paper's classes and a schema
+// parser that accepts malformed entries.
 #include <gtest/gtest.h>
 
 #include "TestSupport.h"

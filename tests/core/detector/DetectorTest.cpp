@@ -1,3 +1,5 @@
+// Guards against scores that do not map back to every input point through its voxel, an
+// evaluation that differs from the file path's, and a lost cancel.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,3 +1,5 @@
+// Guards against `paper` drifting from the paper's defaults and `best` losing its
+// standardisation.
 #include "peduncle/core/detector/NamedConfig.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Guards against a wrong PR curve, AUC or AP (a hand-computed case with ties; scikit-learn's
+// check is core.MetricsAgreeWithScikitLearn) and a wrong confusion count at a threshold.
 #include <gtest/gtest.h>
 
 #include <cmath>

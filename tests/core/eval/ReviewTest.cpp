@@ -1,3 +1,5 @@
+// Guards against review outcomes that disagree with the labels and threshold or the confusion
+// counts, and false-positive clusters that merge, split or order wrongly.
 #include <gtest/gtest.h>
 
 #include <random>

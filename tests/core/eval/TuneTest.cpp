@@ -1,3 +1,5 @@
+// Guards against tuning folds that put one cloud on both sides, a wrong best cell, a feature
+// cache that serves stale features, lost rows on cancel or resume.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,3 +1,5 @@
+// Guards against HSV that departs from PCL's convention and a circular hue that does not
+// make reds near 0 and 360 degrees neighbours.
 #include "peduncle/core/features/ColourFeatures.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Guards against context features that use the labels, or a sphere fit that misses the fruit
+// or accepts too few points.
 #include "peduncle/core/features/ContextFeatures.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Guards against a feature cache that returns something other than prepareCloud computes, or
+// trusts a damaged entry.
 #include "peduncle/core/features/FeatureCache.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Guards against the paper configuration changing its columns and feature lists that accept
+// unknown or conflicting names.
 #include <gtest/gtest.h>
 
 #include "TestSupport.h"

@@ -1,3 +1,5 @@
+// Guards against a prepared cloud that loses its source map, file path, error kind or remedy,
+// or ignores a cancel.
 #include "peduncle/core/features/PreparedCloud.h"
 
 #include <gtest/gtest.h>

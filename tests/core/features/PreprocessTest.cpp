@@ -1,3 +1,5 @@
+// Guards against a voxel grid with the wrong majority label or mean colour, nondeterministic
+// output, an outlier filter that keeps far points, and bad --sor values accepted.
 #include <gtest/gtest.h>
 
 #include <random>

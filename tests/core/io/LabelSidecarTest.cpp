@@ -1,3 +1,5 @@
+// Guards against a label sidecar that loses labels or assigns them to a cloud that changed
+// (count, checksum), and every refusal of a damaged sidecar.
 #include <gtest/gtest.h>
 
 #include <filesystem>

@@ -1,3 +1,5 @@
+// Guards against region growing across a crease or a colour boundary, into blocked points or
+// past its cap, and concurrent grows that disagree with serial ones.
 #include <gtest/gtest.h>
 
 #include <algorithm>

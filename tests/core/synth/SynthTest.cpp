@@ -1,3 +1,5 @@
+// Guards against synthetic clouds that change with the platform or seed, miss a class, blur
+// the peduncle junction's labels, or drift from the paper preset and the committed sample.
 #include <gtest/gtest.h>
 
 #include <filesystem>
