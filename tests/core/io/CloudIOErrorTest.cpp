@@ -196,6 +196,9 @@ TEST(CloudIOErrors, PlyWithoutCoordinatesOrVertices) {
 
 // Cut every file type at many offsets and flip bytes: each read must return (an error or a
 // cloud), never crash or throw. Run under the sanitizer build to catch out-of-bounds reads.
+// A binary file cut anywhere short of its end must be refused (its header says how much
+// follows); a text format cut inside its last number cannot tell, so only no crash is asked.
+// The specific refusal of each damaged header field is in CloudIORefusalTest.
 TEST(CloudIOErrors, TruncationAndCorruptionNeverCrash) {
   TempDir dir;
   const auto cloud = test::makeCloud(300, true);
@@ -215,17 +218,25 @@ TEST(CloudIOErrors, TruncationAndCorruptionNeverCrash) {
     ASSERT_TRUE(core::writeCloud(dir.file(name), cloud, options).ok());
     const std::string bytes = test::readBytes(dir.file(name));
     const std::string cut = dir.file("cut_" + name);
+    const bool binary = !options.ascii;
     for (std::size_t len = 0; len < bytes.size(); len += 1 + bytes.size() / 97) {
       test::writeBytes(cut, bytes.substr(0, len));
       auto r = core::readCloud(cut);
       if (!r.ok()) {
         EXPECT_FALSE(r.error().reason.empty());
+      } else {
+        EXPECT_FALSE(binary) << name << " cut to " << len << " of " << bytes.size()
+                             << " bytes was accepted";
+        EXPECT_LE(r.value().cloud.size(), cloud.size()) << name;
       }
     }
+    // Damage in the header (the first 400 bytes) and anywhere in the file.
     for (int trial = 0; trial < 60; ++trial) {
       std::string damaged = bytes;
+      const std::size_t span =
+          trial % 2 ? damaged.size() : std::min<std::size_t>(damaged.size(), 400);
       for (int k = 0; k < 4; ++k)
-        damaged[rng() % std::min<std::size_t>(damaged.size(), 400)] = static_cast<char>(rng());
+        damaged[rng() % span] = static_cast<char>(rng());
       test::writeBytes(cut, damaged);
       auto r = core::readCloud(cut);
       if (!r.ok()) {
