@@ -243,6 +243,8 @@ Result<Model> Model::load(const std::string& path) {
     return Error{path, "no such file", ErrorKind::Io};
   if (std::filesystem::is_directory(path, ec))
     return Error{path, "is a directory, not a model", ErrorKind::Io};
+  if (!std::filesystem::is_regular_file(path, ec))  // a FIFO or a device would block the read
+    return Error{path, "is not a regular file, not a model", ErrorKind::Io};
   const std::string bytes = detail::readFileBytes(path);
   if (bytes.empty())
     return Error{path, "the model file is empty", ErrorKind::Format};

@@ -49,6 +49,8 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
   std::error_code ec;
   if (!fs::exists(path, ec))
     return Error{path, "no such file", ErrorKind::Io};
+  if (!fs::is_regular_file(path, ec))  // a folder, a FIFO or a device (which would block)
+    return Error{path, "is not a regular file, not a manifest", ErrorKind::Io};
   std::ifstream in(path, std::ios::binary);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (text.empty())

@@ -94,6 +94,8 @@ Result<std::string> readWholeFile(const std::string& path) {
     return Error{path, "cannot read labels: the file does not exist", ErrorKind::Io};
   if (fs::is_directory(status))
     return Error{path, "cannot read labels: is a directory", ErrorKind::Io};
+  if (!fs::is_regular_file(status))  // a FIFO or a device would block the read below
+    return Error{path, "cannot read labels: not a regular file", ErrorKind::Io};
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe)

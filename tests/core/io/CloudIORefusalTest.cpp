@@ -12,8 +12,10 @@
 #include <vector>
 
 #include "TestSupport.h"
+#include "peduncle/core/detector/Model.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/io/Dataset.h"
+#include "peduncle/core/io/LabelSidecar.h"
 
 using namespace peduncle;
 using peduncle::test::TempDir;
@@ -349,15 +351,88 @@ TEST(CloudIORefusals, ManifestFieldByField) {
   EXPECT_EQ(gone.error().kind, core::ErrorKind::Io);
 }
 
-// A path that exists but is neither a file nor a folder (a FIFO).
+// A path that exists but is neither a file nor a folder (a FIFO): every reader refuses it at
+// once instead of waiting for a writer.
 TEST(CloudIORefusals, NotARegularFile) {
   TempDir dir;
   const std::string fifo = dir.file("pipe.ply");
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  auto r = core::readCloud(fifo);
+  auto cloud = core::readCloud(fifo);
+  ASSERT_FALSE(cloud.ok());
+  EXPECT_EQ(cloud.error().kind, core::ErrorKind::Io);
+  EXPECT_NE(cloud.error().reason.find("is not a regular file"), std::string::npos)
+      << cloud.error().reason;
+  auto sidecar = core::readSidecar(fifo);
+  ASSERT_FALSE(sidecar.ok());
+  EXPECT_EQ(sidecar.error().kind, core::ErrorKind::Io);
+  EXPECT_NE(sidecar.error().reason.find("not a regular file"), std::string::npos)
+      << sidecar.error().reason;
+  auto manifest = core::loadManifest(fifo);
+  ASSERT_FALSE(manifest.ok());
+  EXPECT_EQ(manifest.error().kind, core::ErrorKind::Io);
+  EXPECT_NE(manifest.error().reason.find("is not a regular file"), std::string::npos)
+      << manifest.error().reason;
+  auto model = core::Model::load(fifo);
+  ASSERT_FALSE(model.ok());
+  EXPECT_EQ(model.error().kind, core::ErrorKind::Io);
+  EXPECT_NE(model.error().reason.find("is not a regular file"), std::string::npos)
+      << model.error().reason;
+}
+
+// Refusals of the builder on the binary paths, a cloud of no points, an empty sidecar.
+TEST(CloudIORefusals, BinaryLabelsEmptyCloudsAndEmptySidecars) {
+  TempDir dir;
+  float labelValue = 2.5f;
+  std::string pcd =
+      "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 1\n"
+      "HEIGHT 1\nPOINTS 1\nDATA binary\n";
+  const float row[4] = {0.0f, 0.0f, 0.4f, labelValue};
+  pcd.append(reinterpret_cast<const char*>(row), sizeof(row));
+  test::writeBytes(dir.file("b.pcd"), pcd);
+  auto r = core::readCloud(dir.file("b.pcd"));
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().kind, core::ErrorKind::Io);
-  EXPECT_NE(r.error().reason.find("is not a regular file"), std::string::npos) << r.error().reason;
+  EXPECT_NE(r.error().reason.find("label of point 1 is 2.5, not a non-negative integer"),
+            std::string::npos)
+      << r.error().reason;
+
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\n"
+      "property float y\nproperty float z\nproperty float label\nend_header\n";
+  ply.append(reinterpret_cast<const char*>(row), sizeof(row));
+  test::writeBytes(dir.file("b.ply"), ply);
+  r = core::readCloud(dir.file("b.ply"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().reason.find("label of point 1 is 2.5"), std::string::npos)
+      << r.error().reason;
+
+  test::writeBytes(dir.file("p.ply"),
+                   "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                   "property float z\nproperty uint rgb\nproperty float label\nend_header\n"
+                   "0 0 0.4 16711680 -3\n");
+  r = core::readCloud(dir.file("p.ply"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().reason.find("label of point 1 is -3"), std::string::npos) << r.error().reason;
+
+  test::writeBytes(dir.file("none.pcd"),
+                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\n"
+                   "HEIGHT 1\nPOINTS 0\nDATA ascii\n");
+  r = core::readCloud(dir.file("none.pcd"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().kind, core::ErrorKind::Format);
+  EXPECT_NE(r.error().reason.find("the cloud has no points"), std::string::npos)
+      << r.error().reason;
+
+  test::writeBytes(dir.file("empty.labels"), "");
+  auto sidecar = core::readSidecar(dir.file("empty.labels"));
+  ASSERT_FALSE(sidecar.ok());
+  EXPECT_EQ(sidecar.error().kind, core::ErrorKind::Format);
+  EXPECT_NE(sidecar.error().reason.find("not a label sidecar: the file is empty"),
+            std::string::npos);
+  auto badSource = core::writeSidecar(dir.file("s.labels"), test::makeCloud(3, false), "a\nb.ply");
+  ASSERT_FALSE(badSource.ok());
+  EXPECT_EQ(badSource.error().kind, core::ErrorKind::Invalid);
+  EXPECT_NE(badSource.error().reason.find("the source path contains a line break"),
+            std::string::npos);
 }
 
 }  // namespace
