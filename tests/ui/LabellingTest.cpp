@@ -1,6 +1,7 @@
 // GUI tests of the labelling tool under a real (virtual) display: strokes driven with mouse
 // events, undo/redo, locks, lasso, region grow, saving into the file or a sidecar, autosave and
-// recovery, and screenshots of each colour mode against committed baselines.
+// recovery, and screenshots of each colour mode against committed baselines, compared class
+// region by class region so one class drawn in the wrong colour fails.
 
 #include <QCheckBox>
 #include <QDir>
@@ -13,6 +14,8 @@
 #include <QtTest/QtTest>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <string>
 
 #include "TestSupport.h"
 #include "UiTestSupport.h"
@@ -121,6 +124,54 @@ std::pair<double, double> imageDifference(const QImage& a, const QImage& b) {
     }
   const double pixels = double(a.width()) * a.height();
   return {sum / pixels, double(differing) / pixels};
+}
+
+/// Paints a stroke on `path`, writes the recovery file and "crashes"; returns the labels.
+std::vector<uint32_t> paintAndCrash(const std::string& path) {
+  auto* f = new Fixture;
+  if (!f->open(path)) {
+    delete f;
+    return {};
+  }
+  f->key(Qt::Key_B);
+  f->key(Qt::Key_2);
+  f->stroke({f->centre(), f->centre() + QPoint(15, 5)});
+  std::vector<uint32_t> painted = f->labels();
+  if (!f->window.autosaveNow())
+    painted.clear();
+  f->window.hide();
+  delete f;  // a crash: no close, no save
+  return painted;
+}
+
+/// Largest mean absolute channel difference a class region may have against its baseline: far
+/// below the distance between any two class colours (or a class colour and the unlabelled grey).
+constexpr double kRegionTolerance = 6.0;
+
+QColor regionMean(const QImage& image, const std::vector<QPoint>& region) {
+  double r = 0, g = 0, b = 0;
+  for (const QPoint& q : region) {
+    const QRgb p = image.pixel(q);
+    r += qRed(p);
+    g += qGreen(p);
+    b += qBlue(p);
+  }
+  const double n = std::max<double>(1, double(region.size()));
+  return QColor(int(std::lround(r / n)), int(std::lround(g / n)), int(std::lround(b / n)));
+}
+
+/// Mean absolute channel difference over the region's pixels.
+double regionDifference(const QImage& a, const QImage& b, const std::vector<QPoint>& region) {
+  if (a.size() != b.size() || region.empty())
+    return 255.0;
+  double sum = 0;
+  for (const QPoint& q : region) {
+    const QRgb p = a.pixel(q), r = b.pixel(q);
+    sum += (std::abs(qRed(p) - qRed(r)) + std::abs(qGreen(p) - qGreen(r)) +
+            std::abs(qBlue(p) - qBlue(r))) /
+           3.0;
+  }
+  return sum / double(region.size());
 }
 
 }  // namespace
@@ -503,6 +554,94 @@ class LabellingTest : public QObject {
     QVERIFY(h.labels() == painted);
   }
 
+  void discardRemovesTheRecoveryFileAndKeepsTheCloudAsSaved() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    const auto painted = paintAndCrash(path);
+    QVERIFY(std::count(painted.begin(), painted.end(), core::kPeduncle) > 0);
+    Fixture g;
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    auto* box = g.window.findChild<QMessageBox*>("recoveryDialog");
+    QVERIFY(box && box->isVisible());
+    auto* discard = box->findChild<QPushButton*>("discardButton");
+    QVERIFY(discard);
+    discard->click();
+    QVERIFY(QDir(ui::LabelDocument::recoveryFolder()).entryList(QDir::Files).isEmpty());
+    QVERIFY(g.open(path));
+    QVERIFY(g.labels() == std::vector<uint32_t>(painted.size(), core::kUnlabelled));
+    QVERIFY(!g.window.isWindowModified());
+    // Nothing is offered again.
+    Fixture h;
+    h.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&h.window));
+    h.window.checkRecovery();
+    QVERIFY(!h.window.findChild<QMessageBox*>("recoveryDialog"));
+  }
+
+  void restoreOntoACloudThatChangedIsRefusedAndKept() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    auto cloud = twoLayers(&front);
+    const std::string path = writeTemp(dir, "layers.ply", cloud);
+    const auto painted = paintAndCrash(path);
+    QVERIFY(!painted.empty());
+    // Between the sessions the file changed: same number of points, one of them moved.
+    cloud.positions()[7].z() += 0.003f;
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    Fixture g;
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    auto* box = g.window.findChild<QMessageBox*>("recoveryDialog");
+    QVERIFY(box && box->isVisible());
+    box->findChild<QPushButton*>("restoreButton")->click();
+    QVERIFY(g.loaded.count() > 0 || g.loaded.wait(60000));
+    QMessageBox* error = nullptr;
+    QTRY_VERIFY((error = g.window.findChild<QMessageBox*>("errorDialog")) != nullptr);
+    QCOMPARE(error->windowTitle(), QString("Cannot restore labels"));
+    QVERIFY2(error->text().contains("the cloud was changed after the labels were saved"),
+             qPrintable(error->text()));
+    // The cloud is as the file holds it, nothing applied, and the recovery stays for later.
+    QVERIFY(g.labels() == std::vector<uint32_t>(painted.size(), core::kUnlabelled));
+    QVERIFY(!g.window.isWindowModified());
+    const QStringList kept =
+        QDir(ui::LabelDocument::recoveryFolder()).entryList({"*.labels.pending"}, QDir::Files);
+    QCOMPARE(kept.size(), 1);
+  }
+
+  void anUnreadableRecoveryFileIsReportedAndKept() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    const QString recovery = ui::LabelDocument::recoveryPathFor(QString::fromStdString(path));
+    QVERIFY(QDir().mkpath(ui::LabelDocument::recoveryFolder()));
+    {
+      QFile f(recovery);
+      QVERIFY(f.open(QIODevice::WriteOnly));
+      f.write("peduncle-labels 1\nthis is not what autosave writes\n");
+    }
+    Fixture g;
+    g.window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&g.window));
+    g.window.checkRecovery();
+    QVERIFY(!g.window.findChild<QMessageBox*>("recoveryDialog"));  // nothing to restore
+    auto* warning = g.window.findChild<QMessageBox*>("unreadableRecoveryDialog");
+    QVERIFY(warning && warning->isVisible());
+    const QString kept = recovery + ".unreadable";
+    QVERIFY2(warning->text().contains(kept), qPrintable(warning->text()));
+    QVERIFY(warning->text().contains("cannot be read"));
+    QVERIFY(QFileInfo::exists(kept));
+    warning->accept();
+    QTRY_VERIFY(!g.window.findChild<QMessageBox*>("unreadableRecoveryDialog"));
+    // Said once: the next start is quiet, and the file is still there.
+    g.window.checkRecovery();
+    QVERIFY(!g.window.findChild<QMessageBox*>("unreadableRecoveryDialog"));
+    QVERIFY(QFileInfo::exists(kept));
+  }
+
   void closeAsksAndPageDownSavesAndMoves() {
     test::TempDir dir;
     std::size_t front = 0;
@@ -554,6 +693,17 @@ class LabellingTest : public QObject {
     view.setCloud(std::make_shared<const core::LabeledCloud>(cloud));
     view.setPointSize(4);
     view.setLabelOpacity(0.6f);
+    view.renderNow();
+    // Each class's region on screen: the pixel at the centre of each of its points (the 4 px
+    // squares do not touch, so a centre pixel shows that point's colour alone).
+    std::vector<std::vector<QPoint>> regions(4);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const QPoint q = view.projectPoint(cloud.positions()[i]);
+      if (q.x() >= 0)
+        regions[cloud.labels()[i]].push_back(q);
+    }
+    for (const auto& r : regions)
+      QVERIFY2(r.size() > 100, qPrintable(QString("a region of %1 pixels").arg(r.size())));
     const QString baselines = PEDUNCLE_UI_BASELINES;
     const bool update = qEnvironmentVariableIsSet("PEDUNCLE_UPDATE_BASELINES");
     const std::pair<ui::ColourMode, const char*> modes[] = {
@@ -561,34 +711,83 @@ class LabellingTest : public QObject {
         {ui::ColourMode::LabelsOverRgb, "mode_labels_over_rgb"},
         {ui::ColourMode::Labels, "mode_labels"},
         {ui::ColourMode::Score, "mode_score"}};
-    std::vector<QImage> shots;
-    for (const auto& [mode, name] : modes) {
+    auto shoot = [&](ui::ColourMode mode) {
       view.setColourMode(mode);
       view.renderNow();
       QApplication::processEvents();
-      const QImage shot = view.grabFramebuffer().convertToFormat(QImage::Format_RGB32);
+      return view.grabFramebuffer().convertToFormat(QImage::Format_RGB32);
+    };
+    std::vector<QImage> shots;
+    std::map<std::string, QImage> baselineOf;
+    for (const auto& [mode, name] : modes) {
+      const QImage shot = shoot(mode);
       QCOMPARE(shot.size(), QSize(640, 480));
       const QString file = baselines + "/" + name + ".png";
       if (qEnvironmentVariableIsSet("PEDUNCLE_SCREENSHOT_DIR"))
         shot.save(qEnvironmentVariable("PEDUNCLE_SCREENSHOT_DIR") + "/" + name + ".png");
       if (update)
         QVERIFY(shot.save(file));
-      const QImage baseline(file);
+      const QImage baseline = QImage(file).convertToFormat(QImage::Format_RGB32);
       QVERIFY2(!baseline.isNull(), qPrintable("no baseline " + file));
-      const auto [mean, share] =
-          imageDifference(shot, baseline.convertToFormat(QImage::Format_RGB32));
+      baselineOf[name] = baseline;
+      // The whole frame (background, gaps) loosely, each class region tightly.
+      const auto [mean, share] = imageDifference(shot, baseline);
       QVERIFY2(mean < 3.0 && share < 0.01,
                qPrintable(QString("%1: mean difference %2, %3 of pixels differ")
                               .arg(name)
                               .arg(mean)
                               .arg(share)));
+      for (uint32_t c = 0; c < regions.size(); ++c) {
+        const double d = regionDifference(shot, baseline, regions[c]);
+        QVERIFY2(
+            d <= kRegionTolerance,
+            qPrintable(
+                QString("%1, class %2: region differs by %3 per channel").arg(name).arg(c).arg(d)));
+      }
       shots.push_back(shot);
+    }
+    // Independent of the baselines: in the labels mode each region has its class's colour
+    // from the label schema.
+    for (uint32_t c = 0; c < regions.size(); ++c) {
+      const core::Rgb expected = core::LabelSchema::instance().find(c)->colour;
+      const QColor got = regionMean(shots[2], regions[c]);
+      QVERIFY2(std::abs(got.red() - expected[0]) + std::abs(got.green() - expected[1]) +
+                       std::abs(got.blue() - expected[2]) <=
+                   3 * 12,
+               qPrintable(QString("class %1 is drawn %2,%3,%4")
+                              .arg(c)
+                              .arg(got.red())
+                              .arg(got.green())
+                              .arg(got.blue())));
     }
     // The modes really differ from each other.
     for (std::size_t i = 0; i < shots.size(); ++i)
       for (std::size_t j = i + 1; j < shots.size(); ++j)
         QVERIFY2(imageDifference(shots[i], shots[j]).second > 0.01,
                  qPrintable(QString("modes %1 and %2 look alike").arg(i).arg(j)));
+
+    // The comparison catches a one-class colour swap: draw with a deliberately wrong palette
+    // (peduncle points in the pepper colour and the other way round) and the two regions fail
+    // by far, while the regions whose colour is unchanged still pass.
+    auto swapped = cloud;
+    for (auto& l : swapped.labels())
+      l = l == core::kPeduncle ? core::kPepper : l == core::kPepper ? core::kPeduncle : l;
+    view.setCloud(std::make_shared<const core::LabeledCloud>(swapped));
+    view.renderNow();
+    for (const auto& [mode, name] :
+         {std::pair<ui::ColourMode, const char*>{ui::ColourMode::Labels, "mode_labels"},
+          {ui::ColourMode::LabelsOverRgb, "mode_labels_over_rgb"}}) {
+      const QImage wrong = shoot(mode);
+      const QImage& baseline = baselineOf[name];
+      for (uint32_t c : {core::kPepper, core::kPeduncle}) {
+        const double d = regionDifference(wrong, baseline, regions[c]);
+        QVERIFY2(
+            d > 5 * kRegionTolerance,
+            qPrintable(QString("%1: swapped class %2 differs by only %3").arg(name).arg(c).arg(d)));
+      }
+      for (uint32_t c : {core::kUnlabelled, core::kOtherPlant})
+        QVERIFY(regionDifference(wrong, baseline, regions[c]) <= kRegionTolerance);
+    }
   }
 };
 
