@@ -197,8 +197,13 @@ std::vector<float> geodesicFrom(const std::vector<Vec3>& pts, const Vec3& origin
   return dist;
 }
 
+struct Band {
+  float geo;    ///< mean geodesic distance of the band's points
+  Vec3 centre;  ///< their centroid
+};
+
 /// The centroid of the points in each band of `width` of their geodesic distance, in order.
-std::vector<Vec3> bandCentroids(const std::vector<Vec3>& pts, const std::vector<float>& geo,
+std::vector<Band> bandCentroids(const std::vector<Vec3>& pts, const std::vector<float>& geo,
                                 float width) {
   float maxGeo = 0;
   for (float g : geo)
@@ -206,18 +211,21 @@ std::vector<Vec3> bandCentroids(const std::vector<Vec3>& pts, const std::vector<
       maxGeo = std::max(maxGeo, g);
   const auto bands = static_cast<std::size_t>(maxGeo / width) + 1;
   std::vector<Vec3> sum(bands, Vec3::Zero());
+  std::vector<float> geoSum(bands, 0.0f);
   std::vector<int> count(bands, 0);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (!std::isfinite(geo[i]))
       continue;
     const auto b = std::min(bands - 1, static_cast<std::size_t>(geo[i] / width));
     sum[b] += pts[i];
+    geoSum[b] += geo[i];
     ++count[b];
   }
-  std::vector<Vec3> line;
+  std::vector<Band> line;
   for (std::size_t b = 0; b < bands; ++b)
     if (count[b] >= 2)
-      line.push_back(sum[b] / static_cast<float>(count[b]));
+      line.push_back(
+          {geoSum[b] / static_cast<float>(count[b]), sum[b] / static_cast<float>(count[b])});
   return line;
 }
 
@@ -369,8 +377,11 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
       stalk.push_back(all[detections[d]]);
       pose.peduncleIndices.push_back(detections[d]);
     }
+    // A second group as big that starts as near the fruit's top: which one is the stalk is
+    // not clear. One that starts clearly farther away is a neighbour's stalk or the stem.
     if (starting.size() > 1 && groups[starting[1]].size() >= params.minSupport &&
-        groups[starting[1]].size() * 2 >= support) {
+        groups[starting[1]].size() * 2 >= support &&
+        groupGap[starting[1]] < groupGap[starting[0]] + static_cast<float>(params.ambiguityGap)) {
       pose.status = CutStatus::Ambiguous;
       pose.reason = "two stalk-like groups of detections above the fruit (" +
                     std::to_string(support) + " and " + std::to_string(groups[starting[1]].size()) +
@@ -383,45 +394,84 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // fruit's top through the stalk's own points (so bends and the calyx do not mislead it),
     // then the centroid of each 3 mm band of that distance.
     const auto geo = geodesicFrom(stalk, f.top, static_cast<float>(params.clusterTolerance));
-    const std::vector<Vec3> line = bandCentroids(stalk, geo, 0.003f);
+    const std::vector<Band> bands = bandCentroids(stalk, geo, 0.002f);
+    std::vector<Vec3> line;
+    for (const auto& band : bands)
+      line.push_back(band.centre);
     Vec3 dir = line.size() >= 2 ? Vec3((line.back() - line.front()).normalized()) : up;
     pose.centreline = line;
-    // The cut: the detections within 1 cm (geodesically) of the cut distance, their centroid
-    // and principal axis, oriented away from the fruit; where the visible stalk ends sooner,
-    // the last centimetre extrapolated along its axis.
+    // The cut: the centreline's bands within the axis window (geodesically) of the cut
+    // distance: a line through their centroids (the points themselves spread as wide across a
+    // thick stalk as along it) gives the axis, oriented away from the fruit, and the cut point
+    // at the cut distance along it; where the visible stalk ends sooner, the line is
+    // extrapolated.
     float maxGeo = 0;
     for (float g : geo)
       if (std::isfinite(g))
         maxGeo = std::max(maxGeo, g);
     const double traced = maxGeo;
     const float gc = static_cast<float>(params.cutDistance);
-    const float lo = std::max(0.0f, std::min(gc, maxGeo) - 0.01f),
-                hi = std::min(gc, maxGeo) + 0.01f;
-    std::vector<Vec3> near;
-    std::vector<float> nearGeo;
-    for (std::size_t i = 0; i < stalk.size(); ++i)
-      if (geo[i] >= lo && geo[i] <= hi) {
-        near.push_back(stalk[i]);
-        nearGeo.push_back(geo[i]);
+    const float w = static_cast<float>(params.axisWindow);
+    const float lo = std::max(0.0f, std::min(gc, maxGeo) - w), hi = std::min(gc, maxGeo) + w;
+    std::vector<Vec3> window;
+    std::vector<float> windowGeo;
+    for (const auto& band : bands)
+      if (band.geo >= lo && band.geo <= hi) {
+        window.push_back(band.centre);
+        windowGeo.push_back(band.geo);
       }
+    std::vector<Vec3> near;
+    for (std::size_t i = 0; i < stalk.size(); ++i)
+      if (geo[i] >= lo && geo[i] <= hi)
+        near.push_back(stalk[i]);
+    if (window.size() < 3) {  // too short for a line of bands: the points themselves
+      window.clear();
+      windowGeo.clear();
+      for (std::size_t i = 0; i < stalk.size(); ++i)
+        if (geo[i] >= lo && geo[i] <= hi) {
+          window.push_back(stalk[i]);
+          windowGeo.push_back(geo[i]);
+        }
+    }
     Vec3 axis = dir, cut = line.empty() ? f.top : line.back();
     float linearity = 0;
-    if (near.size() >= 3) {
-      auto [a, lin] = principalAxis(near);
+    if (window.size() >= 2) {
+      auto [a, lin] = principalAxis(window);
       Vec3 centroid = Vec3::Zero();
       float gMean = 0;
-      for (std::size_t i = 0; i < near.size(); ++i) {
-        centroid += near[i];
-        gMean += nearGeo[i];
+      for (std::size_t i = 0; i < window.size(); ++i) {
+        centroid += window[i];
+        gMean += windowGeo[i];
       }
-      centroid /= static_cast<float>(near.size());
-      gMean /= static_cast<float>(near.size());
+      centroid /= static_cast<float>(window.size());
+      gMean /= static_cast<float>(window.size());
       float orient = 0;
-      for (std::size_t i = 0; i < near.size(); ++i)
-        orient += (near[i] - centroid).dot(a) * (nearGeo[i] - gMean);
+      for (std::size_t i = 0; i < window.size(); ++i)
+        orient += (window[i] - centroid).dot(a) * (windowGeo[i] - gMean);
       axis = orient < 0 ? Vec3(-a) : a;
       linearity = lin;
       cut = centroid + (gc - gMean) * axis;
+    }
+    if (params.surfaceBias > 0 && near.size() >= 4) {
+      // The points lie on the stalk's side facing the sensor: move the cut inwards by the
+      // centroid's offset of a half circle seen from the front (2r/pi, scaled), with the radius
+      // from the spread across the view (a half circle's sideways std is r / sqrt 2).
+      Vec3 depth = cut - sensor;
+      depth -= depth.dot(axis) * axis;
+      if (depth.norm() > 1e-6f) {
+        depth.normalize();
+        const Vec3 side = axis.cross(depth).normalized();
+        double m = 0, m2 = 0;
+        for (const auto& p : near) {
+          const double x = (p - cut).dot(side);
+          m += x;
+          m2 += x * x;
+        }
+        m /= static_cast<double>(near.size());
+        const double var = std::max(0.0, m2 / static_cast<double>(near.size()) - m * m);
+        const float r = std::clamp(static_cast<float>(std::sqrt(2.0 * var)), 0.0015f, 0.012f);
+        cut += static_cast<float>(params.surfaceBias) * r * depth;
+      }
     }
     double sq = 0;
     for (const auto& p : near) {

@@ -120,7 +120,8 @@ TEST(CutPose, StraightStalkIsCutOnItsCentrelineAlongItsAxis) {
   ASSERT_EQ(results.size(), 1u);
   EXPECT_TRUE(results[0].success) << results[0].distanceMm << " mm, " << results[0].axisErrorDegrees
                                   << " deg";
-  EXPECT_LT(results[0].distanceMm, 4.0);
+  // On the centreline, not on the visible surface 4 mm in front of it.
+  EXPECT_LT(results[0].distanceMm, 2.0);
   EXPECT_NEAR(results[0].alongMm, 15.0, 6.0);
   EXPECT_GT(poses[0].confidence, 0.5f);
 }

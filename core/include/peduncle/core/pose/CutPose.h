@@ -34,9 +34,15 @@ struct CutPoseParams {
   double clusterTolerance = 0.006;   ///< neighbours closer than this join a cluster, metres
   std::size_t minPepperPoints = 60;  ///< smaller pepper clusters are noise
   std::size_t minSupport = 6;        ///< detections a stalk needs
-  double traceStep = 0.004;          ///< centreline tracing: step and neighbourhood, metres
-  double traceRadius = 0.008;
   double maxStalkLength = 0.09;
+  /// Two stalk-like groups make a pepper ambiguous unless the second starts this much farther
+  /// from the fruit's top than the first.
+  double ambiguityGap = 0.006;
+  /// The axis comes from the centreline's bands within this of the cut distance.
+  double axisWindow = 0.012;
+  /// How far inwards (in stalk radii) the cut moves from the centreline of the visible surface,
+  /// which lies on the stalk's side facing the sensor.
+  double surfaceBias = 0.6;
 };
 
 /// One pepper and its cut, in the cloud's own coordinates (metres).
