@@ -36,3 +36,8 @@ target_link_libraries(peduncle_bench_labelling PRIVATE peduncle_core peduncle_be
 add_executable(peduncle_bench_view ViewBench.cpp)
 target_link_libraries(peduncle_bench_view PRIVATE peduncle_ui peduncle_bench_support
                                                   peduncle_warnings peduncle::pcl_io)
+
+add_executable(peduncle_bench_cutpose CutPoseBench.cpp)
+target_link_libraries(peduncle_bench_cutpose PRIVATE peduncle_core peduncle_bench_support
+                                                     peduncle_warnings)
+target_compile_definitions(peduncle_bench_cutpose PRIVATE PEDUNCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -161,12 +161,18 @@ std::pair<Vec3, float> principalAxis(const std::vector<Vec3>& points) {
 }
 
 /// Geodesic distance of each point from the points nearest `origin`, through neighbours closer
-/// than `tolerance` (Dijkstra); unreachable points get infinity.
+/// than `tolerance` (Dijkstra over a PCL kd-tree's radius neighbours); unreachable points get
+/// infinity.
 std::vector<float> geodesicFrom(const std::vector<Vec3>& pts, const Vec3& origin, float tolerance) {
   const std::size_t n = pts.size();
   std::vector<float> dist(n, std::numeric_limits<float>::infinity());
   if (n == 0)
     return dist;
+  std::vector<uint32_t> all(n);
+  std::iota(all.begin(), all.end(), 0u);
+  auto cloud = toPcl(pts, all);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
   float nearest = std::numeric_limits<float>::infinity();
   for (const auto& p : pts)
     nearest = std::min(nearest, (p - origin).norm());
@@ -177,17 +183,17 @@ std::vector<float> geodesicFrom(const std::vector<Vec3>& pts, const Vec3& origin
       dist[i] = 0;
       queue.push({0.0f, i});
     }
-  const float t2 = tolerance * tolerance;
+  std::vector<int> nbr;
+  std::vector<float> nbrD;
   while (!queue.empty()) {
     const auto [d, i] = queue.top();
     queue.pop();
     if (d > dist[i])
       continue;
-    for (std::size_t j = 0; j < n; ++j) {
-      const float e2 = (pts[j] - pts[i]).squaredNorm();
-      if (e2 > t2)
-        continue;
-      const float nd = d + std::sqrt(e2);
+    tree.radiusSearch((*cloud)[i], tolerance, nbr, nbrD);
+    for (std::size_t k = 0; k < nbr.size(); ++k) {
+      const auto j = static_cast<std::size_t>(nbr[k]);
+      const float nd = d + std::sqrt(nbrD[k]);
       if (nd < dist[j]) {
         dist[j] = nd;
         queue.push({nd, j});
