@@ -11,6 +11,9 @@
 #include "Commands.h"
 #include "ReproduceReport.h"
 #include "peduncle/core/eval/Experiments.h"
+#include "peduncle/core/io/CloudIO.h"
+#include "peduncle/core/io/Dataset.h"
+#include "peduncle/core/pose/CloudCuts.h"
 
 namespace peduncle::cli {
 
@@ -21,6 +24,54 @@ struct ReproduceOptions {
   bool json = false;
 };
 
+/// Section 7: each 50-50 model's cut poses on the test clouds that have truth files.
+core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions& o,
+                                                  const core::ExperimentsResult& r,
+                                                  core::Progress* progress) {
+  std::vector<CutPoseRow> rows;
+  auto d = core::loadManifest(o.manifest);
+  if (!d.ok())
+    return d.error();
+  auto test = d.value().subset("50-50", "test");
+  if (!test.ok())
+    return test.error();
+  for (const char* name : {"paper", "best"}) {
+    const auto it = r.models.find(name);
+    if (it == r.models.end())
+      continue;
+    auto model = core::Model::load(it->second);
+    if (!model.ok())
+      return model.error();
+    CutPoseRow row;
+    row.config = name;
+    std::vector<core::PepperCutResult> results;
+    core::CutPoseParams params;
+    params.cutDistance = d.value().cutDistance;
+    for (const auto* c : test.value()) {
+      if (c->resolvedTruth.empty())
+        continue;
+      reportProgress(progress, 0.99, std::string("Cut poses ") + name + " " + c->id);
+      auto cloud = core::readCloud(c->resolvedPath);
+      if (!cloud.ok())
+        return cloud.error();
+      auto truth = core::readTruth(c->resolvedTruth);
+      if (!truth.ok())
+        return truth.error();
+      auto cuts = core::cutPoses(model.value(), nullptr, cloud.value().cloud, c->resolvedPath,
+                                 params, core::FruitSource::Labels);
+      if (!cuts.ok())
+        return cuts.error();
+      core::placeTruthCuts(truth.value(), params.cutDistance);
+      for (auto& res : core::evaluateCuts(cuts.value().peppers, truth.value()))
+        results.push_back(res);
+      ++row.clouds;
+    }
+    row.summary = core::summariseCuts(results);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
 int runReproduce(const ReproduceOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   CliProgress bar(o.json);
@@ -29,7 +80,10 @@ int runReproduce(const ReproduceOptions& o) {
   auto result = core::runExperiments(o.experiments, &bar.progress());
   if (!result.ok())
     return failInput(result.error());
-  auto json = writeReproduceReport(o.experiments, result.value(), start);
+  auto cuts = cutPoseRows(o.experiments, result.value(), &bar.progress());
+  if (!cuts.ok())
+    return failInput(cuts.error());
+  auto json = writeReproduceReport(o.experiments, result.value(), cuts.value(), start);
   if (!json.ok())
     return failInput(json.error());
   if (o.json)

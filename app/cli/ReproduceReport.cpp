@@ -255,11 +255,43 @@ void ablationSection(std::ostringstream& md, nlohmann::ordered_json& j,
                                {"average_precision", s.curve.averagePrecision}});
 }
 
+void cutPoseSection(std::ostringstream& md, nlohmann::ordered_json& j,
+                    const std::vector<CutPoseRow>& rows) {
+  md << "## 7. Cut poses\n\n";
+  if (rows.empty() || rows.front().clouds == 0) {
+    md << "The 50-50 test clouds have no truth files (`NAME.truth.json`), so there is no cut to "
+          "compare with.\n\n";
+    return;
+  }
+  md << "`peduncle cutpose` with each 50-50 model on the " << rows.front().clouds
+     << " test clouds that have truth files (fruit from the painted pepper labels, default "
+        "threshold and cut distance). A cut succeeds within the stalk's radius + 4 mm of the "
+        "true centreline, between fruit and stem, axis within 20 degrees; peppers whose "
+        "peduncle is at least half visible count (see docs/CUTPOSE.md).\n\n"
+     << "| config | cut success | counted | median distance (mm) | median axis error (deg) | "
+        "hidden peduncles | of them cut anyway |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& row : rows) {
+    const auto& s = row.summary;
+    md << "| " << row.config << " | " << fmt(100.0 * s.successRate, 1) << " % (" << s.succeeded
+       << ") | " << s.counted << " | " << fmt(s.medianDistanceMm, 1) << " | "
+       << fmt(s.medianAxisDegrees, 1) << " | " << s.hidden << " | " << s.hiddenGuessed << " |\n";
+    j["cut_poses"][row.config] = {{"clouds", row.clouds},
+                                  {"counted", s.counted},
+                                  {"succeeded", s.succeeded},
+                                  {"success_rate", s.successRate},
+                                  {"median_distance_mm", s.medianDistanceMm},
+                                  {"median_axis_error_deg", s.medianAxisDegrees},
+                                  {"hidden", s.hidden},
+                                  {"hidden_guessed", s.hiddenGuessed}};
+  }
+  md << "\n";
+}
+
 }  // namespace
 
 core::Result<nlohmann::ordered_json> writeReproduceReport(
     const core::ExperimentsOptions& o, const core::ExperimentsResult& r,
-    std::chrono::steady_clock::time_point started) {
+    const std::vector<CutPoseRow>& cutPoses, std::chrono::steady_clock::time_point started) {
   nlohmann::ordered_json j;
   std::ostringstream md;
   md << "# Peduncle Studio: the paper's experiments reproduced\n\n"
@@ -282,6 +314,7 @@ core::Result<nlohmann::ordered_json> writeReproduceReport(
     return st.error();
   speedSection(md, j, r.speed);
   ablationSection(md, j, r);
+  cutPoseSection(md, j, cutPoses);
   const double total =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   md << "\nReport generated in " << fmt(total, 0) << " s.\n";

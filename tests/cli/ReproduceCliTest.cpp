@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <nlohmann/json.hpp>
 
 #include <set>
@@ -27,8 +29,20 @@ TEST(ReproduceCli, TinyRunWritesEverySection) {
       " --max-samples 1500 --selection-samples 800 --selection-gammas 0.01 --selection-Cs 1,100");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"model_selection", "features_red", "speed", "ablation"})
+  for (const char* key : {"model_selection", "features_red", "speed", "ablation", "cut_poses"})
     EXPECT_TRUE(j.contains(key)) << key;
+  // Section 7: both 50-50 models' cuts on the test clouds' truth files, counted consistently.
+  for (const char* config : {"paper", "best"}) {
+    const auto& c = j["cut_poses"][config];
+    EXPECT_GT(c["clouds"].get<int>(), 0) << config;
+    EXPECT_LE(c["succeeded"].get<int>(), c["counted"].get<int>()) << config;
+    EXPECT_NEAR(
+        c["success_rate"].get<double>(),
+        c["counted"].get<int>() ? c["succeeded"].get<double>() / c["counted"].get<double>() : 0.0,
+        1e-12);
+    EXPECT_TRUE(
+        std::filesystem::exists(dir.file(std::string("report/models/") + config + "-50-50.model")));
+  }
   EXPECT_EQ(j["features_red"].size(), 4u);
   std::set<std::string> configs, groups;
   for (const auto& a : j["ablation"]) {
@@ -43,7 +57,7 @@ TEST(ReproduceCli, TinyRunWritesEverySection) {
   const std::string md = test::readBytes(dir.file("report/report.md"));
   for (const char* section :
        {"## 1. Model selection", "## 2. Features on red", "## 3. The 50-50 and 79-21",
-        "## 4. Per colour", "## 5. Speed", "## 6. Ablation", "0.971", "0.52"})
+        "## 4. Per colour", "## 5. Speed", "## 6. Ablation", "## 7. Cut poses", "0.971", "0.52"})
     EXPECT_NE(md.find(section), std::string::npos) << section;
   for (const char* fig : {"fig_features_red.png", "fig_split_50-50.png", "fig_split_79-21.png",
                           "fig_colour.png", "model_selection/heatmap.png"})

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -307,18 +308,37 @@ Result<ExperimentsResult> runExperiments(const ExperimentsOptions& o, Progress* 
   }
   configs.emplace_back("best", best);
   std::optional<Model> paperModel5050;  // reused for the speed section
+  std::optional<Model> bestModel5050;
   std::size_t step = 0;
   for (const auto& [name, cfg] : configs)
     for (const char* split : {"50-50", "79-21"}) {
       reportProgress(progress, 0.5 + 0.4 * double(step++) / double(configs.size() * 2),
                      "Ablation " + name + " " + split);
-      const bool keep = name == "paper" && std::string(split) == "50-50";
+      const bool is5050 = std::string(split) == "50-50";
+      std::optional<Model>* keep = !is5050           ? nullptr
+                                   : name == "paper" ? &paperModel5050
+                                   : name == "best"  ? &bestModel5050
+                                                     : nullptr;
       const Clouds train = d.subset(split, "train").value(), test = d.subset(split, "test").value();
-      auto run = runOne(ctx, name, split, cfg, train, test, keep ? &paperModel5050 : nullptr);
+      auto run = runOne(ctx, name, split, cfg, train, test, keep);
       if (!run.ok())
         return run.error();
       result.ablation.push_back(std::move(run).value());
     }
+
+  // The 50-50 models, for what comes after the experiments (reproduce's cut poses).
+  std::error_code ec;
+  std::filesystem::create_directories(o.workDir + "/models", ec);
+  for (const auto& [name, model] :
+       {std::pair<std::string, const std::optional<Model>*>{"paper", &paperModel5050},
+        {"best", &bestModel5050}}) {
+    if (!*model)
+      continue;
+    const std::string path = o.workDir + "/models/" + name + "-50-50.model";
+    if (auto st = (*model)->save(path); !st.ok())
+      return st.error();
+    result.models[name] = path;
+  }
 
   // 5. Speed: the paper's 6,094 points (or as many as the 50-50 test clouds have).
   reportProgress(progress, 0.92, "Speed");

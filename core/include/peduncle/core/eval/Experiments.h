@@ -93,6 +93,9 @@ struct ExperimentsResult {
   /// each on "50-50" and "79-21", in that order.
   std::vector<ExperimentRun> ablation;
   SpeedResult speed;
+  /// The 50-50 models of "paper" and "best", saved as workDir/models/NAME-50-50.model (what
+  /// reproduce's cut-pose section runs): name -> path.
+  std::map<std::string, std::string> models;
   double seconds = 0;  ///< the whole run
 
   /// The ablation run of `config` on `split`, or nullptr.
