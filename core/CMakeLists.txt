@@ -65,6 +65,7 @@ add_library(peduncle_core
   src/pose/CloudCuts.cpp
   src/pose/CutEvaluation.cpp
   src/pose/CutPose.cpp
+  src/pose/PointClusters.cpp
   # synth
   src/synth/Synth.cpp
   src/synth/SynthDataset.cpp

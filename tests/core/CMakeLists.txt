@@ -30,9 +30,12 @@ add_executable(peduncle_core_tests
   eval/TuneTest.cpp
   label/RegionGrowTest.cpp
   pose/CutPoseTest.cpp
+  pose/PointClustersTest.cpp
   label/ScreenSelectorTest.cpp
   synth/SynthTest.cpp
 )
+# The pose module's private clustering is tested against PCL's kd-tree directly.
+target_include_directories(peduncle_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src/pose)
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io libsvm::svm nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60

@@ -1,5 +1,7 @@
 #include "peduncle/core/pose/CutPose.h"
 
+#include "PointClusters.h"
+
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -9,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <queue>
 
@@ -45,47 +48,6 @@ Cloud::Ptr toPcl(const std::vector<Vec3>& all, const std::vector<uint32_t>& indi
     (*c)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
   }
   return c;
-}
-
-/// Euclidean clusters of the points `indices` (region growing over a PCL kd-tree at
-/// `tolerance`, as PCL's EuclideanClusterExtraction does; that class lives in pcl_segmentation,
-/// which links pcl_ml and its bundled libsvm, so the core does not use it), largest first, as
-/// indices into `all`.
-std::vector<std::vector<uint32_t>> clustersOf(const std::vector<Vec3>& all,
-                                              const std::vector<uint32_t>& indices,
-                                              double tolerance, std::size_t minSize) {
-  std::vector<std::vector<uint32_t>> out;
-  if (indices.empty() || indices.size() < minSize)
-    return out;
-  auto cloud = toPcl(all, indices);
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
-  std::vector<uint8_t> done(indices.size(), 0);
-  std::vector<int> nbr;
-  std::vector<float> nbrD;
-  for (std::size_t s = 0; s < indices.size(); ++s) {
-    if (done[s])
-      continue;
-    std::vector<uint32_t> cluster;
-    std::vector<std::size_t> stack{s};
-    done[s] = 1;
-    while (!stack.empty()) {
-      const std::size_t cur = stack.back();
-      stack.pop_back();
-      cluster.push_back(indices[cur]);
-      tree.radiusSearch((*cloud)[cur], tolerance, nbr, nbrD);
-      for (int m : nbr)
-        if (!done[static_cast<std::size_t>(m)]) {
-          done[static_cast<std::size_t>(m)] = 1;
-          stack.push_back(static_cast<std::size_t>(m));
-        }
-    }
-    if (cluster.size() >= std::max<std::size_t>(minSize, 1))
-      out.push_back(std::move(cluster));
-  }
-  std::sort(out.begin(), out.end(),
-            [](const auto& a, const auto& b) { return a.size() > b.size(); });
-  return out;
 }
 
 struct Fruit {
@@ -235,29 +197,123 @@ std::vector<Band> bandCentroids(const std::vector<Vec3>& pts, const std::vector<
   return line;
 }
 
-/// Is the space just above the fruit's top hidden from the sensor by something in front of it?
-bool aboveTopHidden(const std::vector<Vec3>& all, const std::vector<uint8_t>& isFruit,
-                    const Fruit& f, const Vec3& up, const Vec3& sensor) {
-  int hidden = 0;
-  const float offsets[] = {0.008f, 0.016f, 0.026f};
-  for (float h : offsets) {
-    const Vec3 probe = f.top + h * up;
-    const Vec3 ray = probe - sensor;
+/// The lines of sight from the sensor, for asking whether something lies in front of a point:
+/// the points sorted into cells of their image-plane direction (x/z, y/z in the sensor's frame),
+/// so that a sight line only checks the cells its 4 mm neighbourhood can reach; points nearer
+/// than 15 cm to the sensor, or beside or behind it, are checked one by one.
+class SightLines {
+ public:
+  SightLines(const std::vector<Vec3>& all, const std::vector<uint8_t>& isFruit,
+             const SensorPose& sensor)
+      : all_(all),
+        isFruit_(isFruit),
+        origin_(sensor.origin),
+        toSensor_(sensor.orientation.conjugate()) {
+    std::vector<Eigen::Vector2f> uv(all.size());
+    std::vector<uint8_t> inGrid(all.size(), 0);
+    Eigen::Vector2f lo(1e30f, 1e30f), hi(-1e30f, -1e30f);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const Vec3 d = toSensor_ * (all[i] - origin_);
+      if (!(d.z() >= kNear) || !d.allFinite()) {
+        near_.push_back(static_cast<uint32_t>(i));
+        continue;
+      }
+      uv[i] = d.head<2>() / d.z();
+      inGrid[i] = 1;
+      lo = lo.cwiseMin(uv[i]);
+      hi = hi.cwiseMax(uv[i]);
+    }
+    if (lo.x() > hi.x())
+      return;
+    lo_ = lo;
+    const Eigen::Vector2f extent = hi - lo;
+    cell_ = std::max({0.01f, extent.x() / 1024.0f, extent.y() / 1024.0f});  // <= 1025^2 cells
+    nu_ = static_cast<int>(extent.x() / cell_) + 1;
+    nv_ = static_cast<int>(extent.y() / cell_) + 1;
+    start_.assign(static_cast<std::size_t>(nu_) * nv_ + 1, 0);
+    std::vector<uint32_t> cellOf(all.size());
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (inGrid[i]) {
+        cellOf[i] = cellIndex(cellU(uv[i].x()), cellV(uv[i].y()));
+        ++start_[cellOf[i] + 1];
+      }
+    for (std::size_t c = 1; c < start_.size(); ++c)
+      start_[c] += start_[c - 1];
+    members_.resize(start_.back());
+    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (inGrid[i])
+        members_[fill[cellOf[i]]++] = static_cast<uint32_t>(i);
+  }
+
+  /// Does a point lie within 4 mm of the sight line to `probe`, more than 12 mm short of it
+  /// (fruit points within 3 cm of it do not count: the probe's own fruit)?
+  bool blocked(const Vec3& probe) const {
+    const Vec3 ray = probe - origin_;
     const float length = ray.norm();
     if (length < 1e-6f)
-      continue;
+      return false;
     const Vec3 dir = ray / length;
-    bool blocked = false;
-    for (std::size_t i = 0; i < all.size() && !blocked; ++i) {
-      const Vec3 d = all[i] - sensor;
-      const float t = d.dot(dir);
-      if (t <= 0 || t > length - 0.012f)
-        continue;
-      if ((d - t * dir).squaredNorm() < 0.004f * 0.004f && !(isFruit[i] && t > length - 0.03f))
-        blocked = true;
+    const Vec3 ps = toSensor_ * ray;
+    for (uint32_t i : near_)
+      if (blocks(i, dir, length))
+        return true;
+    if (nu_ == 0)
+      return false;
+    if (!(ps.z() >= kNear)) {  // a sight line beside or behind the sensor: every point
+      for (uint32_t i = 0; i < all_.size(); ++i)
+        if (blocks(i, dir, length))
+          return true;
+      return false;
     }
-    hidden += blocked;
+    // A point at depth z >= kNear within r of the line projects within r / (z cos(theta)) of
+    // the line's own image-plane point, theta being the line's angle from the optical axis.
+    const float cosTheta = ps.z() / length;
+    const int reach = static_cast<int>(std::ceil(kRadius / (cosTheta * kNear * cell_)));
+    const int cu = cellU(ps.x() / ps.z()), cv = cellV(ps.y() / ps.z());
+    for (int u = std::max(0, cu - reach); u <= std::min(nu_ - 1, cu + reach); ++u)
+      for (int v = std::max(0, cv - reach); v <= std::min(nv_ - 1, cv + reach); ++v) {
+        const uint32_t c = cellIndex(u, v);
+        for (uint32_t k = start_[c]; k < start_[c + 1]; ++k)
+          if (blocks(members_[k], dir, length))
+            return true;
+      }
+    return false;
   }
+
+ private:
+  static constexpr float kNear = 0.15f, kRadius = 0.004f;
+  bool blocks(uint32_t i, const Vec3& dir, float length) const {
+    const Vec3 d = all_[i] - origin_;
+    const float t = d.dot(dir);
+    if (t <= 0 || t > length - 0.012f)
+      return false;
+    return (d - t * dir).squaredNorm() < kRadius * kRadius && !(isFruit_[i] && t > length - 0.03f);
+  }
+  int cellU(float u) const {
+    return std::clamp(static_cast<int>((u - lo_.x()) / cell_), 0, std::max(0, nu_ - 1));
+  }
+  int cellV(float v) const {
+    return std::clamp(static_cast<int>((v - lo_.y()) / cell_), 0, std::max(0, nv_ - 1));
+  }
+  uint32_t cellIndex(int u, int v) const { return static_cast<uint32_t>(u * nv_ + v); }
+
+  const std::vector<Vec3>& all_;
+  const std::vector<uint8_t>& isFruit_;
+  Vec3 origin_;
+  Eigen::Quaternionf toSensor_;
+  std::vector<uint32_t> near_, start_, members_;
+  Eigen::Vector2f lo_ = Eigen::Vector2f::Zero();
+  float cell_ = 0.01f;
+  int nu_ = 0, nv_ = 0;
+};
+
+/// Is the space just above the fruit's top hidden from the sensor by something in front of it
+/// (two of three probes, 8-26 mm above the top, blocked)?
+bool aboveTopHidden(const SightLines& sight, const Fruit& f, const Vec3& up) {
+  int hidden = 0;
+  for (float h : {0.008f, 0.016f, 0.026f})
+    hidden += sight.blocked(f.top + h * up);
   return hidden >= 2;
 }
 
@@ -286,7 +342,8 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
   }
   reportProgress(progress, 0.1, "grouping peppers");
   std::vector<Fruit> fruits;
-  for (auto& c : clustersOf(all, fruitIdx, params.clusterTolerance, params.minPepperPoints))
+  for (auto& c : euclideanClusters(all, fruitIdx, static_cast<float>(params.clusterTolerance),
+                                   params.minPepperPoints))
     fruits.push_back(fitFruit(all, std::move(c), sensor, up));
   if (isCancelled(progress))
     return poses;
@@ -298,6 +355,21 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
   pcl::KdTreeFLANN<pcl::PointXYZ> detTree;
   if (!detections.empty())
     detTree.setInputCloud(detCloud);
+  // For each fruit, the others whose top could be nearer to one of its detections (within two
+  // stalk lengths of its own top).
+  const float reach = static_cast<float>(params.maxStalkLength);
+  std::vector<std::vector<std::size_t>> rivals(fruits.size());
+  for (std::size_t k = 0; k < fruits.size(); ++k)
+    for (std::size_t j = 0; j < fruits.size(); ++j)
+      if (j != k && (fruits[j].top - fruits[k].top).norm() < 2 * reach)
+        rivals[k].push_back(j);
+  // Per-detection scratch, reset after each fruit.
+  std::vector<uint8_t> candidate(detections.size(), 0);
+  std::vector<int> group(detections.size(), -1);
+  std::vector<std::size_t> candidates;
+  std::unique_ptr<SightLines> sight;  // built when a fruit first needs it
+  std::vector<int> reachIdx;
+  std::vector<float> reachD;
   reportProgress(progress, 0.3, "fitting peduncles");
 
   for (std::size_t k = 0; k < fruits.size(); ++k) {
@@ -308,35 +380,42 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     pose.fruitTop = f.top;
     pose.fruitRadius = f.radius;
     pose.fruitPoints = f.points;
-    auto nearestTop = [&](const Vec3& p) {
-      std::size_t best = k;
-      float bestD = (p - f.top).norm();
-      for (std::size_t j = 0; j < fruits.size(); ++j)
-        if ((p - fruits[j].top).norm() < bestD - 0.005f) {
-          bestD = (p - fruits[j].top).norm();
-          best = j;
-        }
-      return best;
-    };
     // Detections above this fruit's centre, within reach of its top, that no other fruit's top
-    // is clearly nearer to.
-    std::vector<uint8_t> candidate(detections.size(), 0);
-    const float reach = static_cast<float>(params.maxStalkLength);
-    for (std::size_t d = 0; d < detections.size(); ++d) {
-      const Vec3& p = all[detections[d]];
-      if ((p - f.top).norm() < reach && (p - f.centre).dot(up) > 0.3f * f.radius &&
-          nearestTop(p) == k)
-        candidate[d] = 1;
+    // is clearly (5 mm) nearer to.
+    for (std::size_t d : candidates) {
+      candidate[d] = 0;
+      group[d] = -1;
+    }
+    candidates.clear();
+    if (!detections.empty()) {
+      detTree.radiusSearch(pcl::PointXYZ(f.top.x(), f.top.y(), f.top.z()), reach, reachIdx, reachD);
+      for (std::size_t r = 0; r < reachIdx.size(); ++r) {
+        const auto d = static_cast<std::size_t>(reachIdx[r]);
+        const Vec3& p = all[detections[d]];
+        if ((p - f.centre).dot(up) <= 0.3f * f.radius)
+          continue;
+        const float own = std::sqrt(reachD[r]) - 0.005f;
+        bool nearer = false;
+        for (std::size_t j : rivals[k])
+          if ((p - fruits[j].top).squaredNorm() < own * own && own > 0) {
+            nearer = true;
+            break;
+          }
+        if (!nearer) {
+          candidate[d] = 1;
+          candidates.push_back(d);
+        }
+      }
+      std::sort(candidates.begin(), candidates.end());
     }
     // Connected groups of candidates (region growing at the cluster tolerance), each with its
     // distance from the fruit's top.
-    std::vector<int> group(detections.size(), -1);
     std::vector<std::vector<std::size_t>> groups;
     std::vector<float> groupGap;
     std::vector<int> nbr;
     std::vector<float> nbrD;
-    for (std::size_t d = 0; d < detections.size(); ++d) {
-      if (!candidate[d] || group[d] >= 0)
+    for (std::size_t d : candidates) {
+      if (group[d] >= 0)
         continue;
       const int g = static_cast<int>(groups.size());
       groups.emplace_back();
@@ -369,7 +448,9 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     const std::size_t support = starting.empty() ? 0 : groups[starting[0]].size();
     pose.support = support;
     if (support < params.minSupport) {
-      const bool hidden = aboveTopHidden(all, isFruit, f, up, sensor);
+      if (!sight)
+        sight = std::make_unique<SightLines>(all, isFruit, input.sensor);
+      const bool hidden = aboveTopHidden(*sight, f, up);
       pose.status = hidden ? CutStatus::Occluded : CutStatus::NoPeduncle;
       pose.reason = hidden ? "the space above the fruit is hidden from the sensor"
                            : (support == 0 ? "no peduncle detections above the fruit"

@@ -1,0 +1,238 @@
+#include "PointClusters.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace peduncle::core {
+
+namespace {
+
+using Vec3 = Eigen::Vector3f;
+
+void sortClusters(std::vector<std::vector<uint32_t>>& clusters) {
+  for (auto& c : clusters)
+    std::sort(c.begin(), c.end());
+  std::sort(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) {
+    return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
+  });
+}
+
+struct UnionFind {
+  std::vector<uint32_t> parent;
+  explicit UnionFind(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  uint32_t find(uint32_t x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  }
+  void unite(uint32_t a, uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b)
+      parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+/// Packed cell keys -> cell numbers, open addressing with linear probing.
+class CellTable {
+ public:
+  explicit CellTable(std::size_t expected) {
+    std::size_t cap = 16;
+    while (cap < 2 * expected)
+      cap *= 2;
+    keys_.assign(cap, kEmpty);
+    values_.assign(cap, 0);
+    mask_ = cap - 1;
+    while ((std::size_t{1} << (64 - shift_)) < cap)
+      --shift_;
+  }
+  /// The cell's number, inserting it as `next` when it is new.
+  uint32_t insert(uint64_t key, uint32_t next, bool& inserted) {
+    std::size_t h = slot(key);
+    while (keys_[h] != kEmpty && keys_[h] != key)
+      h = (h + 1) & mask_;
+    inserted = keys_[h] == kEmpty;
+    if (inserted) {
+      keys_[h] = key;
+      values_[h] = next;
+    }
+    return values_[h];
+  }
+  /// The cell's number, or -1.
+  int64_t find(uint64_t key) const {
+    std::size_t h = slot(key);
+    while (keys_[h] != kEmpty) {
+      if (keys_[h] == key)
+        return values_[h];
+      h = (h + 1) & mask_;
+    }
+    return -1;
+  }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  std::size_t slot(uint64_t key) const {
+    // Fibonacci hashing: the product's top bits depend on all of the key's bits.
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  std::vector<uint64_t> keys_;
+  std::vector<uint32_t> values_;
+  std::size_t mask_ = 0;
+  int shift_ = 63;
+};
+
+constexpr int kBits = 21;
+constexpr int64_t kMaxCell = (int64_t{1} << kBits) - 3;  // room for the +-1 neighbour offsets
+
+uint64_t pack(int64_t x, int64_t y, int64_t z) {
+  return (static_cast<uint64_t>(x) << (2 * kBits)) | (static_cast<uint64_t>(y) << kBits) |
+         static_cast<uint64_t>(z);
+}
+
+}  // namespace
+
+std::vector<std::vector<uint32_t>> euclideanClustersKdTree(const std::vector<Vec3>& all,
+                                                           const std::vector<uint32_t>& indices,
+                                                           float tolerance, std::size_t minSize) {
+  std::vector<std::vector<uint32_t>> out;
+  if (indices.empty() || indices.size() < minSize)
+    return out;
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->resize(indices.size());
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    const Vec3& p = all[indices[i]];
+    (*cloud)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<uint8_t> done(indices.size(), 0);
+  std::vector<int> nbr;
+  std::vector<float> nbrD;
+  for (std::size_t s = 0; s < indices.size(); ++s) {
+    if (done[s])
+      continue;
+    std::vector<uint32_t> cluster;
+    std::vector<std::size_t> stack{s};
+    done[s] = 1;
+    while (!stack.empty()) {
+      const std::size_t cur = stack.back();
+      stack.pop_back();
+      cluster.push_back(indices[cur]);
+      tree.radiusSearch((*cloud)[cur], tolerance, nbr, nbrD);
+      for (int m : nbr)
+        if (!done[static_cast<std::size_t>(m)]) {
+          done[static_cast<std::size_t>(m)] = 1;
+          stack.push_back(static_cast<std::size_t>(m));
+        }
+    }
+    if (cluster.size() >= std::max<std::size_t>(minSize, 1))
+      out.push_back(std::move(cluster));
+  }
+  sortClusters(out);
+  return out;
+}
+
+std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Vec3>& all,
+                                                     const std::vector<uint32_t>& indices,
+                                                     float tolerance, std::size_t minSize) {
+  std::vector<std::vector<uint32_t>> out;
+  if (indices.empty() || indices.size() < minSize || !(tolerance > 0))
+    return out;
+  // Cells one tolerance wide: linked points are in the same or neighbouring cells.
+  const float cell = tolerance;
+  Vec3 lo = all[indices[0]];
+  Vec3 hi = lo;
+  for (uint32_t i : indices) {
+    lo = lo.cwiseMin(all[i]);
+    hi = hi.cwiseMax(all[i]);
+  }
+  if (!lo.allFinite() || !hi.allFinite() || ((hi - lo) / cell).maxCoeff() >= float(kMaxCell))
+    return euclideanClustersKdTree(all, indices, tolerance, minSize);
+
+  // Cells: a number per occupied cell, its integer coordinates, and its points (contiguous,
+  // with their positions copied beside them).
+  const std::size_t n = indices.size();
+  CellTable table(n);  // at most one cell per point
+  std::vector<uint32_t> cellOf(n);
+  std::vector<Eigen::Vector3i> coords;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 q = (all[indices[k]] - lo) / cell;
+    const Eigen::Vector3i c(static_cast<int>(q.x()) + 1, static_cast<int>(q.y()) + 1,
+                            static_cast<int>(q.z()) + 1);
+    bool inserted = false;
+    cellOf[k] =
+        table.insert(pack(c.x(), c.y(), c.z()), static_cast<uint32_t>(coords.size()), inserted);
+    if (inserted)
+      coords.push_back(c);
+  }
+  const std::size_t cells = coords.size();
+  std::vector<uint32_t> start(cells + 1, 0);
+  for (uint32_t c : cellOf)
+    ++start[c + 1];
+  for (std::size_t c = 0; c < cells; ++c)
+    start[c + 1] += start[c];
+  std::vector<uint32_t> member(n);  // slot -> k
+  std::vector<Vec3> pos(n);         // slot -> position
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) {
+      const uint32_t slot = fill[cellOf[k]]++;
+      member[slot] = static_cast<uint32_t>(k);
+      pos[slot] = all[indices[k]];
+    }
+  }
+
+  // Union the linked pairs of points (by slot), each cell with itself and its 13 forward
+  // neighbours.
+  const float tol2 = tolerance * tolerance;
+  UnionFind sets(n);
+  std::vector<std::pair<uint32_t, uint32_t>> ranges;
+  for (std::size_t a = 0; a < cells; ++a) {
+    const Eigen::Vector3i& ca = coords[a];
+    ranges.clear();
+    for (int dx = 0; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))
+            continue;
+          const int64_t b = table.find(pack(ca.x() + dx, ca.y() + dy, ca.z() + dz));
+          if (b >= 0)
+            ranges.emplace_back(start[static_cast<std::size_t>(b)],
+                                start[static_cast<std::size_t>(b) + 1]);
+        }
+    for (uint32_t i = start[a]; i < start[a + 1]; ++i) {
+      const Vec3& p = pos[i];
+      for (uint32_t j = i + 1; j < start[a + 1]; ++j)
+        if ((pos[j] - p).squaredNorm() <= tol2)
+          sets.unite(i, j);
+      for (const auto& [b0, b1] : ranges)
+        for (uint32_t j = b0; j < b1; ++j)
+          if ((pos[j] - p).squaredNorm() <= tol2)
+            sets.unite(i, j);
+    }
+  }
+
+  std::vector<int64_t> clusterOfRoot(n, -1);
+  for (uint32_t slot = 0; slot < n; ++slot) {
+    const uint32_t root = sets.find(slot);
+    if (clusterOfRoot[root] < 0) {
+      clusterOfRoot[root] = static_cast<int64_t>(out.size());
+      out.emplace_back();
+    }
+    out[static_cast<std::size_t>(clusterOfRoot[root])].push_back(indices[member[slot]]);
+  }
+  const std::size_t keep = std::max<std::size_t>(minSize, 1);
+  out.erase(std::remove_if(out.begin(), out.end(), [&](const auto& c) { return c.size() < keep; }),
+            out.end());
+  sortClusters(out);
+  return out;
+}
+
+}  // namespace peduncle::core

@@ -1,0 +1,122 @@
+// Guards the grid Euclidean clustering that groups fruit points into peppers against a cluster
+// split at a cell border, two clusters merged through a cell they only share diagonally, and
+// lost or repeated points: its clusters must equal those of region growing over PCL's kd-tree
+// (one radius search per point) on the same points.
+
+#include <gtest/gtest.h>
+
+#include "PointClusters.h"
+#include "peduncle/core/base/Random.h"
+
+namespace peduncle {
+namespace {
+
+using Vec3 = Eigen::Vector3f;
+
+/// Blobs, chains of points a little closer or farther apart than the tolerance, and a sprinkle
+/// of isolated points, around `offset`.
+std::vector<Vec3> mixedPoints(uint64_t seed, const Vec3& offset) {
+  core::Random rng(seed);
+  std::vector<Vec3> pts;
+  for (int blob = 0; blob < 12; ++blob) {
+    const Vec3 c(static_cast<float>(rng.uniform(-0.3, 0.3)),
+                 static_cast<float>(rng.uniform(-0.3, 0.3)),
+                 static_cast<float>(rng.uniform(0.4, 0.9)));
+    const int n = static_cast<int>(rng.integer(20, 400));
+    const double r = rng.uniform(0.005, 0.04);
+    for (int i = 0; i < n; ++i)
+      pts.push_back(offset + c +
+                    Vec3(static_cast<float>(rng.uniform(-r, r)),
+                         static_cast<float>(rng.uniform(-r, r)),
+                         static_cast<float>(rng.uniform(-r, r))));
+  }
+  for (int chain = 0; chain < 8; ++chain) {
+    Vec3 p(static_cast<float>(rng.uniform(-0.3, 0.3)), static_cast<float>(rng.uniform(-0.3, 0.3)),
+           static_cast<float>(rng.uniform(0.4, 0.9)));
+    const Vec3 dir =
+        Vec3(static_cast<float>(rng.uniform(-1, 1)), static_cast<float>(rng.uniform(-1, 1)),
+             static_cast<float>(rng.uniform(-1, 1)))
+            .normalized();
+    const float step = static_cast<float>(rng.uniform(0.0055, 0.0065));  // around 6 mm
+    for (int i = 0; i < 30; ++i) {
+      pts.push_back(offset + p);
+      p += step * dir;
+    }
+  }
+  for (int i = 0; i < 300; ++i)
+    pts.push_back(offset + Vec3(static_cast<float>(rng.uniform(-0.4, 0.4)),
+                                static_cast<float>(rng.uniform(-0.4, 0.4)),
+                                static_cast<float>(rng.uniform(0.3, 1.0))));
+  return pts;
+}
+
+std::vector<uint32_t> everyOther(std::size_t n) {
+  std::vector<uint32_t> idx;
+  for (uint32_t i = 0; i < n; i += 2)
+    idx.push_back(i);
+  return idx;
+}
+
+TEST(PointClusters, EqualRegionGrowingOverAKdTree) {
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    const auto pts = mixedPoints(seed, Vec3::Zero());
+    std::vector<uint32_t> all(pts.size());
+    for (uint32_t i = 0; i < pts.size(); ++i)
+      all[i] = i;
+    for (float tol : {0.002f, 0.006f, 0.02f})
+      for (std::size_t minSize : {std::size_t{1}, std::size_t{25}}) {
+        SCOPED_TRACE(testing::Message()
+                     << "seed " << seed << " tolerance " << tol << " min " << minSize);
+        const auto grid = core::euclideanClusters(pts, all, tol, minSize);
+        const auto tree = core::euclideanClustersKdTree(pts, all, tol, minSize);
+        EXPECT_EQ(grid, tree);
+        if (minSize == 1) {  // some points are linked, not all
+          EXPECT_LT(grid.size(), pts.size());
+          EXPECT_GT(grid.size(), 1u);
+        }
+        if (minSize == 1) {  // every point in exactly one cluster
+          std::size_t total = 0;
+          for (const auto& c : grid)
+            total += c.size();
+          EXPECT_EQ(total, pts.size());
+        }
+      }
+    // A subset of the points, as the fruit points are of a cloud.
+    EXPECT_EQ(core::euclideanClusters(pts, everyOther(pts.size()), 0.006f, 5),
+              core::euclideanClustersKdTree(pts, everyOther(pts.size()), 0.006f, 5));
+  }
+}
+
+TEST(PointClusters, ChainsJustUnderTheToleranceStayWholeAndJustOverFallApart) {
+  std::vector<Vec3> pts;
+  for (int i = 0; i < 50; ++i)  // 5.9 mm steps along a diagonal: one cluster at 6 mm
+    pts.push_back(Vec3(1, 1, 1).normalized() * (0.0059f * static_cast<float>(i)));
+  for (int i = 0; i < 50; ++i)  // 6.1 mm steps: fifty clusters
+    pts.push_back(Vec3(0.5f, 0, 0) + Vec3(0, 1, 0) * (0.0061f * static_cast<float>(i)));
+  std::vector<uint32_t> all(pts.size());
+  for (uint32_t i = 0; i < pts.size(); ++i)
+    all[i] = i;
+  const auto clusters = core::euclideanClusters(pts, all, 0.006f, 1);
+  ASSERT_EQ(clusters.size(), 51u);
+  EXPECT_EQ(clusters[0].size(), 50u);
+  EXPECT_EQ(clusters[0].front(), 0u);
+  EXPECT_EQ(clusters[1].size(), 1u);
+}
+
+TEST(PointClusters, FarApartPointsAndEmptyInput) {
+  // Kilometres apart (past the grid's cell range): the kd-tree fallback, same answer.
+  auto pts = mixedPoints(7, Vec3::Zero());
+  const auto far = mixedPoints(8, Vec3(20000, 0, 0));
+  pts.insert(pts.end(), far.begin(), far.end());
+  std::vector<uint32_t> all(pts.size());
+  for (uint32_t i = 0; i < pts.size(); ++i)
+    all[i] = i;
+  EXPECT_EQ(core::euclideanClusters(pts, all, 0.006f, 10),
+            core::euclideanClustersKdTree(pts, all, 0.006f, 10));
+  EXPECT_TRUE(core::euclideanClusters(pts, {}, 0.006f, 1).empty());
+  EXPECT_TRUE(core::euclideanClusters(pts, {0, 1}, 0.006f, 3).empty());
+  EXPECT_TRUE(core::euclideanClusters(pts, all, 0.0f, 1).empty());
+}
+
+}  // namespace
+}  // namespace peduncle
