@@ -1,11 +1,12 @@
 cmake_minimum_required(VERSION 3.18)
 # C is required: VTK 9.1's CMake config references MPI::MPI_C.
-project(PeduncleStudio VERSION 0.1.0 LANGUAGES C CXX)
+project(PeduncleStudio VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -38,11 +39,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # PCL through wrapper targets peduncle::pcl_<component> (see core/PclTargets.cmake).
 include(core/PclTargets.cmake)
 
-find_path(LIBSVM_INCLUDE_DIR libsvm/svm.h REQUIRED)
-find_library(LIBSVM_LIBRARY svm REQUIRED)
-add_library(libsvm::svm UNKNOWN IMPORTED)
-set_target_properties(libsvm::svm PROPERTIES IMPORTED_LOCATION "${LIBSVM_LIBRARY}"
-                                             INTERFACE_INCLUDE_DIRECTORIES "${LIBSVM_INCLUDE_DIR}")
+include(cmake/PeduncleLibsvm.cmake)
 
 add_subdirectory(core)
 include(core/CheckCoreDependencies.cmake)

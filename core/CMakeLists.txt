@@ -73,11 +73,12 @@ add_library(peduncle_core
   src/synth/SynthScene.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/LabelSchemaData.cpp"
 )
-target_include_directories(peduncle_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+target_include_directories(peduncle_core PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+                                                "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
                                          PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(peduncle_core
   PUBLIC Eigen3::Eigen
-  PRIVATE peduncle_warnings nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
+  PRIVATE $<BUILD_INTERFACE:peduncle_warnings> nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
           peduncle::pcl_filters peduncle::pcl_search peduncle::pcl_kdtree
           peduncle::pcl_sample_consensus
           libsvm::svm

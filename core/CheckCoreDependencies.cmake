@@ -59,7 +59,7 @@ function(peduncle_check_core_dependencies target)
   # their impl headers instead of linking those libraries.
   set(shadowing "")
   foreach(dep IN LISTS all)
-    if(dep MATCHES "^(peduncle_)?pcl_ml$" OR dep MATCHES "(^|/)libpcl_ml")
+    if(dep MATCHES "^(peduncle_|peduncle::)?pcl_ml$" OR dep MATCHES "(^|/)libpcl_ml")
       list(APPEND shadowing ${dep})
     endif()
   endforeach()

@@ -1,7 +1,14 @@
 # Debian's PCLConfig attaches every VTK module PCL knows (including rendering and the Qt GUI
 # support) to the interface of pcl_io and friends. peduncle_core must not see those, so we wrap
-# each PCL library we use in a target of our own whose interface keeps PCL's own libraries,
-# Boost, FLANN, Eigen and VTK's non-rendering modules, and drops the rest.
+# each PCL library we use in a target of our own, peduncle::pcl_<component>, whose interface
+# keeps PCL's own libraries, Boost, FLANN, Eigen and VTK's non-rendering modules, and drops the
+# rest.
+#
+# The wrappers are imported INTERFACE targets, so the build tree and an installed package make
+# them the same way: the build includes this file, and the installed PeduncleStudioConfig.cmake
+# includes its installed copy (PeduncleStudioPclTargets.cmake) to re-create the targets that the
+# static peduncle_core links, from the consumer's own find_package(PCL). Nothing here refers to
+# the build tree.
 
 # In dependency order: each wrapper refers to the wrappers of PCL libraries it depends on.
 set(PEDUNCLE_PCL_COMPONENTS common 2d geometry ml io octree kdtree search sample_consensus features filters
@@ -19,13 +26,16 @@ endfunction()
 
 foreach(component IN LISTS PEDUNCLE_PCL_COMPONENTS)
   string(TOUPPER "${component}" COMPONENT)
-  set(wrapped "peduncle_pcl_${component}")
-  add_library(${wrapped} INTERFACE)
-  add_library(peduncle::pcl_${component} ALIAS ${wrapped})
+  set(wrapped "peduncle::pcl_${component}")
+  if(TARGET ${wrapped})
+    continue()
+  endif()
+  add_library(${wrapped} INTERFACE IMPORTED)
   if(PCL_${COMPONENT}_LIBRARY)
     target_link_libraries(${wrapped} INTERFACE "${PCL_${COMPONENT}_LIBRARY}")
   endif()
-  target_include_directories(${wrapped} SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+  # Include directories of imported targets are system includes for their users.
+  target_include_directories(${wrapped} INTERFACE ${PCL_INCLUDE_DIRS})
   set(kept "")
   foreach(dep IN LISTS PCL_${COMPONENT}_LINK_LIBRARIES)
     _peduncle_forbidden_dep("${dep}" bad)
@@ -33,8 +43,8 @@ foreach(component IN LISTS PEDUNCLE_PCL_COMPONENTS)
       continue()
     endif()
     if(dep MATCHES "^pcl_(.*)$")
-      if(TARGET peduncle_pcl_${CMAKE_MATCH_1})
-        set(dep peduncle_pcl_${CMAKE_MATCH_1})
+      if(TARGET peduncle::pcl_${CMAKE_MATCH_1})
+        set(dep peduncle::pcl_${CMAKE_MATCH_1})
       else()
         message(FATAL_ERROR "PCL library ${dep} (needed by pcl_${component}) has no wrapper; "
                             "add it to PEDUNCLE_PCL_COMPONENTS before ${component}")

@@ -20,3 +20,4 @@ add_executable(peduncle
 )
 target_link_libraries(peduncle PRIVATE peduncle_core peduncle_plot peduncle_warnings CLI11::CLI11
                                        nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_compile_definitions(peduncle PRIVATE PEDUNCLE_VERSION="${PROJECT_VERSION}")

@@ -9,7 +9,7 @@ int main(int argc, char** argv) {
   using namespace peduncle::cli;
   CLI::App app{"peduncle: find the peduncle of a sweet pepper in a fused RGB-D point cloud"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "peduncle 0.1.0");
+  app.set_version_flag("--version", "peduncle " PEDUNCLE_VERSION);
   Runner run;
   addInfoCommand(app, run);
   addConvertCommand(app, run);

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudio");
   QApplication::setApplicationName("Peduncle Studio");
-  QApplication::setApplicationVersion("0.1.0");
+  QApplication::setApplicationVersion(PEDUNCLE_VERSION);
 
   QCommandLineParser parser;
   parser.setApplicationDescription(

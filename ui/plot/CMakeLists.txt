@@ -13,7 +13,8 @@ add_library(peduncle_plot
   src/PngImage.h
   src/PngImage.cpp
 )
-target_include_directories(peduncle_plot PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+target_include_directories(peduncle_plot PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>"
+                                                "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>"
                                          PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 # Qt5::Gui is public: HeatmapPainter.h draws with QPainter and hands out QRect and QColor.
-target_link_libraries(peduncle_plot PUBLIC peduncle_core Qt5::Gui PRIVATE peduncle_warnings)
+target_link_libraries(peduncle_plot PUBLIC peduncle_core Qt5::Gui PRIVATE $<BUILD_INTERFACE:peduncle_warnings>)
