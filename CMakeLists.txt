@@ -48,6 +48,9 @@ peduncle_check_core_dependencies(peduncle_core)
 add_subdirectory(ui)
 add_subdirectory(app)
 
+# cmake --install: programs, libraries + headers, the CMake package, pkg-config, data.
+include(cmake/PeduncleInstall.cmake)
+
 if(PEDUNCLE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
