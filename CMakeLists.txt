@@ -14,6 +14,7 @@ endif()
 option(PEDUNCLE_BUILD_TESTS "Build the tests" ON)
 option(PEDUNCLE_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(PEDUNCLE_WARNINGS_AS_ERRORS "Treat warnings in our code as errors" OFF)
+option(PEDUNCLE_BUILD_PYTHON "Build the peduncle Python module (when pybind11 is found)" ON)
 option(PEDUNCLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 # Warnings for our own targets only; third-party headers come in as system includes.
@@ -47,6 +48,9 @@ peduncle_check_core_dependencies(peduncle_core)
 
 add_subdirectory(ui)
 add_subdirectory(app)
+if(PEDUNCLE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # cmake --install: programs, libraries + headers, the CMake package, pkg-config, data.
 include(cmake/PeduncleInstall.cmake)
