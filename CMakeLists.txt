@@ -52,8 +52,9 @@ if(PEDUNCLE_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 
-# cmake --install: programs, libraries + headers, the CMake package, pkg-config, data.
+# cmake --install: programs, libraries + headers, the CMake package, pkg-config, data; cpack -G DEB.
 include(cmake/PeduncleInstall.cmake)
+include(cmake/PeduncleDebian.cmake)
 
 if(PEDUNCLE_BUILD_TESTS)
   enable_testing()

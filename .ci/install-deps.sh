@@ -12,8 +12,9 @@ PACKAGES=(
   libsvm-dev libcli11-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-sklearn
-  # the Python module (pybind11 + numpy), its tests and example
+  # the Python module (pybind11 + numpy), its tests and example; the Debian package (cpack)
   python3-dev python3-pybind11 python3-numpy python3-pytest python3-open3d python3-matplotlib
+  dpkg-dev file
   # GUI tests and screenshots without a display
   xvfb xauth xdotool x11-utils imagemagick libgl1-mesa-dri fonts-dejavu-core time
 )
