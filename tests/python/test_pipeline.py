@@ -112,7 +112,7 @@ def test_long_calls_release_the_gil():
     def work(i):
         barrier.wait()
         start = time.perf_counter()
-        peduncle.features(cloud, peduncle.FeatureConfig("hsv,pfh"))
+        peduncle.features(cloud, peduncle.FeatureConfig("hsv,fpfh"))
         spans[i] = (start, time.perf_counter())
 
     threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
