@@ -1,6 +1,10 @@
 # Installs the build into a temporary prefix, then configures, builds and runs a separate
 # project against it (tests/install/consumer: find_package(PeduncleStudio 0.2), peduncle::core),
-# and checks the pkg-config file, the data and the Python module there.
+# and checks the pkg-config file, the data and the Python module there. Not under
+# PEDUNCLE_SANITIZE: an instrumented static library is not something to install.
+if(PEDUNCLE_SANITIZE)
+  return()
+endif()
 add_test(NAME install.consumer
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.sh" "${CMAKE_COMMAND}"
                  "${PROJECT_BINARY_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/consumer"
