@@ -14,6 +14,7 @@ option(PEDUNCLE_BUILD_TESTS "Build the tests" ON)
 option(PEDUNCLE_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(PEDUNCLE_WARNINGS_AS_ERRORS "Treat warnings in our code as errors" OFF)
 option(PEDUNCLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PEDUNCLE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; ASan + UBSan)" OFF)
 
 # Warnings for our own targets only; third-party headers come in as system includes.
 add_library(peduncle_warnings INTERFACE)
@@ -44,6 +45,16 @@ add_library(libsvm::svm UNKNOWN IMPORTED)
 set_target_properties(libsvm::svm PROPERTIES IMPORTED_LOCATION "${LIBSVM_LIBRARY}"
                                              INTERFACE_INCLUDE_DIRECTORIES "${LIBSVM_INCLUDE_DIR}")
 
+if(PEDUNCLE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PEDUNCLE_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # Coverage instrumentation and the sanitizers everywhere; only the fuzz targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 add_subdirectory(core)
 include(core/CheckCoreDependencies.cmake)
 peduncle_check_core_dependencies(peduncle_core)

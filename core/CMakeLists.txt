@@ -12,6 +12,7 @@ add_library(peduncle_core
   src/base/Random.cpp
   src/base/Progress.cpp
   src/base/FileBytes.h
+  src/base/JsonLimits.h
   # cloud
   src/cloud/LabelHistory.cpp
   src/cloud/LabelMap.cpp
@@ -22,6 +23,8 @@ add_library(peduncle_core
   src/detector/Detector.cpp
   src/detector/LibsvmSupport.cpp
   src/detector/LibsvmSupport.h
+  src/detector/LibsvmText.cpp
+  src/detector/LibsvmText.h
   src/detector/LiveTrainer.cpp
   src/detector/Model.cpp
   src/detector/NamedConfig.cpp

@@ -11,9 +11,27 @@
 namespace peduncle::core::detail {
 
 /// The file's bytes; empty when it cannot be read.
+/// Sized from the file first, so the bytes are held once (no doubling buffer: readers promise
+/// at most about twice a file's size in memory).
 inline std::string readFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in)
+    return {};
+  const std::streamoff size = in.tellg();
+  std::string bytes;
+  if (size > 0) {
+    in.seekg(0);
+    bytes.resize(static_cast<std::size_t>(size));
+    in.read(bytes.data(), size);
+    bytes.resize(static_cast<std::size_t>(in.gcount()));
+    if (in.peek() == std::ifstream::traits_type::eof())
+      return bytes;
+  } else {
+    in.seekg(0);
+  }
+  // Not a sized file (a pipe, /proc), or it grew: read the rest as it comes.
+  bytes.append(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return bytes;
 }
 
 /// The offset basis of standard FNV-1a 64. Note that fnv1a64's default start value below is

@@ -6,21 +6,19 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
-#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "base/FileBytes.h"
+#include "base/JsonLimits.h"
 #include "detector/LibsvmSupport.h"
+#include "detector/LibsvmText.h"
 #include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
 
-using detail::libsvmFileMutex;
 using detail::libsvmKernel;
-using detail::TempFile;
 
 namespace {
 
@@ -104,50 +102,19 @@ std::size_t Model::supportVectors() const {
   return m_svm ? static_cast<std::size_t>(m_svm->l) : 0;
 }
 
-Status Model::adopt(const std::string& text) {
-  TempFile tmp;
-  if (!tmp.ok())
-    return Error{"", "cannot create a temporary file for libsvm", ErrorKind::Io};
-  {
-    std::ofstream out(tmp.path(), std::ios::binary);
-    out << text;
-    if (!out)
-      return Error{"", "cannot write a temporary file for libsvm", ErrorKind::Io};
-  }
-  svm_model* model = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(libsvmFileMutex());
-    model = svm_load_model(tmp.path().c_str());
-  }
-  if (!model)
-    return Error{"", "the libsvm model section is malformed", ErrorKind::Format};
-  auto reject = [&](const std::string& why) -> Status {
-    svm_free_and_destroy_model(&model);
+Status Model::adopt(std::string text) {
+  detail::LibsvmExpectation expect;
+  expect.kernelType = libsvmKernel(params.kernel);
+  expect.kernelName = kernelName(params.kernel);
+  expect.dimension = dimension();
+  detail::SvmModelPtr model;
+  if (std::string why = detail::parseLibsvmModel(text, expect, model); !why.empty())
     return Error{"", why, ErrorKind::Format};
-  };
-  if (model->param.svm_type != C_SVC)
-    return reject("the libsvm model is not a C-SVC");
-  if (model->nr_class != 2 || !model->label)
-    return reject("the libsvm model has " + std::to_string(model->nr_class) +
-                  " classes; a detector has 2 (peduncle, other)");
-  const int a = model->label[0], b = model->label[1];
-  if (!((a == 1 && b == -1) || (a == -1 && b == 1)))
-    return reject("the libsvm model's class labels are not +1/-1");
-  if (model->param.kernel_type != libsvmKernel(params.kernel))
-    return reject("the libsvm model's kernel does not match the header's '" +
-                  std::string(kernelName(params.kernel)) + "'");
-  if (model->l <= 0)
-    return reject("the libsvm model has no support vectors");
-  for (int i = 0; i < model->l; ++i)
-    for (const svm_node* n = model->SV[i]; n->index != -1; ++n)
-      if (n->index < 1 || n->index > dimension() || !std::isfinite(n->value))
-        return reject("support vector " + std::to_string(i) + " has feature index " +
-                      std::to_string(n->index) + " outside 1.." + std::to_string(dimension()));
   if (m_svm)
     svm_free_and_destroy_model(&m_svm);
-  m_svm = model;
-  m_libsvmText = text;
-  m_orientation = a == 1 ? 1.0 : -1.0;
+  m_orientation = model->label[0] == 1 ? 1.0 : -1.0;
+  m_svm = model.release();
+  m_libsvmText = std::move(text);
   return {};
 }
 
@@ -253,7 +220,7 @@ Result<Model> Model::load(const std::string& path) {
     return Error{path, "is a directory, not a model", ErrorKind::Io};
   if (!std::filesystem::is_regular_file(path, ec))  // a FIFO or a device would block the read
     return Error{path, "is not a regular file, not a model", ErrorKind::Io};
-  const std::string bytes = detail::readFileBytes(path);
+  std::string bytes = detail::readFileBytes(path);
   if (bytes.empty())
     return Error{path, "the model file is empty", ErrorKind::Format};
   const auto firstEnd = bytes.find('\n');
@@ -282,9 +249,16 @@ Result<Model> Model::load(const std::string& path) {
   const auto headerEnd = bytes.find('\n', firstEnd + 1);
   if (headerEnd == std::string::npos)
     return Error{path, "model is truncated inside its header", ErrorKind::Format};
+  const std::string_view headerText =
+      std::string_view(bytes).substr(firstEnd + 1, headerEnd - firstEnd - 1);
+  if (detail::jsonNestingDepth(headerText) > detail::kMaxJsonDepth)
+    return Error{
+        path,
+        "the model header nests deeper than " + std::to_string(detail::kMaxJsonDepth) + " levels",
+        ErrorKind::Format};
   nlohmann::json h;
   try {
-    h = nlohmann::json::parse(bytes.substr(firstEnd + 1, headerEnd - firstEnd - 1));
+    h = nlohmann::json::parse(headerText);
   } catch (const std::exception& e) {
     return Error{path, std::string("the model header is not valid JSON (") + e.what() + ")",
                  ErrorKind::Format};
@@ -355,7 +329,9 @@ Result<Model> Model::load(const std::string& path) {
     const auto expected = h.at("libsvm_bytes").get<std::size_t>();
     field = "libsvm_fnv1a64";
     const auto checksum = h.at("libsvm_fnv1a64").get<std::string>();
-    const std::string body = bytes.substr(headerEnd + 1);
+    // The libsvm section, in place: a model file is held once, not copied.
+    bytes.erase(0, headerEnd + 1);
+    std::string& body = bytes;
     if (body.size() < expected)
       return Error{path,
                    "model is truncated: the header announces " + std::to_string(expected) +
@@ -369,7 +345,7 @@ Result<Model> Model::load(const std::string& path) {
     if (hex64(detail::fnv1a64(body)) != checksum)
       return Error{path, "model checksum mismatch: the libsvm section was modified or damaged",
                    ErrorKind::Format};
-    if (Status st = m.adopt(body); !st.ok())
+    if (Status st = m.adopt(std::move(body)); !st.ok())
       return Error{path, st.error().reason,
                    st.error().kind == ErrorKind::Io ? ErrorKind::Io : ErrorKind::Format};
     field = "svm.support_vectors";

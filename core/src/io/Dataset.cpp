@@ -5,6 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "base/FileBytes.h"
+#include "base/JsonLimits.h"
 #include "peduncle/core/base/AtomicFile.h"
 
 namespace peduncle::core {
@@ -44,6 +46,11 @@ Result<std::vector<const DatasetCloud*>> Dataset::subset(const std::string& spli
   return out;
 }
 
+namespace {
+/// A manifest lists clouds; a million of them fit in far less.
+constexpr std::uintmax_t kMaxManifestBytes = 64u << 20;
+}  // namespace
+
 Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -51,10 +58,19 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
     return Error{path, "no such file", ErrorKind::Io};
   if (!fs::is_regular_file(path, ec))  // a folder, a FIFO or a device (which would block)
     return Error{path, "is not a regular file, not a manifest", ErrorKind::Io};
-  std::ifstream in(path, std::ios::binary);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto bytes = fs::file_size(path, ec);
+  if (!ec && bytes > kMaxManifestBytes)
+    return Error{path,
+                 "the manifest is " + std::to_string(bytes) + " bytes, more than the " +
+                     std::to_string(kMaxManifestBytes) + " a manifest may have",
+                 ErrorKind::Format};
+  const std::string text = detail::readFileBytes(path);
   if (text.empty())
     return Error{path, "the manifest is empty", ErrorKind::Format};
+  if (detail::jsonNestingDepth(text) > detail::kMaxJsonDepth)
+    return Error{
+        path, "the manifest nests deeper than " + std::to_string(detail::kMaxJsonDepth) + " levels",
+        ErrorKind::Format};
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);

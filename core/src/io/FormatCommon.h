@@ -15,6 +15,20 @@
 
 namespace peduncle::core::detail {
 
+/// Limits every reader enforces (stated in the README): values per point (the sum of a PCD
+/// header's COUNTs, a PLY vertex's properties, a text line's columns) and entries in one PLY
+/// list. A header that claims more is refused before anything is allocated for it.
+constexpr std::size_t kMaxValuesPerPoint = 4096;
+constexpr std::size_t kMaxListLength = 65536;
+
+/// a * b and a + b in size_t; false when the result does not fit.
+inline bool checkedMul(std::size_t a, std::size_t b, std::size_t& out) {
+  return !__builtin_mul_overflow(a, b, &out);
+}
+inline bool checkedAdd(std::size_t a, std::size_t b, std::size_t& out) {
+  return !__builtin_add_overflow(a, b, &out);
+}
+
 enum class ScalarType {
   Int8,
   UInt8,

@@ -155,30 +155,51 @@ std::string parseHeader(const char* data, std::size_t size, PcdHeader& h) {
   if (!counts.empty() && counts.size() != h.fields.size())
     return "PCD header: COUNT lists " + std::to_string(counts.size()) + " entries for " +
            std::to_string(h.fields.size()) + " fields";
-  std::size_t offset = 0;
+  if (h.fields.size() > kMaxValuesPerPoint)
+    return "PCD header: FIELDS lists " + std::to_string(h.fields.size()) + " fields, more than " +
+           std::to_string(kMaxValuesPerPoint);
+  std::size_t offset = 0, values = 0;
   for (std::size_t i = 0; i < h.fields.size(); ++i) {
     PcdField& f = h.fields[i];
     if (!parseSize(sizes[i], f.size) || types[i].size() != 1 ||
         !scalarFor(types[i][0], f.size, f.scalar))
-      return "PCD field '" + f.name + "' has an unsupported type " + types[i] + sizes[i];
+      return "PCD field '" + f.name.substr(0, 24) + "' has an unsupported type " +
+             types[i].substr(0, 8) + sizes[i].substr(0, 24);
     f.type = types[i][0];
     if (!counts.empty() && (!parseSize(counts[i], f.count) || f.count == 0))
-      return "PCD field '" + f.name + "' has a bad COUNT '" + counts[i] + "'";
+      return "PCD field '" + f.name.substr(0, 24) + "' has a bad COUNT '" +
+             counts[i].substr(0, 24) + "'";
+    // Checked: a COUNT of 2^62 times a SIZE of 8 must not wrap to a small record.
+    if (f.count > kMaxValuesPerPoint || !checkedAdd(values, f.count, values) ||
+        values > kMaxValuesPerPoint)
+      return "PCD header: COUNT of field '" + f.name.substr(0, 24) + "' (" +
+             counts[i].substr(0, 24) + ") makes more than " + std::to_string(kMaxValuesPerPoint) +
+             " values per point";
     f.offset = offset;
-    offset += f.size * f.count;
+    offset += f.size * f.count;  // at most 4096 values of 8 bytes: cannot overflow
   }
   h.recordSize = offset;
-  if (h.width && h.height > std::numeric_limits<std::size_t>::max() / h.width)
-    return "PCD header: WIDTH x HEIGHT overflows";
   if (!h.sawWidth && h.sawPoints)
     h.width = h.points;
+  std::size_t wh = 0;
+  if (!checkedMul(h.width, h.height, wh))
+    return "PCD header: WIDTH x HEIGHT overflows (" + std::to_string(h.width) + " x " +
+           std::to_string(h.height) + ")";
   if (!h.sawPoints)
-    h.points = h.width * h.height;
-  if (h.width * h.height != h.points)
+    h.points = wh;
+  if (wh != h.points)
     return "PCD header: WIDTH x HEIGHT (" + std::to_string(h.width) + " x " +
            std::to_string(h.height) + ") does not equal POINTS (" + std::to_string(h.points) + ")";
-  if (h.recordSize && h.points > std::numeric_limits<uint32_t>::max())
-    return "PCD header declares " + std::to_string(h.points) + " points, more than supported";
+  if (h.points > std::numeric_limits<uint32_t>::max())
+    return "PCD header declares " + std::to_string(h.points) + " points, more than supported (" +
+           withCommas(std::numeric_limits<uint32_t>::max()) + ")";
+  // An ascii value needs at least a byte: nothing is reserved for points the body cannot hold.
+  // (Binary bodies are checked against the record size when they are read.)
+  const std::size_t bodySize = size - h.bodyOffset;
+  std::size_t claimed = 0;
+  if (h.data == "ascii" && (!checkedMul(h.points, values, claimed) || claimed > bodySize))
+    return "the header declares " + withCommas(h.points) + " points of " + std::to_string(values) +
+           " values, more than the " + withCommas(bodySize) + " bytes after the header can hold";
   return {};
 }
 
@@ -263,11 +284,24 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
                        " compressed bytes declared but only " + withCommas(bodySize - 8) +
                        " follow",
                    ErrorKind::Format};
-    if (std::size_t(rawSize) != n * h.recordSize)
+    std::size_t needed = 0;
+    if (!checkedMul(n, h.recordSize, needed) || std::size_t(rawSize) != needed)
       return Error{path,
                    "binary_compressed body holds " + withCommas(rawSize) +
                        " bytes uncompressed, but the header's " + withCommas(n) + " points need " +
-                       withCommas(n * h.recordSize),
+                       (needed || !n ? withCommas(needed) : std::string("more than 2^64")),
+                   ErrorKind::Format};
+    if (rawSize > 0 && compressedSize == 0)
+      return Error{path,
+                   "binary_compressed body is corrupt: " + withCommas(rawSize) +
+                       " bytes from an empty compressed block",
+                   ErrorKind::Format};
+    // LZF turns at most 3 bytes into 264 (a long back-reference): a larger claim is a lie, and
+    // must not make us allocate it.
+    if (std::size_t(rawSize) / 88 > std::size_t(compressedSize) + 1)
+      return Error{path,
+                   "binary_compressed body is corrupt: " + withCommas(compressedSize) +
+                       " compressed bytes cannot hold " + withCommas(rawSize) + " bytes",
                    ErrorKind::Format};
     decompressed.resize(rawSize);
     if (rawSize > 0) {

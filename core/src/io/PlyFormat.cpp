@@ -141,6 +141,9 @@ std::string parseHeader(const char* data, std::size_t size, PlyHeader& header) {
       } else {
         return "malformed property line '" + std::string(line) + "'" + where;
       }
+      if (header.elements.back().properties.size() >= kMaxValuesPerPoint)
+        return "element '" + header.elements.back().name.substr(0, 24) + "' has more than " +
+               std::to_string(kMaxValuesPerPoint) + " properties" + where;
       header.elements.back().properties.push_back(std::move(p));
     } else if (key == "end_header") {
       if (!sawFormat)
@@ -198,7 +201,7 @@ class AsciiCursor {
 /// Reads one row of an element into `values` (one entry per non-list property; list
 /// properties are skipped). Binary variant: advances `pos`, false when the data ends.
 bool readBinaryRow(const PlyElement& e, const char* data, std::size_t size, std::size_t& pos,
-                   bool swap, std::vector<double>& values) {
+                   bool swap, std::vector<double>& values, std::string* reason = nullptr) {
   values.clear();
   for (const auto& p : e.properties) {
     if (p.isList) {
@@ -207,8 +210,13 @@ bool readBinaryRow(const PlyElement& e, const char* data, std::size_t size, std:
         return false;
       const double n = readScalar(data + pos, p.countType, swap);
       pos += cs;
-      if (n < 0)
+      if (n < 0 || n > double(kMaxListLength)) {
+        if (reason)
+          *reason = "list property '" + p.name.substr(0, 24) + "' of " + e.name.substr(0, 24) +
+                    " has length " + std::to_string(static_cast<long long>(n)) +
+                    (n < 0 ? "" : ", more than " + std::to_string(kMaxListLength));
         return false;
+      }
       const std::size_t bytes = static_cast<std::size_t>(n) * scalarSize(p.type);
       if (bytes > size - pos)
         return false;
@@ -233,8 +241,10 @@ bool readAsciiRow(const PlyElement& e, AsciiCursor& cursor, std::vector<double>&
     if (!cursor.next(v, reason))
       return false;
     if (p.isList) {
-      if (v < 0 || v != std::floor(v)) {
+      if (v < 0 || v != std::floor(v) || v > double(kMaxListLength)) {
         reason = "body line " + std::to_string(cursor.line()) + ": bad list length";
+        if (v > double(kMaxListLength))
+          reason += " (more than " + std::to_string(kMaxListLength) + ")";
         return false;
       }
       for (std::size_t k = 0, n = static_cast<std::size_t>(v); k < n; ++k)
@@ -367,7 +377,23 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
     builder.requireLabels();
   }
 
-  const std::size_t lastNeeded = static_cast<std::size_t>(std::max(vertexIndex, cameraIndex));
+  // Every element is read (or, binary without lists, skipped by its stride) and checked, the
+  // ones after the vertices too: a file whose faces lie is refused, not half read.
+  const std::size_t lastNeeded = header.elements.size() - 1;
+  // Ascii rows the body cannot hold are refused before any is read: a value needs at least a
+  // byte. (This also ends the loop over a huge count of property-less rows; binary rows are
+  // checked against the bytes left as they are read.)
+  for (std::size_t ei = 0; ei <= lastNeeded && !binary; ++ei) {
+    const PlyElement& e = header.elements[ei];
+    std::size_t claimed = 0;
+    if (!checkedMul(e.count, std::max<std::size_t>(1, e.properties.size()), claimed) ||
+        claimed > bodySize)
+      return Error{path,
+                   "the header declares " + withCommas(e.count) + " " + e.name.substr(0, 24) +
+                       " rows, more than the " + withCommas(bodySize) +
+                       " bytes of its body can hold",
+                   ErrorKind::Format};
+  }
   std::vector<double> row;
   std::size_t pos = 0;
   AsciiCursor cursor(body, body + bodySize, 1);  // body lines count from 1, as in PCD
@@ -466,8 +492,9 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
     for (std::size_t i = 0; i < e.count; ++i) {
       bool ok;
       if (binary) {
-        ok = readBinaryRow(e, body, bodySize, pos, swap, row);
-        if (!ok)
+        reason.clear();
+        ok = readBinaryRow(e, body, bodySize, pos, swap, row, &reason);
+        if (!ok && reason.empty())
           reason = "truncated binary body: the data ends inside " + e.name + " row " +
                    withCommas(i) + " of " + withCommas(e.count);
       } else {
@@ -487,7 +514,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
             float f = static_cast<float>(v);
             std::memcpy(&bits, &f, 4);
           } else {
-            bits = static_cast<uint32_t>(v);
+            bits = v >= 0 && v <= 4294967295.0 ? static_cast<uint32_t>(v) : 0u;
           }
           if (!builder.add(static_cast<float>(row[layout.x]), static_cast<float>(row[layout.y]),
                            static_cast<float>(row[layout.z]), unpackRgb(bits),

@@ -164,6 +164,11 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
       }
       if (comment)
         continue;
+      if (tokens.size() > kMaxValuesPerPoint)
+        return Error{path,
+                     "line " + std::to_string(lineNo) + " has " + std::to_string(tokens.size()) +
+                         " columns, more than " + std::to_string(kMaxValuesPerPoint),
+                     ErrorKind::Format};
       if (tokens.size() < 3)
         return Error{path,
                      "line " + std::to_string(lineNo) +

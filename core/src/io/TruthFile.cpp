@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/FileBytes.h"
+#include "base/JsonLimits.h"
 #include "peduncle/core/base/AtomicFile.h"
 
 namespace peduncle::core {
@@ -15,28 +16,6 @@ constexpr std::size_t kMaxTruthBytes = 64u << 20;
 constexpr std::size_t kMaxPeppers = 10000;
 constexpr std::size_t kMaxCentrelinePoints = 100000;
 constexpr int kMaxDepth = 16;
-
-/// Deepest nesting of arrays and objects outside strings (the parser recurses per level).
-int nestingDepth(const std::string& text) {
-  int depth = 0, deepest = 0;
-  bool inString = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (inString) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        inString = false;
-    } else if (c == '"') {
-      inString = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
 
 /// Micrometres are plenty for positions, and 1e-6 for unit vectors.
 double rounded(float v) {
@@ -136,7 +115,7 @@ Result<CloudTruth> readTruth(const std::string& path) {
   const std::string text = detail::readFileBytes(path);
   if (text.empty())
     return Error{path, "the truth file is empty", ErrorKind::Format};
-  if (nestingDepth(text) > kMaxDepth)
+  if (detail::jsonNestingDepth(text, kMaxDepth) > kMaxDepth)
     return Error{path, "the truth file nests deeper than " + std::to_string(kMaxDepth) + " levels",
                  ErrorKind::Format};
   nlohmann::json j;

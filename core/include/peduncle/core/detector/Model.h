@@ -94,7 +94,7 @@ class Model {
   const std::string& libsvmText() const { return m_libsvmText; }
 
  private:
-  Status adopt(const std::string& libsvmText);
+  Status adopt(std::string libsvmText);
 
   svm_model* m_svm = nullptr;
   std::string m_libsvmText;
