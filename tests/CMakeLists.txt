@@ -10,6 +10,7 @@ target_compile_definitions(peduncle_test_support INTERFACE
   PEDUNCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_subdirectory(core)
+add_subdirectory(fuzz)
 add_subdirectory(plot)
 add_subdirectory(cli)
 add_subdirectory(ui)

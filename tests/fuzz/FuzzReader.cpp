@@ -1,0 +1,51 @@
+// One libFuzzer target per reader: the reader is chosen at compile time (PEDUNCLE_FUZZ_READER).
+// Each input is written to a file (the readers take paths, as the program's do) in a folder of
+// its own under TMPDIR, /dev/shm when it exists, and read back through the Release code path.
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "Readers.h"
+
+namespace {
+
+const std::string& inputPath() {
+  static const std::string path = [] {
+    namespace fs = std::filesystem;
+    const char* tmp = std::getenv("TMPDIR");
+    fs::path root = tmp                      ? fs::path(tmp)
+                    : fs::exists("/dev/shm") ? fs::path("/dev/shm")
+                                             : fs::temp_directory_path();
+    const fs::path dir = root / ("peduncle-fuzz-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::string ext;
+    for (const auto& r : peduncle::fuzz::readers())
+      if (std::string(r.name) == PEDUNCLE_FUZZ_READER)
+        ext = r.extension;
+    return (dir / ("input" + ext)).string();
+  }();
+  return path;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string& path = inputPath();
+  if (FILE* f = std::fopen(path.c_str(), "wb")) {
+    if (size)
+      std::fwrite(data, 1, size, f);
+    std::fclose(f);
+  } else {
+    std::abort();
+  }
+  const auto outcome = peduncle::fuzz::runReader(PEDUNCLE_FUZZ_READER, path);
+  // A refusal must say which file and why.
+  if (!outcome.loaded && (outcome.reason.empty() || outcome.file != path))
+    std::abort();
+  return 0;
+}

@@ -1,0 +1,249 @@
+#!/usr/bin/env python3
+"""Writes the fuzzers' seed corpora (corpus/<reader>/) and the hand-made part of the regression
+corpus (regression/<reader>/): each hostile file of issue 17, one per class of bug. Files that
+a fuzzing campaign finds are added to regression/ as they are (named by what they do).
+
+Usage: make_corpus.py SEED_MODEL   (a small RBF model written by `peduncle train`, whose header
+is reused with a recomputed checksum, as an attacker would)."""
+
+import json
+import os
+import struct
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def write(kind, name, data):
+    d = os.path.join(HERE, kind)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data if isinstance(data, bytes) else data.encode())
+
+
+def seed(reader, name, data):
+    write("corpus/" + reader, name, data)
+
+
+def hostile(reader, name, data):
+    write("regression/" + reader, name, data)
+
+
+# ---- clouds: small valid seeds --------------------------------------------------------------
+POINTS = [(0.0, 0.0, 0.4, 255, 0, 0, 1), (0.01, 0.0, 0.4, 0, 255, 0, 2),
+          (0.0, 0.01, 0.41, 0, 0, 255, 3), (0.01, 0.01, 0.42, 200, 100, 50, 0)]
+
+
+def ply_header(fmt, n, extra=""):
+    return ("ply\nformat %s 1.0\nelement vertex %d\nproperty float x\nproperty float y\n"
+            "property float z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+            "property uint label\n%send_header\n" % (fmt, n, extra))
+
+
+seed("ply", "ascii.ply", ply_header("ascii", 4) +
+     "".join("%g %g %g %d %d %d %d\n" % p for p in POINTS))
+seed("ply", "binary.ply", ply_header("binary_little_endian", 4).encode() +
+     b"".join(struct.pack("<fffBBBI", *p) for p in POINTS))
+seed("ply", "binary_big_face.ply",
+     ply_header("binary_big_endian", 4, "element face 1\nproperty list uchar int vertex_indices\n")
+     .encode() + b"".join(struct.pack(">fffBBBI", *p) for p in POINTS) +
+     struct.pack(">Biii", 3, 0, 1, 2))
+
+
+def pcd_header(data, n, fields="x y z rgb label", size="4 4 4 4 4", type_="F F F U U",
+               count="1 1 1 1 1", width=None, height=1, points=None):
+    return ("# .PCD v0.7\nVERSION 0.7\nFIELDS %s\nSIZE %s\nTYPE %s\nCOUNT %s\nWIDTH %s\n"
+            "HEIGHT %s\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS %s\nDATA %s\n"
+            % (fields, size, type_, count, n if width is None else width, height,
+               n if points is None else points, data))
+
+
+def rgb(p):
+    return (p[3] << 16) | (p[4] << 8) | p[5]
+
+
+seed("pcd", "ascii.pcd", pcd_header("ascii", 4) +
+     "".join("%g %g %g %d %d\n" % (p[0], p[1], p[2], rgb(p), p[6]) for p in POINTS))
+seed("pcd", "binary.pcd", pcd_header("binary", 4).encode() +
+     b"".join(struct.pack("<fffII", p[0], p[1], p[2], rgb(p), p[6]) for p in POINTS))
+# binary_compressed with an LZF block of literals only (a valid LZF stream: a control byte
+# 0..31 = that many + 1 literal bytes follow).
+raw = b"".join(struct.pack("<%df" % 4, *[p[k] for p in POINTS]) for k in range(3))
+raw += struct.pack("<4I", *[rgb(p) for p in POINTS]) + struct.pack("<4I", *[p[6] for p in POINTS])
+lzf = b""
+for i in range(0, len(raw), 32):
+    chunk = raw[i:i + 32]
+    lzf += bytes([len(chunk) - 1]) + chunk
+seed("pcd", "binary_compressed.pcd", pcd_header("binary_compressed", 4).encode() +
+     struct.pack("<II", len(lzf), len(raw)) + lzf)
+
+seed("text", "xyzrgb.xyz", "".join("%g %g %g %d %d %d %d\n" % p for p in POINTS))
+seed("text", "header.xyz", "//X Y Z R G B label\n" +
+     "".join("%g %g %g %d %d %d %d\n" % p for p in POINTS))
+
+# ---- clouds: hostile ------------------------------------------------------------------------
+# SIZE x COUNT wrapping around 2^64 (8 x 2^61 = 2^64 -> a record of 8 bytes).
+hostile("pcd", "size_count_wraps_to_zero.pcd",
+        pcd_header("binary", 2, "x y z", "4 4 8", "F F F", "1 1 2305843009213693952").encode() +
+        b"\0" * 16)
+# ... to a small number: read as a normal cloud before.
+hostile("pcd", "count_wraps_small.pcd",
+        pcd_header("binary", 2, "x y z", "4 4 8", "F F F", "1 1 2305843009213693953").encode() +
+        b"\0" * 32)
+# A billion values per point in 74 bytes (allocated 8.8 GB before).
+hostile("pcd", "count_a_billion_ascii.pcd",
+        "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1000000000\nPOINTS 1\nDATA ascii\n1 2 3\n")
+hostile("pcd", "count_sum_over_cap_ascii.pcd",
+        pcd_header("ascii", 1, "x y z n", "4 4 4 4", "F F F F", "1 1 1 4094") + "0 0 0\n")
+# HEIGHT 2^63+1 with POINTS 2 and no WIDTH: 2 x (2^63+1) wraps to 2.
+hostile("pcd", "height_wraps.pcd",
+        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
+        "HEIGHT 9223372036854775809\nPOINTS 2\nDATA ascii\n0 0 0\n1 1 1\n")
+hostile("pcd", "width_height_overflow.pcd",
+        pcd_header("ascii", 2, width=4294967296, height=4294967297, points=2) + "0 0 0 0 0\n")
+# binary_compressed with an empty compressed block for a non-empty body (crashed before).
+hostile("pcd", "compressed_empty_block.pcd",
+        pcd_header("binary_compressed", 4).encode() + struct.pack("<II", 0, 80))
+# ... claiming far more than LZF can expand to (would allocate 1.9 GB).
+hostile("pcd", "compressed_claims_gigabytes.pcd",
+        pcd_header("binary_compressed", 100000000, "x y z rgb label").encode() +
+        struct.pack("<II", 4, 2000000000 % (1 << 32)) + b"\x00\x00\x00\x00")
+hostile("pcd", "compressed_corrupt_lzf.pcd",
+        pcd_header("binary_compressed", 4).encode() + struct.pack("<II", 8, 80) +
+        b"\xe0\xff\xff\xff\xff\xff\xff\xff")
+hostile("pcd", "ascii_points_beyond_body.pcd", pcd_header("ascii", 4000000000) + "0 0 0 0 0\n")
+hostile("pcd", "binary_points_beyond_body.pcd", pcd_header("binary", 4000000000).encode() +
+        b"\0" * 20)
+hostile("pcd", "points_over_uint32.pcd", pcd_header("binary", 5000000000).encode() + b"\0" * 20)
+hostile("pcd", "five_thousand_fields.pcd",
+        pcd_header("ascii", 1, "x y z " + " ".join("f%d" % i for i in range(5000)),
+                   " ".join(["4"] * 5003), " ".join(["F"] * 5003), " ".join(["1"] * 5003)) +
+        "0 " * 5003 + "\n")
+
+hostile("ply", "list_count_1e30_ascii.ply",
+        ply_header("ascii", 1, "element face 1\nproperty list uchar int vertex_indices\n") +
+        "0 0 0.4 255 0 0 1\n1e30 0 1 2\n")
+hostile("ply", "list_count_over_cap_binary.ply",
+        ply_header("binary_little_endian", 1,
+                   "element face 1\nproperty list uint int vertex_indices\n").encode() +
+        struct.pack("<fffBBBI", *POINTS[0]) + struct.pack("<I", 4000000000) + b"\0" * 16)
+hostile("ply", "list_before_vertex_huge.ply",
+        "ply\nformat ascii 1.0\nelement face 1\nproperty list uint int idx\nelement vertex 1\n"
+        "property float x\nproperty float y\nproperty float z\nend_header\n"
+        "4294967295 1 2 3\n0 0 0\n")
+# A huge count of rows with no properties before the vertices (looped for ever before).
+hostile("ply", "propertyless_rows_before_vertex.ply",
+        "ply\nformat ascii 1.0\nelement junk 18446744073709551615\nelement vertex 1\n"
+        "property float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n")
+hostile("ply", "vertex_count_beyond_body_ascii.ply", ply_header("ascii", 10**15) +
+        "0 0 0.4 255 0 0 1\n")
+hostile("ply", "vertex_count_beyond_body_binary.ply",
+        ply_header("binary_little_endian", 10**15).encode() + struct.pack("<fffBBBI", *POINTS[0]))
+hostile("ply", "five_thousand_properties.ply",
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+        "property float z\n" + "".join("property float p%d\n" % i for i in range(5000)) +
+        "end_header\n" + "0 " * 5003 + "\n")
+
+hostile("text", "five_thousand_columns.xyz", " ".join(["1"] * 5000) + "\n")
+hostile("text", "only_nan.xyz", "nan nan nan 1 2 3\ninf 0 0 1 2 3\n")
+hostile("text", "ragged.xyz", "0 0 0 1 2 3\n0 0\n")
+
+# ---- sidecars, manifests, truth files -------------------------------------------------------
+seed("sidecar", "four.labels", "peduncle-labels 1\npoints 4\nchecksum 0123456789abcdef\n"
+     "source cloud.ply\nlabels\n1\n2\n3\n0\n")
+hostile("sidecar", "points_2_to_the_64_minus_1.labels",
+        "peduncle-labels 1\npoints 18446744073709551615\nchecksum 0123456789abcdef\n"
+        "source a.ply\nlabels\n1\n2\n")
+hostile("sidecar", "label_huge.labels",
+        "peduncle-labels 1\npoints 1\nchecksum 0123456789abcdef\nsource a.ply\nlabels\n"
+        "99999999999999999999999\n")
+hostile("sidecar", "binary_garbage.labels", b"peduncle-labels 1\npoints 1\n\0\xff\xfe\n")
+
+with open(os.path.join(HERE, "../../datasets/sample/manifest.json")) as f:
+    seed("manifest", "sample.json", f.read())
+seed("manifest", "small.json", json.dumps(
+    {"version": 1, "name": "s", "clouds": [{"id": "a", "path": "a.ply", "trip": 1,
+                                             "colour": "red"}],
+     "splits": {"50-50": {"train": ["a"], "test": ["a"]}}}))
+hostile("manifest", "nested_100000_deep.json",
+        '{"version": 1, "clouds": [], "x": ' + "[" * 100000 + "]" * 100000 + "}")
+hostile("manifest", "nested_objects_deep.json", '{"version": 1, "x": ' + '{"a":' * 20000 +
+        "1" + "}" * 20000 + "}")
+hostile("manifest", "unbalanced_deep.json", "[" * 100000)
+hostile("manifest", "clouds_not_array.json", '{"version": 1, "clouds": 5}')
+
+with open(os.path.join(HERE, "../../datasets/sample/sample_01_red.truth.json")) as f:
+    seed("truth", "sample.truth.json", f.read())
+hostile("truth", "nested_deep.truth.json", '{"version": 1, "peppers": ' + "[" * 100000 + "]" *
+        100000 + "}")
+hostile("truth", "peppers_not_objects.truth.json", '{"version": 1, "peppers": [1, 2, 3]}')
+
+# ---- models ---------------------------------------------------------------------------------
+
+
+def fnv(data):  # the model file's FNV-1a 64 (its start value, as Model.cpp has it)
+    h = 1469598103934665603
+    for b in data:
+        h ^= b
+        h = (h * 1099511628211) % (1 << 64)
+    return "%016x" % h
+
+
+def model(header, libsvm, kernel=None):
+    h = json.loads(json.dumps(header))
+    if kernel:
+        h["svm"]["kernel"] = kernel
+    h["svm"].pop("support_vectors", None)
+    body = libsvm.encode()
+    h["libsvm_bytes"] = len(body)
+    h["libsvm_fnv1a64"] = fnv(body)
+    return b"peduncle-model 1\n" + json.dumps(h, separators=(",", ":")).encode() + b"\n" + body
+
+
+if len(sys.argv) > 1:
+    with open(sys.argv[1], "rb") as f:
+        data = f.read()
+    first, header_text, libsvm = data.split(b"\n", 2)
+    header = json.loads(header_text)
+    seed("model", "rbf.model", data)
+    seed("model", "poly.model", model(header,
+         "svm_type c_svc\nkernel_type polynomial\ndegree 3\ngamma 0.5\ncoef0 0\nnr_class 2\ntotal_sv 2\n"
+         "rho 0.1\nlabel 1 -1\nnr_sv 1 1\nSV\n1 1:0.5 2:0.25 \n-1 1:0.25 \n", "poly"))
+    seed("model", "linear_probability.model", model(header,
+         "svm_type c_svc\nkernel_type linear\nnr_class 2\ntotal_sv 2\nrho 0.1\nlabel 1 -1\n"
+         "probA -1.5\nprobB 0.1\nnr_sv 1 1\nSV\n1 1:0.5 2:0.25 \n-1 1:0.25 \n", "linear"))
+    two = "1 1:0.5 2:0.25\n-1 1:0.25\n"
+    start = "svm_type c_svc\nkernel_type rbf\ngamma 0.01\nnr_class 2\ntotal_sv 2\n"
+    hostile("model", "no_rho.model", model(header, start + "label 1 -1\nnr_sv 1 1\nSV\n" + two))
+    hostile("model", "poly_no_nr_sv.model", model(header,
+            "svm_type c_svc\nkernel_type polynomial\ndegree 3\ngamma 0.5\ncoef0 0\nnr_class 2\n"
+            "total_sv 2\nrho 0.1\nlabel 1 -1\nSV\n" + two, "poly"))
+    hostile("model", "label_before_nr_class.model", model(header,
+            "svm_type c_svc\nkernel_type rbf\ngamma 0.01\nlabel 1 -1\nnr_class 2\ntotal_sv 2\n"
+            "rho 0.1\nnr_sv 1 1\nSV\n" + two))
+    hostile("model", "nr_sv_disagrees.model", model(header, start +
+            "rho 0.1\nlabel 1 -1\nnr_sv 5 5\nSV\n" + two))
+    hostile("model", "nr_sv_split_disagrees.model", model(header, start +
+            "rho 0.1\nlabel 1 -1\nnr_sv 0 2\nSV\n" + two))
+    hostile("model", "total_sv_huge.model", model(header,
+            "svm_type c_svc\nkernel_type rbf\ngamma 0.01\nnr_class 2\ntotal_sv 2147483647\n"
+            "rho 0.1\nlabel 1 -1\nnr_sv 2147483646 1\nSV\n" + two))
+    hostile("model", "fewer_vectors_than_total_sv.model", model(header,
+            "svm_type c_svc\nkernel_type rbf\ngamma 0.01\nnr_class 2\ntotal_sv 3\nrho 0.1\n"
+            "label 1 -1\nnr_sv 1 2\nSV\n" + two + "\n"))
+    hostile("model", "nan_value.model", model(header, start +
+            "rho 0.1\nlabel 1 -1\nnr_sv 1 1\nSV\n1 1:nan 2:0.25\n-1 1:0.25\n"))
+    hostile("model", "indices_not_increasing.model", model(header, start +
+            "rho 0.1\nlabel 1 -1\nnr_sv 1 1\nSV\n1 2:0.5 1:0.25\n-1 1:0.25\n"))
+    hostile("model", "index_overflows_int.model", model(header, start +
+            "rho 0.1\nlabel 1 -1\nnr_sv 1 1\nSV\n1 4294967297:0.5\n-1 1:0.25\n"))
+    hostile("model", "nr_class_huge.model", model(header,
+            "svm_type c_svc\nkernel_type rbf\ngamma 0.01\nnr_class 4294967296\n"))
+    hostile("model", "gamma_missing.model", model(header,
+            "svm_type c_svc\nkernel_type rbf\nnr_class 2\ntotal_sv 2\nrho 0.1\nlabel 1 -1\n"
+            "nr_sv 1 1\nSV\n" + two))
+    deep = dict(header)
+    h = model(header, libsvm.decode())
+    first_line, htext, body = h.split(b"\n", 2)
+    hostile("model", "header_nested_100000_deep.model", first_line + b"\n" + htext[:-1] +
+            b',"x":' + b"[" * 100000 + b"]" * 100000 + b"}\n" + body)
