@@ -247,3 +247,14 @@ if len(sys.argv) > 1:
     first_line, htext, body = h.split(b"\n", 2)
     hostile("model", "header_nested_100000_deep.model", first_line + b"\n" + htext[:-1] +
             b',"x":' + b"[" * 100000 + b"]" * 100000 + b"}\n" + body)
+    # Numbers that do not fit the field's type (undefined behaviour in nlohmann's get<T> before;
+    # the campaign found the first, in training.seed).
+    for name, path, value in [("scaling_1e300", ("scaling",), None),
+                              ("degree_2_5", ("svm", "degree"), 2.5),
+                              ("sor_mean_k_1e22", ("preprocess", "sor_mean_k"), 1e22)]:
+        h2 = json.loads(json.dumps(header))
+        if path == ("scaling",):
+            h2["scaling"] = {"mean": [0.0] * 36, "scale": [1e300] * 36}
+        else:
+            h2[path[0]][path[1]] = value
+        hostile("model", name + ".model", model(h2, libsvm.decode()))

@@ -274,7 +274,7 @@ Result<Model> Model::load(const std::string& path) {
     field = "preprocess";
     const auto& p = h.at("preprocess");
     m.preprocess.sorEnabled = p.at("sor").get<bool>();
-    m.preprocess.sorMeanK = p.at("sor_mean_k").get<int>();
+    m.preprocess.sorMeanK = detail::jsonInteger<int>(p.at("sor_mean_k"));
     m.preprocess.sorStddevMul = p.at("sor_stddev_mul").get<double>();
     m.preprocess.voxelLeaf = p.at("voxel_leaf").get<double>();
     field = "svm";
@@ -285,14 +285,14 @@ Result<Model> Model::load(const std::string& path) {
     m.params.kernel = kernel.value();
     m.params.gamma = s.at("gamma").get<double>();
     m.params.C = s.at("C").get<double>();
-    m.params.degree = s.at("degree").get<int>();
+    m.params.degree = detail::jsonInteger<int>(s.at("degree"));
     m.params.coef0 = s.at("coef0").get<double>();
     m.params.balance = s.at("balance").get<bool>();
     m.params.probability = s.at("probability").get<bool>();
     field = "scaling";
     if (!h.at("scaling").is_null()) {
-      m.scaling.mean = h["scaling"].at("mean").get<std::vector<float>>();
-      m.scaling.scale = h["scaling"].at("scale").get<std::vector<float>>();
+      m.scaling.mean = detail::jsonFloats(h["scaling"].at("mean"));
+      m.scaling.scale = detail::jsonFloats(h["scaling"].at("scale"));
       const auto d = static_cast<std::size_t>(m.features.dimension());
       if (m.scaling.mean.size() != d || m.scaling.scale.size() != d)
         return Error{path,
@@ -317,16 +317,18 @@ Result<Model> Model::load(const std::string& path) {
     field = "training";
     const auto& t = h.at("training");
     m.training.clouds = t.at("clouds").get<std::vector<std::string>>();
-    m.training.points = t.at("points").get<std::size_t>();
-    m.training.positives = t.at("positives").get<std::size_t>();
-    m.training.available = t.value("available", m.training.points);
-    m.training.maxSamples = t.at("max_samples").get<std::size_t>();
-    m.training.seed = t.at("seed").get<uint32_t>();
+    m.training.points = detail::jsonInteger<std::size_t>(t.at("points"));
+    m.training.positives = detail::jsonInteger<std::size_t>(t.at("positives"));
+    m.training.available = t.contains("available")
+                               ? detail::jsonInteger<std::size_t>(t["available"])
+                               : m.training.points;
+    m.training.maxSamples = detail::jsonInteger<std::size_t>(t.at("max_samples"));
+    m.training.seed = detail::jsonInteger<uint32_t>(t.at("seed"));
     m.training.seconds = t.at("seconds").get<double>();
     m.training.trainAucPr = t.value("train_auc_pr", -1.0);
     m.training.trainAveragePrecision = t.value("train_average_precision", -1.0);
     field = "libsvm_bytes";
-    const auto expected = h.at("libsvm_bytes").get<std::size_t>();
+    const auto expected = detail::jsonInteger<std::size_t>(h.at("libsvm_bytes"));
     field = "libsvm_fnv1a64";
     const auto checksum = h.at("libsvm_fnv1a64").get<std::string>();
     // The libsvm section, in place: a model file is held once, not copied.
@@ -350,7 +352,7 @@ Result<Model> Model::load(const std::string& path) {
                    st.error().kind == ErrorKind::Io ? ErrorKind::Io : ErrorKind::Format};
     field = "svm.support_vectors";
     if (s.contains("support_vectors") &&
-        s["support_vectors"].get<std::size_t>() != m.supportVectors())
+        detail::jsonInteger<std::size_t>(s["support_vectors"]) != m.supportVectors())
       return Error{path,
                    "model header announces " + s["support_vectors"].dump() +
                        " support vectors, the libsvm model has " +

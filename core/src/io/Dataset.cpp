@@ -83,7 +83,7 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
   const fs::path folder = fs::path(path).parent_path();
   std::string where = "version";
   try {
-    d.version = j.at("version").get<int>();
+    d.version = detail::jsonInteger<int>(j.at("version"));
     if (d.version != 1)
       return Error{path, "manifest version " + std::to_string(d.version) + " is not supported (1)",
                    ErrorKind::Unsupported};
@@ -107,7 +107,7 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
         return Error{path, "duplicate cloud id '" + dc.id + "'", ErrorKind::Invalid};
       dc.path = c.at("path").get<std::string>();
       dc.resolvedPath = (folder / dc.path).string();
-      dc.trip = c.value("trip", 0);
+      dc.trip = c.contains("trip") ? detail::jsonInteger<int>(c["trip"]) : 0;
       dc.colour = c.value("colour", std::string("red"));
       if (dc.colour != "red" && dc.colour != "green" && dc.colour != "mixed")
         return Error{
@@ -115,7 +115,7 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
             "cloud '" + dc.id + "' has colour '" + dc.colour + "' (expected red, green or mixed)",
             ErrorKind::Invalid};
       dc.redFraction = c.value("red_fraction", dc.colour == "green" ? 0.0 : 1.0);
-      dc.seed = c.value("seed", uint64_t{0});
+      dc.seed = c.contains("seed") ? detail::jsonInteger<uint64_t>(c["seed"]) : 0;
       dc.truth = c.value("truth", std::string());
       if (!dc.truth.empty())
         dc.resolvedTruth = (folder / dc.truth).string();

@@ -34,9 +34,10 @@ Eigen::Vector3f vecFrom(const nlohmann::json& j, const std::string& field) {
   for (int k = 0; k < 3; ++k) {
     if (!j[static_cast<std::size_t>(k)].is_number())
       throw std::runtime_error(field + " is not an array of 3 numbers");
-    v[k] = j[static_cast<std::size_t>(k)].get<float>();
-    if (!std::isfinite(v[k]))
-      throw std::runtime_error(field + " has a value that is not finite");
+    const double d = j[static_cast<std::size_t>(k)].get<double>();
+    if (!std::isfinite(d) || std::fabs(d) > 1e30)
+      throw std::runtime_error(field + " has a value that is not finite (or beyond 1e30)");
+    v[k] = static_cast<float>(d);
   }
   return v;
 }
@@ -51,9 +52,10 @@ Eigen::Vector3f unitFrom(const nlohmann::json& j, const std::string& field) {
 float numberFrom(const nlohmann::json& j, const char* field, float fallback) {
   if (!j.contains(field))
     return fallback;
-  if (!j[field].is_number() || !std::isfinite(j[field].get<double>()))
+  if (!j[field].is_number() || !std::isfinite(j[field].get<double>()) ||
+      std::fabs(j[field].get<double>()) > 1e30)
     throw std::runtime_error(std::string(field) + " is not a finite number");
-  return j[field].get<float>();
+  return static_cast<float>(j[field].get<double>());
 }
 
 }  // namespace
@@ -130,7 +132,7 @@ Result<CloudTruth> readTruth(const std::string& path) {
   try {
     if (!j.is_object())
       throw std::runtime_error("it is not a JSON object");
-    t.version = j.value("version", 1);
+    t.version = j.contains("version") ? detail::jsonInteger<int>(j["version"]) : 1;
     if (t.version != 1)
       return Error{path,
                    "truth file version " + std::to_string(t.version) + " is not supported (1)",
@@ -155,7 +157,7 @@ Result<CloudTruth> readTruth(const std::string& path) {
       if (!pj.is_object())
         throw std::runtime_error("it is not a JSON object");
       PepperTruth p;
-      p.id = pj.value("id", static_cast<int>(k + 1));
+      p.id = pj.contains("id") ? detail::jsonInteger<int>(pj["id"]) : static_cast<int>(k + 1);
       where = "pepper " + std::to_string(p.id);
       p.colour = pj.value("colour", std::string("red"));
       if (p.colour != "red" && p.colour != "green" && p.colour != "mixed")
