@@ -419,3 +419,64 @@ TEST(Model, PlattProbabilitiesAreTrainedSavedLoadedAndUsed) {
 }
 
 }  // namespace
+
+// Our libsvm parser (LibsvmText.cpp) builds, from what svm_save_model writes, the same model
+// libsvm's own loader builds from it, for every kernel and with probabilities.
+TEST(Model, OurLibsvmParserBuildsWhatLibsvmsLoaderBuilds) {
+  const auto set = trainingSet(300, 5);
+  TempDir dir;
+  for (core::Kernel k :
+       {core::Kernel::Linear, core::Kernel::Poly, core::Kernel::Rbf, core::Kernel::Sigmoid}) {
+    SCOPED_TRACE(core::kernelName(k));
+    core::TrainOptions options;
+    options.svm.kernel = k;
+    options.svm.C = 1;
+    options.svm.gamma = k == core::Kernel::Sigmoid ? 1e-5 : 1e-3;
+    options.svm.probability = k == core::Kernel::Rbf;
+    options.standardise = k != core::Kernel::Linear;
+    auto m = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, options);
+    ASSERT_TRUE(m.ok()) << m.error().message();
+    const svm_model* ours = m.value().svm();
+    const std::string file = dir.file(std::string(core::kernelName(k)) + ".libsvm");
+    test::writeBytes(file, m.value().libsvmText());
+    svm_model* theirs = svm_load_model(file.c_str());  // libsvm's own output: trusted here
+    ASSERT_TRUE(theirs);
+    EXPECT_EQ(ours->param.kernel_type, theirs->param.kernel_type);
+    // The parameters the kernel uses (libsvm leaves the others uninitialised).
+    if (k == core::Kernel::Poly) {
+      EXPECT_EQ(ours->param.degree, theirs->param.degree);
+    }
+    if (k != core::Kernel::Linear) {
+      EXPECT_EQ(ours->param.gamma, theirs->param.gamma);
+    }
+    if (k == core::Kernel::Poly || k == core::Kernel::Sigmoid) {
+      EXPECT_EQ(ours->param.coef0, theirs->param.coef0);
+    }
+    ASSERT_EQ(ours->l, theirs->l);
+    EXPECT_EQ(ours->nr_class, theirs->nr_class);
+    EXPECT_EQ(ours->rho[0], theirs->rho[0]);
+    EXPECT_EQ(ours->label[0], theirs->label[0]);
+    EXPECT_EQ(ours->label[1], theirs->label[1]);
+    EXPECT_EQ(ours->nSV[0], theirs->nSV[0]);
+    EXPECT_EQ(ours->nSV[1], theirs->nSV[1]);
+    ASSERT_EQ(ours->probA != nullptr, theirs->probA != nullptr);
+    EXPECT_EQ(options.svm.probability, ours->probA != nullptr);
+    if (ours->probA) {
+      EXPECT_EQ(ours->probA[0], theirs->probA[0]);
+      EXPECT_EQ(ours->probB[0], theirs->probB[0]);
+    }
+    std::size_t nodes = 0;
+    for (int i = 0; i < ours->l; ++i) {
+      EXPECT_EQ(ours->sv_coef[0][i], theirs->sv_coef[0][i]) << i;
+      const svm_node* a = ours->SV[i];
+      const svm_node* b = theirs->SV[i];
+      for (; a->index != -1 && b->index != -1; ++a, ++b, ++nodes) {
+        ASSERT_EQ(a->index, b->index) << "vector " << i;
+        ASSERT_EQ(a->value, b->value) << "vector " << i;
+      }
+      ASSERT_EQ(a->index, b->index) << "vector " << i << " ends elsewhere";
+    }
+    EXPECT_GT(nodes, static_cast<std::size_t>(ours->l));
+    svm_free_and_destroy_model(&theirs);
+  }
+}
