@@ -16,6 +16,7 @@ option(PEDUNCLE_BUILD_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(PEDUNCLE_WARNINGS_AS_ERRORS "Treat warnings in our code as errors" OFF)
 option(PEDUNCLE_BUILD_PYTHON "Build the peduncle Python module (when pybind11 is found)" ON)
 option(PEDUNCLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(PEDUNCLE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; ASan + UBSan)" OFF)
 
 # Warnings for our own targets only; third-party headers come in as system includes.
 add_library(peduncle_warnings INTERFACE)
@@ -42,6 +43,16 @@ include(core/PclTargets.cmake)
 
 include(cmake/PeduncleLibsvm.cmake)
 
+if(PEDUNCLE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PEDUNCLE_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # Coverage instrumentation and the sanitizers everywhere; only the fuzz targets link libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
 add_subdirectory(core)
 include(core/CheckCoreDependencies.cmake)
 peduncle_check_core_dependencies(peduncle_core)

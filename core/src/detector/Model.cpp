@@ -6,21 +6,19 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
-#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "base/FileBytes.h"
+#include "base/JsonLimits.h"
 #include "detector/LibsvmSupport.h"
+#include "detector/LibsvmText.h"
 #include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
 
-using detail::libsvmFileMutex;
 using detail::libsvmKernel;
-using detail::TempFile;
 
 namespace {
 
@@ -104,50 +102,19 @@ std::size_t Model::supportVectors() const {
   return m_svm ? static_cast<std::size_t>(m_svm->l) : 0;
 }
 
-Status Model::adopt(const std::string& text) {
-  TempFile tmp;
-  if (!tmp.ok())
-    return Error{"", "cannot create a temporary file for libsvm", ErrorKind::Io};
-  {
-    std::ofstream out(tmp.path(), std::ios::binary);
-    out << text;
-    if (!out)
-      return Error{"", "cannot write a temporary file for libsvm", ErrorKind::Io};
-  }
-  svm_model* model = nullptr;
-  {
-    std::lock_guard<std::mutex> lock(libsvmFileMutex());
-    model = svm_load_model(tmp.path().c_str());
-  }
-  if (!model)
-    return Error{"", "the libsvm model section is malformed", ErrorKind::Format};
-  auto reject = [&](const std::string& why) -> Status {
-    svm_free_and_destroy_model(&model);
+Status Model::adopt(std::string text) {
+  detail::LibsvmExpectation expect;
+  expect.kernelType = libsvmKernel(params.kernel);
+  expect.kernelName = kernelName(params.kernel);
+  expect.dimension = dimension();
+  detail::SvmModelPtr model;
+  if (std::string why = detail::parseLibsvmModel(text, expect, model); !why.empty())
     return Error{"", why, ErrorKind::Format};
-  };
-  if (model->param.svm_type != C_SVC)
-    return reject("the libsvm model is not a C-SVC");
-  if (model->nr_class != 2 || !model->label)
-    return reject("the libsvm model has " + std::to_string(model->nr_class) +
-                  " classes; a detector has 2 (peduncle, other)");
-  const int a = model->label[0], b = model->label[1];
-  if (!((a == 1 && b == -1) || (a == -1 && b == 1)))
-    return reject("the libsvm model's class labels are not +1/-1");
-  if (model->param.kernel_type != libsvmKernel(params.kernel))
-    return reject("the libsvm model's kernel does not match the header's '" +
-                  std::string(kernelName(params.kernel)) + "'");
-  if (model->l <= 0)
-    return reject("the libsvm model has no support vectors");
-  for (int i = 0; i < model->l; ++i)
-    for (const svm_node* n = model->SV[i]; n->index != -1; ++n)
-      if (n->index < 1 || n->index > dimension() || !std::isfinite(n->value))
-        return reject("support vector " + std::to_string(i) + " has feature index " +
-                      std::to_string(n->index) + " outside 1.." + std::to_string(dimension()));
   if (m_svm)
     svm_free_and_destroy_model(&m_svm);
-  m_svm = model;
-  m_libsvmText = text;
-  m_orientation = a == 1 ? 1.0 : -1.0;
+  m_orientation = model->label[0] == 1 ? 1.0 : -1.0;
+  m_svm = model.release();
+  m_libsvmText = std::move(text);
   return {};
 }
 
@@ -253,7 +220,7 @@ Result<Model> Model::load(const std::string& path) {
     return Error{path, "is a directory, not a model", ErrorKind::Io};
   if (!std::filesystem::is_regular_file(path, ec))  // a FIFO or a device would block the read
     return Error{path, "is not a regular file, not a model", ErrorKind::Io};
-  const std::string bytes = detail::readFileBytes(path);
+  std::string bytes = detail::readFileBytes(path);
   if (bytes.empty())
     return Error{path, "the model file is empty", ErrorKind::Format};
   const auto firstEnd = bytes.find('\n');
@@ -282,9 +249,16 @@ Result<Model> Model::load(const std::string& path) {
   const auto headerEnd = bytes.find('\n', firstEnd + 1);
   if (headerEnd == std::string::npos)
     return Error{path, "model is truncated inside its header", ErrorKind::Format};
+  const std::string_view headerText =
+      std::string_view(bytes).substr(firstEnd + 1, headerEnd - firstEnd - 1);
+  if (detail::jsonNestingDepth(headerText) > detail::kMaxJsonDepth)
+    return Error{
+        path,
+        "the model header nests deeper than " + std::to_string(detail::kMaxJsonDepth) + " levels",
+        ErrorKind::Format};
   nlohmann::json h;
   try {
-    h = nlohmann::json::parse(bytes.substr(firstEnd + 1, headerEnd - firstEnd - 1));
+    h = nlohmann::json::parse(headerText);
   } catch (const std::exception& e) {
     return Error{path, std::string("the model header is not valid JSON (") + e.what() + ")",
                  ErrorKind::Format};
@@ -300,7 +274,7 @@ Result<Model> Model::load(const std::string& path) {
     field = "preprocess";
     const auto& p = h.at("preprocess");
     m.preprocess.sorEnabled = p.at("sor").get<bool>();
-    m.preprocess.sorMeanK = p.at("sor_mean_k").get<int>();
+    m.preprocess.sorMeanK = detail::jsonInteger<int>(p.at("sor_mean_k"));
     m.preprocess.sorStddevMul = p.at("sor_stddev_mul").get<double>();
     m.preprocess.voxelLeaf = p.at("voxel_leaf").get<double>();
     field = "svm";
@@ -311,14 +285,14 @@ Result<Model> Model::load(const std::string& path) {
     m.params.kernel = kernel.value();
     m.params.gamma = s.at("gamma").get<double>();
     m.params.C = s.at("C").get<double>();
-    m.params.degree = s.at("degree").get<int>();
+    m.params.degree = detail::jsonInteger<int>(s.at("degree"));
     m.params.coef0 = s.at("coef0").get<double>();
     m.params.balance = s.at("balance").get<bool>();
     m.params.probability = s.at("probability").get<bool>();
     field = "scaling";
     if (!h.at("scaling").is_null()) {
-      m.scaling.mean = h["scaling"].at("mean").get<std::vector<float>>();
-      m.scaling.scale = h["scaling"].at("scale").get<std::vector<float>>();
+      m.scaling.mean = detail::jsonFloats(h["scaling"].at("mean"));
+      m.scaling.scale = detail::jsonFloats(h["scaling"].at("scale"));
       const auto d = static_cast<std::size_t>(m.features.dimension());
       if (m.scaling.mean.size() != d || m.scaling.scale.size() != d)
         return Error{path,
@@ -343,19 +317,23 @@ Result<Model> Model::load(const std::string& path) {
     field = "training";
     const auto& t = h.at("training");
     m.training.clouds = t.at("clouds").get<std::vector<std::string>>();
-    m.training.points = t.at("points").get<std::size_t>();
-    m.training.positives = t.at("positives").get<std::size_t>();
-    m.training.available = t.value("available", m.training.points);
-    m.training.maxSamples = t.at("max_samples").get<std::size_t>();
-    m.training.seed = t.at("seed").get<uint32_t>();
+    m.training.points = detail::jsonInteger<std::size_t>(t.at("points"));
+    m.training.positives = detail::jsonInteger<std::size_t>(t.at("positives"));
+    m.training.available = t.contains("available")
+                               ? detail::jsonInteger<std::size_t>(t["available"])
+                               : m.training.points;
+    m.training.maxSamples = detail::jsonInteger<std::size_t>(t.at("max_samples"));
+    m.training.seed = detail::jsonInteger<uint32_t>(t.at("seed"));
     m.training.seconds = t.at("seconds").get<double>();
     m.training.trainAucPr = t.value("train_auc_pr", -1.0);
     m.training.trainAveragePrecision = t.value("train_average_precision", -1.0);
     field = "libsvm_bytes";
-    const auto expected = h.at("libsvm_bytes").get<std::size_t>();
+    const auto expected = detail::jsonInteger<std::size_t>(h.at("libsvm_bytes"));
     field = "libsvm_fnv1a64";
     const auto checksum = h.at("libsvm_fnv1a64").get<std::string>();
-    const std::string body = bytes.substr(headerEnd + 1);
+    // The libsvm section, in place: a model file is held once, not copied.
+    bytes.erase(0, headerEnd + 1);
+    std::string& body = bytes;
     if (body.size() < expected)
       return Error{path,
                    "model is truncated: the header announces " + std::to_string(expected) +
@@ -369,12 +347,12 @@ Result<Model> Model::load(const std::string& path) {
     if (hex64(detail::fnv1a64(body)) != checksum)
       return Error{path, "model checksum mismatch: the libsvm section was modified or damaged",
                    ErrorKind::Format};
-    if (Status st = m.adopt(body); !st.ok())
+    if (Status st = m.adopt(std::move(body)); !st.ok())
       return Error{path, st.error().reason,
                    st.error().kind == ErrorKind::Io ? ErrorKind::Io : ErrorKind::Format};
     field = "svm.support_vectors";
     if (s.contains("support_vectors") &&
-        s["support_vectors"].get<std::size_t>() != m.supportVectors())
+        detail::jsonInteger<std::size_t>(s["support_vectors"]) != m.supportVectors())
       return Error{path,
                    "model header announces " + s["support_vectors"].dump() +
                        " support vectors, the libsvm model has " +

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "base/FileBytes.h"
+#include "base/JsonLimits.h"
 #include "peduncle/core/base/AtomicFile.h"
 
 namespace peduncle::core {
@@ -15,28 +16,6 @@ constexpr std::size_t kMaxTruthBytes = 64u << 20;
 constexpr std::size_t kMaxPeppers = 10000;
 constexpr std::size_t kMaxCentrelinePoints = 100000;
 constexpr int kMaxDepth = 16;
-
-/// Deepest nesting of arrays and objects outside strings (the parser recurses per level).
-int nestingDepth(const std::string& text) {
-  int depth = 0, deepest = 0;
-  bool inString = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (inString) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        inString = false;
-    } else if (c == '"') {
-      inString = true;
-    } else if (c == '[' || c == '{') {
-      deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-  return deepest;
-}
 
 /// Micrometres are plenty for positions, and 1e-6 for unit vectors.
 double rounded(float v) {
@@ -55,9 +34,10 @@ Eigen::Vector3f vecFrom(const nlohmann::json& j, const std::string& field) {
   for (int k = 0; k < 3; ++k) {
     if (!j[static_cast<std::size_t>(k)].is_number())
       throw std::runtime_error(field + " is not an array of 3 numbers");
-    v[k] = j[static_cast<std::size_t>(k)].get<float>();
-    if (!std::isfinite(v[k]))
-      throw std::runtime_error(field + " has a value that is not finite");
+    const double d = j[static_cast<std::size_t>(k)].get<double>();
+    if (!std::isfinite(d) || std::fabs(d) > 1e30)
+      throw std::runtime_error(field + " has a value that is not finite (or beyond 1e30)");
+    v[k] = static_cast<float>(d);
   }
   return v;
 }
@@ -72,9 +52,10 @@ Eigen::Vector3f unitFrom(const nlohmann::json& j, const std::string& field) {
 float numberFrom(const nlohmann::json& j, const char* field, float fallback) {
   if (!j.contains(field))
     return fallback;
-  if (!j[field].is_number() || !std::isfinite(j[field].get<double>()))
+  if (!j[field].is_number() || !std::isfinite(j[field].get<double>()) ||
+      std::fabs(j[field].get<double>()) > 1e30)
     throw std::runtime_error(std::string(field) + " is not a finite number");
-  return j[field].get<float>();
+  return static_cast<float>(j[field].get<double>());
 }
 
 }  // namespace
@@ -136,7 +117,7 @@ Result<CloudTruth> readTruth(const std::string& path) {
   const std::string text = detail::readFileBytes(path);
   if (text.empty())
     return Error{path, "the truth file is empty", ErrorKind::Format};
-  if (nestingDepth(text) > kMaxDepth)
+  if (detail::jsonNestingDepth(text, kMaxDepth) > kMaxDepth)
     return Error{path, "the truth file nests deeper than " + std::to_string(kMaxDepth) + " levels",
                  ErrorKind::Format};
   nlohmann::json j;
@@ -151,7 +132,7 @@ Result<CloudTruth> readTruth(const std::string& path) {
   try {
     if (!j.is_object())
       throw std::runtime_error("it is not a JSON object");
-    t.version = j.value("version", 1);
+    t.version = j.contains("version") ? detail::jsonInteger<int>(j["version"]) : 1;
     if (t.version != 1)
       return Error{path,
                    "truth file version " + std::to_string(t.version) + " is not supported (1)",
@@ -176,7 +157,7 @@ Result<CloudTruth> readTruth(const std::string& path) {
       if (!pj.is_object())
         throw std::runtime_error("it is not a JSON object");
       PepperTruth p;
-      p.id = pj.value("id", static_cast<int>(k + 1));
+      p.id = pj.contains("id") ? detail::jsonInteger<int>(pj["id"]) : static_cast<int>(k + 1);
       where = "pepper " + std::to_string(p.id);
       p.colour = pj.value("colour", std::string("red"));
       if (p.colour != "red" && p.colour != "green" && p.colour != "mixed")
