@@ -38,17 +38,6 @@ Eigen::Vector3f sensorUp(const SensorPose& sensor) {
 namespace {
 
 using Vec3 = Eigen::Vector3f;
-using Cloud = pcl::PointCloud<pcl::PointXYZ>;
-
-Cloud::Ptr toPcl(const std::vector<Vec3>& all, const std::vector<uint32_t>& indices) {
-  Cloud::Ptr c(new Cloud);
-  c->resize(indices.size());
-  for (std::size_t i = 0; i < indices.size(); ++i) {
-    const Vec3& p = all[indices[i]];
-    (*c)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
-  }
-  return c;
-}
 
 struct Fruit {
   Vec3 centre, top;
@@ -122,47 +111,48 @@ std::pair<Vec3, float> principalAxis(const std::vector<Vec3>& points) {
   return {eig.eigenvectors().col(2).cast<float>().normalized(), linearity};
 }
 
-/// Geodesic distance of each point from the points nearest `origin`, through neighbours closer
-/// than `tolerance` (Dijkstra over a PCL kd-tree's radius neighbours); unreachable points get
-/// infinity.
-std::vector<float> geodesicFrom(const std::vector<Vec3>& pts, const Vec3& origin, float tolerance) {
-  const std::size_t n = pts.size();
-  std::vector<float> dist(n, std::numeric_limits<float>::infinity());
-  if (n == 0)
-    return dist;
-  std::vector<uint32_t> all(n);
-  std::iota(all.begin(), all.end(), 0u);
-  auto cloud = toPcl(pts, all);
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
+/// Geodesic distance from `origin` of each point of one connected group of the detection graph
+/// (`inGroup` marks its members), through the graph's edges, starting from the members nearest
+/// `origin` (Dijkstra); by member, in the order of `members`.
+std::vector<float> geodesicFrom(const NeighbourGraph& graph, const std::vector<Vec3>& all,
+                                const std::vector<uint32_t>& detections,
+                                const std::vector<std::size_t>& members,
+                                const std::vector<int>& group, int g, const Vec3& origin,
+                                std::vector<float>& scratch) {
+  std::vector<float> out(members.size(), std::numeric_limits<float>::infinity());
+  if (members.empty())
+    return out;
   float nearest = std::numeric_limits<float>::infinity();
-  for (const auto& p : pts)
-    nearest = std::min(nearest, (p - origin).norm());
+  for (std::size_t d : members)
+    nearest = std::min(nearest, (all[detections[d]] - origin).norm());
   using Item = std::pair<float, std::size_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (std::size_t i = 0; i < n; ++i)
-    if ((pts[i] - origin).norm() <= nearest + 0.003f) {
-      dist[i] = 0;
-      queue.push({0.0f, i});
+  for (std::size_t d : members)
+    if ((all[detections[d]] - origin).norm() <= nearest + 0.003f) {
+      scratch[d] = 0;
+      queue.push({0.0f, d});
     }
-  std::vector<int> nbr;
-  std::vector<float> nbrD;
   while (!queue.empty()) {
-    const auto [d, i] = queue.top();
+    const auto [dist, d] = queue.top();
     queue.pop();
-    if (d > dist[i])
+    if (dist > scratch[d])
       continue;
-    tree.radiusSearch((*cloud)[i], tolerance, nbr, nbrD);
-    for (std::size_t k = 0; k < nbr.size(); ++k) {
-      const auto j = static_cast<std::size_t>(nbr[k]);
-      const float nd = d + std::sqrt(nbrD[k]);
-      if (nd < dist[j]) {
-        dist[j] = nd;
-        queue.push({nd, j});
+    for (uint32_t e = graph.start[d]; e < graph.start[d + 1]; ++e) {
+      const uint32_t m = graph.next[e];
+      if (group[m] != g)
+        continue;
+      const float nd = dist + graph.length[e];
+      if (nd < scratch[m]) {
+        scratch[m] = nd;
+        queue.push({nd, m});
       }
     }
   }
-  return dist;
+  for (std::size_t i = 0; i < members.size(); ++i) {
+    out[i] = scratch[members[i]];
+    scratch[members[i]] = std::numeric_limits<float>::infinity();
+  }
+  return out;
 }
 
 struct Band {
@@ -350,11 +340,15 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
   std::sort(fruits.begin(), fruits.end(),
             [&](const Fruit& a, const Fruit& b) { return a.centre.dot(up) > b.centre.dot(up); });
 
-  // Detections in a kd-tree of their own, for the per-pepper region growing.
+  // Detections in a kd-tree of their own, for what lies within reach of each fruit's top, and
+  // their neighbour graph at the cluster tolerance, for the region growing and the geodesics.
   auto detCloud = toPcl(all, detections);
   pcl::KdTreeFLANN<pcl::PointXYZ> detTree;
   if (!detections.empty())
     detTree.setInputCloud(detCloud);
+  const NeighbourGraph graph =
+      neighbourGraph(all, detections, static_cast<float>(params.clusterTolerance));
+  std::vector<float> geoScratch(detections.size(), std::numeric_limits<float>::infinity());
   // For each fruit, the others whose top could be nearer to one of its detections (within two
   // stalk lengths of its own top).
   const float reach = static_cast<float>(params.maxStalkLength);
@@ -412,8 +406,6 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // distance from the fruit's top.
     std::vector<std::vector<std::size_t>> groups;
     std::vector<float> groupGap;
-    std::vector<int> nbr;
-    std::vector<float> nbrD;
     for (std::size_t d : candidates) {
       if (group[d] >= 0)
         continue;
@@ -427,12 +419,11 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
         stack.pop_back();
         groups[static_cast<std::size_t>(g)].push_back(cur);
         groupGap.back() = std::min(groupGap.back(), (all[detections[cur]] - f.top).norm());
-        detTree.radiusSearch((*detCloud)[cur], params.clusterTolerance, nbr, nbrD);
-        for (int m : nbr) {
-          const auto mi = static_cast<std::size_t>(m);
-          if (candidate[mi] && group[mi] < 0) {
-            group[mi] = g;
-            stack.push_back(mi);
+        for (uint32_t e = graph.start[cur]; e < graph.start[cur + 1]; ++e) {
+          const uint32_t m = graph.next[e];
+          if (candidate[m] && group[m] < 0) {
+            group[m] = g;
+            stack.push_back(m);
           }
         }
       }
@@ -480,7 +471,8 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // The centreline from the fruit's end: geodesic distance from the detections nearest the
     // fruit's top through the stalk's own points (so bends and the calyx do not mislead it),
     // then the centroid of each 3 mm band of that distance.
-    const auto geo = geodesicFrom(stalk, f.top, static_cast<float>(params.clusterTolerance));
+    const auto geo = geodesicFrom(graph, all, detections, groups[starting[0]], group,
+                                  static_cast<int>(starting[0]), f.top, geoScratch);
     const std::vector<Band> bands = bandCentroids(stalk, geo, 0.002f);
     std::vector<Vec3> line;
     for (const auto& band : bands)

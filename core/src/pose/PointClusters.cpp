@@ -98,18 +98,123 @@ uint64_t pack(int64_t x, int64_t y, int64_t z) {
 
 }  // namespace
 
-std::vector<std::vector<uint32_t>> euclideanClustersKdTree(const std::vector<Vec3>& all,
-                                                           const std::vector<uint32_t>& indices,
-                                                           float tolerance, std::size_t minSize) {
-  std::vector<std::vector<uint32_t>> out;
-  if (indices.empty() || indices.size() < minSize)
-    return out;
+pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const std::vector<Vec3>& all,
+                                          const std::vector<uint32_t>& indices) {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
   cloud->resize(indices.size());
   for (std::size_t i = 0; i < indices.size(); ++i) {
     const Vec3& p = all[indices[i]];
     (*cloud)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
   }
+  return cloud;
+}
+
+namespace {
+
+/// The points `all[indices[k]]` sorted into cells one tolerance wide (points closer than the
+/// tolerance are in the same or neighbouring cells): a number per occupied cell, its integer
+/// coordinates, and its points contiguous by slot, with their positions copied beside them.
+class CellGrid {
+ public:
+  CellGrid(const std::vector<Vec3>& all, const std::vector<uint32_t>& indices, float cell)
+      : table_(indices.size()) {
+    Vec3 lo = all[indices[0]];
+    Vec3 hi = lo;
+    for (uint32_t i : indices) {
+      lo = lo.cwiseMin(all[i]);
+      hi = hi.cwiseMax(all[i]);
+    }
+    if (!lo.allFinite() || !hi.allFinite() || ((hi - lo) / cell).maxCoeff() >= float(kMaxCell))
+      return;  // too many cells for the packed keys
+    ok_ = true;
+    const std::size_t n = indices.size();
+    std::vector<uint32_t> cellOf(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const Vec3 q = (all[indices[k]] - lo) / cell;
+      const Eigen::Vector3i c(static_cast<int>(q.x()) + 1, static_cast<int>(q.y()) + 1,
+                              static_cast<int>(q.z()) + 1);
+      bool inserted = false;
+      cellOf[k] =
+          table_.insert(pack(c.x(), c.y(), c.z()), static_cast<uint32_t>(coords_.size()), inserted);
+      if (inserted)
+        coords_.push_back(c);
+    }
+    start_.assign(coords_.size() + 1, 0);
+    for (uint32_t c : cellOf)
+      ++start_[c + 1];
+    for (std::size_t c = 0; c < coords_.size(); ++c)
+      start_[c + 1] += start_[c];
+    member_.resize(n);
+    pos_.resize(n);
+    std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) {
+      const uint32_t slot = fill[cellOf[k]]++;
+      member_[slot] = static_cast<uint32_t>(k);
+      pos_[slot] = all[indices[k]];
+    }
+  }
+
+  bool ok() const { return ok_; }
+  std::size_t cells() const { return coords_.size(); }
+  uint32_t begin(std::size_t c) const { return start_[c]; }
+  uint32_t end(std::size_t c) const { return start_[c + 1]; }
+  uint32_t member(uint32_t slot) const { return member_[slot]; }
+  const Vec3& pos(uint32_t slot) const { return pos_[slot]; }
+
+  /// The slot ranges of cell `a`'s 13 forward neighbour cells (each unordered pair of
+  /// neighbouring cells once) that are occupied.
+  void forwardNeighbours(std::size_t a, std::vector<std::pair<uint32_t, uint32_t>>& ranges) const {
+    const Eigen::Vector3i& ca = coords_[a];
+    ranges.clear();
+    for (int dx = 0; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))
+            continue;
+          const int64_t b = table_.find(pack(ca.x() + dx, ca.y() + dy, ca.z() + dz));
+          if (b >= 0)
+            ranges.emplace_back(start_[static_cast<std::size_t>(b)],
+                                start_[static_cast<std::size_t>(b) + 1]);
+        }
+  }
+
+  /// Calls `linked(i, j)` once for every pair of slots i < j (within a cell) or i in a cell and
+  /// j in a forward neighbour whose points are no farther apart than sqrt(`tol2`).
+  template <class Linked>
+  void forEachPair(float tol2, Linked&& linked) const {
+    std::vector<std::pair<uint32_t, uint32_t>> ranges;
+    for (std::size_t a = 0; a < cells(); ++a) {
+      forwardNeighbours(a, ranges);
+      for (uint32_t i = begin(a); i < end(a); ++i) {
+        const Vec3& p = pos_[i];
+        for (uint32_t j = i + 1; j < end(a); ++j)
+          if ((pos_[j] - p).squaredNorm() <= tol2)
+            linked(i, j);
+        for (const auto& [b0, b1] : ranges)
+          for (uint32_t j = b0; j < b1; ++j)
+            if ((pos_[j] - p).squaredNorm() <= tol2)
+              linked(i, j);
+      }
+    }
+  }
+
+ private:
+  CellTable table_;
+  bool ok_ = false;
+  std::vector<Eigen::Vector3i> coords_;
+  std::vector<uint32_t> start_, member_;
+  std::vector<Vec3> pos_;
+};
+
+}  // namespace
+
+std::vector<std::vector<uint32_t>> euclideanClustersKdTree(const std::vector<Vec3>& all,
+                                                           const std::vector<uint32_t>& indices,
+                                                           float tolerance, std::size_t minSize) {
+  std::vector<std::vector<uint32_t>> out;
+  if (indices.empty() || indices.size() < minSize)
+    return out;
+  const auto cloud = toPcl(all, indices);
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(cloud);
   std::vector<uint8_t> done(indices.size(), 0);
@@ -145,79 +250,12 @@ std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Vec3>& al
   std::vector<std::vector<uint32_t>> out;
   if (indices.empty() || indices.size() < minSize || !(tolerance > 0))
     return out;
-  // Cells one tolerance wide: linked points are in the same or neighbouring cells.
-  const float cell = tolerance;
-  Vec3 lo = all[indices[0]];
-  Vec3 hi = lo;
-  for (uint32_t i : indices) {
-    lo = lo.cwiseMin(all[i]);
-    hi = hi.cwiseMax(all[i]);
-  }
-  if (!lo.allFinite() || !hi.allFinite() || ((hi - lo) / cell).maxCoeff() >= float(kMaxCell))
+  const CellGrid grid(all, indices, tolerance);
+  if (!grid.ok())
     return euclideanClustersKdTree(all, indices, tolerance, minSize);
-
-  // Cells: a number per occupied cell, its integer coordinates, and its points (contiguous,
-  // with their positions copied beside them).
   const std::size_t n = indices.size();
-  CellTable table(n);  // at most one cell per point
-  std::vector<uint32_t> cellOf(n);
-  std::vector<Eigen::Vector3i> coords;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 q = (all[indices[k]] - lo) / cell;
-    const Eigen::Vector3i c(static_cast<int>(q.x()) + 1, static_cast<int>(q.y()) + 1,
-                            static_cast<int>(q.z()) + 1);
-    bool inserted = false;
-    cellOf[k] =
-        table.insert(pack(c.x(), c.y(), c.z()), static_cast<uint32_t>(coords.size()), inserted);
-    if (inserted)
-      coords.push_back(c);
-  }
-  const std::size_t cells = coords.size();
-  std::vector<uint32_t> start(cells + 1, 0);
-  for (uint32_t c : cellOf)
-    ++start[c + 1];
-  for (std::size_t c = 0; c < cells; ++c)
-    start[c + 1] += start[c];
-  std::vector<uint32_t> member(n);  // slot -> k
-  std::vector<Vec3> pos(n);         // slot -> position
-  {
-    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t k = 0; k < n; ++k) {
-      const uint32_t slot = fill[cellOf[k]]++;
-      member[slot] = static_cast<uint32_t>(k);
-      pos[slot] = all[indices[k]];
-    }
-  }
-
-  // Union the linked pairs of points (by slot), each cell with itself and its 13 forward
-  // neighbours.
-  const float tol2 = tolerance * tolerance;
   UnionFind sets(n);
-  std::vector<std::pair<uint32_t, uint32_t>> ranges;
-  for (std::size_t a = 0; a < cells; ++a) {
-    const Eigen::Vector3i& ca = coords[a];
-    ranges.clear();
-    for (int dx = 0; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))
-            continue;
-          const int64_t b = table.find(pack(ca.x() + dx, ca.y() + dy, ca.z() + dz));
-          if (b >= 0)
-            ranges.emplace_back(start[static_cast<std::size_t>(b)],
-                                start[static_cast<std::size_t>(b) + 1]);
-        }
-    for (uint32_t i = start[a]; i < start[a + 1]; ++i) {
-      const Vec3& p = pos[i];
-      for (uint32_t j = i + 1; j < start[a + 1]; ++j)
-        if ((pos[j] - p).squaredNorm() <= tol2)
-          sets.unite(i, j);
-      for (const auto& [b0, b1] : ranges)
-        for (uint32_t j = b0; j < b1; ++j)
-          if ((pos[j] - p).squaredNorm() <= tol2)
-            sets.unite(i, j);
-    }
-  }
+  grid.forEachPair(tolerance * tolerance, [&](uint32_t i, uint32_t j) { sets.unite(i, j); });
 
   std::vector<int64_t> clusterOfRoot(n, -1);
   for (uint32_t slot = 0; slot < n; ++slot) {
@@ -226,13 +264,58 @@ std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Vec3>& al
       clusterOfRoot[root] = static_cast<int64_t>(out.size());
       out.emplace_back();
     }
-    out[static_cast<std::size_t>(clusterOfRoot[root])].push_back(indices[member[slot]]);
+    out[static_cast<std::size_t>(clusterOfRoot[root])].push_back(indices[grid.member(slot)]);
   }
   const std::size_t keep = std::max<std::size_t>(minSize, 1);
   out.erase(std::remove_if(out.begin(), out.end(), [&](const auto& c) { return c.size() < keep; }),
             out.end());
   sortClusters(out);
   return out;
+}
+
+NeighbourGraph neighbourGraph(const std::vector<Vec3>& all, const std::vector<uint32_t>& indices,
+                              float tolerance) {
+  NeighbourGraph g;
+  const std::size_t n = indices.size();
+  g.start.assign(n + 1, 0);
+  if (n == 0 || !(tolerance > 0))
+    return g;
+  std::vector<std::pair<uint32_t, uint32_t>> edges;  // (k, m), both directions
+  const CellGrid grid(all, indices, tolerance);
+  if (grid.ok()) {
+    grid.forEachPair(tolerance * tolerance, [&](uint32_t i, uint32_t j) {
+      edges.emplace_back(grid.member(i), grid.member(j));
+      edges.emplace_back(grid.member(j), grid.member(i));
+    });
+  } else {  // too wide for the grid: a kd-tree
+    const auto cloud = toPcl(all, indices);
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(cloud);
+    std::vector<int> nbr;
+    std::vector<float> nbrD;
+    for (std::size_t k = 0; k < n; ++k) {
+      tree.radiusSearch((*cloud)[k], tolerance, nbr, nbrD);
+      for (int m : nbr)
+        if (static_cast<std::size_t>(m) != k)
+          edges.emplace_back(static_cast<uint32_t>(k), static_cast<uint32_t>(m));
+    }
+  }
+  for (const auto& e : edges)
+    ++g.start[e.first + 1];
+  for (std::size_t k = 0; k < n; ++k)
+    g.start[k + 1] += g.start[k];
+  g.next.resize(edges.size());
+  g.length.resize(edges.size());
+  std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (const auto& [k, m] : edges) {
+    g.next[fill[k]++] = m;
+  }
+  for (std::size_t k = 0; k < n; ++k)  // a stable order, whichever way the edges were found
+    std::sort(g.next.begin() + g.start[k], g.next.begin() + g.start[k + 1]);
+  for (std::size_t k = 0; k < n; ++k)
+    for (uint32_t e = g.start[k]; e < g.start[k + 1]; ++e)
+      g.length[e] = (all[indices[g.next[e]]] - all[indices[k]]).norm();
+  return g;
 }
 
 }  // namespace peduncle::core

@@ -3,6 +3,9 @@
 // Euclidean (single-linkage) clustering of a subset of a cloud's points on a uniform grid.
 // Private to the pose module.
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
@@ -27,5 +30,23 @@ std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Eigen::Ve
 std::vector<std::vector<uint32_t>> euclideanClustersKdTree(const std::vector<Eigen::Vector3f>& all,
                                                            const std::vector<uint32_t>& indices,
                                                            float tolerance, std::size_t minSize);
+
+/// The points `all[indices[k]]` as a PCL cloud, in that order.
+pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const std::vector<Eigen::Vector3f>& all,
+                                          const std::vector<uint32_t>& indices);
+
+/// Which points of a subset lie within a tolerance of each other, as adjacency lists over the
+/// subset's positions k = 0..n-1: the neighbours of k are next[start[k]..start[k+1]) (ascending,
+/// never k itself), at the distances in `length`.
+struct NeighbourGraph {
+  std::vector<uint32_t> start;  ///< n + 1 offsets
+  std::vector<uint32_t> next;
+  std::vector<float> length;
+};
+
+/// The neighbour graph of `all[indices[k]]` at `tolerance` (the pairs euclideanClusters links),
+/// found on the same grid (a kd-tree when the points span too many cells).
+NeighbourGraph neighbourGraph(const std::vector<Eigen::Vector3f>& all,
+                              const std::vector<uint32_t>& indices, float tolerance);
 
 }  // namespace peduncle::core

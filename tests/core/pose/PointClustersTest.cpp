@@ -1,9 +1,12 @@
 // Guards the grid Euclidean clustering that groups fruit points into peppers against a cluster
 // split at a cell border, two clusters merged through a cell they only share diagonally, and
 // lost or repeated points: its clusters must equal those of region growing over PCL's kd-tree
-// (one radius search per point) on the same points.
+// (one radius search per point) on the same points. And the neighbour graph the peduncle's
+// region growing and geodesics walk: every pair within the tolerance, no other, by brute force.
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 #include "PointClusters.h"
 #include "peduncle/core/base/Random.h"
@@ -116,6 +119,65 @@ TEST(PointClusters, FarApartPointsAndEmptyInput) {
   EXPECT_TRUE(core::euclideanClusters(pts, {}, 0.006f, 1).empty());
   EXPECT_TRUE(core::euclideanClusters(pts, {0, 1}, 0.006f, 3).empty());
   EXPECT_TRUE(core::euclideanClusters(pts, all, 0.0f, 1).empty());
+}
+
+/// Every pair of `indices` positions within `tol`, by brute force, as sorted adjacency lists.
+std::vector<std::vector<uint32_t>> bruteNeighbours(const std::vector<Vec3>& pts,
+                                                   const std::vector<uint32_t>& indices,
+                                                   float tol) {
+  std::vector<std::vector<uint32_t>> out(indices.size());
+  for (uint32_t k = 0; k < indices.size(); ++k)
+    for (uint32_t m = 0; m < indices.size(); ++m)
+      if (m != k && (pts[indices[m]] - pts[indices[k]]).norm() < tol)
+        out[k].push_back(m);
+  return out;
+}
+
+/// Checks the graph against brute force, leaving out pairs within 1e-6 of the tolerance (which
+/// side of it they fall on depends on how the distance is rounded).
+void expectGraphEqualsBruteForce(const std::vector<Vec3>& pts, const std::vector<uint32_t>& indices,
+                                 float tol) {
+  const auto g = core::neighbourGraph(pts, indices, tol);
+  const auto brute = bruteNeighbours(pts, indices, tol + 1e-6f);
+  ASSERT_EQ(g.start.size(), indices.size() + 1);
+  ASSERT_EQ(g.next.size(), g.length.size());
+  std::size_t edges = 0;
+  for (uint32_t k = 0; k < indices.size(); ++k) {
+    std::vector<uint32_t> mine(g.next.begin() + g.start[k], g.next.begin() + g.start[k + 1]);
+    ASSERT_TRUE(std::is_sorted(mine.begin(), mine.end()));
+    std::vector<uint32_t> sure;
+    for (uint32_t m : brute[k])
+      if ((pts[indices[m]] - pts[indices[k]]).norm() < tol - 1e-6f)
+        sure.push_back(m);
+    // Everything surely inside is there; nothing outside the tolerance (plus rounding) is.
+    EXPECT_TRUE(std::includes(mine.begin(), mine.end(), sure.begin(), sure.end())) << "point " << k;
+    EXPECT_TRUE(std::includes(brute[k].begin(), brute[k].end(), mine.begin(), mine.end()))
+        << "point " << k;
+    for (uint32_t e = g.start[k]; e < g.start[k + 1]; ++e)
+      EXPECT_NEAR(g.length[e], (pts[indices[g.next[e]]] - pts[indices[k]]).norm(), 1e-7f);
+    edges += mine.size();
+  }
+  EXPECT_GT(edges, 0u);
+  EXPECT_LT(edges, indices.size() * (indices.size() - 1));
+}
+
+TEST(PointClusters, NeighbourGraphHoldsEveryPairWithinTheToleranceAndNoOther) {
+  const auto pts = mixedPoints(4, Vec3::Zero());
+  std::vector<uint32_t> all(pts.size());
+  for (uint32_t i = 0; i < pts.size(); ++i)
+    all[i] = i;
+  for (float tol : {0.003f, 0.006f, 0.02f}) {
+    SCOPED_TRACE(testing::Message() << "tolerance " << tol);
+    expectGraphEqualsBruteForce(pts, all, tol);
+    expectGraphEqualsBruteForce(pts, everyOther(pts.size()), tol);
+  }
+  // Kilometres apart: the kd-tree fallback, same pairs.
+  auto wide = mixedPoints(5, Vec3::Zero());
+  const auto far = mixedPoints(6, Vec3(20000, 0, 0));
+  wide.insert(wide.end(), far.begin(), far.end());
+  expectGraphEqualsBruteForce(wide, everyOther(wide.size()), 0.006f);
+  EXPECT_EQ(core::neighbourGraph(pts, {}, 0.006f).start.size(), 1u);
+  EXPECT_TRUE(core::neighbourGraph(pts, {0, 1}, 0.0f).next.empty());
 }
 
 }  // namespace
