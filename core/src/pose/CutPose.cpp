@@ -335,6 +335,23 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
   for (auto& c : euclideanClusters(all, fruitIdx, static_cast<float>(params.clusterTolerance),
                                    params.minPepperPoints))
     fruits.push_back(fitFruit(all, std::move(c), sensor, up));
+  // One fruit seen in pieces (a leaf or a stalk across it): clusters whose fitted bodies nearly
+  // coincide are one pepper.
+  const double mergeFactor = params.fruitMerge;
+  for (bool merged = mergeFactor > 0; merged;) {
+    merged = false;
+    for (std::size_t a = 0; a < fruits.size() && !merged; ++a)
+      for (std::size_t b = a + 1; b < fruits.size() && !merged; ++b)
+        if ((fruits[a].centre - fruits[b].centre).norm() <
+            mergeFactor * (fruits[a].radius + fruits[b].radius)) {
+          std::vector<uint32_t> points = fruits[a].points;
+          points.insert(points.end(), fruits[b].points.begin(), fruits[b].points.end());
+          std::sort(points.begin(), points.end());
+          fruits[a] = fitFruit(all, std::move(points), sensor, up);
+          fruits.erase(fruits.begin() + static_cast<std::ptrdiff_t>(b));
+          merged = true;
+        }
+  }
   if (isCancelled(progress))
     return poses;
   std::sort(fruits.begin(), fruits.end(),
@@ -428,14 +445,29 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
         }
       }
     }
-    // The stalk starts at the fruit's top: groups that begin near it, by support.
+    // Groups that begin near the fruit's top.
     const float startGap = 0.7f * f.radius + 0.015f;
     std::vector<std::size_t> starting;
     for (std::size_t g = 0; g < groups.size(); ++g)
       if (groupGap[g] < startGap)
         starting.push_back(g);
+    // The stalk starts at the fruit's top: of the groups that begin near it with enough
+    // support (a share of the largest's), the one that begins nearest; a bigger group farther
+    // up is the stalk's far end or the stem seen past a gap in the detections.
     std::sort(starting.begin(), starting.end(),
               [&](std::size_t a, std::size_t b) { return groups[a].size() > groups[b].size(); });
+    if (!starting.empty()) {
+      const auto need = std::max(
+          params.minSupport,
+          static_cast<std::size_t>(
+              std::ceil(params.nearestShare * static_cast<double>(groups[starting[0]].size()))));
+      std::stable_sort(starting.begin(), starting.end(), [&](std::size_t a, std::size_t b) {
+        const bool sa = groups[a].size() >= need, sb = groups[b].size() >= need;
+        if (sa != sb)
+          return sa;
+        return sa && groupGap[a] < groupGap[b];
+      });
+    }
     const std::size_t support = starting.empty() ? 0 : groups[starting[0]].size();
     pose.support = support;
     if (support < params.minSupport) {

@@ -175,6 +175,60 @@ TEST(CutPose, TwoPeppersSideBySideEachGetTheirOwnStalk) {
     }
 }
 
+TEST(CutPose, FruitSeenInTwoPiecesIsOnePepper) {
+  // A horizontal band of the fruit hidden (a leaf across it, 14 mm high): two clusters of fruit
+  // points, one pepper with one stalk.
+  Scene whole;
+  const Vec3 centre(0.0f, 0.02f, 0.45f);
+  const float r = 0.035f;
+  whole.fruit(centre, r);
+  Scene s;
+  for (std::size_t i = 0; i < whole.points.size(); ++i)
+    if (std::abs(whole.points[i].y() - (centre.y() + 0.006f)) > 0.007f)
+      s.add(whole.points[i], true, -1.0f);
+  const auto line = stalkLine(centre + Vec3(0, -r - 0.002f, 0), 0.045f, 0.0f);
+  s.stalk(line, 0.004f);
+  auto separate = params();
+  separate.fruitMerge = 0;
+  EXPECT_EQ(core::estimateCutPoses(s.input(), separate).size(), 2u);  // two pieces indeed
+  const auto poses = core::estimateCutPoses(s.input(), params());
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_EQ(poses[0].status, core::CutStatus::Ok) << poses[0].reason;
+  EXPECT_NEAR((poses[0].fruitCentre - centre).norm(), 0.0f, 0.008f);
+  const auto results = core::evaluateCuts(poses, truthOf(centre, r, line, 0.004f));
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_TRUE(results[0].success) << results[0].distanceMm << " mm, "
+                                  << results[0].axisErrorDegrees;
+}
+
+TEST(CutPose, StalkIsTheGroupNearestTheFruitNotTheBiggestBeyondAGap) {
+  // The stalk's first 22 mm detected, then 10 mm missed, then a bigger, thicker piece (where it
+  // meets the stem): the cut belongs on the first piece, 15 mm from the fruit.
+  Scene s;
+  const Vec3 centre(0.0f, 0.02f, 0.45f);
+  const float r = 0.035f;
+  s.fruit(centre, r);
+  const Vec3 top = centre + Vec3(0, -r - 0.002f, 0);
+  const auto line = stalkLine(top, 0.07f, 0.0f);
+  s.stalk(stalkLine(top, 0.022f, 0.0f), 0.004f);
+  s.stalk(stalkLine(top + Vec3(0, -0.032f, 0), 0.038f, 0.0f), 0.007f);
+  auto biggest = params();
+  biggest.nearestShare = 1.0;  // only the biggest group qualifies
+  const auto far = core::estimateCutPoses(s.input(), biggest);
+  ASSERT_EQ(far.size(), 1u);
+  // Ranked by size alone, the thick far piece comes first and the near one looks like a rival
+  // stalk: no cut.
+  EXPECT_EQ(far[0].status, core::CutStatus::Ambiguous) << far[0].reason;
+  const auto poses = core::estimateCutPoses(s.input(), params());
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_EQ(poses[0].status, core::CutStatus::Ok) << poses[0].reason;
+  const auto results = core::evaluateCuts(poses, truthOf(centre, r, line, 0.004f));
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_TRUE(results[0].success) << results[0].distanceMm << " mm, "
+                                  << results[0].axisErrorDegrees;
+  EXPECT_NEAR(results[0].alongMm, 15.0, 4.0);
+}
+
 TEST(CutPose, NoDetectionsInViewIsNoPeduncleAndHiddenIsOccluded) {
   Scene open;
   const Vec3 centre(0.0f, 0.02f, 0.45f);

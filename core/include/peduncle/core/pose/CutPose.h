@@ -33,7 +33,13 @@ struct CutPoseParams {
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
   double clusterTolerance = 0.006;   ///< neighbours closer than this join a cluster, metres
   std::size_t minPepperPoints = 60;  ///< smaller pepper clusters are noise
-  std::size_t minSupport = 6;        ///< detections a stalk needs
+  /// One fruit seen in pieces (a leaf across it): clusters whose fitted bodies' centres are
+  /// closer than this times the sum of their radii are one pepper (0 = never merge).
+  double fruitMerge = 0.5;
+  /// Of the groups of detections that start near the fruit's top, the stalk is the one that
+  /// starts nearest among those with at least this share of the largest one's points.
+  double nearestShare = 0.4;
+  std::size_t minSupport = 6;  ///< detections a stalk needs
   double maxStalkLength = 0.09;
   /// Two stalk-like groups make a pepper ambiguous unless the second starts this much farther
   /// from the fruit's top than the first.
