@@ -39,6 +39,9 @@ add_library(peduncle_core
   src/eval/Experiments.cpp
   src/eval/PaperReference.cpp
   src/eval/Review.cpp
+  src/eval/PlanFiles.h
+  src/eval/ScorePlan.cpp
+  src/eval/SweepPlan.cpp
   src/eval/Tune.cpp
   # features
   src/features/ColourFeatures.cpp

@@ -2,11 +2,16 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+
 #include "CliProgress.h"
+#include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
 #include "peduncle/core/detector/BatchPredictor.h"
+#include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/features/PreparedCloud.h"
+#include "peduncle/core/io/Dataset.h"
 
 namespace peduncle::cli {
 
@@ -17,9 +22,194 @@ struct PredictOptions {
   double threshold = 0.0;
   PreprocessFlags pre;
   bool json = false;
+  // Batch scoring over many clouds, as a plan for a cluster (core/eval/SweepPlan.h).
+  CloudSelection clouds;
+  std::string plan, collect, wait;
+  long long cell = -1;
+  bool resubmit = false, submit = false;
+  core::SlurmOptions slurm;
 };
 
+std::string absolute(const std::string& path) {
+  return std::filesystem::absolute(path).lexically_normal().string();
+}
+
+nlohmann::ordered_json collectionJson(const core::ScoreCollection& c) {
+  nlohmann::ordered_json j;
+  j["clouds"] = c.status.tasks;
+  j["done"] = c.status.done.size();
+  j["missing"] = c.status.missing;
+  j["failed"] = c.status.failed;
+  j["labelled"] = c.labelled;
+  j["positives"] = c.positives;
+  j["auc_pr"] = c.aucPr;
+  j["average_precision"] = c.averagePrecision;
+  j["out"] = c.plan.outDir;
+  return j;
+}
+
+int collectScores(const PredictOptions& o, const std::string& dir) {
+  CliProgress bar(o.json);
+  if (!o.wait.empty()) {
+    auto states = core::waitForJob(o.wait, 2.0, &bar.progress());
+    if (!states.ok())
+      return failInput(states.error().rephrased("", "--wait: " + states.error().reason));
+  }
+  core::ScoreCollection c;
+  auto r = core::collectScorePlan(dir, &c);
+  const std::string script = absolute(dir + "/predict.sbatch");
+  if (!r.ok()) {
+    if (c.status.tasks == 0 || c.status.complete())
+      return failInput(r.error());
+    std::cerr << "peduncle predict: " << r.error().message() << " (" << c.status.done.size()
+              << " of " << c.status.tasks << " clouds done)\n";
+    if (o.json) {
+      auto j = collectionJson(c);
+      j["resubmit"] = c.status.resubmitCommand(script);
+      std::cout << j.dump() << "\n";
+    } else if (o.resubmit) {
+      std::cout << c.status.resubmitCommand(script) << "\n";
+    }
+    if (o.resubmit && o.submit) {
+      std::vector<std::size_t> again = c.status.missing;
+      again.insert(again.end(), c.status.failed.begin(), c.status.failed.end());
+      auto job = core::submitBatchScript(script, core::arrayRanges(again));
+      if (!job.ok())
+        return failInput(job.error());
+      std::cout << job.value() << "\n";
+    }
+    return kExitBadInput;
+  }
+  if (o.json)
+    std::cout << collectionJson(c).dump() << "\n";
+  else
+    std::cout << "scored " << c.clouds.size() << " clouds: AUC-PR " << c.aucPr << ", AP "
+              << c.averagePrecision << " over " << c.labelled << " labelled points\nwrote "
+              << c.plan.outDir << "/summary.json, summary.csv and the scored clouds\n";
+  return kExitOk;
+}
+
+/// predict --dataset/CLOUD...: a plan (--plan DIR), one cloud of it (--cell K), or all of
+/// them here, one after the other (the same files as on a cluster).
+int runBatch(const PredictOptions& o) {
+  if (o.cell >= 0) {
+    CliProgress bar(true);
+    auto r = core::runScorePlanCell(o.plan, static_cast<std::size_t>(o.cell), &bar.progress());
+    if (!r.ok())
+      return failInput(r.error());
+    if (o.json)
+      std::cout << nlohmann::ordered_json{{"cell", o.cell},
+                                          {"id", r.value().id},
+                                          {"scored", r.value().scored},
+                                          {"auc_pr", r.value().aucPr}}
+                       .dump()
+                << "\n";
+    else
+      std::cout << "cloud " << o.cell << " (" << r.value().id << "): wrote " << r.value().scored
+                << "\n";
+    return kExitOk;
+  }
+  if (o.model.empty()) {
+    std::cerr << "peduncle predict: --model is required\n";
+    return kExitUsage;
+  }
+  core::ScorePlan plan;
+  plan.model = o.model;
+  plan.threshold = o.threshold;
+  plan.slurm = o.slurm;
+  plan.outDir = o.out;
+  if (!o.clouds.dataset.empty() && o.clouds.split.empty()) {
+    if (!o.clouds.subset.empty()) {
+      std::cerr << "peduncle predict: --subset needs --split\n";
+      return kExitUsage;
+    }
+    auto d = core::loadManifest(o.clouds.dataset);
+    if (!d.ok())
+      return failInput(d.error());
+    for (const auto& c : d.value().clouds)
+      plan.clouds.push_back({c.id, c.resolvedPath});
+  } else {
+    auto selected = o.clouds.resolve();
+    if (!selected.ok())
+      return CloudSelection::fail("predict", selected.error());
+    for (const auto& c : selected.value())
+      plan.clouds.push_back(
+          {o.clouds.dataset.empty() ? std::filesystem::path(c.path).stem().string() : c.id,
+           c.path});
+  }
+  plan.dataset = o.clouds.dataset;
+  plan.split = o.clouds.split;
+  plan.subset = o.clouds.split.empty() ? "" : (o.clouds.subset.empty() ? "test" : o.clouds.subset);
+  const std::string dir = o.plan.empty() ? o.out + "/plan" : o.plan;
+  if (o.plan.empty() && o.out.empty()) {
+    std::cerr << "peduncle predict: --out DIR is required (or --plan DIR)\n";
+    return kExitUsage;
+  }
+  if (auto st = core::writeScorePlan(dir, plan); !st.ok())
+    return failInput(st.error());
+  if (!o.plan.empty()) {
+    const std::string script = absolute(dir + "/predict.sbatch");
+    nlohmann::ordered_json j;
+    j["plan"] = absolute(dir + "/plan.json");
+    j["script"] = script;
+    j["clouds"] = plan.clouds.size();
+    if (o.submit) {
+      auto job = core::submitBatchScript(script);
+      if (!job.ok())
+        return failInput(job.error());
+      j["job"] = job.value();
+    }
+    if (o.json)
+      std::cout << j.dump() << "\n";
+    else
+      std::cout << "wrote " << j["plan"].get<std::string>() << " (" << plan.clouds.size()
+                << " clouds) and " << script << "\n"
+                << (o.submit ? "submitted job " + j["job"].get<std::string>() + "\n"
+                             : "next: sbatch " + script + "\n")
+                << "then: peduncle predict --collect " << dir << "\n";
+    return kExitOk;
+  }
+  // Here, cloud after cloud.
+  CliProgress bar(o.json);
+  for (std::size_t k = 0; k < plan.clouds.size(); ++k) {
+    core::SubProgress part(&bar.progress(), double(k) / double(plan.clouds.size()),
+                           double(k + 1) / double(plan.clouds.size()), plan.clouds[k].id + ": ");
+    auto r = core::runScorePlanCell(dir, k, part.get());
+    if (!r.ok())
+      return failInput(r.error());
+  }
+  return collectScores(o, dir);
+}
+
 int runPredict(const PredictOptions& o) {
+  const bool batch = !o.plan.empty() || !o.collect.empty() || o.cell >= 0 ||
+                     !o.clouds.dataset.empty() || !o.clouds.clouds.empty();
+  if (!batch && (o.resubmit || o.submit || !o.wait.empty())) {
+    std::cerr << "peduncle predict: --resubmit, --submit and --wait go with --plan or --collect\n";
+    return kExitUsage;
+  }
+  if (!o.collect.empty()) {
+    if (!o.plan.empty() || o.cell >= 0) {
+      std::cerr << "peduncle predict: --collect goes alone (not with --plan or --cell)\n";
+      return kExitUsage;
+    }
+    return collectScores(o, o.collect);
+  }
+  if (o.cell >= 0 && o.plan.empty()) {
+    std::cerr << "peduncle predict: --cell needs --plan DIR\n";
+    return kExitUsage;
+  }
+  if (batch) {
+    if (!o.in.empty()) {
+      std::cerr << "peduncle predict: --in scores one cloud; give --dataset or clouds instead\n";
+      return kExitUsage;
+    }
+    return runBatch(o);
+  }
+  if (o.model.empty() || o.in.empty() || o.out.empty()) {
+    std::cerr << "peduncle predict: --model, --in and --out are required\n";
+    return kExitUsage;
+  }
   CliProgress bar(o.json);
   auto model = core::Model::load(o.model);
   if (!model.ok())
@@ -78,14 +268,36 @@ void addPredictCommand(CLI::App& app, Runner& run) {
   auto opts = std::make_shared<PredictOptions>();
   auto* sub = app.add_subcommand(
       "predict", "Score every point (after the model's preprocessing) and write the scored cloud");
-  sub->add_option("--model", opts->model, "model file from `peduncle train`")->required();
-  sub->add_option("--in", opts->in, "cloud to score")->required();
-  sub->add_option("--out", opts->out, "scored cloud (.ply, .pcd or .xyz)")->required();
+  sub->add_option("--model", opts->model, "model file from `peduncle train`");
+  sub->add_option("--in", opts->in, "cloud to score");
+  sub->add_option("--out", opts->out,
+                  "scored cloud (.ply, .pcd or .xyz); with --dataset or CLOUD..., the folder of "
+                  "the scored clouds and summary.json");
   sub->add_option("--threshold", opts->threshold,
                   "decision value at or above which a point is "
                   "peduncle (default 0)");
   opts->pre.add(sub);
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");
+  auto* batch = sub->add_option_group("batch", "many clouds, here or as array jobs");
+  opts->clouds.add(sub, "test");
+  batch->add_option("--plan", opts->plan,
+                    "write DIR/plan.json and DIR/predict.sbatch (one array task per cloud); "
+                    "with --cell, the plan to score a cloud of");
+  batch->add_option("--cell", opts->cell, "score cloud K of --plan DIR")
+      ->check(CLI::NonNegativeNumber);
+  batch->add_option("--collect", opts->collect,
+                    "merge DIR's cells into summary.json and summary.csv; names missing and "
+                    "failed clouds (exit 2)");
+  batch->add_flag("--resubmit", opts->resubmit,
+                  "with --collect: print the sbatch line for the missing and failed clouds");
+  batch->add_flag("--submit", opts->submit, "with --plan: run sbatch and print the job id");
+  batch->add_option("--wait", opts->wait, "with --collect: wait for Slurm job JOBID first");
+  batch->add_option("--cpus-per-task", opts->slurm.cpusPerTask, "threads of one task (default 1)")
+      ->check(CLI::PositiveNumber);
+  batch->add_option("--time", opts->slurm.time, "Slurm --time per task (default: an estimate)");
+  batch->add_option("--mem", opts->slurm.memMb,
+                    "Slurm --mem per task in MB (default: an estimate)");
+  batch->add_option("--sbatch", opts->slurm.extra, "a further #SBATCH option (repeatable)");
   sub->callback([&run, opts] { run = [opts] { return runPredict(*opts); }; });
 }
 

@@ -27,6 +27,7 @@ add_executable(peduncle_core_tests
   eval/ExperimentsTest.cpp
   eval/PaperReferenceTest.cpp
   eval/ReviewTest.cpp
+  eval/SweepPlanTest.cpp
   eval/TuneTest.cpp
   label/RegionGrowTest.cpp
   pose/CutPoseTest.cpp

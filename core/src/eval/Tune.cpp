@@ -224,17 +224,17 @@ TrainOptions trainOptionsFor(const TuneCell& c, const TuneOptions& o) {
 
 }  // namespace
 
-Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
+Result<TuneInputs> prepareTuneInputs(const TuneOptions& o, Progress* progress) {
   namespace fs = std::filesystem;
   if (o.cells.empty())
     return Error{"", "the grid is empty", ErrorKind::Invalid};
   if (o.train.empty())
     return Error{"", "no clouds to tune on", ErrorKind::Invalid};
-  const bool fixedValidation = !o.validation.empty();
-  if (!fixedValidation && o.train.size() < 2)
+  if (o.validation.empty() && o.train.size() < 2)
     return Error{"", "cross-validation grouped by cloud needs at least 2 clouds",
                  ErrorKind::Invalid};
-  const int folds = tuneFolds(o);
+  TuneInputs in;
+  in.folds = tuneFolds(o);
   std::error_code ec;
   fs::create_directories(o.outDir, ec);
   if (ec)
@@ -244,126 +244,79 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
     return st.error();
 
   // Features, once per cloud (cached on disk).
-  std::vector<TuneCloud> all = o.train;
-  all.insert(all.end(), o.validation.begin(), o.validation.end());
-  std::vector<CloudFeatures> features(all.size());
-  for (std::size_t i = 0; i < all.size(); ++i) {
+  in.all = o.train;
+  in.all.insert(in.all.end(), o.validation.begin(), o.validation.end());
+  in.features.resize(in.all.size());
+  for (std::size_t i = 0; i < in.all.size(); ++i) {
     if (isCancelled(progress))
       return Error::cancelled();
-    reportProgress(progress, 0.2 * double(i) / double(all.size()), "Features " + all[i].id);
-    auto f = cachedFeatures(all[i].path, o.features, o.preprocess, cacheDir);
+    reportProgress(progress, double(i) / double(in.all.size()), "Features " + in.all[i].id);
+    bool computed = false;
+    auto f = cachedFeatures(in.all[i].path, o.features, o.preprocess, cacheDir, &computed);
     if (!f.ok())
       return f.error();
-    features[i] = std::move(f).value();
+    in.features[i] = std::move(f).value();
+    in.featuresComputed += computed ? 1 : 0;
   }
-  const auto foldOf = groupedFolds(o.train.size(), folds, o.seed);
+  in.foldOf = groupedFolds(o.train.size(), in.folds, o.seed);
+  return in;
+}
 
-  // Resume: rows already in tune.csv for this grid are kept.
-  const std::string csv = o.outDir + "/tune.csv";
+Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const TuneCell& cell,
+                               int fold, Progress* progress) {
+  const bool fixedValidation = !o.validation.empty();
+  TrainingSet fit;
+  fit.dimension = o.features.dimension();
+  LabelledScores validation;
+  std::vector<std::size_t> validate;
+  for (std::size_t i = 0; i < o.train.size(); ++i) {
+    const bool inValidation = !fixedValidation && in.foldOf[i] == fold;
+    if (inValidation)
+      validate.push_back(i);
+    else
+      fit.append(in.features[i].features, in.features[i].labels, o.train[i].id);
+  }
+  for (std::size_t i = o.train.size(); i < in.all.size(); ++i)
+    validate.push_back(i);
+  auto model = trainModel(fit, o.features, o.preprocess, trainOptionsFor(cell, o), progress);
+  if (!model.ok()) {
+    if (model.error().isCancelled())
+      return model.error();
+    return model.error().rephrased(
+        "", std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason);
+  }
+  TuneRow row;
+  row.cell = cell;
+  row.fold = fold;
+  row.fitClouds = fit.clouds;
+  for (std::size_t i : validate)
+    row.validationClouds.push_back(in.all[i].id);
+  BatchPredictor predictor(model.value());
+  predictor.setThreads(1);
+  for (std::size_t i : validate)
+    validation.append(predictor.decision(in.features[i].features), in.features[i].labels);
+  auto s = summarise(validation);
+  if (s.ok()) {
+    row.aucPr = s.value().curve.aucPr;
+    row.averagePrecision = s.value().curve.averagePrecision;
+  }
+  row.fitSeconds = model.value().training.seconds;
+  row.supportVectors = model.value().supportVectors();
+  return row;
+}
+
+Result<TuneResult> finishTune(const TuneOptions& o, const TuneInputs& in,
+                              const std::vector<TuneRow>& rows, Progress* progress) {
+  // Rows in grid order, so the CSV reads the same however they were computed.
   TuneResult result;
-  std::map<std::string, TuneRow> done;
-  for (const auto& r : readTuneCsv(csv))
-    done[rowKey(r.cell, r.fold)] = r;
-  struct Task {
-    std::size_t cell;
-    int fold;
-  };
-  std::vector<Task> tasks;
-  std::vector<TuneRow> rows;
-  for (std::size_t c = 0; c < o.cells.size(); ++c)
-    for (int f = 0; f < folds; ++f) {
-      auto it = done.find(rowKey(o.cells[c], f));
-      if (it != done.end()) {
-        rows.push_back(it->second);
-        ++result.resumed;
-      } else {
-        tasks.push_back({c, f});
-      }
-    }
-
-  std::mutex mutex;
-  std::atomic<std::size_t> next{0}, finished{0};
-  std::optional<Error> firstError;
-  auto worker = [&] {
-    while (true) {
-      const std::size_t t = next++;
-      if (t >= tasks.size() || isCancelled(progress))
-        return;
-      const Task task = tasks[t];
-      const TuneCell& cell = o.cells[task.cell];
-      TrainingSet fit;
-      fit.dimension = o.features.dimension();
-      LabelledScores validation;
-      std::vector<std::size_t> validate;
-      for (std::size_t i = 0; i < o.train.size(); ++i) {
-        const bool inValidation = !fixedValidation && foldOf[i] == task.fold;
-        if (inValidation)
-          validate.push_back(i);
-        else
-          fit.append(features[i].features, features[i].labels, o.train[i].id);
-      }
-      for (std::size_t i = o.train.size(); i < all.size(); ++i)
-        validate.push_back(i);
-      auto model = trainModel(fit, o.features, o.preprocess, trainOptionsFor(cell, o));
-      TuneRow row;
-      row.cell = cell;
-      row.fold = task.fold;
-      row.fitClouds = fit.clouds;
-      for (std::size_t i : validate)
-        row.validationClouds.push_back(all[i].id);
-      if (!model.ok()) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!model.error().isCancelled() && !firstError)
-          firstError = model.error().rephrased(
-              "", std::string(kernelName(cell.kernel)) + " cell: " + model.error().reason);
-        continue;
-      }
-      BatchPredictor predictor(model.value());
-      predictor.setThreads(1);
-      for (std::size_t i : validate)
-        validation.append(predictor.decision(features[i].features), features[i].labels);
-      auto s = summarise(validation);
-      if (s.ok()) {
-        row.aucPr = s.value().curve.aucPr;
-        row.averagePrecision = s.value().curve.averagePrecision;
-      }
-      row.fitSeconds = model.value().training.seconds;
-      row.supportVectors = model.value().supportVectors();
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        rows.push_back(row);
-        writeTuneCsv(csv, rows);
-      }
-      if (onRow)
-        onRow(row);
-      const std::size_t n = ++finished;
-      reportProgress(progress, 0.2 + 0.7 * double(n) / double(tasks.size()),
-                     std::string("Grid ") + std::to_string(n) + "/" + std::to_string(tasks.size()));
-    }
-  };
-  const int threads = o.threads > 0
-                          ? o.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back(worker);
-  for (auto& t : pool)
-    t.join();
-  if (firstError)
-    return *firstError;
-  if (isCancelled(progress)) {
-    writeTuneCsv(csv, rows);  // keep the finished cells
-    return Error::cancelled();
-  }
-  // Rows in grid order, so the CSV reads the same however the threads finished.
   std::vector<TuneRow> ordered;
   for (const auto& c : o.cells)
-    for (int f = 0; f < folds; ++f)
+    for (int f = 0; f < in.folds; ++f)
       for (const auto& r : rows)
         if (r.cell == c && r.fold == f)
           ordered.push_back(r);
   result.rows = ordered;
-  if (auto st = writeTuneCsv(csv, ordered); !st.ok())
+  if (auto st = writeTuneCsv(o.outDir + "/tune.csv", ordered); !st.ok())
     return st.error();
 
   const auto means = meanAucPerCell(o.cells, ordered);
@@ -383,7 +336,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   TrainingSet everything;
   everything.dimension = o.features.dimension();
   for (std::size_t i = 0; i < o.train.size(); ++i)
-    everything.append(features[i].features, features[i].labels, o.train[i].id);
+    everything.append(in.features[i].features, in.features[i].labels, o.train[i].id);
   auto model = trainModel(everything, o.features, o.preprocess, trainOptionsFor(result.best, o));
   if (!model.ok())
     return model.error();
@@ -391,6 +344,85 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
   if (auto st = model.value().save(result.bestModelPath); !st.ok())
     return st.error();
   reportProgress(progress, 1.0, "Tuned");
+  return result;
+}
+
+Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
+  SubProgress featureProgress(progress, 0.0, 0.2);
+  auto prepared = prepareTuneInputs(o, featureProgress.get());
+  if (!prepared.ok())
+    return prepared.error();
+  const TuneInputs& in = prepared.value();
+  const int folds = in.folds;
+
+  // Resume: rows already in tune.csv for this grid are kept.
+  const std::string csv = o.outDir + "/tune.csv";
+  std::size_t resumed = 0;
+  std::map<std::string, TuneRow> done;
+  for (const auto& r : readTuneCsv(csv))
+    done[rowKey(r.cell, r.fold)] = r;
+  struct Task {
+    std::size_t cell;
+    int fold;
+  };
+  std::vector<Task> tasks;
+  std::vector<TuneRow> rows;
+  for (std::size_t c = 0; c < o.cells.size(); ++c)
+    for (int f = 0; f < folds; ++f) {
+      auto it = done.find(rowKey(o.cells[c], f));
+      if (it != done.end()) {
+        rows.push_back(it->second);
+        ++resumed;
+      } else {
+        tasks.push_back({c, f});
+      }
+    }
+
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0}, finished{0};
+  std::optional<Error> firstError;
+  auto worker = [&] {
+    while (true) {
+      const std::size_t t = next++;
+      if (t >= tasks.size() || isCancelled(progress))
+        return;
+      const Task task = tasks[t];
+      auto row = computeTuneRow(o, in, o.cells[task.cell], task.fold);
+      if (!row.ok()) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!row.error().isCancelled() && !firstError)
+          firstError = row.error();
+        continue;
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        rows.push_back(row.value());
+        writeTuneCsv(csv, rows);
+      }
+      if (onRow)
+        onRow(row.value());
+      const std::size_t n = ++finished;
+      reportProgress(progress, 0.2 + 0.7 * double(n) / double(tasks.size()),
+                     std::string("Grid ") + std::to_string(n) + "/" + std::to_string(tasks.size()));
+    }
+  };
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back(worker);
+  for (auto& t : pool)
+    t.join();
+  if (firstError)
+    return *firstError;
+  if (isCancelled(progress)) {
+    writeTuneCsv(csv, rows);  // keep the finished cells
+    return Error::cancelled();
+  }
+  auto result = finishTune(o, in, rows, progress);
+  if (result.ok())
+    result.value().resumed = resumed;
   return result;
 }
 

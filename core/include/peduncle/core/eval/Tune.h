@@ -7,6 +7,7 @@
 #include "peduncle/core/base/Error.h"
 #include "peduncle/core/base/Progress.h"
 #include "peduncle/core/detector/Model.h"
+#include "peduncle/core/features/FeatureCache.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
 
@@ -88,6 +89,27 @@ std::vector<int> groupedFolds(std::size_t clouds, int folds, uint32_t seed);
 using TuneRowCallback = std::function<void(const TuneRow&)>;
 Result<TuneResult> runTune(const TuneOptions& options, Progress* progress = nullptr,
                            const TuneRowCallback& onRow = {});
+
+/// The steps of runTune, for callers that compute the grid elsewhere (a plan's cells run as
+/// separate processes, core/eval/SweepPlan.h): the features of every cloud and the folds,
+/// one row (a cell on a fold), and the end (rows in grid order, tune.csv, best.model).
+struct TuneInputs {
+  std::vector<TuneCloud> all;  ///< training clouds, then the fixed validation clouds
+  std::vector<CloudFeatures> features;
+  std::vector<int> foldOf;  ///< per training cloud
+  int folds = 1;
+  std::size_t featuresComputed = 0;  ///< clouds whose features were computed (not cached)
+};
+/// Checks the options, creates outDir and the cache, reads or computes every cloud's features.
+Result<TuneInputs> prepareTuneInputs(const TuneOptions& options, Progress* progress = nullptr);
+/// Fits `cell` on every fold but `fold` (all training clouds with a validation set) and scores
+/// the held-out clouds. An error names the kernel.
+Result<TuneRow> computeTuneRow(const TuneOptions& options, const TuneInputs& inputs,
+                               const TuneCell& cell, int fold, Progress* progress = nullptr);
+/// Orders `rows` by the grid, writes outDir/tune.csv, picks the best cell and trains it on all
+/// training clouds into outDir/best.model.
+Result<TuneResult> finishTune(const TuneOptions& options, const TuneInputs& inputs,
+                              const std::vector<TuneRow>& rows, Progress* progress = nullptr);
 
 /// Mean validation AUC per distinct cell, in the order of `cells`.
 std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,

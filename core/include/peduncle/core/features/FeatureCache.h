@@ -26,8 +26,13 @@ Status createFeatureCacheDir(const std::string& cacheDir);
 /// The features of the cloud file `path` with its labels, read from `cacheDir` when the file's
 /// bytes and the configuration match an earlier computation, else computed (prepareCloud) and
 /// written there (atomically) as <content and configuration hash>.features.
+/// Safe when several processes (array tasks on a shared folder) want the same cloud at once:
+/// the first takes an exclusive lock on .<hash>.lock (removed when done) and computes, the others
+/// wait for it and read its file, so each cloud is computed once; the file appears whole by a
+/// rename, and a damaged one is recomputed. `computed` (may be null) says whether this call
+/// computed.
 Result<CloudFeatures> cachedFeatures(const std::string& path, const FeatureConfig& features,
                                      const PreprocessConfig& preprocess,
-                                     const std::string& cacheDir);
+                                     const std::string& cacheDir, bool* computed = nullptr);
 
 }  // namespace peduncle::core
