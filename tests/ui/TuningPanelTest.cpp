@@ -21,6 +21,7 @@
 #include <memory>
 
 #include "TestSupport.h"
+#include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/eval/Tune.h"
 #include "peduncle/core/synth/SynthDataset.h"
 #include "peduncle/ui/CloudView.h"
@@ -311,6 +312,72 @@ class TuningPanelTest : public QObject {
     QVERIFY(finished.wait(120000));
     qInfo("first run %lld ms, second run %lld ms", firstRun, clock.elapsed());
     QCOMPARE(filesIn(m_cache), std::size_t(3));
+    QCOMPARE(panel.heatMap(core::Kernel::Rbf)->finishedCount(), 4);
+  }
+
+  void exportedPlanRunElsewhereLoadsIntoTheHeatMap() {
+    // Export the grid as a cluster plan, compute its cells as the array tasks would (core's
+    // runTunePlanCell), one left out, and load them: the heat map shows exactly those cells
+    // with core's numbers, and the status names the missing one.
+    ui::TuningPanel panel;
+    smallGrid(panel);
+    panel.resize(760, 700);
+    panel.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&panel));
+    auto* exportButton = panel.findChild<QPushButton*>("tuneExportPlan");
+    auto* loadButton = panel.findChild<QPushButton*>("tuneLoadCollected");
+    QVERIFY(exportButton && loadButton);
+    QVERIFY(exportButton->isEnabled());
+    const QString plan = QString::fromStdString(m_dir->file("cluster-plan"));
+    QString error;
+    QVERIFY2(panel.exportPlan(plan, &error), qPrintable(error));
+    QVERIFY(QFileInfo::exists(plan + "/plan.json"));
+    QVERIFY(QFileInfo::exists(plan + "/tune.sbatch"));
+    for (std::size_t k : {0u, 1u, 3u}) {
+      auto cell = core::runTunePlanCell(plan.toStdString(), k);
+      QVERIFY2(cell.ok(), cell.ok() ? "" : cell.error().message().c_str());
+    }
+    QVERIFY2(panel.loadCollected(plan, &error), qPrintable(error));
+    QCOMPARE(panel.cells().size(), std::size_t(4));
+    QCOMPARE(panel.rows().size(), std::size_t(3 * 2));
+    QVERIFY2(panel.statusText().contains("missing cell 2"), qPrintable(panel.statusText()));
+    ui::TuneHeatMap* map = panel.heatMap(core::Kernel::Rbf);
+    QVERIFY(map);
+    QCOMPARE(map->finishedCount(), 3);
+    auto collection = core::readTuneCells(plan.toStdString());
+    QVERIFY(collection.ok());
+    const auto& cells = collection.value().plan.options.cells;
+    const auto means = core::meanAucPerCell(cells, collection.value().rows);
+    for (std::size_t c : {0u, 1u, 3u}) {
+      const QPoint at = indexOf(*map, cells[c]);
+      QVERIFY(at.x() >= 0);
+      QCOMPARE(map->value(at.x(), at.y()), means[c]);
+    }
+    const QPoint missing = indexOf(*map, cells[2]);
+    QVERIFY(std::isnan(map->value(missing.x(), missing.y())));
+    QTest::qWait(200);  // the new maps are shown by the event loop
+    QVERIFY(map->isVisible());
+    const QString shot = screenshotPath("tuning-panel-collected.png");
+    QVERIFY(panel.grab().save(shot));
+
+    // The last cell in: all four, and the best is core's collect's.
+    QVERIFY(core::runTunePlanCell(plan.toStdString(), 2).ok());
+    QVERIFY2(panel.loadCollected(plan, &error), qPrintable(error));
+    map = panel.heatMap(core::Kernel::Rbf);  // the maps are rebuilt for the loaded grid
+    QVERIFY(map);
+    QCOMPARE(map->finishedCount(), 4);
+    QVERIFY2(panel.statusText().contains("Collected all 4 cells"), qPrintable(panel.statusText()));
+    auto collected = core::collectTunePlan(plan.toStdString());
+    QVERIFY(collected.ok());
+    core::TuneCell best;
+    double auc = 0;
+    QVERIFY(panel.bestCell(&best, &auc));
+    QVERIFY(best == collected.value().best);
+    QCOMPARE(auc, collected.value().bestMeanAucPr);
+
+    // A folder without a plan is refused with the file named, and the panel keeps its maps.
+    QVERIFY(!panel.loadCollected(QString::fromStdString(m_dir->file("no-plan")), &error));
+    QVERIFY2(error.contains("plan.json"), qPrintable(error));
     QCOMPARE(panel.heatMap(core::Kernel::Rbf)->finishedCount(), 4);
   }
 

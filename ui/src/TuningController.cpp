@@ -65,6 +65,30 @@ bool TuningController::start(core::TuneOptions options, QString* error) {
   return true;
 }
 
+bool TuningController::loadCollected(const QString& planDir, core::PlanStatus* status,
+                                     QString* error) {
+  if (isRunning()) {
+    if (error)
+      *error = tr("A grid search is running: cancel it first.");
+    return false;
+  }
+  auto collection = core::readTuneCells(planDir.toStdString());
+  if (!collection.ok()) {
+    if (error)
+      *error = QString::fromStdString(collection.error().message());
+    return false;
+  }
+  auto& c = collection.value();
+  m_cells = c.plan.options.cells;
+  m_runFolds = core::tuneFolds(c.plan.options);
+  m_rows.clear();
+  for (const auto& row : c.rows)
+    addRow(row);
+  if (status)
+    *status = c.status;
+  return true;
+}
+
 void TuningController::cancel() {
   m_runner->cancel();
 }

@@ -136,6 +136,15 @@ TuningPanel::TuningPanel(QWidget* parent)
   m_exportCsv->setObjectName("tuneExportCsv");
   m_exportPng = new QPushButton(tr("Export PNG..."), this);
   m_exportPng->setObjectName("tuneExportPng");
+  m_exportPlan = new QPushButton(tr("Export plan for a cluster..."), this);
+  m_exportPlan->setObjectName("tuneExportPlan");
+  m_exportPlan->setToolTip(
+      tr("Write this grid as plan.json and tune.sbatch (one Slurm array task per cell)"));
+  m_loadCollected = new QPushButton(tr("Load collected results..."), this);
+  m_loadCollected->setObjectName("tuneLoadCollected");
+  m_loadCollected->setToolTip(tr("Show the cells a cluster computed from a plan folder"));
+  exportRow->addWidget(m_exportPlan);
+  exportRow->addWidget(m_loadCollected);
   exportRow->addStretch(1);
   exportRow->addWidget(m_exportCsv);
   exportRow->addWidget(m_exportPng);
@@ -152,6 +161,8 @@ TuningPanel::TuningPanel(QWidget* parent)
   connect(m_cancel, &QPushButton::clicked, this, &TuningPanel::cancel);
   connect(m_exportCsv, &QPushButton::clicked, this, &TuningPanel::chooseCsv);
   connect(m_exportPng, &QPushButton::clicked, this, &TuningPanel::choosePng);
+  connect(m_exportPlan, &QPushButton::clicked, this, &TuningPanel::choosePlanFolder);
+  connect(m_loadCollected, &QPushButton::clicked, this, &TuningPanel::chooseCollected);
   updateStatus(tr("Open a dataset to tune on."));
   updateControls();
 }
@@ -507,6 +518,70 @@ void TuningPanel::updateControls() {
   m_maxSamples->setEnabled(!running);
   m_exportCsv->setEnabled(!rows().empty() || !m_maps.empty());
   m_exportPng->setEnabled(!m_maps.empty());
+  m_exportPlan->setEnabled(!running && m_dataset && m_split->count() > 0 && anyKernel);
+  m_loadCollected->setEnabled(!running);
+}
+
+bool TuningPanel::exportPlan(const QString& planDir, QString* error) {
+  auto options = tuneOptions();
+  if (!options.ok()) {
+    if (error)
+      *error = QString::fromStdString(options.error().message());
+    return false;
+  }
+  core::TunePlan plan;
+  plan.options = std::move(options).value();
+  plan.options.threads = 0;
+  plan.dataset = m_manifestPath.toStdString();
+  plan.split = split().toStdString();
+  auto st = core::writeTunePlan(planDir.toStdString(), plan);
+  if (!st.ok()) {
+    if (error)
+      *error = QString::fromStdString(st.error().message());
+    return false;
+  }
+  updateStatus(tr("Wrote a plan of %1 cells to %2: run `sbatch %2/tune.sbatch` on the "
+                  "cluster, then Load collected results.")
+                   .arg(plan.options.cells.size())
+                   .arg(QDir::toNativeSeparators(planDir)));
+  return true;
+}
+
+bool TuningPanel::loadCollected(const QString& planDir, QString* error) {
+  core::PlanStatus status;
+  if (!m_controller->loadCollected(planDir, &status, error))
+    return false;
+  rebuildHeatMaps();
+  m_progress->setValue(static_cast<int>(
+      status.tasks ? std::lround(1000.0 * double(status.done.size()) / double(status.tasks)) : 0));
+  m_progress->setFormat(tr("%1 of %2 cells collected").arg(status.done.size()).arg(status.tasks));
+  if (status.complete())
+    updateStatus(tr("Collected all %1 cells from %2.")
+                     .arg(status.tasks)
+                     .arg(QDir::toNativeSeparators(planDir)));
+  else
+    updateStatus(tr("Collected %1 of %2 cells (%3).")
+                     .arg(status.done.size())
+                     .arg(status.tasks)
+                     .arg(QString::fromStdString(status.describe())));
+  updateControls();
+  return true;
+}
+
+void TuningPanel::choosePlanFolder() {
+  const QString dir =
+      QFileDialog::getExistingDirectory(this, tr("Folder for the cluster plan"), QString());
+  QString error;
+  if (!dir.isEmpty() && !exportPlan(dir, &error))
+    QMessageBox::warning(this, tr("Export plan"), error);
+}
+
+void TuningPanel::chooseCollected() {
+  const QString dir =
+      QFileDialog::getExistingDirectory(this, tr("Plan folder with collected cells"), QString());
+  QString error;
+  if (!dir.isEmpty() && !loadCollected(dir, &error))
+    QMessageBox::warning(this, tr("Load collected results"), error);
 }
 
 bool TuningPanel::exportCsv(const QString& path, QString* error) {

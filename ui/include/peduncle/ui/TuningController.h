@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/eval/Tune.h"
 
 class QTemporaryDir;
@@ -26,6 +27,11 @@ class TuningController : public QObject {
   /// so nothing resumes from a different dataset). False with `error` set when it cannot
   /// start; nothing happens (false, no error) while a run is going.
   bool start(core::TuneOptions options, QString* error);
+  /// Shows the cells of a plan run elsewhere (`peduncle tune --plan DIR`, cells computed on a
+  /// cluster): its grid, folds and every finished cell's rows (core::readTuneCells), with
+  /// `status` saying which cells are missing or failed. False with `error` set when DIR holds
+  /// no readable plan, or while a run is going.
+  bool loadCollected(const QString& planDir, core::PlanStatus* status, QString* error);
   /// Asks the run to stop; it ends with finished(true) and keeps the finished rows.
   void cancel();
   bool isRunning() const;

@@ -92,6 +92,13 @@ class TuningPanel : public QWidget {
   /// The heat maps side by side as on screen (renderHeatmaps, like heatmap.png of `peduncle
   /// tune`), written atomically.
   bool exportPng(const QString& path, QString* error);
+  /// The grid as a plan for a cluster (core::writeTunePlan: DIR/plan.json and DIR/tune.sbatch,
+  /// one array task per cell), the settings tuneOptions() gives; the plan's feature cache is
+  /// DIR/cache. `peduncle tune --collect DIR`, or loadCollected(), brings the results back.
+  bool exportPlan(const QString& planDir, QString* error);
+  /// The cells computed so far from a plan folder into the heat maps (missing cells stay
+  /// empty, and the status names them). False with `error` when it holds no readable plan.
+  bool loadCollected(const QString& planDir, QString* error);
   TuneHeatMap* heatMap(core::Kernel kernel) const;  ///< nullptr if that kernel was not run
   TuningController* controller() const { return m_controller; }
 
@@ -116,6 +123,8 @@ class TuningPanel : public QWidget {
   void updateStatus(const QString& lead);
   void chooseCsv();
   void choosePng();
+  void choosePlanFolder();
+  void chooseCollected();
 
   QString m_manifestPath;
   std::unique_ptr<core::Dataset> m_dataset;
@@ -141,6 +150,8 @@ class TuningPanel : public QWidget {
   QVBoxLayout* m_mapsLayout = nullptr;
   QPushButton* m_exportCsv = nullptr;
   QPushButton* m_exportPng = nullptr;
+  QPushButton* m_exportPlan = nullptr;
+  QPushButton* m_loadCollected = nullptr;
 };
 
 }  // namespace peduncle::ui
