@@ -18,7 +18,7 @@ PACKAGES=(
   # GUI tests and screenshots without a display
   xvfb xauth xdotool x11-utils imagemagick libgl1-mesa-dri fonts-dejavu-core time
   # the one-node Slurm cluster of tests/slurm (array jobs on localhost)
-  slurm-wlm munge
+  slurm-wlm munge iproute2
 )
 
 if [ "$(id -u)" -ne 0 ]; then
