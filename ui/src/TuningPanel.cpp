@@ -143,8 +143,12 @@ TuningPanel::TuningPanel(QWidget* parent)
   m_loadCollected = new QPushButton(tr("Load collected results..."), this);
   m_loadCollected->setObjectName("tuneLoadCollected");
   m_loadCollected->setToolTip(tr("Show the cells a cluster computed from a plan folder"));
-  exportRow->addWidget(m_exportPlan);
-  exportRow->addWidget(m_loadCollected);
+  // A row of their own, so the dock keeps its narrow minimum width.
+  auto* clusterRow = new QHBoxLayout;
+  clusterRow->addWidget(m_exportPlan);
+  clusterRow->addWidget(m_loadCollected);
+  clusterRow->addStretch(1);
+  outer->addLayout(clusterRow);
   exportRow->addStretch(1);
   exportRow->addWidget(m_exportCsv);
   exportRow->addWidget(m_exportPng);
