@@ -14,6 +14,7 @@ add_library(peduncle_core
   src/base/FileBytes.h
   src/base/JsonLimits.h
   # cloud
+  src/cloud/FirstView.cpp
   src/cloud/LabelHistory.cpp
   src/cloud/LabelMap.cpp
   src/cloud/LabelSchema.cpp
@@ -49,6 +50,7 @@ add_library(peduncle_core
   src/features/GeometryFeatures.cpp
   src/features/PreparedCloud.cpp
   src/features/Preprocess.cpp
+  src/features/UnitsCheck.cpp
   # io
   src/io/CloudIO.cpp
   src/io/Dataset.cpp
@@ -59,6 +61,7 @@ add_library(peduncle_core
   src/io/MappedFile.h
   src/io/PcdFormat.cpp
   src/io/PlyFormat.cpp
+  src/io/RgbdFrame.cpp
   src/io/TextFormat.cpp
   src/io/TruthFile.cpp
   # label
@@ -85,6 +88,8 @@ target_link_libraries(peduncle_core
   PRIVATE $<BUILD_INTERFACE:peduncle_warnings> nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
           peduncle::pcl_filters peduncle::pcl_search peduncle::pcl_kdtree
           peduncle::pcl_sample_consensus
+          VTK::IOImage  # vtkPNGReader for RGB-D frames (I/O only, no rendering)
+          ZLIB::ZLIB    # checks a PNG's image stream before VTK reads it
           libsvm::svm
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -191,6 +191,7 @@ the cloud. Assigning replaces an array, which must keep the cloud's length.)doc"
           [](PyCloud& c, const std::array<float, 3>& o) {
             core::SensorPose p = c.sensor();
             p.origin = Eigen::Vector3f(o[0], o[1], o[2]);
+            p.present = true;
             c.setSensor(p);
           },
           "the sensor's position in the cloud's frame (PCD VIEWPOINT, PLY camera)")
@@ -203,6 +204,7 @@ the cloud. Assigning replaces an array, which must keep the cloud's length.)doc"
           [](PyCloud& c, const std::array<float, 4>& q) {
             core::SensorPose p = c.sensor();
             p.orientation = Eigen::Quaternionf(q[0], q[1], q[2], q[3]).normalized();
+            p.present = true;
             c.setSensor(p);
           },
           "the sensor's orientation as a quaternion (w, x, y, z)")

@@ -2,6 +2,7 @@ add_executable(peduncle_core_tests
   base/AtomicFileTest.cpp
   base/ErrorTest.cpp
   base/RandomTest.cpp
+  cloud/FirstViewTest.cpp
   cloud/LabelHistoryTest.cpp
   cloud/LabelSchemaTest.cpp
   io/CloudIOErrorTest.cpp
@@ -10,6 +11,8 @@ add_executable(peduncle_core_tests
   io/ForeignFormatsTest.cpp
   io/LabelSidecarTest.cpp
   io/PclInteropTest.cpp
+  io/RgbdFrameTest.cpp
+  io/SensorPoseFlagTest.cpp
   io/TruthFileTest.cpp
   features/ColourFeaturesTest.cpp
   features/ContextFeaturesTest.cpp
@@ -18,6 +21,7 @@ add_executable(peduncle_core_tests
   features/GeometryFeaturesTest.cpp
   features/PreparedCloudTest.cpp
   features/PreprocessTest.cpp
+  features/UnitsCheckTest.cpp
   detector/BatchPredictorTest.cpp
   detector/DetectorTest.cpp
   detector/LiveTrainerTest.cpp
@@ -37,7 +41,7 @@ add_executable(peduncle_core_tests
 # The pose module's private clustering is tested against PCL's kd-tree directly.
 target_include_directories(peduncle_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src/pose)
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
-  peduncle_warnings peduncle::pcl_io libsvm::svm nlohmann_json::nlohmann_json GTest::gtest_main)
+  peduncle_warnings peduncle::pcl_io VTK::IOImage libsvm::svm nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS core ${PEDUNCLE_TEST_PROPERTIES})
 

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <mutex>
 
 #include "FormatCommon.h"
 #include "MappedFile.h"
@@ -36,6 +39,81 @@ const char* formatName(CloudFormat format) {
   return "unknown";
 }
 
+namespace {
+
+struct InputScales {
+  std::mutex mutex;
+  std::map<std::string, double> byPath;
+  double fallback = 1.0;
+};
+
+InputScales& inputScales() {
+  static InputScales scales;
+  return scales;
+}
+
+std::string scaleKey(const std::string& path) {
+  std::error_code ec;
+  auto absolute = std::filesystem::absolute(path, ec);
+  return (ec ? std::filesystem::path(path) : absolute).lexically_normal().string();
+}
+
+/// Multiplies positions and the sensor origin by the scale the options or the registry give.
+Result<LoadedCloud> applyScale(const std::string& path, const ReadOptions& options,
+                               Result<LoadedCloud> loaded) {
+  if (!loaded.ok())
+    return loaded;
+  const double scale = options.scale != 0.0 ? options.scale : inputScaleFor(path);
+  if (!validInputScale(scale))
+    return Error{path,
+                 "scale " + std::to_string(scale) + " is not a factor above 0 and at most 1e6",
+                 ErrorKind::Invalid};
+  if (scale == 1.0)
+    return loaded;
+  LoadedCloud& l = loaded.value();
+  const float s = static_cast<float>(scale);
+  for (auto& p : l.cloud.positions())
+    p *= s;
+  SensorPose pose = l.cloud.sensorPose();
+  pose.origin *= s;
+  l.cloud.setSensorPose(pose);
+  l.info.scale = scale;
+  return loaded;
+}
+
+}  // namespace
+
+bool validInputScale(double scale) {
+  return std::isfinite(scale) && scale > 0.0 && scale <= 1e6;
+}
+
+void setInputScale(const std::string& path, double scale) {
+  auto& s = inputScales();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.byPath[scaleKey(path)] = scale;
+}
+
+void setDefaultInputScale(double scale) {
+  auto& s = inputScales();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.fallback = scale;
+}
+
+double inputScaleFor(const std::string& path) {
+  const std::string key = scaleKey(path);
+  auto& s = inputScales();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  auto it = s.byPath.find(key);
+  return it != s.byPath.end() ? it->second : s.fallback;
+}
+
+void clearInputScales() {
+  auto& s = inputScales();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.byPath.clear();
+  s.fallback = 1.0;
+}
+
 Result<LoadedCloud> readCloud(const std::string& path, const ReadOptions& options,
                               Progress* progress) {
   detail::MappedFile file;
@@ -67,11 +145,11 @@ Result<LoadedCloud> readCloud(const std::string& path, const ReadOptions& option
   try {
     switch (format) {
       case CloudFormat::Ply:
-        return detail::readPly(path, data, size, options, progress);
+        return applyScale(path, options, detail::readPly(path, data, size, options, progress));
       case CloudFormat::Pcd:
-        return detail::readPcd(path, data, size, options, progress);
+        return applyScale(path, options, detail::readPcd(path, data, size, options, progress));
       default:
-        return detail::readText(path, data, size, options, progress);
+        return applyScale(path, options, detail::readText(path, data, size, options, progress));
     }
   } catch (const std::bad_alloc&) {
     return Error{path, "not enough memory to load the cloud", ErrorKind::Internal};

@@ -8,6 +8,7 @@
 #include "base/FileBytes.h"
 #include "base/JsonLimits.h"
 #include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::core {
 
@@ -119,10 +120,24 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
       dc.truth = c.value("truth", std::string());
       if (!dc.truth.empty())
         dc.resolvedTruth = (folder / dc.truth).string();
+      if (c.contains("scale")) {
+        where = "cloud '" + dc.id + "' scale";
+        if (!c["scale"].is_number())
+          throw std::invalid_argument("scale is not a number");
+        dc.scale = c["scale"].get<double>();
+        if (!validInputScale(dc.scale))
+          return Error{path,
+                       "cloud '" + dc.id + "' has scale " + std::to_string(dc.scale) +
+                           " (expected a factor to metres above 0 and at most 1e6, for example "
+                           "0.001 for millimetres)",
+                       ErrorKind::Invalid};
+        dc.hasScale = true;
+      }
       nlohmann::json extra = nlohmann::json::object();
       for (auto it = c.begin(); it != c.end(); ++it)
         if (it.key() != "id" && it.key() != "path" && it.key() != "trip" && it.key() != "colour" &&
-            it.key() != "red_fraction" && it.key() != "seed" && it.key() != "truth")
+            it.key() != "red_fraction" && it.key() != "seed" && it.key() != "truth" &&
+            it.key() != "scale")
           extra[it.key()] = it.value();
       dc.extraJson = extra.dump();
       if (checkFiles && !fs::exists(dc.resolvedPath, ec))
@@ -155,6 +170,10 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
     return Error{path, "manifest: missing or bad field in " + where + " (" + e.what() + ")",
                  ErrorKind::Format};
   }
+  // Every reader of these clouds (CLI, app, Python) applies the manifest's units.
+  for (const auto& c : d.clouds)
+    if (c.hasScale)
+      setInputScale(c.resolvedPath, c.scale);
   return d;
 }
 
@@ -174,6 +193,8 @@ Status writeManifest(const std::string& path, const Dataset& d) {
     e["seed"] = c.seed;
     if (!c.truth.empty())
       e["truth"] = c.truth;
+    if (c.hasScale)
+      e["scale"] = c.scale;
     if (!c.extraJson.empty()) {
       const auto extra = nlohmann::json::parse(c.extraJson, nullptr, false);
       if (extra.is_object())

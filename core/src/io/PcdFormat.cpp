@@ -332,7 +332,11 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
   info.height = h.height;
   info.hasColour = iPacked >= 0;
   info.hasScores = iScore >= 0;
-  info.hasSensorPose = h.hasViewpoint;
+  // PCL writes a VIEWPOINT into every file, the default (0 0 0 1 0 0 0) when it knows none, so
+  // only a VIEWPOINT other than the default is a pose; an organized cloud (HEIGHT > 1) is one
+  // sensor's image grid, in that sensor's frame unless its VIEWPOINT says otherwise.
+  h.viewpoint.present = h.hasViewpoint || h.height > 1;
+  info.hasSensorPose = h.viewpoint.present;
   builder.cloud().setSensorPose(h.viewpoint);
   if (iLabel >= 0) {
     info.labelField = h.fields[iLabel].name;

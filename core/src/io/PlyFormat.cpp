@@ -321,6 +321,9 @@ SensorPose poseFromCamera(const PlyElement& camera, const std::vector<double>& r
   if (!q.coeffs().allFinite() || q.norm() < 1e-6f)
     q = Eigen::Quaternionf::Identity();
   pose.orientation = q.normalized();
+  // PCL's writer adds a camera element to every PLY, the identity when it knows no pose: only
+  // a camera other than the identity is a pose.
+  pose.present = !pose.isIdentity();
   return pose;
 }
 
@@ -484,7 +487,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
         std::size_t p = pos;
         readBinaryRow(e, body, bodySize, p, swap, row);
         builder.cloud().setSensorPose(poseFromCamera(e, row));
-        info.hasSensorPose = true;
+        info.hasSensorPose = builder.cloud().sensorPose().present;
       }
       pos += e.count * stride;
       continue;
@@ -531,7 +534,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
         }
       } else if (isCamera && i == 0) {
         builder.cloud().setSensorPose(poseFromCamera(e, row));
-        info.hasSensorPose = true;
+        info.hasSensorPose = builder.cloud().sensorPose().present;
       }
     }
   }

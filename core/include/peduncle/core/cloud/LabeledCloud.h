@@ -17,6 +17,13 @@ using Rgb = std::array<uint8_t, 3>;
 struct SensorPose {
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
+  /// Whether the cloud has a pose at all. False for files that carry none (text clouds, PLY
+  /// without a camera element, PCD whose VIEWPOINT is the format's default on an unorganized
+  /// cloud): the identity above then says nothing about where a sensor was.
+  bool present = false;
+
+  /// A pose is known when it was marked present or is anything but the identity.
+  bool known() const { return present || !isIdentity(); }
 
   bool isIdentity() const {
     return origin.isZero(0.0f) &&

@@ -20,7 +20,23 @@ struct ReadOptions {
   /// Refuse label ids outside the LabelSchema (naming them). Off for `convert`, which may
   /// remap foreign ids, and for `info`, which reports them.
   bool validateLabels = true;
+  /// Multiplies every position (and the sensor origin) on reading: the factor from the file's
+  /// units to metres (0.001 for millimetres). 0 = the scale set for this file with
+  /// setInputScale (a manifest's `scale`), else the default (setDefaultInputScale: `--scale`),
+  /// else 1.
+  double scale = 0.0;
 };
+
+/// A scale is a finite factor above 0 and at most 1e6.
+bool validInputScale(double scale);
+/// The units of the clouds this process reads, applied by readCloud: a factor for one file
+/// (keyed by its absolute path) and a default for every other file. Thread-safe.
+void setInputScale(const std::string& path, double scale);
+void setDefaultInputScale(double scale);
+/// The scale readCloud applies to `path` when its options leave the scale at 0.
+double inputScaleFor(const std::string& path);
+/// Forgets every scale set (the default back to 1).
+void clearInputScales();
 
 /// What a file held besides the points kept.
 struct CloudFileInfo {
@@ -36,6 +52,7 @@ struct CloudFileInfo {
   bool hasColour = false;
   bool hasScores = false;
   bool hasSensorPose = false;
+  double scale = 1.0;  ///< the factor the positions were multiplied by on reading
 };
 
 struct LoadedCloud {

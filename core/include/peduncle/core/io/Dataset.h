@@ -22,6 +22,11 @@ struct DatasetCloud {
   uint64_t seed = 0;
   std::string truth;          ///< the cut's truth file as written in the manifest; may be empty
   std::string resolvedTruth;  ///< manifest folder + truth (empty when there is none)
+  /// `scale`: the factor that turns the file's coordinates into metres (0.001 for a cloud in
+  /// millimetres). loadManifest registers it for the file (setInputScale), so every reader of
+  /// the cloud applies it.
+  double scale = 1.0;
+  bool hasScale = false;
   std::string extraJson;  ///< other keys of the entry, kept as they were ("{}" when none)
 };
 
