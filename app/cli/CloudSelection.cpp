@@ -4,7 +4,9 @@
 #include <iostream>
 
 #include "Commands.h"
+#include "PipelineOptions.h"
 
+#include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/core/io/TruthFile.h"
 
@@ -17,6 +19,17 @@ void CloudSelection::add(CLI::App* sub, const std::string& defaultSubset) {
   sub->add_option("--split", split, "split of the manifest, for example 50-50 or 79-21");
   sub->add_option("--subset", subset, "train or test (default " + defaultSubset + ")")
       ->check(CLI::IsMember({"train", "test"}));
+  addScaleOption(sub);
+}
+
+void CloudSelection::warnAboutUnits(const std::vector<CloudRef>& refs) {
+  // Clouds of one selection share their units: the first one tells (read once more, quickly).
+  if (refs.empty())
+    return;
+  core::ReadOptions options;
+  options.validateLabels = false;
+  if (auto loaded = core::readCloud(refs.front().path, options); loaded.ok())
+    cli::warnAboutUnits(refs.front().path, loaded.value().cloud);
 }
 
 int CloudSelection::fail(const char* command, const core::Error& error) {
@@ -40,6 +53,7 @@ core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
       out.push_back({c, std::filesystem::path(c).filename().string(), 0, "",
                      std::filesystem::exists(truth, ec) ? truth : ""});
     }
+    warnAboutUnits(out);
     return out;
   }
   if (!clouds.empty())
@@ -60,6 +74,7 @@ core::Result<std::vector<CloudRef>> CloudSelection::resolve() const {
         dataset,
         "split '" + split + "' has no " + (subset.empty() ? m_defaultSubset : subset) + " clouds",
         core::ErrorKind::Invalid};
+  warnAboutUnits(out);
   return out;
 }
 

@@ -16,7 +16,8 @@ struct CloudRef {
   std::string truth;  ///< the cut's truth file: the manifest's, or NAME.truth.json beside it
 };
 
-/// CLOUD... or --dataset MANIFEST --split NAME [--subset train|test] (train and evaluate).
+/// CLOUD... or --dataset MANIFEST --split NAME [--subset train|test] [--scale S] (train,
+/// evaluate, tune, cutpose).
 struct CloudSelection {
   std::vector<std::string> clouds;
   std::string dataset, split, subset;
@@ -31,6 +32,8 @@ struct CloudSelection {
   static int fail(const char* command, const core::Error& error);
 
  private:
+  /// Warns on stderr when the first cloud does not look like metres (core::checkUnits).
+  static void warnAboutUnits(const std::vector<CloudRef>& refs);
   std::string m_defaultSubset;
   mutable double m_cutDistance = 0.015;
 };

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -30,6 +31,7 @@ int runFeatures(const FeaturesOptions& o) {
   if (!prepared.ok())
     return failInput(prepared.error());
   const auto& p = prepared.value();
+  warnAboutUnits(o.in, p.cloud, std::max(feat.normalRadius, feat.featureRadius));
   const auto st = core::writeFileAtomically(o.out, [&](std::ostream& out) -> std::string {
     out << "x,y,z,label";
     for (const auto& c : p.features.columns)

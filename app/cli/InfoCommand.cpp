@@ -5,6 +5,7 @@
 #include "CliProgress.h"
 #include "Commands.h"
 #include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/features/UnitsCheck.h"
 #include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::cli {
@@ -55,10 +56,28 @@ int runInfo(const InfoOptions& o) {
   j["width"] = info.width;
   j["height"] = info.height;
   const auto& pose = cloud.sensorPose();
-  j["sensor_origin"] = {pose.origin.x(), pose.origin.y(), pose.origin.z()};
-  j["sensor_orientation_wxyz"] = {pose.orientation.w(), pose.orientation.x(), pose.orientation.y(),
-                                  pose.orientation.z()};
+  const bool hasPose = pose.known();
+  j["has_sensor_pose"] = hasPose;
+  if (hasPose) {
+    j["sensor_origin"] = {pose.origin.x(), pose.origin.y(), pose.origin.z()};
+    j["sensor_orientation_wxyz"] = {pose.orientation.w(), pose.orientation.x(),
+                                    pose.orientation.y(), pose.orientation.z()};
+  } else {
+    j["sensor_origin"] = nullptr;
+    j["sensor_orientation_wxyz"] = nullptr;
+  }
   j["has_scores"] = info.hasScores;
+  j["scale"] = info.scale;
+  const auto units = core::checkUnits(cloud);
+  j["median_spacing"] = units.medianSpacing;
+  if (units.ok()) {
+    j["units_warning"] = nullptr;
+    j["suggested_scale"] = nullptr;
+  } else {
+    j["units_warning"] = units.warning;
+    j["suggested_scale"] =
+        units.suggestedScale > 0 ? nlohmann::ordered_json(units.suggestedScale) : nullptr;
+  }
 
   if (o.json) {
     std::cout << j.dump() << "\n";
@@ -79,9 +98,19 @@ int runInfo(const InfoOptions& o) {
             << std::setprecision(6) << "  bbox      [" << box.min().x() << ", " << box.min().y()
             << ", " << box.min().z() << "] .. [" << box.max().x() << ", " << box.max().y() << ", "
             << box.max().z() << "]\n"
-            << "  sensor    origin (" << pose.origin.x() << ", " << pose.origin.y() << ", "
-            << pose.origin.z() << ")\n"
-            << "  labels    "
+            << "  sensor    ";
+  if (hasPose)
+    std::cout << "origin (" << pose.origin.x() << ", " << pose.origin.y() << ", " << pose.origin.z()
+              << "), orientation (w x y z) " << pose.orientation.w() << " " << pose.orientation.x()
+              << " " << pose.orientation.y() << " " << pose.orientation.z() << "\n";
+  else
+    std::cout << "none in the file\n";
+  if (info.scale != 1.0)
+    std::cout << "  scale     " << info.scale << " (coordinates multiplied on reading)\n";
+  std::cout << "  spacing   " << units.medianSpacing << " (median to the nearest neighbour)\n";
+  if (!units.ok())
+    std::cout << "  warning   " << units.warning << "\n";
+  std::cout << "  labels    "
             << (info.labelField.empty() ? "(no label field)" : "from '" + info.labelField + "'")
             << "\n";
   for (const auto& [name, n] : labels.items())

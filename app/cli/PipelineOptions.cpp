@@ -1,10 +1,40 @@
 #include "PipelineOptions.h"
 
+#include <iostream>
+
+#include "peduncle/core/features/UnitsCheck.h"
+#include "peduncle/core/io/CloudIO.h"
+
 namespace peduncle::cli {
+
+void addScaleOption(CLI::App* sub) {
+  if (sub->get_option_no_throw("--scale"))
+    return;
+  sub->add_option_function<double>(
+         "--scale",
+         [](const double& s) {
+           if (!core::validInputScale(s))
+             throw CLI::ValidationError("--scale", "must be a factor above 0 and at most 1e6");
+           core::setDefaultInputScale(s);
+         },
+         "multiply the clouds' coordinates by S on reading: the factor from their units to "
+         "metres, 0.001 for millimetres, 0.01 for centimetres (a manifest's per-cloud \"scale\" "
+         "wins)")
+      ->type_name("S");
+}
+
+bool warnAboutUnits(const std::string& path, const core::LabeledCloud& cloud, double radius) {
+  const auto units = core::checkUnits(cloud, radius);
+  if (units.ok())
+    return false;
+  std::cerr << "peduncle: warning: " << path << ": " << units.warning << "\n";
+  return true;
+}
 
 void PreprocessFlags::add(CLI::App* sub) {
   sub->add_option("--voxel", voxel, "voxel-grid leaf in metres, 0 disables (default 0.003)");
   sub->add_option("--sor", sor, "statistical outlier removal K:STD, or off (default 50:1.0)");
+  addScaleOption(sub);
 }
 
 std::string PreprocessFlags::apply(core::PreprocessConfig& config) const {

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "peduncle/core/cloud/LabeledCloud.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
 
@@ -26,5 +27,14 @@ struct FeatureFlags {
   void add(CLI::App* sub);
   std::string apply(core::FeatureConfig& config) const;
 };
+
+/// --scale S: the factor from the clouds' units to metres (0.001 for millimetres), applied by
+/// core's reader to every cloud the command reads (core::setDefaultInputScale); a manifest's
+/// per-cloud `scale` wins for its cloud. Adding it to a command that has it already is a no-op.
+void addScaleOption(CLI::App* sub);
+
+/// Prints core::checkUnits' warning for `cloud` (read from `path`) to stderr, if any, and
+/// returns whether there was one. `radius` is the largest radius the command uses (metres).
+bool warnAboutUnits(const std::string& path, const core::LabeledCloud& cloud, double radius = 0.01);
 
 }  // namespace peduncle::cli

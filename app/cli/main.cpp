@@ -4,6 +4,7 @@
 #include <new>
 
 #include "Commands.h"
+#include "PipelineOptions.h"
 
 int main(int argc, char** argv) {
   using namespace peduncle::cli;
@@ -22,6 +23,9 @@ int main(int argc, char** argv) {
   addTuneCommand(app, run);
   addReproduceCommand(app, run);
   addCutposeCommand(app, run);
+  // Every command that reads clouds takes --scale (most through the shared options already).
+  for (CLI::App* sub : app.get_subcommands([](CLI::App* s) { return s->get_name() != "generate"; }))
+    addScaleOption(sub);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
