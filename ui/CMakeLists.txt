@@ -52,6 +52,8 @@ add_library(peduncle_ui
   src/ContactSheet.cpp
   src/CloudView.cpp
   src/MainWindow.cpp
+  src/RgbdFrameDialog.h
+  src/RgbdFrameDialog.cpp
   src/CloudLoadJob.cpp
   src/TuneHeatMap.cpp
   src/TuningPanel.cpp

@@ -1,6 +1,7 @@
 // GUI tests of the main window under a real (virtual) display: open clouds, render, grab the
 // frame buffer and look at the pixels; bad files give a dialog and keep the open cloud.
 
+#include <QLabel>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QSignalSpy>
@@ -127,6 +128,74 @@ class MainWindowTest : public QObject {
     QTest::keyClick(view, Qt::Key_R);
     QVERIFY2(atSensorView(), qPrintable(describeCamera(*view)));
     QVERIFY(grab(w) != rotated);
+  }
+
+  void aPoseLessCloudFiftyMetresAwayIsFramedAndRReturnsThere() {
+    test::TempDir dir;
+    auto cloud = test::makeCloud(20000, false);
+    for (auto& p : cloud.positions())
+      p = Eigen::Vector3f(50.0f + p.x(), 20.0f + 0.3f * p.y(), 3.0f + p.z());
+    const std::string path = dir.file("far.ply");
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    ui::MainWindow w;
+    w.resize(900, 700);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    w.openFile(QString::fromStdString(path));
+    QVERIFY(waitLoaded(w, loaded));
+    auto* view = w.view();
+    QCOMPARE(view->firstView().kind, core::FirstView::Kind::Framed);
+    auto inView = [&] {
+      std::size_t inside = 0;
+      for (std::size_t i = 0; i < cloud.size(); i += 7)
+        if (view->projectPoint(w.current()->cloud.positions()[i]).x() >= 0)
+          ++inside;
+      return double(inside) / double((cloud.size() + 6) / 7);
+    };
+    QVERIFY2(inView() == 1.0,
+             qPrintable(QString("in view %1; %2").arg(inView()).arg(describeCamera(*view))));
+    const ImageStats s = statsOf(grab(w));
+    QVERIFY2(s.foreground > 0.05, qPrintable(QString("foreground %1").arg(s.foreground)));
+    auto* status = w.findChild<QLabel*>("statusLabel");
+    QVERIFY(status);
+    QVERIFY2(status->text().contains("Framed view: the file has no sensor pose"),
+             qPrintable(status->text()));
+    // Orbit away, then R returns to the framed view.
+    const Eigen::Vector3d first = view->cameraPosition();
+    view->orbit(60.0);
+    QVERIFY((view->cameraPosition() - first).norm() > 1.0);
+    QApplication::setActiveWindow(&w);
+    QTRY_VERIFY(w.isActiveWindow());
+    view->setFocus();
+    QTest::keyClick(view, Qt::Key_R);
+    QVERIFY2((view->cameraPosition() - first).norm() < 1e-6, qPrintable(describeCamera(*view)));
+    QCOMPARE(inView(), 1.0);
+  }
+
+  void aCloudInMillimetresIsWarnedAbout() {
+    test::TempDir dir;
+    auto sample = core::readCloud(PEDUNCLE_SAMPLE_DIR "/sample_01_red.ply");
+    QVERIFY(sample.ok());
+    auto cloud = sample.value().cloud;
+    for (auto& p : cloud.positions())
+      p *= 1000.0f;
+    const std::string path = dir.file("mm.ply");
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    ui::MainWindow w;
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    w.openFile(QString::fromStdString(path));
+    QVERIFY(waitLoaded(w, loaded));
+    auto* box = w.findChild<QMessageBox*>("unitsWarningDialog");
+    QVERIFY(box);
+    QVERIFY2(box->text().contains("mm.ply") && box->text().contains("millimetres") &&
+                 box->text().contains("0.001"),
+             qPrintable(box->text()));
+    auto* status = w.findChild<QLabel*>("statusLabel");
+    QVERIFY2(status->text().contains("looks like millimetres"), qPrintable(status->text()));
+    box->accept();
   }
 
   void colourByLabelChangesThePicture() {

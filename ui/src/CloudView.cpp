@@ -252,7 +252,7 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
     m_mode = ColourMode::Rgb;
   rebuildVisibility();
   refreshColours();
-  resetToSensorView();
+  resetToFirstView();
   renderNow();  // the first frame now, not on the next event-loop turn
 }
 
@@ -777,29 +777,16 @@ void CloudView::setPointSize(float size) {
   scheduleRender();
 }
 
-void CloudView::resetToSensorView() {
+void CloudView::resetToFirstView() {
   vtkCamera* camera = m_impl->renderer->GetActiveCamera();
-  core::SensorPose pose = m_cloud ? m_cloud->sensorPose() : core::SensorPose{};
-  const Eigen::Matrix3f r = pose.orientation.toRotationMatrix();
-  Eigen::Vector3f direction = r * Eigen::Vector3f::UnitZ();
-  Eigen::Vector3f up = r * -Eigen::Vector3f::UnitY();
-  float depth = 1.0f;
-  if (m_cloud && !m_cloud->empty()) {
-    const Eigen::Vector3f centre = m_cloud->bounds().center();
-    depth = (centre - pose.origin).dot(direction);
-    if (depth <= 0.0f) {
-      // The stored orientation points away from the data (common in PCD files whose
-      // VIEWPOINT is not the capturing camera's): fall back to the camera frame itself.
-      direction = Eigen::Vector3f::UnitZ();
-      up = -Eigen::Vector3f::UnitY();
-      depth = std::max(1e-3f, (centre - pose.origin).dot(direction));
-    }
-  }
-  const Eigen::Vector3f focal = pose.origin + depth * direction;
-  camera->SetPosition(pose.origin.x(), pose.origin.y(), pose.origin.z());
-  camera->SetFocalPoint(focal.x(), focal.y(), focal.z());
-  camera->SetViewUp(up.x(), up.y(), up.z());
-  camera->SetViewAngle(45.0);  // about a RealSense/Kinect vertical field of view
+  const QSize size = m_impl->widget->size();
+  const double aspect = size.height() > 0 ? double(size.width()) / double(size.height()) : 1.0;
+  m_firstView = m_cloud ? core::firstViewOf(*m_cloud, aspect) : core::FirstView{};
+  const core::FirstView& v = m_firstView;
+  camera->SetPosition(v.position.x(), v.position.y(), v.position.z());
+  camera->SetFocalPoint(v.focalPoint.x(), v.focalPoint.y(), v.focalPoint.z());
+  camera->SetViewUp(v.viewUp.x(), v.viewUp.y(), v.viewUp.z());
+  camera->SetViewAngle(v.viewAngle);
   m_impl->renderer->ResetCameraClippingRange();
   scheduleRender();
 }

@@ -18,6 +18,7 @@
 
 #include "PointPolyData.h"
 #include "peduncle/core/base/AtomicFile.h"
+#include "peduncle/core/cloud/FirstView.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/CloudIO.h"
 
@@ -48,15 +49,25 @@ QImage renderCloud(const core::LabeledCloud& cloud, bool labels, int size) {
   window->SetOffScreenRendering(1);
   window->AddRenderer(renderer);
   window->SetSize(size, size);
-  // The sensor view, framed on the cloud: from the origin along +z, -y up.
+  // The app's first view: the sensor's when the cloud has a pose with the points in front of
+  // it (narrowed onto the cloud), else a view framing the whole cloud.
   vtkCamera* cam = renderer->GetActiveCamera();
-  const Eigen::Vector3f centre = cloud.bounds().center();
-  cam->SetPosition(0, 0, 0);
-  cam->SetFocalPoint(centre.x(), centre.y(), centre.z());
-  cam->SetViewUp(0, -1, 0);
-  const float extent = cloud.bounds().sizes().head<2>().maxCoeff();
-  cam->SetViewAngle(
-      std::clamp(2.2 * std::atan2(0.5 * extent, centre.z()) * 180.0 / 3.14159265, 10.0, 70.0));
+  const core::FirstView view = core::firstViewOf(cloud, 1.0);
+  if (view.kind == core::FirstView::Kind::Framed) {
+    cam->SetPosition(view.position.x(), view.position.y(), view.position.z());
+    cam->SetFocalPoint(view.focalPoint.x(), view.focalPoint.y(), view.focalPoint.z());
+    cam->SetViewAngle(view.viewAngle);
+  } else {
+    // From the sensor towards the cloud's centre, the angle just wide enough for the cloud.
+    const Eigen::Vector3f centre = cloud.bounds().center();
+    const float depth = std::max(1e-3f, (centre - view.position).norm());
+    const float extent = 0.5f * cloud.bounds().diagonal().norm();
+    cam->SetPosition(view.position.x(), view.position.y(), view.position.z());
+    cam->SetFocalPoint(centre.x(), centre.y(), centre.z());
+    cam->SetViewAngle(
+        std::clamp(2.2 * std::atan2(0.7 * extent, depth) * 180.0 / 3.14159265, 10.0, 70.0));
+  }
+  cam->SetViewUp(view.viewUp.x(), view.viewUp.y(), view.viewUp.z());
   renderer->ResetCameraClippingRange();
   window->Render();
   auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();

@@ -164,6 +164,13 @@ LabelDocument::SaveTarget LabelDocument::saveTarget() const {
     t.reason = "this format has no label field";
     return t;
   }
+  if (info.scale != 1.0) {
+    t.reason = QString(
+                   "the cloud was read with scale %1 (its manifest's units); rewriting "
+                   "would change the file's coordinates")
+                   .arg(info.scale);
+    return t;
+  }
   if (info.dropped) {
     t.reason = QString("rewriting would drop the file's %1 NaN points").arg(info.dropped);
     return t;

@@ -25,8 +25,10 @@
 #include <set>
 
 #include "LoadProgress.h"
+#include "RgbdFrameDialog.h"
 #include "Scrollable.h"
 #include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/features/UnitsCheck.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/core/io/LabelSidecar.h"
 #include "peduncle/ui/CloudListPanel.h"
@@ -140,6 +142,12 @@ void MainWindow::buildMenus() {
       openDataset(path);
     }
   });
+  QAction* rgbd = file->addAction("Open RGB-D &frame...", this, [this] {
+    RgbdFrameDialog dialog(this);
+    if (dialog.exec() == QDialog::Accepted)
+      openFile(dialog.outputPath());
+  });
+  rgbd->setObjectName("actionOpenRgbd");
   m_recentMenu = file->addMenu("Open &Recent");
   rebuildRecentMenu();
   file->addSeparator();
@@ -203,9 +211,10 @@ void MainWindow::buildMenus() {
   m_colourActions.at(ColourMode::Score)->setEnabled(false);
   m_colourActions.at(ColourMode::Outcome)->setEnabled(false);
   viewMenu->addSeparator();
-  QAction* reset = viewMenu->addAction("&Sensor view", m_view, &CloudView::resetToSensorView);
+  QAction* reset =
+      viewMenu->addAction("&First view (sensor or framed)", m_view, &CloudView::resetToFirstView);
   reset->setShortcut(QKeySequence("R"));
-  reset->setObjectName("actionSensorView");
+  reset->setObjectName("actionFirstView");
   const std::tuple<const char*, const char*, StandardView> views[] = {
       {"&Front view", "F", StandardView::Front},
       {"&Top view", "T", StandardView::Top},
@@ -360,6 +369,7 @@ void MainWindow::buildDocks() {
 
 void MainWindow::buildStatusBar() {
   m_statusLabel = new QLabel("Open a cloud with File > Open, or drop one here");
+  m_statusLabel->setObjectName("statusLabel");
   m_hoverLabel = new QLabel;
   m_hoverLabel->setObjectName("hoverLabel");
   m_hoverLabel->setMinimumWidth(360);
@@ -455,6 +465,23 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
   m_view->setCloud(m_doc->sharedCloud());
+  // Units: a cloud in millimetres or centimetres defeats every radius (which are metres).
+  {
+    const auto units = core::checkUnits(loaded->cloud);
+    m_unitsWarning = QString::fromStdString(units.warning);
+    m_unitsShort = QString("looks like %1 (scale %2)")
+                       .arg(QString::fromStdString(units.units))
+                       .arg(units.suggestedScale);
+  }
+  if (!m_unitsWarning.isEmpty()) {
+    auto* box =
+        new QMessageBox(QMessageBox::Warning, "Units",
+                        QFileInfo(path).fileName() + ": " + m_unitsWarning, QMessageBox::Ok, this);
+    box->setObjectName("unitsWarningDialog");
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->setModal(false);
+    box->show();
+  }
   // Its cut truth (if a file lies beside it); the previous cloud's cuts are gone.
   {
     QString truthError;
@@ -812,7 +839,14 @@ void MainWindow::updateStatus() {
                 .arg(QString::fromStdString(c.display))
                 .arg(it == counts.end() ? 0 : it->second);
   }
+  text += "   |   " + QString::fromStdString(m_view->firstView().description);
+  QString tip = QString::fromStdString(m_view->firstView().description) + " (R returns to it)";
+  if (!m_unitsWarning.isEmpty()) {
+    text += "   |   units: " + m_unitsShort;
+    tip += "\n" + m_unitsWarning;
+  }
   m_statusLabel->setText(text);
+  m_statusLabel->setToolTip(tip);
 }
 
 // Region grow: the controller builds the grower once per cloud and grows on workers; the window

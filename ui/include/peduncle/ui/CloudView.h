@@ -12,6 +12,7 @@
 #include <set>
 #include <vector>
 
+#include "peduncle/core/cloud/FirstView.h"
 #include "peduncle/core/cloud/LabeledCloud.h"
 #include "peduncle/core/io/TruthFile.h"
 #include "peduncle/core/label/ScreenSelector.h"
@@ -43,8 +44,9 @@ enum class StandardView { Front, Top, Side };
 class BrushOverlay;
 
 /// The 3D view of one LabeledCloud: points with per-point colours, a camera that starts at the
-/// sensor origin, colour updates in place (no scene rebuild) when only labels change, and the
-/// screen-space labelling tools (brush, lasso, region-grow seed) over the visible surface.
+/// cloud's first view (its sensor's, or one framing it), colour updates in place (no scene rebuild)
+/// when only labels change, and the screen-space labelling tools (brush, lasso, region-grow seed)
+/// over the visible surface.
 ///
 /// The view never changes labels itself: a finished stroke is reported with strokeFinished()
 /// and the owner applies it (with undo) and calls refreshColours().
@@ -124,9 +126,12 @@ class CloudView : public QWidget {
   static core::Rgb cutColour();
   static core::Rgb truthColour();
 
-  /// The view a capturing camera had: from the sensor origin, looking along the sensor's +z,
-  /// with its -y up (identity pose: from (0,0,0) along +z with -y up, as pcl_viewer does).
-  void resetToSensorView();
+  /// The first view (core::firstViewOf): the capturing camera's when the cloud has a sensor
+  /// pose and its points lie in front of it (from the sensor origin along its +z, its -y up),
+  /// else a view that frames the whole cloud. setCloud starts there; `R` returns to it.
+  void resetToFirstView();
+  /// Which first view the open cloud has, and why (for the status bar).
+  const core::FirstView& firstView() const { return m_firstView; }
   /// Front (along the sensor's +z), top (down the sensor's +y) or side (along its -x) view of
   /// the whole cloud.
   void setStandardView(StandardView view);
@@ -220,6 +225,7 @@ class CloudView : public QWidget {
 
   std::unique_ptr<Impl> m_impl;  ///< the VTK side: widget, renderer, actor, geometry
   std::shared_ptr<const core::LabeledCloud> m_cloud;
+  core::FirstView m_firstView;
   ColourMode m_mode = ColourMode::Rgb;
   float m_opacity = 0.6f;
   float m_pointSize = 2.0f;

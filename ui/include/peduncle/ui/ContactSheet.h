@@ -12,7 +12,8 @@ struct ContactSheetEntry {
   std::string caption;
 };
 
-/// Renders each cloud offscreen with VTK from its sensor view (RGB on the left half of a tile,
+/// Renders each cloud offscreen with VTK from its first view (core::firstViewOf: the sensor's,
+/// or one framing a cloud without a pose; RGB on the left half of a tile,
 /// labels on the right) and writes a captioned grid as one PNG (atomically). Needs an OpenGL
 /// context: a display, or Xvfb.
 core::Status renderContactSheet(const std::string& outPng,

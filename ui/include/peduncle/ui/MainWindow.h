@@ -211,6 +211,8 @@ class MainWindow : public QMainWindow {
   QActionGroup* m_documentActions = nullptr;  ///< save, save as
   QSpinBox* m_pointSize = nullptr;
   QLabel* m_statusLabel = nullptr;
+  QString m_unitsWarning;  ///< core::checkUnits' warning for the open cloud, or empty
+  QString m_unitsShort;    ///< the same in a few words, for the status bar
   QLabel* m_hoverLabel = nullptr;
   LoadProgress* m_loadProgress = nullptr;
 
