@@ -81,6 +81,22 @@ FirstView firstViewOf(const LabeledCloud& cloud, double aspect) {
     }
   }
 
+  if (!pose.known() && !cloud.empty()) {
+    // No pose, but the points sit in front of the origin as in a camera's own frame (our
+    // generated scans, clouds converted from depth images): look from the origin as that
+    // camera did. A cloud elsewhere (a scanner's or phone's world frame) is framed below.
+    const double inFrontOfOrigin = shareInFrontOf(cloud, SensorPose{});
+    if (inFrontOfOrigin >= kInFrontNeeded) {
+      FirstView v = sensorView(cloud, Eigen::Vector3f::Zero(), Eigen::Matrix3f::Identity());
+      v.kind = FirstView::Kind::SensorAxes;
+      v.inFront = inFrontOfOrigin;
+      v.description =
+          "Camera view from the origin: the file has no sensor pose, but its points lie in "
+          "front of the origin as in a camera's frame";
+      return v;
+    }
+  }
+
   FirstView v;
   v.kind = FirstView::Kind::Framed;
   v.inFront = inFront;

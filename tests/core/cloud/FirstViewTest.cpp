@@ -97,9 +97,13 @@ TEST(FirstView, TheSensorsViewWhenThePoseIsThereAndThePointsInFrontOfIt) {
   EXPECT_TRUE(v.position.isZero());
   EXPECT_TRUE((v.focalPoint - v.position).normalized().isApprox(Eigen::Vector3f::UnitZ()));
   EXPECT_TRUE(v.viewUp.isApprox(-Eigen::Vector3f::UnitY()));
-  // The same points without the pose: framed, even though they lie in front of the origin.
+  // The same points without the pose, in front of the origin as in a camera's frame: the view
+  // from the origin, said to be one without a pose.
   cloud.setSensorPose(core::SensorPose{});
-  EXPECT_EQ(core::firstViewOf(cloud).kind, core::FirstView::Kind::Framed);
+  const auto noPose = core::firstViewOf(cloud);
+  EXPECT_EQ(noPose.kind, core::FirstView::Kind::SensorAxes);
+  EXPECT_TRUE(noPose.position.isZero());
+  EXPECT_NE(noPose.description.find("no sensor pose"), std::string::npos) << noPose.description;
 }
 
 TEST(FirstView, APoseWithThePointsBehindItIsNotUsed) {
