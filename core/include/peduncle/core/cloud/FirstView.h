@@ -10,15 +10,17 @@ namespace peduncle::core {
 /// The camera a cloud is first shown from (the app's view, `R`, and the contact sheet).
 ///
 /// The sensor's view when the cloud has a sensor pose and its points lie in front of it (what
-/// the capturing camera saw: from the origin along the sensor's +z, its -y up). Otherwise a view
-/// that frames the whole cloud: looking along the cloud's thinnest principal axis from the side
-/// of the cloud's origin (scanners and phones start near it), up along +z (the convention of
-/// scanners, CloudCompare and photogrammetry) unless the view looks along z, then -y (looking
-/// along +z, as a camera does) or +y (looking down).
+/// the capturing camera saw: from the origin along the sensor's +z, its -y up). Without a pose,
+/// points that lie in front of the origin (a camera frame saved without its pose) are seen from
+/// the origin the same way. Otherwise a view that frames the whole cloud: looking along the cloud's
+/// thinnest principal axis from the side of the cloud's origin (scanners and phones start near it),
+/// up along +z (the convention of scanners, CloudCompare and photogrammetry) unless the view looks
+/// along z, then -y (looking along +z, as a camera does) or +y (looking down).
 struct FirstView {
   enum class Kind {
     Sensor,      ///< the file's sensor pose
-    SensorAxes,  ///< the camera axes at the file's sensor origin (its orientation looks away)
+    SensorAxes,  ///< camera axes at the sensor origin: the file's orientation looks away from
+                 ///< the data, or the file has no pose and the points lie in front of (0,0,0)
     Framed,      ///< no pose, or the points do not lie in front of it
   };
   Kind kind = Kind::Framed;
