@@ -54,6 +54,8 @@ add_library(peduncle_core
   src/io/Dataset.cpp
   src/io/FormatCommon.cpp
   src/io/FormatCommon.h
+  src/io/LabelPatch.cpp
+  src/io/LabelPatch.h
   src/io/LabelSidecar.cpp
   src/io/MappedFile.cpp
   src/io/MappedFile.h

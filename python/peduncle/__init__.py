@@ -35,6 +35,7 @@ from ._peduncle import (  # noqa: F401
     read_cloud,
     train,
     write_cloud,
+    write_labels_in_place,
 )
 
 __all__ = [
@@ -56,4 +57,5 @@ __all__ = [
     "read_cloud",
     "train",
     "write_cloud",
+    "write_labels_in_place",
 ]

@@ -7,6 +7,7 @@
 
 #include "Errors.h"
 #include "ProgressBridge.h"
+#include "peduncle/core/io/LabelsInPlace.h"
 
 namespace py = pybind11;
 
@@ -249,6 +250,23 @@ file is missing, damaged or holds label ids outside the schema (validate_labels=
       },
       py::arg("path"), py::arg("cloud"), py::arg("ascii") = false, py::arg("write_scores") = true,
       "Writes a PLY, PCD or text cloud (format from the extension), atomically.");
+
+  m.def(
+      "write_labels_in_place",
+      [](const std::string& path, const PyCloud& cloud) {
+        std::optional<core::LabeledCloud> scratch;
+        const core::LabeledCloud& c = cloud.toCore(scratch);
+        core::Status status;
+        {
+          py::gil_scoped_release release;
+          status = core::writeLabelsInPlace(path, c);
+        }
+        check(status);
+      },
+      py::arg("path"), py::arg("cloud"),
+      R"doc(Writes the cloud's labels back into the PLY or PCD file it was read from, changing only
+the label field (its name and type kept; every other field, element and byte stays). Raises
+peduncle.Error when the file changed since it was read or cannot hold the labels.)doc");
 }
 
 }  // namespace peduncle::python

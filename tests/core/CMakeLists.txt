@@ -9,6 +9,7 @@ add_executable(peduncle_core_tests
   io/CloudIOTest.cpp
   io/ForeignFormatsTest.cpp
   io/LabelSidecarTest.cpp
+  io/LabelsInPlaceTest.cpp
   io/PclInteropTest.cpp
   io/TruthFileTest.cpp
   features/ColourFeaturesTest.cpp

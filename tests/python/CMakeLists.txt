@@ -10,7 +10,7 @@ if(_pytest_missing)
                  "Debian: python3-pytest python3-numpy)")
   return()
 endif()
-foreach(name cloud errors pipeline interop)
+foreach(name cloud errors pipeline interop roundtrip)
   add_test(NAME python.${name}
            COMMAND "${PEDUNCLE_PYTHON_EXECUTABLE}" -m pytest -q -p no:cacheprovider
                    "${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.py"

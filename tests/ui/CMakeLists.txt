@@ -21,6 +21,8 @@ endfunction()
 
 peduncle_ui_test(ui.MainWindow peduncle_ui_tests MainWindowTest.cpp 300)
 peduncle_ui_test(ui.Labelling peduncle_ui_labelling_tests LabellingTest.cpp 600)
+# The CloudCompare round trip reads the saved file back with PCL.
+target_link_libraries(peduncle_ui_labelling_tests PRIVATE peduncle::pcl_io)
 peduncle_ui_test(ui.PrChart peduncle_ui_chart_tests PrChartViewTest.cpp 300)
 peduncle_ui_test(ui.TrainReview peduncle_ui_train_review_tests TrainReviewTest.cpp 900)
 peduncle_ui_test(ui.Tuning peduncle_ui_tuning_tests TuningPanelTest.cpp 600)

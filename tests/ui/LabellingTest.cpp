@@ -17,6 +17,12 @@
 #include <map>
 #include <string>
 
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/io/ply_io.h>
+#include <pcl/point_types.h>
+
+#include "CloudCompareFile.h"
 #include "TestSupport.h"
 #include "UiTestSupport.h"
 #include "peduncle/core/cloud/LabelSchema.h"
@@ -380,7 +386,7 @@ class LabellingTest : public QObject {
   }
 
   void aFileThatWouldLoseDataIsNotRewritten() {
-    // A PLY mesh (faces) and a PCD with NaN points: Ctrl+S writes a sidecar, the file stays.
+    // A PLY mesh (faces) without a label field: Ctrl+S writes a sidecar, the file stays.
     test::TempDir dir;
     std::string mesh =
         "ply\nformat ascii 1.0\nelement vertex 400\nproperty float x\n"
@@ -394,22 +400,112 @@ class LabellingTest : public QObject {
     mesh += "3 0 1 2\n";
     const std::string plyPath = dir.file("mesh.ply");
     test::writeBytes(plyPath, mesh);
+    const std::string before = test::readBytes(plyPath);
+    Fixture f;
+    QVERIFY(f.open(plyPath));
+    f.window.document()->fillUnlabelled(core::kOtherPlant);
+    QString message, error;
+    QVERIFY(f.window.document()->save(&message, &error));
+    QVERIFY2(message.contains("mesh.ply.labels") && message.contains("'face'"),
+             qPrintable(message));
+    QCOMPARE(test::readBytes(plyPath), before);
+    QVERIFY(QFileInfo::exists(QString::fromStdString(core::sidecarPath(plyPath))));
+    Fixture g;
+    QVERIFY(g.open(plyPath));
+    QVERIFY(g.labels() == f.labels());
+  }
+
+  void aFileWithNaNPointsKeepsThemWhenItsLabelsAreWritten() {
+    // A PCD with NaN points and a label field: the labels go into the file, the NaN point
+    // stays in it (and keeps its label).
+    test::TempDir dir;
     auto withNan = twoColours();
     withNan.positions()[5].x() = std::numeric_limits<float>::quiet_NaN();
-    const std::string pcdPath = dir.file("holes.pcd");
-    QVERIFY(core::writeCloud(pcdPath, withNan).ok());
-    for (const std::string& path : {plyPath, pcdPath}) {
-      const std::string before = test::readBytes(path);
-      Fixture f;
-      QVERIFY(f.open(path));
-      f.window.document()->fillUnlabelled(core::kOtherPlant);
-      QVERIFY(f.window.saveLabels());
-      QCOMPARE(test::readBytes(path), before);
-      QVERIFY(QFileInfo::exists(QString::fromStdString(core::sidecarPath(path))));
-      Fixture g;
-      QVERIFY(g.open(path));
-      QVERIFY(g.labels() == f.labels());
+    withNan.labels()[5] = core::kPepper;
+    const std::string path = dir.file("holes.pcd");
+    QVERIFY(core::writeCloud(path, withNan).ok());
+    Fixture f;
+    QVERIFY(f.open(path));
+    f.window.document()->fillUnlabelled(core::kOtherPlant);
+    QVERIFY(f.window.saveLabels());
+    QVERIFY(!QFileInfo::exists(QString::fromStdString(core::sidecarPath(path))));
+    core::ReadOptions keep;
+    auto reread = core::readCloud(path, keep);
+    QVERIFY(reread.ok());
+    QCOMPARE(reread.value().info.dropped, std::size_t(1));
+    QVERIFY(reread.value().cloud.labels() == f.labels());
+    pcl::PointCloud<pcl::PointXYZRGBL> raw;
+    QCOMPARE(pcl::io::loadPCDFile(path, raw), 0);
+    QCOMPARE(raw.size(), withNan.size());
+    QVERIFY(std::isnan(raw[5].x));
+    QCOMPARE(raw[5].label, uint32_t(core::kPepper));
+    QCOMPARE(raw[6].label, uint32_t(core::kOtherPlant));
+  }
+
+  void aCloudCompareScanRoundTripsThroughPaintAndSave() {
+    // CloudCompare's export of a classified scan: double coordinates, alpha, normals, a float
+    // scalar_Classification and scalar_Intensity, and an element we do not read. Open, paint
+    // with the brush, Ctrl+S: the file is what it was but for the painted classification.
+    test::TempDir dir;
+    auto scan = test::CloudCompareFile::make(31 * 31);
+    scan.ox = 0.0123456789012345;
+    scan.oy = -0.0198765432109876;
+    scan.oz = 0.4000000012345678;
+    scan.nanPoint = 7;
+    const std::string path = dir.file("scan.ply");
+    test::writeBytes(path, scan.bytes(scan.classification));
+    pcl::PCLPointCloud2 before;
+    QCOMPARE(pcl::PLYReader().read(path, before), 0);
+
+    Fixture f;
+    QVERIFY(f.open(path));
+    QCOMPARE(f.window.document()->loaded().info.labelField, std::string("scalar_Classification"));
+    f.key(Qt::Key_F);  // frame the scan
+    f.view()->renderNow();
+    f.key(Qt::Key_B);
+    f.key(Qt::Key_2);
+    const auto labelsBefore = f.labels();
+    f.stroke({f.centre() - QPoint(60, 0), f.centre() + QPoint(60, 0)});
+    std::size_t painted = 0;
+    for (std::size_t i = 0; i < labelsBefore.size(); ++i)
+      painted += f.labels()[i] != labelsBefore[i];
+    QVERIFY2(painted >= 10, qPrintable(QString("%1 points painted").arg(painted)));
+    QVERIFY(f.window.isWindowModified());
+    f.key(Qt::Key_S, Qt::ControlModifier);
+    QVERIFY(!f.window.isWindowModified());
+    QVERIFY(!QFileInfo::exists(QString::fromStdString(core::sidecarPath(path))));
+
+    // Byte for byte the scan with the new classification (the NaN row keeps its own).
+    std::vector<float> expected = scan.classification;
+    for (std::size_t k = 0, row = 0; k < f.labels().size(); ++k, ++row) {
+      if (row == scan.nanPoint)
+        ++row;
+      expected[row] = float(f.labels()[k]);
     }
+    QVERIFY(test::readBytes(path) == scan.bytes(expected));
+    // PCL reads every field back as it was, the classification as painted.
+    pcl::PCLPointCloud2 after;
+    QCOMPARE(pcl::PLYReader().read(path, after), 0);
+    QCOMPARE(after.fields.size(), before.fields.size());
+    for (std::size_t k = 0; k < after.fields.size(); ++k) {
+      QCOMPARE(after.fields[k].name, before.fields[k].name);
+      QCOMPARE(after.fields[k].datatype, before.fields[k].datatype);
+    }
+    QCOMPARE(after.fields[0].datatype, uint8_t(pcl::PCLPointField::FLOAT64));
+    std::size_t labelOffset = 0;
+    for (const auto& field : after.fields)
+      if (field.name == "scalar_Classification")
+        labelOffset = field.offset;
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      float v;
+      std::memcpy(&v, after.data.data() + i * after.point_step + labelOffset, 4);
+      QCOMPARE(v, expected[i]);
+      QVERIFY(std::memcmp(after.data.data() + i * after.point_step,
+                          before.data.data() + i * before.point_step, labelOffset) == 0);
+    }
+    Fixture g;
+    QVERIFY(g.open(path));
+    QVERIFY(g.labels() == f.labels());
   }
 
   void sidecarForTextCloudsAndAMismatchIsRefused() {

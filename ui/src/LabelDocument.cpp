@@ -8,32 +8,11 @@
 
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/LabelSidecar.h"
+#include "peduncle/core/io/LabelsInPlace.h"
 
 namespace peduncle::ui {
 
 namespace {
-
-/// Fields our writers reproduce exactly: rewriting a file that holds only these loses nothing.
-bool rewritable(const std::string& field) {
-  static const std::set<std::string> kFields = {"x",
-                                                "y",
-                                                "z",
-                                                "rgb",
-                                                "rgba",
-                                                "red",
-                                                "green",
-                                                "blue",
-                                                "alpha",
-                                                "r",
-                                                "g",
-                                                "b",
-                                                "label",
-                                                "score",
-                                                "class",
-                                                "scalar_Classification",
-                                                "semanticLabel"};
-  return kFields.count(field) > 0;
-}
 
 /// A sidecar next to a file whose labels were just written into it would override them on the
 /// next open: move it aside (kept, not deleted).
@@ -158,32 +137,15 @@ void LabelDocument::markSaved() {
 LabelDocument::SaveTarget LabelDocument::saveTarget() const {
   const core::CloudFileInfo& info = m_cloud->info;
   SaveTarget t;
-  t.path = QString::fromStdString(core::sidecarPath(m_path.toStdString()));
-  t.sidecar = true;
   if (info.format != core::CloudFormat::Ply && info.format != core::CloudFormat::Pcd) {
+    t.path = QString::fromStdString(core::sidecarPath(m_path.toStdString()));
+    t.sidecar = true;
     t.reason = "this format has no label field";
     return t;
   }
-  if (info.dropped) {
-    t.reason = QString("rewriting would drop the file's %1 NaN points").arg(info.dropped);
-    return t;
-  }
-  if (info.height > 1) {
-    t.reason = "rewriting would lose the organized layout";
-    return t;
-  }
-  if (!info.otherElements.empty()) {
-    t.reason = QString("rewriting would lose the file's '%1' element")
-                   .arg(QString::fromStdString(info.otherElements.front()));
-    return t;
-  }
-  for (const std::string& f : info.fields)
-    if (!rewritable(f)) {
-      t.reason = QString("rewriting would lose the field '%1'").arg(QString::fromStdString(f));
-      return t;
-    }
+  // PLY and PCD: the labels go into the file's own label field, nothing else changes
+  // (core::writeLabelsInPlace); save() falls back to the sidecar when the file cannot hold them.
   t.path = m_path;
-  t.sidecar = false;
   return t;
 }
 
@@ -191,42 +153,44 @@ bool LabelDocument::save(QString* message, QString* error) {
   const SaveTarget target = saveTarget();
   const std::string out = target.path.toStdString();
   core::Status status;
-  if (target.sidecar) {
-    if (m_rejectedSidecar && QFile::exists(target.path)) {
-      // Keep the refused sidecar for inspection instead of overwriting it.
-      const QString aside = target.path + ".rejected";
-      QFile::remove(aside);
-      QFile::rename(target.path, aside);
+  SaveTarget used = target;
+  if (!target.sidecar) {
+    status = core::writeLabelsInPlace(out, m_cloud->cloud);
+    if (!status.ok() && (status.error().kind == core::ErrorKind::Unsupported ||
+                         status.error().kind == core::ErrorKind::Invalid)) {
+      // The file cannot take the labels without losing something, or changed on disk: the
+      // sidecar keeps them and the file stays as it is.
+      used.path = QString::fromStdString(core::sidecarPath(m_path.toStdString()));
+      used.sidecar = true;
+      used.reason = QString::fromStdString(status.error().reason);
     }
-    status =
-        core::writeSidecar(out, m_cloud->cloud, QFileInfo(m_path).absoluteFilePath().toStdString());
-  } else {
-    const core::CloudFileInfo& info = m_cloud->info;
-    core::WriteOptions options;
-    options.format = info.format;
-    options.ascii = info.encoding == "ascii";
-    options.pcdEncoding = info.encoding == "binary_compressed" ? core::PcdEncoding::BinaryCompressed
-                                                               : core::PcdEncoding::Binary;
-    options.writeScores = info.hasScores;
-    status = core::writeCloud(out, m_cloud->cloud, options);
+  }
+  if (used.sidecar) {
+    if (m_rejectedSidecar && QFile::exists(used.path)) {
+      // Keep the refused sidecar for inspection instead of overwriting it.
+      const QString aside = used.path + ".rejected";
+      QFile::remove(aside);
+      QFile::rename(used.path, aside);
+    }
+    status = core::writeSidecar(used.path.toStdString(), m_cloud->cloud,
+                                QFileInfo(m_path).absoluteFilePath().toStdString());
   }
   if (!status.ok()) {
     if (error)
       *error = QString::fromStdString(status.error().message());
     return false;
   }
-  if (target.sidecar)
+  if (used.sidecar)
     m_rejectedSidecar = false;
   else
-    supersedeSidecar(target.path);
+    supersedeSidecar(used.path);
   if (message)
-    *message = target.sidecar
-                   ? QString("Labels saved to %1 (%2)")
-                         .arg(QFileInfo(target.path).fileName(), target.reason)
-                   : QString("Labels saved into %1").arg(QFileInfo(target.path).fileName());
+    *message = used.sidecar ? QString("Labels saved to %1, not into the cloud file: %2")
+                                  .arg(QFileInfo(used.path).fileName(), used.reason)
+                            : QString("Labels saved into %1").arg(QFileInfo(used.path).fileName());
   markSaved();
   removeRecovery();
-  emit saved(target.path);
+  emit saved(used.path);
   return true;
 }
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "FormatCommon.h"
+#include "LabelPatch.h"
 #include "peduncle/core/base/AtomicFile.h"
 
 namespace peduncle::core::detail {
@@ -542,6 +543,178 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
     out.write(packed.data(), packedSize);
     return {};
   });
+}
+
+Status patchPcdLabels(const std::string& path, const char* data, std::size_t size,
+                      const LabeledCloud& cloud) {
+  PcdHeader h;
+  if (std::string reason = parseHeader(data, size, h); !reason.empty())
+    return Error{path, reason, ErrorKind::Format};
+  const int ix = fieldIndex(h, {"x"}), iy = fieldIndex(h, {"y"}), iz = fieldIndex(h, {"z"});
+  if (ix < 0 || iy < 0 || iz < 0)
+    return Error{path, "the PCD file has no x, y and z fields", ErrorKind::Format};
+  const int il = fieldIndex(h, labelFieldNames());
+  // Without a label field the file is rewritten by our writer, which adds one: only when it
+  // holds nothing that writer would not reproduce exactly.
+  const bool addField = il < 0;
+  if (addField) {
+    if (h.height != 1)
+      return Error{path,
+                   "the file has no label field, and adding one would lose its organized layout",
+                   ErrorKind::Unsupported};
+    for (const auto& f : h.fields) {
+      const bool isFloat = f.type == 'F' && f.size == 4 && f.count == 1;
+      const bool ok =
+          ((f.name == "x" || f.name == "y" || f.name == "z" || f.name == "score") && isFloat) ||
+          (f.name == "rgb" && f.size == 4 && f.count == 1);
+      if (!ok)
+        return Error{path,
+                     "the file has no label field, and adding one would lose the field '" +
+                         f.name.substr(0, 24) + "' (" + f.type + std::to_string(f.size) + ")",
+                     ErrorKind::Unsupported};
+    }
+  }
+  const PcdField lf = addField ? PcdField{"label", 4, 'U', 1, 0, ScalarType::UInt32}
+                               : h.fields[static_cast<std::size_t>(il)];
+  LabelFeed feed(path, cloud);
+  auto rewrite = [&]() -> Status {
+    if (feed.keptAsIs())
+      return Error{path,
+                   "the file has no label field, and adding one would drop its points with NaN "
+                   "coordinates",
+                   ErrorKind::Unsupported};
+    WriteOptions options;
+    options.format = CloudFormat::Pcd;
+    options.ascii = h.data == "ascii";
+    options.pcdEncoding =
+        h.data == "binary_compressed" ? PcdEncoding::BinaryCompressed : PcdEncoding::Binary;
+    options.writeScores = fieldIndex(h, {"score"}) >= 0;
+    return writePcd(path, cloud, options);
+  };
+  if (lf.count != 1)
+    return Error{
+        path,
+        "the label field '" + lf.name + "' holds " + std::to_string(lf.count) + " values per point",
+        ErrorKind::Unsupported};
+  if (std::string reason = labelsFit(cloud, lf.scalar, lf.name); !reason.empty())
+    return Error{path, reason, ErrorKind::Unsupported};
+
+  const char* body = data + h.bodyOffset;
+  const std::size_t bodySize = size - h.bodyOffset;
+  const std::size_t n = h.points;
+  const auto at = [&](std::size_t k) -> const PcdField& { return h.fields[k]; };
+
+  if (h.data == "ascii") {
+    std::size_t valuesPerPoint = 0;
+    std::vector<std::size_t> firstValue(h.fields.size());
+    for (std::size_t k = 0; k < h.fields.size(); ++k) {
+      firstValue[k] = valuesPerPoint;
+      valuesPerPoint += h.fields[k].count;
+    }
+    std::string out;
+    out.reserve(size + size / 16);
+    std::size_t copied = 0;
+    TokenCursor cursor(body, body + bodySize);
+    std::vector<std::string_view> tokens(valuesPerPoint);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (auto& t : tokens)
+        if (!cursor.next(t))
+          return Error{path, "the ascii body ends before its last point", ErrorKind::Format};
+      auto value = [&](int k) {
+        const std::string_view t = tokens[firstValue[static_cast<std::size_t>(k)]];
+        double v = std::numeric_limits<double>::quiet_NaN();
+        parseNumber(t.data(), t.data() + t.size(), v);
+        return v;
+      };
+      bool keep = false;
+      uint32_t label = 0;
+      if (!feed.next(value(ix), value(iy), value(iz), keep, label))
+        return feed.error();
+      if (keep || addField)
+        continue;
+      const std::string_view old = tokens[firstValue[static_cast<std::size_t>(il)]];
+      const std::string text = labelToken(label, old);
+      if (text == old)
+        continue;
+      const std::size_t start = static_cast<std::size_t>(old.data() - data);
+      out.append(data + copied, start - copied);
+      out += text;
+      copied = start + old.size();
+    }
+    if (Status st = feed.finish(); !st.ok())
+      return st;
+    if (addField)
+      return rewrite();
+    out.append(data + copied, size - copied);
+    return writeFileAtomically(path, out);
+  }
+
+  // Binary: records of recordSize bytes. binary_compressed: the same bytes column by column,
+  // LZF-compressed after two size words.
+  std::string raw;
+  std::size_t compressedSize = 0;
+  if (h.data == "binary") {
+    if (h.recordSize && n > bodySize / h.recordSize)
+      return Error{path, "truncated binary body", ErrorKind::Format};
+  } else {
+    uint32_t words[2] = {0, 0};
+    if (bodySize < 8)
+      return Error{path, "truncated binary_compressed body", ErrorKind::Format};
+    std::memcpy(words, body, 8);
+    std::size_t needed = 0;
+    if (words[0] > bodySize - 8 || !checkedMul(n, h.recordSize, needed) || words[1] != needed ||
+        (needed && std::size_t(words[1]) / 88 > std::size_t(words[0]) + 1))
+      return Error{path, "the binary_compressed body does not match its header", ErrorKind::Format};
+    compressedSize = words[0];
+    raw.resize(needed);
+    if (needed && pcl::lzfDecompress(body + 8, words[0], raw.data(),
+                                     static_cast<unsigned int>(needed)) != needed)
+      return Error{path, "binary_compressed body is corrupt (LZF decompression failed)",
+                   ErrorKind::Format};
+  }
+  const bool compressed = h.data == "binary_compressed";
+  std::string out = compressed ? raw : std::string(data, size);
+  const char* in = compressed ? raw.data() : body;
+  char* target = compressed ? out.data() : out.data() + h.bodyOffset;
+  auto offsetOf = [&](std::size_t k, std::size_t i) {
+    return compressed ? n * at(k).offset + i * at(k).size * at(k).count
+                      : i * h.recordSize + at(k).offset;
+  };
+  auto get = [&](int k, std::size_t i) {
+    const auto kk = static_cast<std::size_t>(k);
+    return readScalar(in + offsetOf(kk, i), at(kk).scalar, false);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    bool keep = false;
+    uint32_t label = 0;
+    if (!feed.next(get(ix, i), get(iy, i), get(iz, i), keep, label))
+      return feed.error();
+    if (!keep && !addField)
+      writeLabelScalar(target + offsetOf(static_cast<std::size_t>(il), i), lf.scalar, label, false);
+  }
+  if (Status st = feed.finish(); !st.ok())
+    return st;
+  if (addField)
+    return rewrite();
+  if (!compressed)
+    return writeFileAtomically(path, out);
+  if (out.size() > std::numeric_limits<uint32_t>::max() / 2)
+    return Error{path, "cloud too large for binary_compressed PCD", ErrorKind::Unsupported};
+  std::string packed(out.size() + out.size() / 16 + 64, '\0');
+  unsigned int packedSize = 0;
+  if (!out.empty()) {
+    packedSize = pcl::lzfCompress(out.data(), static_cast<unsigned int>(out.size()), packed.data(),
+                                  static_cast<unsigned int>(packed.size()));
+    if (packedSize == 0)
+      return Error{path, "LZF compression failed", ErrorKind::Internal};
+  }
+  // The header as it was, the new block, and whatever followed the old block.
+  std::string file(data, h.bodyOffset);
+  const uint32_t words[2] = {packedSize, static_cast<uint32_t>(out.size())};
+  file.append(reinterpret_cast<const char*>(words), 8);
+  file.append(packed.data(), packedSize);
+  file.append(body + 8 + compressedSize, bodySize - 8 - compressedSize);
+  return writeFileAtomically(path, file);
 }
 
 }  // namespace peduncle::core::detail

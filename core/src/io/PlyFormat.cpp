@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "FormatCommon.h"
+#include "LabelPatch.h"
 #include "peduncle/core/base/AtomicFile.h"
 
 namespace peduncle::core::detail {
@@ -620,6 +621,214 @@ Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteO
     }
     return {};
   });
+}
+
+namespace {
+
+/// Byte offsets (from the start of the body) of each property of the binary row at `pos`,
+/// which advances past the row; false when the data end inside it or a list lies about its length.
+bool binaryRowOffsets(const PlyElement& e, const char* body, std::size_t bodySize, std::size_t& pos,
+                      bool swap, std::vector<std::size_t>& offsets) {
+  offsets.clear();
+  for (const auto& p : e.properties) {
+    offsets.push_back(pos);
+    if (p.isList) {
+      const std::size_t cs = scalarSize(p.countType);
+      if (cs > bodySize - pos)
+        return false;
+      const double n = readScalar(body + pos, p.countType, swap);
+      pos += cs;
+      if (n < 0 || n > double(kMaxListLength))
+        return false;
+      const std::size_t bytes = static_cast<std::size_t>(n) * scalarSize(p.type);
+      if (bytes > bodySize - pos)
+        return false;
+      pos += bytes;
+    } else {
+      const std::size_t s = scalarSize(p.type);
+      if (s > bodySize - pos)
+        return false;
+      pos += s;
+    }
+  }
+  return true;
+}
+
+/// The tokens of one ascii row, one per non-list property (empty for lists); false at the end
+/// of the data or on a bad list length.
+bool asciiRowTokens(const PlyElement& e, TokenCursor& cursor, std::vector<std::string_view>& out) {
+  out.clear();
+  std::string_view t;
+  for (const auto& p : e.properties) {
+    if (!cursor.next(t))
+      return false;
+    if (p.isList) {
+      double n = 0;
+      if (!parseNumber(t.data(), t.data() + t.size(), n) || n < 0 || n != std::floor(n) ||
+          n > double(kMaxListLength))
+        return false;
+      for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k)
+        if (!cursor.next(t))
+          return false;
+      out.emplace_back();
+    } else {
+      out.push_back(t);
+    }
+  }
+  return true;
+}
+
+/// Why rewriting the file with our writer (to add a label field) would lose something, or "".
+std::string plyRewriteLoss(const PlyHeader& header, std::size_t vertexIndex) {
+  if (header.elements.size() != 1)
+    return "would lose the file's '" +
+           header.elements[vertexIndex == 0 ? 1 : 0].name.substr(0, 24) + "' element";
+  if (header.encoding == PlyEncoding::BinaryBig)
+    return "would turn it little endian";
+  for (const auto& p : header.elements[vertexIndex].properties) {
+    const bool isFloat = !p.isList && p.type == ScalarType::Float32;
+    const bool isByte = !p.isList && p.type == ScalarType::UInt8;
+    const bool ok =
+        ((p.name == "x" || p.name == "y" || p.name == "z" || p.name == "score") && isFloat) ||
+        ((p.name == "red" || p.name == "green" || p.name == "blue") && isByte);
+    if (!ok)
+      return "would lose the field '" + p.name.substr(0, 24) + "' (" +
+             (p.isList ? std::string("list") : std::string(scalarTypeName(p.type))) + ")";
+  }
+  return {};
+}
+
+/// The whole file written again by our writer, which adds `label` (plyRewriteLoss said nothing
+/// is lost: every point is kept, same encoding).
+Status rewriteWithLabels(const std::string& path, const LabeledCloud& cloud,
+                         const PlyHeader& header, const PlyElement& vertex) {
+  WriteOptions options;
+  options.format = CloudFormat::Ply;
+  options.ascii = header.encoding == PlyEncoding::Ascii;
+  const auto names = vertex.names();
+  options.writeScores = findField(names, {"score"}) >= 0;
+  return writePly(path, cloud, options);
+}
+
+double tokenValue(std::string_view t) {
+  double v = std::numeric_limits<double>::quiet_NaN();
+  parseNumber(t.data(), t.data() + t.size(), v);
+  return v;
+}
+
+}  // namespace
+
+Status patchPlyLabels(const std::string& path, const char* data, std::size_t size,
+                      const LabeledCloud& cloud) {
+  PlyHeader header;
+  if (std::string reason = parseHeader(data, size, header); !reason.empty())
+    return Error{path, reason, ErrorKind::Format};
+  std::size_t vi = header.elements.size();
+  for (std::size_t i = 0; i < header.elements.size() && vi == header.elements.size(); ++i)
+    if (header.elements[i].name == "vertex")
+      vi = i;
+  if (vi == header.elements.size())
+    return Error{path, "the PLY header declares no vertex element", ErrorKind::Format};
+  const PlyElement& vertex = header.elements[vi];
+  const auto names = vertex.names();
+  const int ix = findField(names, {"x"}), iy = findField(names, {"y"}),
+            iz = findField(names, {"z"});
+  const int il = findField(names, labelFieldNames());
+  if (ix < 0 || iy < 0 || iz < 0)
+    return Error{path, "the vertex element has no x, y and z properties", ErrorKind::Format};
+  // Without a label field the file is rewritten by our writer, which adds one: only when it
+  // holds nothing that writer would not reproduce exactly.
+  const bool addField = il < 0;
+  if (addField) {
+    if (std::string reason = plyRewriteLoss(header, vi); !reason.empty())
+      return Error{path, "the file has no label field, and adding one " + reason,
+                   ErrorKind::Unsupported};
+  }
+  if (vertex.properties[ix].isList || vertex.properties[iy].isList || vertex.properties[iz].isList)
+    return Error{path, "a coordinate is a list property", ErrorKind::Unsupported};
+  const PlyProperty lp = addField ? PlyProperty{} : vertex.properties[static_cast<std::size_t>(il)];
+  if (lp.isList)
+    return Error{path, "the label field '" + lp.name + "' is a list", ErrorKind::Unsupported};
+  if (std::string reason = labelsFit(cloud, lp.type, lp.name); !addField && !reason.empty())
+    return Error{path, reason, ErrorKind::Unsupported};
+
+  const bool binary = header.encoding != PlyEncoding::Ascii;
+  const bool swap = header.encoding == PlyEncoding::BinaryBig;
+  const char* body = data + header.bodyOffset;
+  const std::size_t bodySize = size - header.bodyOffset;
+  LabelFeed feed(path, cloud);
+  const Error truncated{path, "the body ends inside the vertex rows", ErrorKind::Format};
+  const char* nanLoss =
+      "the file has no label field, and adding one would drop its points with NaN coordinates";
+
+  if (binary) {
+    std::string out(data, size);
+    char* outBody = out.data() + header.bodyOffset;
+    std::size_t pos = 0;
+    std::vector<std::size_t> offsets;
+    for (std::size_t ei = 0; ei < vi; ++ei)
+      for (std::size_t i = 0; i < header.elements[ei].count; ++i)
+        if (!binaryRowOffsets(header.elements[ei], body, bodySize, pos, swap, offsets))
+          return truncated;
+    auto get = [&](int k) {
+      return readScalar(body + offsets[static_cast<std::size_t>(k)],
+                        vertex.properties[static_cast<std::size_t>(k)].type, swap);
+    };
+    for (std::size_t i = 0; i < vertex.count; ++i) {
+      if (!binaryRowOffsets(vertex, body, bodySize, pos, swap, offsets))
+        return truncated;
+      bool keep = false;
+      uint32_t label = 0;
+      if (!feed.next(get(ix), get(iy), get(iz), keep, label))
+        return feed.error();
+      if (!keep && !addField)
+        writeLabelScalar(outBody + offsets[static_cast<std::size_t>(il)], lp.type, label, swap);
+    }
+    if (Status s = feed.finish(); !s.ok())
+      return s;
+    if (addField)
+      return feed.keptAsIs() ? Error{path, nanLoss, ErrorKind::Unsupported}
+                             : rewriteWithLabels(path, cloud, header, vertex);
+    return writeFileAtomically(path, out);
+  }
+
+  // Ascii: only the label tokens change; every other byte (spacing, number text, comments,
+  // the other elements) is copied.
+  std::string out;
+  out.reserve(size + size / 16);
+  std::size_t copied = 0;
+  TokenCursor cursor(body, body + bodySize);
+  std::vector<std::string_view> tokens;
+  for (std::size_t ei = 0; ei < vi; ++ei)
+    for (std::size_t i = 0; i < header.elements[ei].count; ++i)
+      if (!asciiRowTokens(header.elements[ei], cursor, tokens))
+        return truncated;
+  for (std::size_t i = 0; i < vertex.count; ++i) {
+    if (!asciiRowTokens(vertex, cursor, tokens))
+      return truncated;
+    bool keep = false;
+    uint32_t label = 0;
+    if (!feed.next(tokenValue(tokens[ix]), tokenValue(tokens[iy]), tokenValue(tokens[iz]), keep,
+                   label))
+      return feed.error();
+    if (keep || addField)
+      continue;
+    const std::string_view old = tokens[static_cast<std::size_t>(il)];
+    const std::string text = labelToken(label, old);
+    if (text == old)
+      continue;
+    const std::size_t start = static_cast<std::size_t>(old.data() - data);
+    out.append(data + copied, start - copied);
+    out += text;
+    copied = start + old.size();
+  }
+  if (Status s = feed.finish(); !s.ok())
+    return s;
+  if (addField)
+    return feed.keptAsIs() ? Error{path, nanLoss, ErrorKind::Unsupported}
+                           : rewriteWithLabels(path, cloud, header, vertex);
+  out.append(data + copied, size - copied);
+  return writeFileAtomically(path, out);
 }
 
 }  // namespace peduncle::core::detail
