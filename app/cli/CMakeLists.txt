@@ -2,6 +2,7 @@ find_package(CLI11 REQUIRED)
 add_executable(peduncle
   main.cpp
   CliProgress.cpp
+  ClassOptions.cpp
   CloudSelection.cpp
   InfoCommand.cpp
   ConvertCommand.cpp

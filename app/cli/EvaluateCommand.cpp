@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "CloudSelection.h"
 #include "Commands.h"
@@ -22,6 +23,7 @@ struct EvaluateOptions {
   std::string by;
   std::string report;
   PreprocessFlags pre;
+  ClassOptions classes;
   bool json = false;
 };
 
@@ -59,11 +61,33 @@ int runEvaluate(const EvaluateOptions& o) {
   std::vector<core::EvaluationInput> inputs;
   for (const auto& c : clouds)
     inputs.push_back({c.path, core::evaluationGroup(o.by, c.id, c.colour, c.trip)});
-  auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress());
+  // The classes the model was trained with, unless --target/--ignore say otherwise; the ids
+  // are read with the dataset's schema (or a labels.json beside the clouds).
+  auto classes = o.classes.resolve(o.clouds);
+  if (!classes.ok()) {
+    if (!classes.error().file.empty())
+      return failInput(classes.error());
+    std::cerr << "peduncle evaluate: --target/--ignore: " << classes.error().reason << "\n";
+    return kExitUsage;
+  }
+  const ClassSetup& setup = classes.value();
+  core::ClassRoles roles = m.roles();
+  if (o.classes.given()) {
+    roles = setup.roles;
+    if (roles.target != m.positiveLabel)
+      std::cerr << "peduncle evaluate: warning: --target " << setup.schema->nameOf(roles.target)
+                << " is not the class the model was trained to find ("
+                << m.className(m.positiveLabel) << ")\n";
+  }
+  auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress(), &roles, setup.read());
   if (!evaluation.ok())
     return failInput(evaluation.error());
   const core::ModelEvaluation& ev = evaluation.value();
   nlohmann::ordered_json j = summaryJson(ev.overall);
+  j["target"] = m.className(roles.target);
+  j["ignore"] = nlohmann::ordered_json::array();
+  for (uint32_t id : roles.ignored)
+    j["ignore"].push_back(m.className(id));
   const auto& groupSummaries = ev.groups;
   if (!o.by.empty()) {
     j["groups"] = nlohmann::ordered_json::object();
@@ -91,12 +115,13 @@ int runEvaluate(const EvaluateOptions& o) {
     std::cout << j.dump() << "\n";
     return kExitOk;
   }
-  auto line = [](const std::string& name, const core::EvaluationSummary& s) {
+  const std::string targetName = m.className(roles.target);
+  auto line = [&targetName](const std::string& name, const core::EvaluationSummary& s) {
     std::cout << std::left << std::setw(28) << name << std::right << std::fixed
               << std::setprecision(4) << " AUC-PR (trapezoid) " << s.curve.aucPr << "  AP "
               << s.curve.averagePrecision << "  best F1 " << s.curve.bestF1 << " at "
-              << s.curve.thresholdAtBestF1 << "  (" << s.points << " points, " << s.positives
-              << " peduncle)\n";
+              << s.curve.thresholdAtBestF1 << "  (" << s.points << " points, " << s.positives << " "
+              << targetName << ")\n";
   };
   line("all", ev.overall);
   for (const auto& [name, s] : groupSummaries)
@@ -118,6 +143,7 @@ void addEvaluateCommand(CLI::App& app, Runner& run) {
       ->check(CLI::IsMember({"colour", "trip", "cloud"}));
   sub->add_option("--report", opts->report, "folder for pr.csv and pr.png");
   opts->pre.add(sub);
+  opts->classes.add(sub, "default: the class the model was trained to find");
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");
   sub->callback([&run, opts] { run = [opts] { return runEvaluate(*opts); }; });
 }

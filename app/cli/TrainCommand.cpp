@@ -2,6 +2,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "CloudSelection.h"
 #include "Commands.h"
@@ -19,7 +20,7 @@ struct TrainCliOptions {
   std::string out;
   CloudSelection clouds;
   std::string config = "paper";
-  std::string target = "peduncle";
+  ClassOptions classes;
   PreprocessFlags pre;
   FeatureFlags feat;
   std::optional<std::string> kernel;
@@ -56,7 +57,18 @@ int runTrain(const TrainCliOptions& o) {
     }
     train.svm.kernel = k.value();
   }
-  train.positiveLabel = o.target == "pepper" ? core::kPepper : core::kPeduncle;
+  auto classes = o.classes.resolve(o.clouds);
+  if (!classes.ok()) {
+    if (!classes.error().file.empty())
+      return failInput(classes.error());
+    std::cerr << "peduncle train: --target/--ignore: " << classes.error().reason << "\n";
+    return kExitUsage;
+  }
+  const ClassSetup& setup = classes.value();
+  train.positiveLabel = setup.roles.target;
+  train.negativeLabels = setup.roles.negatives;
+  train.ignoredLabels = setup.roles.ignored;
+  train.labelNames = setup.names();
   if (o.gamma && !(*o.gamma >= 0)) {
     std::cerr << "peduncle train: --gamma: expected a number >= 0, got " << *o.gamma << "\n";
     return kExitUsage;
@@ -91,7 +103,7 @@ int runTrain(const TrainCliOptions& o) {
   for (std::size_t c = 0; c < clouds.size(); ++c) {
     core::SubProgress sub(&bar.progress(), 0.5 * double(c) / double(clouds.size()),
                           0.5 * double(c + 1) / double(clouds.size()));
-    auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get());
+    auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get(), setup.read());
     if (!p.ok())
       return failInput(p.error());
     p.value().name = clouds[c].id;
@@ -117,7 +129,12 @@ int runTrain(const TrainCliOptions& o) {
   j["model"] = o.out;
   j["support_vectors"] = m.supportVectors();
   j["train_points"] = m.training.points;
-  j["target"] = core::LabelSchema::instance().nameOf(m.positiveLabel);
+  j["target"] = m.className(m.positiveLabel);
+  if (!m.roles().ignored.empty()) {
+    j["ignore"] = nlohmann::ordered_json::array();
+    for (uint32_t id : m.roles().ignored)
+      j["ignore"].push_back(m.className(id));
+  }
   j["train_positives"] = m.training.positives;
   j["available_points"] = m.training.available;
   j["seconds"] = m.training.seconds;
@@ -156,10 +173,9 @@ void addTrainCommand(CLI::App& app, Runner& run) {
       ->check(CLI::IsMember({"paper", "best"}));
   opts->feat.add(sub);
   opts->pre.add(sub);
-  sub->add_option("--target", opts->target,
-                  "the class to find: peduncle (the detector, default) or pepper (the fruit "
-                  "finder that cutpose --pepper-model uses on clouds without painted peppers)")
-      ->check(CLI::IsMember({"peduncle", "pepper"}));
+  opts->classes.add(sub,
+                    "peduncle: the detector; pepper: the fruit finder cutpose --pepper-model "
+                    "uses; any class of a dataset's own schema");
   sub->add_option("--kernel", opts->kernel, "rbf, linear, poly or sigmoid (default rbf)");
   sub->add_option("--gamma", opts->gamma, "kernel gamma (default 0.01)");
   sub->add_option("--C", opts->C, "soft-margin C (default 100)");

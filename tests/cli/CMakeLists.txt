@@ -1,4 +1,4 @@
-add_executable(peduncle_cli_tests CliTest.cpp CutposeCliTest.cpp DatasetCliTest.cpp KillTest.cpp PipelineCliTest.cpp
+add_executable(peduncle_cli_tests CliTest.cpp CutposeCliTest.cpp DatasetCliTest.cpp KillTest.cpp PipelineCliTest.cpp SchemaCliTest.cpp
                                   ReproduceCliTest.cpp)
 target_link_libraries(peduncle_cli_tests PRIVATE peduncle_core peduncle_test_support peduncle_warnings
                                                  nlohmann_json::nlohmann_json GTest::gtest_main)

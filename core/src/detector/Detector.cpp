@@ -12,7 +12,7 @@ Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
   TrainingSet set;
   set.dimension = config.features.dimension();
   for (const PreparedCloud* p : clouds)
-    set.append(p->features, p->cloud.labels(), p->name, config.train.positiveLabel);
+    set.append(p->features, p->cloud.labels(), p->name, config.train.roles());
   SubProgress fit(progress, 0.0, 0.9);
   auto model = trainModel(set, config.features, config.preprocess, config.train, fit.get());
   if (!model.ok())
@@ -21,7 +21,7 @@ Result<Model> trainDetector(const std::vector<const PreparedCloud*>& clouds,
   BatchPredictor predictor(m);
   LabelledScores scores;
   for (const PreparedCloud* p : clouds)
-    scores.append(predictor.decision(p->features), p->cloud.labels(), m.positiveLabel);
+    scores.append(predictor.decision(p->features), p->cloud.labels(), m.roles());
   if (auto s = summarise(scores); s.ok()) {
     m.training.trainAucPr = s.value().curve.aucPr;
     m.training.trainAveragePrecision = s.value().curve.averagePrecision;
@@ -44,20 +44,22 @@ std::string evaluationGroup(const std::string& by, const std::string& id, const 
 
 Result<ModelEvaluation> evaluateModel(const Model& model,
                                       const std::vector<EvaluationInput>& clouds,
-                                      const PreprocessConfig& preprocess, Progress* progress) {
+                                      const PreprocessConfig& preprocess, Progress* progress,
+                                      const ClassRoles* roles, const ReadOptions& read) {
+  const ClassRoles used = roles ? *roles : model.roles();
   BatchPredictor predictor(model);
   ModelEvaluation out;
   std::vector<std::pair<std::string, LabelledScores>> groups;
   for (std::size_t c = 0; c < clouds.size(); ++c) {
     SubProgress sub(progress, double(c) / double(clouds.size()),
                     double(c + 1) / double(clouds.size()));
-    auto p = prepareCloud(clouds[c].path, preprocess, model.features, sub.get());
+    auto p = prepareCloud(clouds[c].path, preprocess, model.features, sub.get(), read);
     if (!p.ok())
       return p.error();
     if (progress && progress->cancelled())
       return Error::cancelled();
     const auto scores = predictor.decision(p.value().features);
-    out.scores.append(scores, p.value().cloud.labels(), model.positiveLabel);
+    out.scores.append(scores, p.value().cloud.labels(), used);
     if (clouds[c].group.empty())
       continue;
     auto it = std::find_if(groups.begin(), groups.end(),
@@ -66,7 +68,7 @@ Result<ModelEvaluation> evaluateModel(const Model& model,
       groups.emplace_back(clouds[c].group, LabelledScores{});
       it = groups.end() - 1;
     }
-    it->second.append(scores, p.value().cloud.labels(), model.positiveLabel);
+    it->second.append(scores, p.value().cloud.labels(), used);
   }
   auto overall = summarise(out.scores);
   if (!overall.ok()) {

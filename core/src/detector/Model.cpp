@@ -64,6 +64,11 @@ Result<Kernel> kernelFromName(const std::string& name) {
 }
 
 Model::Model() = default;
+
+std::string Model::className(uint32_t id) const {
+  const auto it = labelNames.find(id);
+  return it != labelNames.end() ? it->second : LabelSchema::instance().nameOf(id);
+}
 Model::~Model() {
   if (m_svm)
     svm_free_and_destroy_model(&m_svm);
@@ -75,6 +80,9 @@ Model::Model(Model&& o) noexcept
       params(o.params),
       training(std::move(o.training)),
       positiveLabel(o.positiveLabel),
+      negativeLabels(std::move(o.negativeLabels)),
+      ignoredLabels(std::move(o.ignoredLabels)),
+      labelNames(std::move(o.labelNames)),
       m_svm(o.m_svm),
       m_libsvmText(std::move(o.m_libsvmText)),
       m_orientation(o.m_orientation) {
@@ -90,6 +98,9 @@ Model& Model::operator=(Model&& o) noexcept {
     params = o.params;
     training = std::move(o.training);
     positiveLabel = o.positiveLabel;
+    negativeLabels = std::move(o.negativeLabels);
+    ignoredLabels = std::move(o.ignoredLabels);
+    labelNames = std::move(o.labelNames);
     m_svm = o.m_svm;
     m_libsvmText = std::move(o.m_libsvmText);
     m_orientation = o.m_orientation;
@@ -198,12 +209,21 @@ Status Model::save(const std::string& path) const {
                    {"train_auc_pr", training.trainAucPr},
                    {"train_average_precision", training.trainAveragePrecision}};
   {
-    const auto& schema = LabelSchema::instance();
-    std::vector<std::string> negative;
-    for (uint32_t id : {kPepper, kPeduncle, kOtherPlant})
-      if (id != positiveLabel)
-        negative.push_back(schema.nameOf(id));
-    h["labels"] = {{"positive", schema.nameOf(positiveLabel)}, {"negative", negative}};
+    const ClassRoles r = roles();
+    auto names = [&](const std::vector<uint32_t>& ids) {
+      std::vector<std::string> out;
+      for (uint32_t id : ids)
+        out.push_back(className(id));
+      return out;
+    };
+    h["labels"] = {{"positive", className(positiveLabel)}, {"negative", names(r.negatives)}};
+    // A dataset's own schema or --ignore: the ids too, so evaluate scores exactly these classes.
+    if (!labelNames.empty() || !r.ignored.empty()) {
+      h["labels"]["ignore"] = names(r.ignored);
+      h["labels"]["positive_id"] = positiveLabel;
+      h["labels"]["negative_ids"] = r.negatives;
+      h["labels"]["ignore_ids"] = r.ignored;
+    }
   }
   h["libsvm_bytes"] = m_libsvmText.size();
   h["libsvm_fnv1a64"] = hex64(detail::fnv1a64(m_libsvmText));
@@ -304,7 +324,24 @@ Result<Model> Model::load(const std::string& path) {
           return Error{path, "model header: a scale is not positive", ErrorKind::Format};
     }
     field = "labels";
-    if (h.contains("labels") && h["labels"].contains("positive")) {
+    if (h.contains("labels") && h["labels"].contains("positive_id")) {
+      const auto& l = h["labels"];
+      m.positiveLabel = detail::jsonInteger<uint32_t>(l.at("positive_id"));
+      for (const auto& v : l.at("negative_ids"))
+        m.negativeLabels.push_back(detail::jsonInteger<uint32_t>(v));
+      for (const auto& v : l.at("ignore_ids"))
+        m.ignoredLabels.push_back(detail::jsonInteger<uint32_t>(v));
+      const auto negative = l.at("negative").get<std::vector<std::string>>();
+      const auto ignore = l.at("ignore").get<std::vector<std::string>>();
+      if (negative.size() != m.negativeLabels.size() || ignore.size() != m.ignoredLabels.size() ||
+          m.negativeLabels.empty() || m.negativeLabels.size() > 4096)
+        return Error{path, "model header: the class names and ids do not match", ErrorKind::Format};
+      m.labelNames[m.positiveLabel] = l.at("positive").get<std::string>();
+      for (std::size_t i = 0; i < negative.size(); ++i)
+        m.labelNames[m.negativeLabels[i]] = negative[i];
+      for (std::size_t i = 0; i < ignore.size(); ++i)
+        m.labelNames[m.ignoredLabels[i]] = ignore[i];
+    } else if (h.contains("labels") && h["labels"].contains("positive")) {
       const auto name = h["labels"]["positive"].get<std::string>();
       const auto id = LabelSchema::instance().idForName(name);
       if (!id || (*id != kPeduncle && *id != kPepper))

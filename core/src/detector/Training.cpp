@@ -48,15 +48,20 @@ void installPrintHook() {
 
 void TrainingSet::append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
                          const std::string& cloudName, uint32_t positive) {
+  append(features, labels, cloudName, ClassRoles::paper(positive));
+}
+
+void TrainingSet::append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
+                         const std::string& cloudName, const ClassRoles& roles) {
   if (dimension == 0)
     dimension = static_cast<int>(features.cols());
   if (!cloudName.empty())
     clouds.push_back(cloudName);
   for (Eigen::Index i = 0; i < features.rows(); ++i) {
-    const uint32_t l = labels[static_cast<std::size_t>(i)];
-    if (l != kPeduncle && l != kPepper && l != kOtherPlant)
+    const int role = roles.roleOf(labels[static_cast<std::size_t>(i)]);
+    if (role == 0)
       continue;
-    y.push_back(l == positive ? 1 : -1);
+    y.push_back(static_cast<int8_t>(role));
     values.insert(values.end(), features.values.row(i).data(),
                   features.values.row(i).data() + features.cols());
   }
@@ -77,7 +82,10 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   const std::size_t nPos = static_cast<std::size_t>(std::count(set.y.begin(), set.y.end(), 1));
   const std::size_t nNeg = set.rows() - nPos;
   if (nPos == 0 || nNeg == 0) {
-    const std::string name = LabelSchema::instance().nameOf(options.positiveLabel);
+    const auto named = options.labelNames.find(options.positiveLabel);
+    const std::string name = named != options.labelNames.end()
+                                 ? named->second
+                                 : LabelSchema::instance().nameOf(options.positiveLabel);
     return Error{"",
                  "training needs both " + name + " and non-" + name + " labelled points (got " +
                      std::to_string(nPos) + " " + name + " and " + std::to_string(nNeg) +
@@ -200,6 +208,10 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   model.preprocess = preprocess;
   model.scaling = std::move(scaling);
   model.positiveLabel = options.positiveLabel;
+  const ClassRoles roles = options.roles();
+  model.negativeLabels = roles.negatives;
+  model.ignoredLabels = roles.ignored;
+  model.labelNames = options.labelNames;
 
   model.training.clouds = set.clouds;
   model.training.points = n;

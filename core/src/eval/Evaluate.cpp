@@ -90,12 +90,17 @@ Status writePrCsv(const std::string& path, const PrCurve& curve) {
 
 void LabelledScores::append(const std::vector<float>& s, const std::vector<uint32_t>& labels,
                             uint32_t positiveLabel) {
+  append(s, labels, ClassRoles::paper(positiveLabel));
+}
+
+void LabelledScores::append(const std::vector<float>& s, const std::vector<uint32_t>& labels,
+                            const ClassRoles& roles) {
   for (std::size_t i = 0; i < s.size() && i < labels.size(); ++i) {
-    const uint32_t l = labels[i];
-    if (l != kPeduncle && l != kPepper && l != kOtherPlant)
+    const int role = roles.roleOf(labels[i]);
+    if (role == 0)
       continue;
     scores.push_back(s[i]);
-    positive.push_back(l == positiveLabel ? 1 : 0);
+    positive.push_back(role > 0 ? 1 : 0);
   }
 }
 

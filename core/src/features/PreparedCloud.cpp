@@ -27,10 +27,11 @@ Result<PreparedCloud> prepareCloud(const LabeledCloud& cloud, const std::string&
 }
 
 Result<PreparedCloud> prepareCloud(const std::string& path, const PreprocessConfig& preprocess,
-                                   const FeatureConfig& features, Progress* progress) {
+                                   const FeatureConfig& features, Progress* progress,
+                                   const ReadOptions& read) {
   const std::string name = std::filesystem::path(path).filename().string();
   SubProgress reading(progress, 0.0, 0.15, "");
-  auto loaded = readCloud(path, {}, reading.get());
+  auto loaded = readCloud(path, read, reading.get());
   if (!loaded.ok())
     return loaded.error();
   SubProgress rest(progress, 0.15, 1.0, "");

@@ -57,19 +57,20 @@ std::string describe(const PreprocessConfig& config) {
 
 namespace {
 
-/// Vote priority: peduncle > pepper > other > unlabelled > anything else.
-int priorityOf(uint32_t label) {
+/// Tie-break rank of a voxel's label vote: peduncle > pepper > other plant > any other id
+/// (a dataset's own classes, lower ids first) > unlabelled.
+uint64_t rankOf(uint32_t label) {
   switch (label) {
     case kPeduncle:
-      return 4;
+      return 0xffffffffull + 4;
     case kPepper:
-      return 3;
+      return 0xffffffffull + 3;
     case kOtherPlant:
-      return 2;
+      return 0xffffffffull + 2;
     case kUnlabelled:
-      return 1;
-    default:
       return 0;
+    default:
+      return 0xffffffffull + 1 - label;  // lower ids rank higher, all above unlabelled
   }
 }
 
@@ -121,45 +122,38 @@ Result<PreprocessResult> voxelGrid(const LabeledCloud& cloud, double leaf) {
   }
   std::sort(keyed.begin(), keyed.end());
   r.sourceToOut.assign(n, -1);
+  std::vector<std::pair<uint32_t, std::size_t>> votes;
   for (std::size_t start = 0; start < n;) {
     std::size_t end = start;
     while (end < n && keyed[end].first == keyed[start].first)
       ++end;
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     std::array<double, 3> colour{0, 0, 0};
-    std::array<std::size_t, 5> votes{};  // by priority
+    votes.clear();  // (label, count): every id counted on its own, none merged
     const auto outIndex = static_cast<int32_t>(r.cloud.size());
     for (std::size_t k = start; k < end; ++k) {
       const uint32_t i = keyed[k].second;
       sum += cloud.positions()[i].cast<double>();
       for (int c = 0; c < 3; ++c)
         colour[c] += cloud.colours()[i][c];
-      ++votes[priorityOf(cloud.labels()[i])];
+      const uint32_t l = cloud.labels()[i];
+      auto v =
+          std::find_if(votes.begin(), votes.end(), [l](const auto& e) { return e.first == l; });
+      if (v == votes.end())
+        votes.emplace_back(l, 1);
+      else
+        ++v->second;
       r.sourceToOut[i] = outIndex;
     }
     const double count = double(end - start);
-    // Majority label; among equal counts the higher priority wins.
-    int best = 1;
-    for (int p = 0; p < 5; ++p)
-      if (votes[p] > votes[best] || (votes[p] == votes[best] && votes[p] > 0 && p > best))
-        best = p;
-    uint32_t label = kUnlabelled;
-    switch (best) {
-      case 4:
-        label = kPeduncle;
-        break;
-      case 3:
-        label = kPepper;
-        break;
-      case 2:
-        label = kOtherPlant;
-        break;
-      case 0:
-        label = cloud.labels()[keyed[start].second];  // foreign ids: keep the first
-        break;
-      default:
-        label = kUnlabelled;
-    }
+    // Majority label; among equal counts the higher rank wins.
+    uint32_t label = votes.front().first;
+    std::size_t most = votes.front().second;
+    for (const auto& [l, c] : votes)
+      if (c > most || (c == most && rankOf(l) > rankOf(label))) {
+        label = l;
+        most = c;
+      }
     Rgb rgb;
     for (int c = 0; c < 3; ++c)
       rgb[c] = static_cast<uint8_t>(std::lround(colour[c] / count));

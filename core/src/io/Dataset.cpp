@@ -95,6 +95,22 @@ Result<Dataset> loadManifest(const std::string& path, bool checkFiles) {
                    "cut_distance " + std::to_string(d.cutDistance) +
                        " is not a distance in metres between 0 and 1",
                    ErrorKind::Invalid};
+    // The dataset's own label schema and roles.
+    where = "labels";
+    if (j.contains("labels")) {
+      d.labelsJson = j["labels"].dump();
+      auto schema = LabelSchema::fromJson(d.labelsJson, path);
+      if (!schema.ok())
+        return schema.error();
+      d.schema = std::make_shared<const LabelSchema>(std::move(schema).value());
+    }
+    where = "target";
+    d.target = j.value("target", std::string());
+    where = "ignore";
+    if (j.contains("ignore"))
+      d.ignore = j["ignore"].get<std::vector<std::string>>();
+    if (auto roles = d.labelSchema().roles(d.target, d.ignore); !roles.ok())
+      return Error{path, "manifest: " + roles.error().reason, ErrorKind::Invalid};
     where = "clouds";
     std::set<std::string> ids;
     for (const auto& c : j.at("clouds")) {
@@ -163,6 +179,12 @@ Status writeManifest(const std::string& path, const Dataset& d) {
   j["version"] = d.version;
   j["name"] = d.name;
   j["cut_distance"] = d.cutDistance;
+  if (!d.labelsJson.empty())
+    j["labels"] = nlohmann::ordered_json::parse(d.labelsJson);
+  if (!d.target.empty())
+    j["target"] = d.target;
+  if (!d.ignore.empty())
+    j["ignore"] = d.ignore;
   j["clouds"] = nlohmann::ordered_json::array();
   for (const auto& c : d.clouds) {
     nlohmann::ordered_json e;

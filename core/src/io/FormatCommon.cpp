@@ -207,7 +207,7 @@ Result<LoadedCloud> CloudBuilder::finish() {
     return Error{m_path, "the cloud has no points", ErrorKind::Format};
   }
   if (m_options.validateLabels) {
-    const auto& schema = LabelSchema::instance();
+    const auto& schema = m_options.schema ? *m_options.schema : LabelSchema::instance();
     std::string bad;
     int listed = 0;
     for (const auto& [id, count] : cloud.labelCounts()) {

@@ -51,3 +51,58 @@ TEST(LabelMap, BadEntriesAreInvalidAndNameNoFlag) {
     EXPECT_EQ(r.error().reason.find("--"), std::string::npos) << r.error().reason;
   }
 }
+
+TEST(LabelSchema, AUsersSchemaFromJsonWithDefaultsFilledIn) {
+  auto s = core::LabelSchema::fromJson(
+      R"([{"id": 11, "name": "fruit", "colour": [200, 0, 0], "key": "f"},
+          {"id": 12, "name": "peduncle"}, {"id": 13, "name": "leaf"}])",
+      "m.json");
+  ASSERT_TRUE(s.ok()) << s.error().message();
+  const auto& schema = s.value();
+  ASSERT_EQ(schema.classes().size(), 4u);  // unlabelled added as id 0
+  EXPECT_EQ(schema.classes()[0].id, 0u);
+  EXPECT_EQ(schema.classes()[0].key, "0");
+  EXPECT_EQ(schema.find(11)->key, "f");
+  EXPECT_EQ(schema.find(11)->colour, (std::array<uint8_t, 3>{200, 0, 0}));
+  EXPECT_EQ(schema.find(12)->key, "1");  // the first free digit
+  EXPECT_EQ(schema.find(13)->key, "2");
+  EXPECT_NE(schema.find(12)->colour, schema.find(13)->colour);
+  EXPECT_EQ(schema.find(13)->display, "Leaf");
+  EXPECT_FALSE(schema.isPaper());
+  EXPECT_TRUE(core::LabelSchema::instance().isPaper());
+  EXPECT_EQ(schema.nameOf(9), "9");  // ids outside the schema by number
+
+  auto roles = schema.roles("peduncle", {"leaf"});
+  ASSERT_TRUE(roles.ok()) << roles.error().reason;
+  EXPECT_EQ(roles.value().target, 12u);
+  EXPECT_EQ(roles.value().negatives, std::vector<uint32_t>{11});
+  EXPECT_EQ(roles.value().roleOf(12), 1);
+  EXPECT_EQ(roles.value().roleOf(11), -1);
+  EXPECT_EQ(roles.value().roleOf(13), 0);
+  EXPECT_EQ(roles.value().roleOf(0), 0);
+  EXPECT_EQ(roles.value().roleOf(9), 0);
+  EXPECT_EQ(schema.roles("13", {}).value().target, 13u);  // by id too
+}
+
+TEST(LabelSchema, BadSchemasAndRolesNameTheProblem) {
+  for (const char* bad :
+       {"[]", "{", R"([{"id": 1}])", R"([{"id": -1, "name": "a"}])",
+        R"([{"id": 1, "name": "a"}, {"id": 1, "name": "b"}])",
+        R"([{"id": 1, "name": "a"}, {"id": 2, "name": "a"}])", R"([{"id": 1, "name": "a b"}])",
+        R"([{"id": 1, "name": "a", "colour": [1, 2, 300]}])",
+        R"([{"id": 1, "name": "a", "key": "ab"}])"}) {
+    auto s = core::LabelSchema::fromJson(bad, "m.json");
+    ASSERT_FALSE(s.ok()) << bad;
+    EXPECT_EQ(s.error().file, "m.json");
+  }
+  const auto& paper = core::LabelSchema::instance();
+  EXPECT_FALSE(paper.roles("stalk", {}).ok());
+  EXPECT_NE(paper.roles("stalk", {}).error().reason.find("'stalk'"), std::string::npos);
+  EXPECT_FALSE(paper.roles("peduncle", {"peduncle"}).ok());
+  EXPECT_FALSE(paper.roles("peduncle", {"pepper", "other"}).ok());  // nothing negative left
+  EXPECT_FALSE(paper.roles("unlabelled", {}).ok());
+  // The paper's default: peduncle against pepper and other plant.
+  const auto d = paper.roles("", {}).value();
+  EXPECT_EQ(d.target, 2u);
+  EXPECT_EQ(d.negatives, (std::vector<uint32_t>{1, 3}));
+}

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "peduncle/core/base/Error.h"
+
 namespace peduncle::core {
 
 /// Label ids. The schema itself (names, colours, keys) comes from resources/labels.json,
@@ -25,10 +27,44 @@ struct LabelClass {
   std::array<uint8_t, 3> colour{};
 };
 
+/// Which classes a detector learns and is scored on: the target is positive, the negatives
+/// negative; everything else (0 unlabelled, ignored classes, ids outside the schema) is skipped.
+struct ClassRoles {
+  uint32_t target = kPeduncle;
+  std::vector<uint32_t> negatives{kPepper, kOtherPlant};
+  std::vector<uint32_t> ignored;
+
+  /// +1 target, -1 negative, 0 skipped.
+  int roleOf(uint32_t label) const {
+    if (label == target)
+      return 1;
+    for (uint32_t n : negatives)
+      if (n == label)
+        return -1;
+    return 0;
+  }
+  /// The paper's roles with `target` (peduncle or pepper): the other labelled classes negative.
+  static ClassRoles paper(uint32_t target = kPeduncle);
+  /// `target` with `negatives` (empty: the paper's other classes) minus `ignored`.
+  static ClassRoles of(uint32_t target, const std::vector<uint32_t>& negatives,
+                       const std::vector<uint32_t>& ignored);
+};
+
 class LabelSchema {
  public:
-  /// The compiled-in schema (parsed once, thread-safe).
+  /// The compiled-in schema (parsed once, thread-safe): the paper's.
   static const LabelSchema& instance();
+  /// A user's schema from JSON: an object with `classes` (as resources/labels.json) or the
+  /// array itself (a manifest's `labels`); each class {"id", "name"[, "display", "colour",
+  /// "key"]}. Ids and names must be unique; id 0 is unlabelled (added when missing); colours
+  /// and keys are filled in when missing. Errors name `file` and the entry.
+  static Result<LabelSchema> fromJson(const std::string& text, const std::string& file);
+  /// The `labels.json` beside a cloud (same folder), when there is one.
+  static std::string besideCloud(const std::string& cloudPath);
+
+  /// The roles for detecting `target` (a name or an id; empty = the schema's default target)
+  /// with `ignore` skipped; every other class but 0 is negative. Errors name the unknown class.
+  Result<ClassRoles> roles(const std::string& target, const std::vector<std::string>& ignore) const;
 
   const std::vector<LabelClass>& classes() const { return m_classes; }
   bool contains(uint32_t id) const;
@@ -40,6 +76,8 @@ class LabelSchema {
   uint32_t positiveId() const { return m_positive; }
   /// "0 unlabelled, 1 pepper, 2 peduncle, 3 other" for error messages.
   std::string describe() const;
+  /// True for the compiled-in paper schema's classes (ids, names).
+  bool isPaper() const;
 
  private:
   LabelSchema() = default;

@@ -40,11 +40,15 @@ struct ModelEvaluation {
 };
 
 /// Scores every cloud through the model's own preprocessing and features and summarises the
-/// labelled points, overall and per group (what `peduncle evaluate --by` prints).
+/// labelled points, overall and per group (what `peduncle evaluate --by` prints). The classes
+/// scored are the model's own (its target, negatives and ignored classes) unless `roles` says
+/// otherwise; `read` carries the schema the clouds' label ids are checked against.
 Result<ModelEvaluation> evaluateModel(const Model& model,
                                       const std::vector<EvaluationInput>& clouds,
                                       const PreprocessConfig& preprocess,
-                                      Progress* progress = nullptr);
+                                      Progress* progress = nullptr,
+                                      const ClassRoles* roles = nullptr,
+                                      const ReadOptions& read = {});
 
 /// A cloud scored as the model's pipeline sees it.
 struct ScoredCloud {

@@ -1,10 +1,12 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "peduncle/core/base/Error.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
 
@@ -70,6 +72,15 @@ class Model {
   /// The class positive decision values mean: peduncle (2) for the detector, pepper (1) for a
   /// fruit finder (`train --target pepper`).
   uint32_t positiveLabel = 2;
+  /// The classes trained as negative and the ones skipped (`--ignore`), recorded in the model
+  /// file so that evaluate scores the same classes; empty negatives = the paper's other classes.
+  std::vector<uint32_t> negativeLabels;
+  std::vector<uint32_t> ignoredLabels;
+  /// Class names of a dataset's own schema (empty: the paper's).
+  std::map<uint32_t, std::string> labelNames;
+  ClassRoles roles() const { return ClassRoles::of(positiveLabel, negativeLabels, ignoredLabels); }
+  /// The name of a class id as the model knows it (its schema's, else the paper's, else the id).
+  std::string className(uint32_t id) const;
 
   const svm_model* svm() const { return m_svm; }
   std::size_t supportVectors() const;

@@ -4,11 +4,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "peduncle/core/base/Error.h"
 #include "peduncle/core/base/Progress.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/Model.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
@@ -24,6 +26,13 @@ struct TrainOptions {
   /// The class the SVM learns to find: peduncle (2, the paper's detector) or, for the cut
   /// pose's fruit finder, pepper (1). Every other labelled class is negative.
   uint32_t positiveLabel = 2;
+  /// The classes counted negative (empty: the paper's other classes) and the ones skipped
+  /// (`--ignore`); ids of a dataset's own schema.
+  std::vector<uint32_t> negativeLabels;
+  std::vector<uint32_t> ignoredLabels;
+  /// Names of the classes for the model file (empty: the paper schema's names).
+  std::map<uint32_t, std::string> labelNames;
+  ClassRoles roles() const { return ClassRoles::of(positiveLabel, negativeLabels, ignoredLabels); }
 };
 
 /// Training points: labelled only. Positive = `positive` (peduncle, 2, unless told), negative =
@@ -37,6 +46,9 @@ struct TrainingSet {
   /// Appends the labelled rows of one cloud's features.
   void append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
               const std::string& cloudName = "", uint32_t positive = 2);
+  /// The same with the roles of a schema: target positive, negatives negative, the rest skipped.
+  void append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
+              const std::string& cloudName, const ClassRoles& roles);
 };
 
 /// Trains a C-SVC with libsvm; libsvm's console output goes to the progress sink; cancel is

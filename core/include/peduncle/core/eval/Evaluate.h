@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "peduncle/core/base/Error.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
 
@@ -54,6 +55,9 @@ struct LabelledScores {
   /// `positiveLabel`, peduncle unless told); skips the rest.
   void append(const std::vector<float>& s, const std::vector<uint32_t>& labels,
               uint32_t positiveLabel = 2);
+  /// The same with a schema's roles: the target positive, negatives negative, the rest skipped.
+  void append(const std::vector<float>& s, const std::vector<uint32_t>& labels,
+              const ClassRoles& roles);
 };
 
 /// The summary `evaluate --json` prints, for all points or a group.

@@ -28,7 +28,8 @@ struct PreparedCloud {
 
 /// Reads `path`, preprocesses and computes features. Errors name the file.
 Result<PreparedCloud> prepareCloud(const std::string& path, const PreprocessConfig& preprocess,
-                                   const FeatureConfig& features, Progress* progress = nullptr);
+                                   const FeatureConfig& features, Progress* progress = nullptr,
+                                   const ReadOptions& read = {});
 /// The same from a cloud already in memory (the GUI's open cloud).
 Result<PreparedCloud> prepareCloud(const LabeledCloud& cloud, const std::string& name,
                                    const PreprocessConfig& preprocess,

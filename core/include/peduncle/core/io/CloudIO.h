@@ -10,6 +10,8 @@
 
 namespace peduncle::core {
 
+class LabelSchema;
+
 enum class CloudFormat { Unknown, Ply, Pcd, Text };
 
 /// Format from a file name's extension (.ply, .pcd, .xyz, .txt, .pts); Unknown otherwise.
@@ -20,6 +22,9 @@ struct ReadOptions {
   /// Refuse label ids outside the LabelSchema (naming them). Off for `convert`, which may
   /// remap foreign ids, and for `info`, which reports them.
   bool validateLabels = true;
+  /// The schema label ids are checked against (a dataset's or a cloud's labels.json); nullptr =
+  /// the paper's compiled-in schema. Not owned; must outlive the read.
+  const LabelSchema* schema = nullptr;
 };
 
 /// What a file held besides the points kept.

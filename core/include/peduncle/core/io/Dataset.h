@@ -2,11 +2,13 @@
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "peduncle/core/base/Error.h"
 #include "peduncle/core/base/Progress.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
 
@@ -22,7 +24,7 @@ struct DatasetCloud {
   uint64_t seed = 0;
   std::string truth;          ///< the cut's truth file as written in the manifest; may be empty
   std::string resolvedTruth;  ///< manifest folder + truth (empty when there is none)
-  std::string extraJson;  ///< other keys of the entry, kept as they were ("{}" when none)
+  std::string extraJson;      ///< other keys of the entry, kept as they were ("{}" when none)
 };
 
 struct DatasetSplit {
@@ -36,6 +38,15 @@ struct Dataset {
   double cutDistance = 0.015;  ///< `cut_distance`: where the truth files' cuts are, metres
   std::vector<DatasetCloud> clouds;
   std::map<std::string, DatasetSplit> splits;
+  /// The dataset's own classes (`labels`), when it declares them; else the paper's schema.
+  std::shared_ptr<const LabelSchema> schema;
+  std::string labelsJson;  ///< the `labels` value as written ("" when none)
+  /// The detection target (`target`, a class name; "" = the schema's default) and the classes
+  /// training and evaluation skip (`ignore`).
+  std::string target;
+  std::vector<std::string> ignore;
+  /// The schema the clouds' ids are checked against: the dataset's, else the paper's.
+  const LabelSchema& labelSchema() const { return schema ? *schema : LabelSchema::instance(); }
 
   const DatasetCloud* find(const std::string& id) const;
   /// The clouds of a split's subset ("train" or "test"), in manifest order of the split.
