@@ -84,10 +84,13 @@ int runEvaluate(const EvaluateOptions& o) {
     return failInput(evaluation.error());
   const core::ModelEvaluation& ev = evaluation.value();
   nlohmann::ordered_json j = summaryJson(ev.overall);
-  j["target"] = m.className(roles.target);
-  j["ignore"] = nlohmann::ordered_json::array();
-  for (uint32_t id : roles.ignored)
-    j["ignore"].push_back(m.className(id));
+  // The classes scored, when they are not the paper's peduncle against pepper and other plant.
+  if (!m.labelNames.empty() || !roles.ignored.empty() || o.classes.given()) {
+    j["target"] = m.className(roles.target);
+    j["ignore"] = nlohmann::ordered_json::array();
+    for (uint32_t id : roles.ignored)
+      j["ignore"].push_back(m.className(id));
+  }
   const auto& groupSummaries = ev.groups;
   if (!o.by.empty()) {
     j["groups"] = nlohmann::ordered_json::object();
