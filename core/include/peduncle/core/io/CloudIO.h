@@ -10,6 +10,8 @@
 
 namespace peduncle::core {
 
+class LabelSchema;
+
 enum class CloudFormat { Unknown, Ply, Pcd, Text };
 
 /// Format from a file name's extension (.ply, .pcd, .xyz, .txt, .pts); Unknown otherwise.
@@ -25,6 +27,9 @@ struct ReadOptions {
   /// setInputScale (a manifest's `scale`), else the default (setDefaultInputScale: `--scale`),
   /// else 1.
   double scale = 0.0;
+  /// The schema label ids are checked against (a dataset's or a cloud's labels.json); nullptr =
+  /// the paper's compiled-in schema. Not owned; must outlive the read.
+  const LabelSchema* schema = nullptr;
 };
 
 /// A scale is a finite factor above 0 and at most 1e6.
