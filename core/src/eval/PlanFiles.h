@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -42,6 +43,16 @@ nlohmann::ordered_json cloudsToJson(const std::vector<TuneCloud>& clouds);
 std::vector<TuneCloud> cloudsFromJson(const nlohmann::json& list);
 /// Each cloud's file exists; its path made absolute.
 Status absoluteClouds(std::vector<TuneCloud>& clouds);
+
+/// Collects task `index` of a plan into `status`: missing when DIR/cells/<index>.json is not
+/// there; failed (with the reason) when it is nested too deeply, damaged, of another plan than
+/// `fingerprint`, not for this task (`isThisTask`, else "its file is for another `what`"),
+/// reports a failure, or when `take` (given the parsed file) returns a reason or throws; else
+/// done.
+void collectTask(const std::string& dir, std::size_t index, const std::string& fingerprint,
+                 const std::string& what,
+                 const std::function<bool(const nlohmann::json&)>& isThisTask,
+                 const std::function<std::string(const nlohmann::json&)>& take, PlanStatus& status);
 
 struct CommandOutput {
   int status = -1;   ///< exit status, -1 when it could not run or was killed

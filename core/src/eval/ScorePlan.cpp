@@ -273,58 +273,30 @@ Result<ScoreCollection> collectScorePlan(const std::string& dirIn, ScoreCollecti
   const std::string fingerprint =
       detail::fingerprintText(detail::planFingerprint(planText.value()));
   LabelledScores all;
-  for (std::size_t i = 0; i < c.plan.clouds.size(); ++i) {
-    const std::string path = detail::cellPath(dir, i);
-    std::error_code ec;
-    if (!fs::exists(path, ec)) {
-      c.status.missing.push_back(i);
-      continue;
-    }
-    auto failed = [&](const std::string& why) {
-      c.status.failed.push_back(i);
-      c.status.failedReasons.push_back(why);
-    };
-    const std::string text = detail::readFileBytes(path);
-    if (detail::jsonNestingDepth(text) > detail::kMaxJsonDepth) {
-      failed("its file is nested too deeply");
-      continue;
-    }
-    try {
-      const auto j = nlohmann::json::parse(text);
-      if (j.value("plan", std::string()) != fingerprint) {
-        failed("its file belongs to another plan");
-        continue;
-      }
-      if (detail::jsonInteger<std::size_t>(j.at("index")) != i ||
-          j.at("id").get<std::string>() != c.plan.clouds[i].id) {
-        failed("its file is for another cloud");
-        continue;
-      }
-      if (j.at("status").get<std::string>() != "ok") {
-        failed(j.value("error", std::string("failed")));
-        continue;
-      }
-      auto s = summaryFromJson(j.at("cloud"));
-      const std::string blob = detail::readFileBytes(scoresPath(dir, i));
-      uint64_t n = 0;
-      if (blob.size() >= 16 && blob.compare(0, 8, kScoresMagic) == 0)
-        std::memcpy(&n, blob.data() + 8, 8);
-      if (blob.size() < 16 || blob.compare(0, 8, kScoresMagic) != 0 || n != s.labelled ||
-          blob.size() != 16 + n * (sizeof(float) + 1)) {
-        failed("its scores file is missing or damaged");
-        continue;
-      }
-      const std::size_t before = all.scores.size();
-      all.scores.resize(before + n);
-      all.positive.resize(before + n);
-      std::memcpy(all.scores.data() + before, blob.data() + 16, n * sizeof(float));
-      std::memcpy(all.positive.data() + before, blob.data() + 16 + n * sizeof(float), n);
-      c.clouds.push_back(s);
-      c.status.done.push_back(i);
-    } catch (const std::exception& e) {
-      failed(std::string("its file is damaged: ") + e.what());
-    }
-  }
+  for (std::size_t i = 0; i < c.plan.clouds.size(); ++i)
+    detail::collectTask(
+        dir, i, fingerprint, "cloud",
+        [&](const nlohmann::json& j) {
+          return j.at("id").get<std::string>() == c.plan.clouds[i].id;
+        },
+        [&](const nlohmann::json& j) -> std::string {
+          auto s = summaryFromJson(j.at("cloud"));
+          const std::string blob = detail::readFileBytes(scoresPath(dir, i));
+          uint64_t n = 0;
+          if (blob.size() >= 16 && blob.compare(0, 8, kScoresMagic) == 0)
+            std::memcpy(&n, blob.data() + 8, 8);
+          if (blob.size() < 16 || blob.compare(0, 8, kScoresMagic) != 0 || n != s.labelled ||
+              blob.size() != 16 + n * (sizeof(float) + 1))
+            return "its scores file is missing or damaged";
+          const std::size_t before = all.scores.size();
+          all.scores.resize(before + n);
+          all.positive.resize(before + n);
+          std::memcpy(all.scores.data() + before, blob.data() + 16, n * sizeof(float));
+          std::memcpy(all.positive.data() + before, blob.data() + 16 + n * sizeof(float), n);
+          c.clouds.push_back(s);
+          return {};
+        },
+        c.status);
   c.labelled = all.scores.size();
   for (uint8_t v : all.positive)
     c.positives += v;

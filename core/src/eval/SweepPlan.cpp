@@ -140,6 +140,51 @@ Status preparePlanFolder(const std::string& dir) {
   return {};
 }
 
+void collectTask(const std::string& dir, std::size_t index, const std::string& fingerprint,
+                 const std::string& what,
+                 const std::function<bool(const nlohmann::json&)>& isThisTask,
+                 const std::function<std::string(const nlohmann::json&)>& take,
+                 PlanStatus& status) {
+  const std::string path = cellPath(dir, index);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    status.missing.push_back(index);
+    return;
+  }
+  auto failed = [&](const std::string& why) {
+    status.failed.push_back(index);
+    status.failedReasons.push_back(why);
+  };
+  const std::string text = readFileBytes(path);
+  if (jsonNestingDepth(text) > kMaxJsonDepth) {
+    failed("its file is nested too deeply");
+    return;
+  }
+  try {
+    const auto j = nlohmann::json::parse(text);
+    if (j.value("plan", std::string()) != fingerprint) {
+      failed("its file belongs to another plan");
+      return;
+    }
+    if (jsonInteger<std::size_t>(j.at("index")) != index || !isThisTask(j)) {
+      failed("its file is for another " + what);
+      return;
+    }
+    if (j.at("status").get<std::string>() != "ok") {
+      failed(j.value("error", std::string("failed")));
+      return;
+    }
+    const std::string why = take(j);
+    if (!why.empty()) {
+      failed(why);
+      return;
+    }
+    status.done.push_back(index);
+  } catch (const std::exception& e) {
+    failed(std::string("its file is damaged: ") + e.what());
+  }
+}
+
 std::string cellPath(const std::string& dir, std::size_t index) {
   return (fs::path(dir) / "cells" / (std::to_string(index) + ".json")).string();
 }
@@ -582,61 +627,31 @@ Result<TuneCollection> readTuneCells(const std::string& dirIn) {
       detail::fingerprintText(detail::planFingerprint(planText.value()));
   const int folds = tuneFolds(c.plan.options);
   c.status.tasks = cells.size();
-  for (std::size_t i = 0; i < cells.size(); ++i) {
-    const std::string path = detail::cellPath(dir, i);
-    std::error_code ec;
-    if (!fs::exists(path, ec)) {
-      c.status.missing.push_back(i);
-      continue;
-    }
-    auto failed = [&](const std::string& why) {
-      c.status.failed.push_back(i);
-      c.status.failedReasons.push_back(why);
-    };
-    const std::string text = detail::readFileBytes(path);
-    if (detail::jsonNestingDepth(text) > detail::kMaxJsonDepth) {
-      failed("its file is nested too deeply");
-      continue;
-    }
-    try {
-      const auto j = nlohmann::json::parse(text);
-      if (j.value("plan", std::string()) != fingerprint) {
-        failed("its file belongs to another plan");
-        continue;
-      }
-      if (detail::jsonInteger<std::size_t>(j.at("index")) != i ||
-          !(cellFromJson(j.at("cell")) == cells[i])) {
-        failed("its file is for another cell");
-        continue;
-      }
-      if (j.at("status").get<std::string>() != "ok") {
-        failed(j.value("error", std::string("failed")));
-        continue;
-      }
-      std::vector<TuneRow> rows;
-      for (const auto& r : j.at("rows")) {
-        TuneRow row;
-        row.cell = cells[i];
-        row.fold = detail::jsonInteger<int>(r.at("fold"));
-        row.aucPr = numberOrNan(r.at("auc_pr"));
-        row.averagePrecision = numberOrNan(r.at("average_precision"));
-        row.fitSeconds = r.at("fit_seconds").get<double>();
-        row.supportVectors = detail::jsonInteger<std::size_t>(r.at("support_vectors"));
-        row.fitClouds = r.at("fit_clouds").get<std::vector<std::string>>();
-        row.validationClouds = r.at("validation_clouds").get<std::vector<std::string>>();
-        rows.push_back(row);
-      }
-      if (rows.size() != static_cast<std::size_t>(folds)) {
-        failed("its file has " + std::to_string(rows.size()) + " folds, the plan " +
-               std::to_string(folds));
-        continue;
-      }
-      c.rows.insert(c.rows.end(), rows.begin(), rows.end());
-      c.status.done.push_back(i);
-    } catch (const std::exception& e) {
-      failed(std::string("its file is damaged: ") + e.what());
-    }
-  }
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    detail::collectTask(
+        dir, i, fingerprint, "cell",
+        [&](const nlohmann::json& j) { return cellFromJson(j.at("cell")) == cells[i]; },
+        [&](const nlohmann::json& j) -> std::string {
+          std::vector<TuneRow> rows;
+          for (const auto& r : j.at("rows")) {
+            TuneRow row;
+            row.cell = cells[i];
+            row.fold = detail::jsonInteger<int>(r.at("fold"));
+            row.aucPr = numberOrNan(r.at("auc_pr"));
+            row.averagePrecision = numberOrNan(r.at("average_precision"));
+            row.fitSeconds = r.at("fit_seconds").get<double>();
+            row.supportVectors = detail::jsonInteger<std::size_t>(r.at("support_vectors"));
+            row.fitClouds = r.at("fit_clouds").get<std::vector<std::string>>();
+            row.validationClouds = r.at("validation_clouds").get<std::vector<std::string>>();
+            rows.push_back(row);
+          }
+          if (rows.size() != static_cast<std::size_t>(folds))
+            return "its file has " + std::to_string(rows.size()) + " folds, the plan " +
+                   std::to_string(folds);
+          c.rows.insert(c.rows.end(), rows.begin(), rows.end());
+          return {};
+        },
+        c.status);
   return c;
 }
 
