@@ -10,6 +10,7 @@
 #include "CliProgress.h"
 #include "CloudSelection.h"
 #include "Commands.h"
+#include "PipelineOptions.h"
 #include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/CloudIO.h"
@@ -236,7 +237,8 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
                   "0.015)")
       ->check(CLI::Range(0.001, 0.2));
   sub->add_option("--threshold", opts->threshold,
-                  "decision value above which a point is a peduncle detection (default -0.8)");
+                  "decision value above which a point is a peduncle detection (default -0.8)")
+      ->check(finiteNumber());
   sub->add_flag("--truth", opts->truth,
                 "compare with the truth files (NAME.truth.json beside each cloud, or the "
                 "manifest's): distance to the centreline, axis error, success");

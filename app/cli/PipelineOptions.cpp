@@ -3,6 +3,9 @@
 #include <iostream>
 
 #include "peduncle/core/features/UnitsCheck.h"
+
+#include <cmath>
+#include <string>
 #include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::cli {
@@ -21,6 +24,21 @@ void addScaleOption(CLI::App* sub) {
          "metres, 0.001 for millimetres, 0.01 for centimetres (a manifest's per-cloud \"scale\" "
          "wins)")
       ->type_name("S");
+}
+
+CLI::Validator finiteNumber() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          std::size_t used = 0;
+          const double v = std::stod(text, &used);
+          if (used == text.size() && std::isfinite(v))
+            return {};
+        } catch (const std::exception&) {
+        }
+        return "must be a finite number, not '" + text + "'";
+      },
+      "FINITE");
 }
 
 bool warnAboutUnits(const std::string& path, const core::LabeledCloud& cloud, double radius) {

@@ -35,6 +35,9 @@ void addScaleOption(CLI::App* sub);
 
 /// Prints core::checkUnits' warning for `cloud` (read from `path`) to stderr, if any, and
 /// returns whether there was one. `radius` is the largest radius the command uses (metres).
+/// A CLI11 check that the value is a finite number (CLI::Range lets NaN through).
+CLI::Validator finiteNumber();
+
 bool warnAboutUnits(const std::string& path, const core::LabeledCloud& cloud, double radius = 0.01);
 
 }  // namespace peduncle::cli

@@ -226,6 +226,7 @@ int runPredict(const PredictOptions& o) {
   if (!prepared.ok())
     return failInput(prepared.error());
   auto& p = prepared.value();
+  warnAboutUnits(o.in, p.cloud, std::max(m.features.normalRadius, m.features.featureRadius));
   core::SubProgress scoring(&bar.progress(), 0.6, 0.95);
   core::BatchPredictor predictor(m);
   const auto t1 = std::chrono::steady_clock::now();
@@ -275,7 +276,8 @@ void addPredictCommand(CLI::App& app, Runner& run) {
                   "the scored clouds and summary.json");
   sub->add_option("--threshold", opts->threshold,
                   "decision value at or above which a point is "
-                  "peduncle (default 0)");
+                  "peduncle (default 0)")
+      ->check(finiteNumber());
   opts->pre.add(sub);
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");
   auto* batch = sub->add_option_group("batch", "many clouds, here or as array jobs");

@@ -321,7 +321,8 @@ void addTuneCommand(CLI::App& app, Runner& run) {
   sub->add_option("--gammas", opts->gammas, "explicit gamma values")->delimiter(',');
   sub->add_option("--Cs", opts->Cs, "explicit C values")->delimiter(',');
   sub->add_option("--degrees", opts->degrees, "poly degrees (default 3)")->delimiter(',');
-  sub->add_option("--folds", opts->folds, "folds grouped by cloud (default 3)");
+  sub->add_option("--folds", opts->folds, "folds grouped by cloud, at least 2 (default 3)")
+      ->check(CLI::Range(2, 1000));
   sub->add_option("--max-samples", opts->maxSamples, "cap fitting points per fit (stratified)");
   sub->add_option("--seed", opts->seed, "seed of folds and samples (default 1)");
   sub->add_option("--threads", opts->threads, "grid cells in parallel (default: all cores)");

@@ -151,6 +151,17 @@ TEST(Cli, UsageErrorsExitOne) {
   EXPECT_EQ(badKernels.code, 1);
   EXPECT_NE(badKernels.err.find("--kernels: unknown kernel 'foo'"), std::string::npos)
       << badKernels.err;
+  // A threshold that is not a number, and a fold count that cannot make folds, are refused
+  // (they used to be accepted: NaN labelled nothing, --folds 1 silently ran 2).
+  const std::string c = quote(dir.file("c.ply"));
+  for (const auto& [args, flag] : std::vector<std::pair<std::string, std::string>>{
+           {"predict --model m.model --in " + c + " --out o.ply --threshold nan", "--threshold"},
+           {"cutpose --model m.model --threshold inf " + c, "--threshold"},
+           {"tune --out " + quote(dir.file("t")) + " --folds 1 " + c, "--folds"}}) {
+    CliRun bad = run(args);
+    EXPECT_EQ(bad.code, 1) << args << ": " << bad.err;
+    EXPECT_NE(bad.err.find(flag), std::string::npos) << bad.err;
+  }
 }
 
 /// The subcommands `peduncle --help` lists (CLI11's "Subcommands:" section, one per line).
