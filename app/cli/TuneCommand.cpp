@@ -65,6 +65,21 @@ void printBest(const core::TuneResult& res, const nlohmann::ordered_json& j,
             << " resumed)\nwrote " << out << "/tune.csv, heatmap.png, best.model\n";
 }
 
+/// The end of a sweep, local or collected: the heat maps into `out`, then the best cell as JSON
+/// or text.
+int reportTune(const core::TuneResult& res, const core::TuneOptions& t, const std::string& out,
+               bool json) {
+  if (auto st = plot::renderTuneHeatmaps(out + "/heatmap.png", t.cells, res.rows, res.best);
+      !st.ok())
+    return failInput(st.error());
+  auto j = bestJson(res, t.cells, t);
+  if (json)
+    std::cout << j.dump() << "\n";
+  else
+    printBest(res, j, out);
+  return kExitOk;
+}
+
 /// `tune --plan DIR --cell K`: one cell of the plan into DIR/cells/K.json.
 int runPlanCell(const TuneCliOptions& o) {
   CliProgress bar(true);
@@ -139,14 +154,8 @@ int runCollect(const TuneCliOptions& o) {
   }
   const auto& res = r.value();
   const auto& t = collection.plan.options;
-  if (auto st = plot::renderTuneHeatmaps(t.outDir + "/heatmap.png", t.cells, res.rows, res.best);
-      !st.ok())
-    return failInput(st.error());
-  auto j = bestJson(res, t.cells, t);
-  if (o.json)
-    std::cout << j.dump() << "\n";
-  else
-    printBest(res, j, t.outDir);
+  if (const int code = reportTune(res, t, t.outDir, o.json); code != kExitOk)
+    return code;
   if (o.resubmit)
     std::cerr << "peduncle tune: every cell is done, nothing to resubmit\n";
   return kExitOk;
@@ -250,15 +259,7 @@ int runTuneCommand(const TuneCliOptions& o) {
     return failInput(r.error().rephrased("", o.out + ": " + r.error().reason));
   }
   const auto& res = r.value();
-  if (auto st = plot::renderTuneHeatmaps(o.out + "/heatmap.png", t.cells, res.rows, res.best);
-      !st.ok())
-    return failInput(st.error());
-  auto j = bestJson(res, t.cells, t);
-  if (o.json)
-    std::cout << j.dump() << "\n";
-  else
-    printBest(res, j, o.out);
-  return kExitOk;
+  return reportTune(res, t, o.out, o.json);
 }
 
 /// Which mode the flags ask for: a local run, writing a plan, one cell, or collecting.

@@ -35,6 +35,8 @@ std::string batchScript(const std::string& kind, const std::string& dir, std::si
 Result<std::string> readPlanText(const std::string& dir, const std::string& kind);
 std::string hostName();
 std::string envOr(const char* name, const std::string& fallback);
+/// A number that may be NaN (an AUC without positives): nlohmann writes NaN as null.
+double numberOrNan(const nlohmann::json& v);
 /// Threads of one task: SLURM_CPUS_PER_TASK when Slurm runs it, else `planned` (at least 1).
 int taskThreads(int planned);
 

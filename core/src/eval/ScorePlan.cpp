@@ -32,11 +32,6 @@ std::string scoresPath(const std::string& dir, std::size_t index) {
   return (fs::path(dir) / "cells" / (std::to_string(index) + ".scores")).string();
 }
 
-/// A NaN stays NaN through JSON (nlohmann writes it as null).
-double numberOrNan(const nlohmann::json& v) {
-  return v.is_null() ? std::nan("") : v.get<double>();
-}
-
 ordered_json summaryJson(const ScoredCloudSummary& s) {
   ordered_json j;
   j["id"] = s.id;
@@ -61,8 +56,8 @@ ScoredCloudSummary summaryFromJson(const nlohmann::json& j) {
   s.predictedPeduncle = detail::jsonInteger<std::size_t>(j.at("predicted_peduncle"));
   s.labelled = detail::jsonInteger<std::size_t>(j.at("labelled"));
   s.positives = detail::jsonInteger<std::size_t>(j.at("positives"));
-  s.aucPr = numberOrNan(j.at("auc_pr"));
-  s.averagePrecision = numberOrNan(j.at("average_precision"));
+  s.aucPr = detail::numberOrNan(j.at("auc_pr"));
+  s.averagePrecision = detail::numberOrNan(j.at("average_precision"));
   s.seconds = j.at("seconds").get<double>();
   return s;
 }

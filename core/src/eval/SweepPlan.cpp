@@ -278,6 +278,10 @@ Status absoluteClouds(std::vector<TuneCloud>& clouds) {
   return {};
 }
 
+double numberOrNan(const nlohmann::json& v) {
+  return v.is_null() ? std::nan("") : v.get<double>();
+}
+
 int taskThreads(int planned) {
   // The script's --cpus-per-task may have been edited: Slurm's own count wins.
   const char* v = std::getenv("SLURM_CPUS_PER_TASK");
@@ -508,11 +512,6 @@ ordered_json rowToJson(const TuneRow& r) {
   return j;
 }
 
-double numberOrNan(const nlohmann::json& v) {
-  // nlohmann writes NaN (a fold without positives) as null.
-  return v.is_null() ? std::nan("") : v.get<double>();
-}
-
 }  // namespace
 
 Result<TuneCellResult> runTunePlanCell(const std::string& dirIn, std::size_t index,
@@ -637,8 +636,8 @@ Result<TuneCollection> readTuneCells(const std::string& dirIn) {
             TuneRow row;
             row.cell = cells[i];
             row.fold = detail::jsonInteger<int>(r.at("fold"));
-            row.aucPr = numberOrNan(r.at("auc_pr"));
-            row.averagePrecision = numberOrNan(r.at("average_precision"));
+            row.aucPr = detail::numberOrNan(r.at("auc_pr"));
+            row.averagePrecision = detail::numberOrNan(r.at("average_precision"));
             row.fitSeconds = r.at("fit_seconds").get<double>();
             row.supportVectors = detail::jsonInteger<std::size_t>(r.at("support_vectors"));
             row.fitClouds = r.at("fit_clouds").get<std::vector<std::string>>();
