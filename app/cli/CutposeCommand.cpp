@@ -237,7 +237,7 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
                   "0.015)")
       ->check(CLI::Range(0.001, 0.2));
   sub->add_option("--threshold", opts->threshold,
-                  "decision value above which a point is a peduncle detection (default -0.8)")
+                  "decision value above which a point is a peduncle detection (default -1.4)")
       ->check(finiteNumber());
   sub->add_flag("--truth", opts->truth,
                 "compare with the truth files (NAME.truth.json beside each cloud, or the "

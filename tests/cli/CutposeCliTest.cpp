@@ -20,7 +20,7 @@ class CutposeCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir = new TempDir;
-    const auto gen = test::runCli("generate --count 2 --peppers 3-4 --seed 5 --clutter low --out " +
+    const auto gen = test::runCli("generate --count 2 --peppers 3-4 --seed 4 --clutter low --out " +
                                   test::quote(dir->file("scenes")));
     ASSERT_EQ(gen.code, 0) << gen.err;
     const auto train = test::runCli("train --dataset " + test::quote(manifest()) +
@@ -95,6 +95,29 @@ TEST_F(CutposeCli, JsonHasTheContractNamesAndUnitVectors) {
   EXPECT_TRUE(ev.at("by_occlusion").is_object());
   // --out holds the same object.
   EXPECT_EQ(nlohmann::json::parse(test::readBytes(dir->file("poses.json"))), j);
+}
+
+TEST_F(CutposeCli, PaintedDetectionsDoNotDependOnTheThreshold) {
+  // --detections labels: the painted peduncle is the detections whatever --threshold says (a
+  // threshold below the stand-in scores once made every point a detection).
+  const std::string cloud = dir->file("scenes") + "/cloud_001.ply";
+  std::vector<nlohmann::json> peppers;
+  for (const char* t : {"-1.4", "0.5", "-5"}) {
+    const auto r = test::runCli("cutpose --model " + test::quote(dir->file("det.model")) +
+                                " --detections labels --fruit labels --json --threshold=" + t +
+                                " " + test::quote(cloud));
+    ASSERT_EQ(r.code, 0) << r.err;
+    auto p = nlohmann::json::parse(r.out).at("clouds").at(0).at("peppers");
+    for (auto& pepper : p)
+      pepper.erase("seconds");
+    peppers.push_back(p);
+  }
+  std::size_t ok = 0;
+  for (const auto& p : peppers[0])
+    ok += p.at("status") == "ok";
+  EXPECT_GE(ok, 2u) << peppers[0];  // all three peduncles are in view in this cloud
+  EXPECT_EQ(peppers[1], peppers[0]);
+  EXPECT_EQ(peppers[2], peppers[0]);
 }
 
 TEST_F(CutposeCli, RefusesWhatItCannotUse) {

@@ -1,6 +1,7 @@
 #include "peduncle/core/pose/CloudCuts.h"
 
 #include <chrono>
+#include <limits>
 
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/BatchPredictor.h"
@@ -73,9 +74,11 @@ Result<CloudCuts> cutPoses(const Model& detector, const Model* fruitModel,
   input.positions = &prepared.positions();
   input.isPepper = out.isPepper;
   input.peduncleScores = out.scored.scores;
-  if (detections == DetectionSource::Labels)
+  if (detections == DetectionSource::Labels)  // above and below every threshold
     for (std::size_t i = 0; i < prepared.size(); ++i)
-      input.peduncleScores[i] = prepared.labels()[i] == kPeduncle ? 1.0f : -1.0f;
+      input.peduncleScores[i] = prepared.labels()[i] == kPeduncle
+                                    ? std::numeric_limits<float>::max()
+                                    : std::numeric_limits<float>::lowest();
   input.sensor = prepared.sensorPose();
   SubProgress poses(progress, 0.9, 1.0);
   out.peppers = estimateCutPoses(input, params, poses.get());

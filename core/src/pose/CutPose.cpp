@@ -470,16 +470,21 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     }
     const std::size_t support = starting.empty() ? 0 : groups[starting[0]].size();
     pose.support = support;
-    if (support < params.minSupport) {
+    // No cut: occluded when the space above the fruit's top is hidden from the sensor, else
+    // for `reason`.
+    const auto noCut = [&](std::string reason) {
       if (!sight)
         sight = std::make_unique<SightLines>(all, isFruit, input.sensor);
       const bool hidden = aboveTopHidden(*sight, f, up);
       pose.status = hidden ? CutStatus::Occluded : CutStatus::NoPeduncle;
-      pose.reason = hidden ? "the space above the fruit is hidden from the sensor"
-                           : (support == 0 ? "no peduncle detections above the fruit"
-                                           : "only " + std::to_string(support) +
-                                                 " peduncle detections above the fruit");
+      pose.reason =
+          hidden ? "the space above the fruit is hidden from the sensor" : std::move(reason);
       poses.push_back(std::move(pose));
+    };
+    if (support < params.minSupport) {
+      noCut(support == 0
+                ? "no peduncle detections above the fruit"
+                : "only " + std::to_string(support) + " peduncle detections above the fruit");
       continue;
     }
     std::vector<Vec3> stalk;
@@ -505,6 +510,24 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // then the centroid of each 3 mm band of that distance.
     const auto geo = geodesicFrom(graph, all, detections, groups[starting[0]], group,
                                   static_cast<int>(starting[0]), f.top, geoScratch);
+    if (params.sideStart > 0) {
+      // Where the group starts: its points at the start of the geodesic (within 3 mm).
+      Vec3 start = Vec3::Zero();
+      int count = 0;
+      for (std::size_t i = 0; i < stalk.size(); ++i)
+        if (geo[i] < 0.003f) {
+          start += stalk[i];
+          ++count;
+        }
+      const Vec3 offset = start / static_cast<float>(std::max(1, count)) - f.top;
+      const float side = (offset - offset.dot(up) * up).norm();
+      if (side > static_cast<float>(params.sideStart) * f.radius) {
+        pose.peduncleIndices.clear();
+        noCut("the nearest detections start " + std::to_string(std::lround(side * 1000)) +
+              " mm to the side of the fruit's top: the stem or a neighbour's stalk");
+        continue;
+      }
+    }
     const std::vector<Band> bands = bandCentroids(stalk, geo, 0.002f);
     std::vector<Vec3> line;
     for (const auto& band : bands)

@@ -229,6 +229,41 @@ TEST(CutPose, StalkIsTheGroupNearestTheFruitNotTheBiggestBeyondAGap) {
   EXPECT_NEAR(results[0].alongMm, 15.0, 4.0);
 }
 
+TEST(CutPose, TheStemBesideTheFruitIsNotItsStalk) {
+  // A vertical main stem passing 4.5 cm to the side of the fruit's centre, detected as peduncle
+  // along its whole length (stem and stalk look alike to the detector), and the fruit's own
+  // stalk not seen: the nearest detections above the fruit begin beside it, not on its top.
+  Scene s;
+  const Vec3 centre(0.0f, 0.02f, 0.45f);
+  const float r = 0.035f;
+  s.fruit(centre, r);
+  const Vec3 stemBottom = centre + Vec3(0.045f, 0.03f, 0.0f);
+  s.stalk(stalkLine(stemBottom, 0.12f, 0.0f), 0.006f);
+  auto unchecked = params();
+  unchecked.sideStart = 0;
+  const auto guessed = core::estimateCutPoses(s.input(), unchecked);
+  ASSERT_EQ(guessed.size(), 1u);
+  EXPECT_EQ(guessed[0].status, core::CutStatus::Ok) << "the scene no longer tests the rule";
+  const auto poses = core::estimateCutPoses(s.input(), params());
+  ASSERT_EQ(poses.size(), 1u);
+  EXPECT_EQ(poses[0].status, core::CutStatus::NoPeduncle) << poses[0].reason;
+  EXPECT_NE(poses[0].reason.find("to the side of the fruit's top"), std::string::npos)
+      << poses[0].reason;
+  EXPECT_TRUE(poses[0].peduncleIndices.empty());
+
+  // With its stalk in view (from the top, bending towards the stem), the stalk is cut.
+  const Vec3 top = centre + Vec3(0, -r - 0.002f, 0);
+  const auto line = stalkLine(top, 0.045f, 0.6f);
+  s.stalk(line, 0.004f);
+  const auto withStalk = core::estimateCutPoses(s.input(), params());
+  ASSERT_EQ(withStalk.size(), 1u);
+  EXPECT_EQ(withStalk[0].status, core::CutStatus::Ok) << withStalk[0].reason;
+  const auto results = core::evaluateCuts(withStalk, truthOf(centre, r, line, 0.004f));
+  ASSERT_EQ(results.size(), 1u);
+  EXPECT_TRUE(results[0].success) << results[0].distanceMm << " mm, "
+                                  << results[0].axisErrorDegrees;
+}
+
 TEST(CutPose, NoDetectionsInViewIsNoPeduncleAndHiddenIsOccluded) {
   Scene open;
   const Vec3 centre(0.0f, 0.02f, 0.45f);

@@ -20,7 +20,7 @@ namespace peduncle::core {
 enum class CutStatus { Ok, NoPeduncle, Occluded, Ambiguous };
 const char* cutStatusName(CutStatus status);
 
-constexpr float kDefaultCutThreshold = -0.8f;
+constexpr float kDefaultCutThreshold = -1.4f;
 
 struct CutPoseParams {
   double cutDistance = kDefaultCutDistance;  ///< along the stalk from the fruit top, metres
@@ -40,6 +40,10 @@ struct CutPoseParams {
   /// starts nearest among those with at least this share of the largest one's points.
   double nearestShare = 0.4;
   std::size_t minSupport = 6;  ///< detections a stalk needs
+  /// A stalk starts on the fruit's top: a group whose first detections lie farther to the side
+  /// of the top than this times the fruit's radius runs past the fruit (the main stem, or a
+  /// neighbour's stalk) and is not this pepper's (0 = no such check).
+  double sideStart = 0.77;
   double maxStalkLength = 0.09;
   /// Two stalk-like groups make a pepper ambiguous unless the second starts this much farther
   /// from the fruit's top than the first.
