@@ -37,6 +37,12 @@ std::string hostName();
 std::string envOr(const char* name, const std::string& fallback);
 /// A number that may be NaN (an AUC without positives): nlohmann writes NaN as null.
 double numberOrNan(const nlohmann::json& v);
+/// A grid cell and a tune row (one fold of a cell) as plans store them, and back (throws on a
+/// malformed one).
+nlohmann::ordered_json cellToJson(const TuneCell& cell);
+TuneCell cellFromJson(const nlohmann::json& j);
+nlohmann::ordered_json rowToJson(const TuneRow& row);
+TuneRow rowFromJson(const nlohmann::json& j, const TuneCell& cell);
 /// Threads of one task: SLURM_CPUS_PER_TASK when Slurm runs it, else `planned` (at least 1).
 int taskThreads(int planned);
 
@@ -45,6 +51,63 @@ nlohmann::ordered_json cloudsToJson(const std::vector<TuneCloud>& clouds);
 std::vector<TuneCloud> cloudsFromJson(const nlohmann::json& list);
 /// Each cloud's file exists; its path made absolute.
 Status absoluteClouds(std::vector<TuneCloud>& clouds);
+
+/// A plan read back for one of its tasks or for collecting: the folder (absolute), plan.json's
+/// text (checked to be a version-1 plan of its kind) and the fingerprint its cell files carry.
+struct PlanHead {
+  std::string dir, text, fingerprint;
+  std::string file() const { return dir + "/plan.json"; }
+};
+Result<PlanHead> readPlanHead(const std::string& dir, const std::string& kind);
+
+/// A plan of one kind parsed from its head, with the head kept (every kind's cell and collect
+/// start the same way: read, check, parse).
+template <class Plan>
+struct LoadedPlan {
+  PlanHead head;
+  Plan plan;
+};
+template <class Plan>
+Result<LoadedPlan<Plan>> loadPlan(const std::string& dir, const std::string& kind,
+                                  Result<Plan> (*parse)(const PlanHead&)) {
+  auto head = readPlanHead(dir, kind);
+  if (!head.ok())
+    return head.error();
+  auto plan = parse(head.value());
+  if (!plan.ok())
+    return plan.error();
+  return LoadedPlan<Plan>{std::move(head).value(), std::move(plan).value()};
+}
+
+/// Writes DIR/plan.json ("version", "kind", then `body`'s fields, then "slurm": what the script
+/// asks for and the estimate) and DIR/<kind>.sbatch with `tasks` tasks, each atomically.
+Status writePlanFiles(const std::string& dir, const std::string& kind,
+                      const nlohmann::ordered_json& body, std::size_t tasks, SlurmOptions slurm,
+                      const TaskEstimate& estimate, const std::string& what);
+/// The "slurm" object of a plan back into `slurm` (throws on a malformed one).
+void readPlanSlurm(const nlohmann::json& plan, SlurmOptions& slurm);
+
+/// Task `index` is one of the plan's `count` tasks, else an Invalid error naming plan.json.
+Status checkTaskIndex(const PlanHead& head, std::size_t index, std::size_t count,
+                      const std::string& what);
+
+/// The cell file of one task: the header every kind writes (version, kind, plan fingerprint,
+/// index, host, Slurm job), to which the task adds its fields.
+struct TaskCell {
+  TaskCell(const PlanHead& head, const std::string& kind, std::size_t index);
+  std::string path;
+  nlohmann::ordered_json json;
+  /// Writes the failure into the cell file (so collect names it) and returns `e`; cancelled
+  /// work writes nothing.
+  Error fail(const Error& e);
+  /// Writes the cell file with status ok.
+  Status finish();
+};
+
+/// Collects every task 0..count-1 of the plan (collectTask for each) into a PlanStatus.
+PlanStatus collectTasks(const PlanHead& head, std::size_t count, const std::string& what,
+                        const std::function<bool(std::size_t, const nlohmann::json&)>& isThisTask,
+                        const std::function<std::string(std::size_t, const nlohmann::json&)>& take);
 
 /// Collects task `index` of a plan into `status`: missing when DIR/cells/<index>.json is not
 /// there; failed (with the reason) when it is nested too deeply, damaged, of another plan than

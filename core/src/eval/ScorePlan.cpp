@@ -106,38 +106,25 @@ Status writeScorePlan(const std::string& dirIn, ScorePlan plan) {
   if (ec)
     return Error{plan.outDir, "cannot create the output folder: " + ec.message(), ErrorKind::Io};
   plan.slurm.cpusPerTask = std::max(1, plan.slurm.cpusPerTask);
-  const TaskEstimate estimate = estimateScoreCell(plan);
   ordered_json j;
-  j["version"] = 1;
-  j["kind"] = "predict";
   j["model"] = plan.model;
   j["dataset"] = plan.dataset.empty() ? "" : detail::absolutePath(plan.dataset);
   j["split"] = plan.split;
   j["subset"] = plan.subset;
   j["threshold"] = plan.threshold;
   j["out"] = plan.outDir;
-  ordered_json slurm;
-  slurm["cpus_per_task"] = plan.slurm.cpusPerTask;
-  slurm["time"] = plan.slurm.time.empty() ? slurmTime(estimate.seconds) : plan.slurm.time;
-  slurm["mem_mb"] = plan.slurm.memMb ? plan.slurm.memMb : estimate.memMb;
-  j["slurm"] = slurm;
   j["clouds"] = detail::cloudsToJson(plan.clouds);
-  if (auto st = writeFileAtomically(dir + "/plan.json", j.dump(2) + "\n"); !st.ok())
-    return st;
-  return writeFileAtomically(
-      dir + "/predict.sbatch",
-      detail::batchScript("predict", dir, plan.clouds.size(), plan.slurm, estimate, "cloud"));
+  return detail::writePlanFiles(dir, "predict", j, plan.clouds.size(), plan.slurm,
+                                estimateScoreCell(plan), "cloud");
 }
 
-Result<ScorePlan> readScorePlan(const std::string& dirIn) {
-  const std::string dir = detail::absolutePath(dirIn);
-  auto text = detail::readPlanText(dir, "predict");
-  if (!text.ok())
-    return text.error();
+namespace {
+
+Result<ScorePlan> parseScorePlan(const detail::PlanHead& head) {
   ScorePlan plan;
   std::string field;
   try {
-    const auto j = nlohmann::json::parse(text.value());
+    const auto j = nlohmann::json::parse(head.text);
     for (const char* f : {"model", "dataset", "split", "subset", "out"}) {
       field = f;
       (void)j.at(f).get<std::string>();
@@ -150,54 +137,41 @@ Result<ScorePlan> readScorePlan(const std::string& dirIn) {
     field = "threshold";
     plan.threshold = j.at("threshold").get<double>();
     field = "slurm";
-    plan.slurm.cpusPerTask = detail::jsonInteger<int>(j.at("slurm").at("cpus_per_task"));
-    plan.slurm.time = j.at("slurm").at("time").get<std::string>();
-    plan.slurm.memMb = detail::jsonInteger<std::size_t>(j.at("slurm").at("mem_mb"));
+    detail::readPlanSlurm(j, plan.slurm);
     field = "clouds";
     plan.clouds = detail::cloudsFromJson(j.at("clouds"));
   } catch (const std::exception& e) {
-    return Error{dir + "/plan.json", "field \"" + field + "\": " + e.what(), ErrorKind::Format};
+    return Error{head.file(), "field \"" + field + "\": " + e.what(), ErrorKind::Format};
   }
   if (plan.clouds.empty())
-    return Error{dir + "/plan.json", "field \"clouds\": no clouds", ErrorKind::Format};
+    return Error{head.file(), "field \"clouds\": no clouds", ErrorKind::Format};
   return plan;
+}
+
+}  // namespace
+
+Result<ScorePlan> readScorePlan(const std::string& dir) {
+  auto loaded = detail::loadPlan(dir, "predict", parseScorePlan);
+  if (!loaded.ok())
+    return loaded.error();
+  return std::move(loaded).value().plan;
 }
 
 Result<ScoredCloudSummary> runScorePlanCell(const std::string& dirIn, std::size_t index,
                                             Progress* progress) {
-  const std::string dir = detail::absolutePath(dirIn);
-  auto planText = detail::readPlanText(dir, "predict");
-  if (!planText.ok())
-    return planText.error();
-  auto planned = readScorePlan(dir);
-  if (!planned.ok())
-    return planned.error();
-  const ScorePlan& plan = planned.value();
-  if (index >= plan.clouds.size())
-    return Error{dir + "/plan.json",
-                 "cloud " + std::to_string(index) + " is out of range: the plan has " +
-                     std::to_string(plan.clouds.size()) + " clouds (0-" +
-                     std::to_string(plan.clouds.size() - 1) + ")",
-                 ErrorKind::Invalid};
+  auto loaded = detail::loadPlan(dirIn, "predict", parseScorePlan);
+  if (!loaded.ok())
+    return loaded.error();
+  const std::string& dir = loaded.value().head.dir;
+  const ScorePlan& plan = loaded.value().plan;
+  if (auto st = detail::checkTaskIndex(loaded.value().head, index, plan.clouds.size(), "cloud");
+      !st.ok())
+    return st.error();
   const auto started = std::chrono::steady_clock::now();
   const TuneCloud& cloud = plan.clouds[index];
-  ordered_json j;
-  j["version"] = 1;
-  j["kind"] = "predict";
-  j["plan"] = detail::fingerprintText(detail::planFingerprint(planText.value()));
-  j["index"] = index;
-  j["id"] = cloud.id;
-  j["host"] = detail::hostName();
-  j["job"] = detail::envOr("SLURM_ARRAY_JOB_ID", detail::envOr("SLURM_JOB_ID", ""));
-  const std::string out = detail::cellPath(dir, index);
-  auto fail = [&](const Error& e) -> Error {
-    if (e.isCancelled())
-      return e;
-    j["status"] = "failed";
-    j["error"] = e.message();
-    writeFileAtomically(out, j.dump(2) + "\n");
-    return e;
-  };
+  detail::TaskCell task(loaded.value().head, "predict", index);
+  task.json["id"] = cloud.id;
+  auto fail = [&](const Error& e) { return task.fail(e); };
   auto model = Model::load(plan.model);
   if (!model.ok())
     return fail(model.error());
@@ -247,51 +221,42 @@ Result<ScoredCloudSummary> runScorePlanCell(const std::string& dirIn, std::size_
   if (auto st = writeFileAtomically(scoresPath(dir, index), blob); !st.ok())
     return fail(st.error());
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  j["status"] = "ok";
-  j["cloud"] = summaryJson(s);
-  if (auto st = writeFileAtomically(out, j.dump(2) + "\n"); !st.ok())
+  task.json["cloud"] = summaryJson(s);
+  if (auto st = task.finish(); !st.ok())
     return st.error();
   return s;
 }
 
 Result<ScoreCollection> collectScorePlan(const std::string& dirIn, ScoreCollection* partial) {
-  const std::string dir = detail::absolutePath(dirIn);
-  auto planText = detail::readPlanText(dir, "predict");
-  if (!planText.ok())
-    return planText.error();
-  auto planned = readScorePlan(dir);
-  if (!planned.ok())
-    return planned.error();
+  auto loaded = detail::loadPlan(dirIn, "predict", parseScorePlan);
+  if (!loaded.ok())
+    return loaded.error();
+  const std::string& dir = loaded.value().head.dir;
   ScoreCollection c;
-  c.plan = planned.value();
-  c.status.tasks = c.plan.clouds.size();
-  const std::string fingerprint =
-      detail::fingerprintText(detail::planFingerprint(planText.value()));
+  c.plan = loaded.value().plan;
   LabelledScores all;
-  for (std::size_t i = 0; i < c.plan.clouds.size(); ++i)
-    detail::collectTask(
-        dir, i, fingerprint, "cloud",
-        [&](const nlohmann::json& j) {
-          return j.at("id").get<std::string>() == c.plan.clouds[i].id;
-        },
-        [&](const nlohmann::json& j) -> std::string {
-          auto s = summaryFromJson(j.at("cloud"));
-          const std::string blob = detail::readFileBytes(scoresPath(dir, i));
-          uint64_t n = 0;
-          if (blob.size() >= 16 && blob.compare(0, 8, kScoresMagic) == 0)
-            std::memcpy(&n, blob.data() + 8, 8);
-          if (blob.size() < 16 || blob.compare(0, 8, kScoresMagic) != 0 || n != s.labelled ||
-              blob.size() != 16 + n * (sizeof(float) + 1))
-            return "its scores file is missing or damaged";
-          const std::size_t before = all.scores.size();
-          all.scores.resize(before + n);
-          all.positive.resize(before + n);
-          std::memcpy(all.scores.data() + before, blob.data() + 16, n * sizeof(float));
-          std::memcpy(all.positive.data() + before, blob.data() + 16 + n * sizeof(float), n);
-          c.clouds.push_back(s);
-          return {};
-        },
-        c.status);
+  c.status = detail::collectTasks(
+      loaded.value().head, c.plan.clouds.size(), "cloud",
+      [&](std::size_t i, const nlohmann::json& j) {
+        return j.at("id").get<std::string>() == c.plan.clouds[i].id;
+      },
+      [&](std::size_t i, const nlohmann::json& j) -> std::string {
+        auto s = summaryFromJson(j.at("cloud"));
+        const std::string blob = detail::readFileBytes(scoresPath(dir, i));
+        uint64_t n = 0;
+        if (blob.size() >= 16 && blob.compare(0, 8, kScoresMagic) == 0)
+          std::memcpy(&n, blob.data() + 8, 8);
+        if (blob.size() < 16 || blob.compare(0, 8, kScoresMagic) != 0 || n != s.labelled ||
+            blob.size() != 16 + n * (sizeof(float) + 1))
+          return "its scores file is missing or damaged";
+        const std::size_t before = all.scores.size();
+        all.scores.resize(before + n);
+        all.positive.resize(before + n);
+        std::memcpy(all.scores.data() + before, blob.data() + 16, n * sizeof(float));
+        std::memcpy(all.positive.data() + before, blob.data() + 16 + n * sizeof(float), n);
+        c.clouds.push_back(s);
+        return {};
+      });
   c.labelled = all.scores.size();
   for (uint8_t v : all.positive)
     c.positives += v;

@@ -240,6 +240,95 @@ Result<std::string> readPlanText(const std::string& dir, const std::string& kind
   return text;
 }
 
+Result<PlanHead> readPlanHead(const std::string& dirIn, const std::string& kind) {
+  PlanHead head;
+  head.dir = absolutePath(dirIn);
+  auto text = readPlanText(head.dir, kind);
+  if (!text.ok())
+    return text.error();
+  head.text = std::move(text).value();
+  head.fingerprint = fingerprintText(planFingerprint(head.text));
+  return head;
+}
+
+Status writePlanFiles(const std::string& dir, const std::string& kind, const ordered_json& body,
+                      std::size_t tasks, SlurmOptions slurm, const TaskEstimate& estimate,
+                      const std::string& what) {
+  slurm.cpusPerTask = std::max(1, slurm.cpusPerTask);
+  ordered_json j;
+  j["version"] = 1;
+  j["kind"] = kind;
+  for (const auto& [key, value] : body.items())
+    j[key] = value;
+  ordered_json s;
+  s["cpus_per_task"] = slurm.cpusPerTask;
+  s["time"] = slurm.time.empty() ? slurmTime(estimate.seconds) : slurm.time;
+  s["mem_mb"] = slurm.memMb ? slurm.memMb : estimate.memMb;
+  s["estimated_seconds_per_" + what] = estimate.seconds;
+  s["estimated_mem_mb_per_" + what] = estimate.memMb;
+  j["slurm"] = s;
+  if (auto st = writeFileAtomically(dir + "/plan.json", j.dump(2) + "\n"); !st.ok())
+    return st;
+  return writeFileAtomically(dir + "/" + kind + ".sbatch",
+                             batchScript(kind, dir, tasks, slurm, estimate, what));
+}
+
+void readPlanSlurm(const nlohmann::json& plan, SlurmOptions& slurm) {
+  const auto& s = plan.at("slurm");
+  slurm.cpusPerTask = jsonInteger<int>(s.at("cpus_per_task"));
+  slurm.time = s.at("time").get<std::string>();
+  slurm.memMb = jsonInteger<std::size_t>(s.at("mem_mb"));
+}
+
+Status checkTaskIndex(const PlanHead& head, std::size_t index, std::size_t count,
+                      const std::string& what) {
+  if (index < count)
+    return {};
+  return Error{head.file(),
+               what + " " + std::to_string(index) + " is out of range: the plan has " +
+                   std::to_string(count) + " " + what + "s (0-" +
+                   std::to_string(count ? count - 1 : 0) + ")",
+               ErrorKind::Invalid};
+}
+
+TaskCell::TaskCell(const PlanHead& head, const std::string& kind, std::size_t index)
+    : path(cellPath(head.dir, index)) {
+  json["version"] = 1;
+  json["kind"] = kind;
+  json["plan"] = head.fingerprint;
+  json["index"] = index;
+  json["host"] = hostName();
+  json["job"] = envOr("SLURM_ARRAY_JOB_ID", envOr("SLURM_JOB_ID", ""));
+}
+
+Error TaskCell::fail(const Error& e) {
+  if (e.isCancelled())
+    return e;
+  json["status"] = "failed";
+  json["error"] = e.message();
+  writeFileAtomically(path, json.dump(2) + "\n");
+  return e;
+}
+
+Status TaskCell::finish() {
+  json["status"] = "ok";
+  return writeFileAtomically(path, json.dump(2) + "\n");
+}
+
+PlanStatus collectTasks(
+    const PlanHead& head, std::size_t count, const std::string& what,
+    const std::function<bool(std::size_t, const nlohmann::json&)>& isThisTask,
+    const std::function<std::string(std::size_t, const nlohmann::json&)>& take) {
+  PlanStatus status;
+  status.tasks = count;
+  for (std::size_t i = 0; i < count; ++i)
+    collectTask(
+        head.dir, i, head.fingerprint, what,
+        [&](const nlohmann::json& j) { return isThisTask(i, j); },
+        [&](const nlohmann::json& j) { return take(i, j); }, status);
+  return status;
+}
+
 std::string hostName() {
   char buf[256] = {};
   if (::gethostname(buf, sizeof(buf) - 1) != 0)
@@ -276,6 +365,52 @@ Status absoluteClouds(std::vector<TuneCloud>& clouds) {
     c.path = absolutePath(c.path);
   }
   return {};
+}
+
+ordered_json cellToJson(const TuneCell& c) {
+  ordered_json j;
+  j["kernel"] = kernelName(c.kernel);
+  j["gamma"] = c.gamma;
+  j["C"] = c.C;
+  j["degree"] = c.degree;
+  return j;
+}
+
+TuneCell cellFromJson(const nlohmann::json& j) {
+  TuneCell c;
+  auto k = kernelFromName(j.at("kernel").get<std::string>());
+  if (!k.ok())
+    throw std::invalid_argument(k.error().reason);
+  c.kernel = k.value();
+  c.gamma = j.at("gamma").get<double>();
+  c.C = j.at("C").get<double>();
+  c.degree = jsonInteger<int>(j.at("degree"));
+  return c;
+}
+
+ordered_json rowToJson(const TuneRow& r) {
+  ordered_json j;
+  j["fold"] = r.fold;
+  j["auc_pr"] = r.aucPr;
+  j["average_precision"] = r.averagePrecision;
+  j["fit_seconds"] = r.fitSeconds;
+  j["support_vectors"] = r.supportVectors;
+  j["fit_clouds"] = r.fitClouds;
+  j["validation_clouds"] = r.validationClouds;
+  return j;
+}
+
+TuneRow rowFromJson(const nlohmann::json& r, const TuneCell& cell) {
+  TuneRow row;
+  row.cell = cell;
+  row.fold = jsonInteger<int>(r.at("fold"));
+  row.aucPr = numberOrNan(r.at("auc_pr"));
+  row.averagePrecision = numberOrNan(r.at("average_precision"));
+  row.fitSeconds = r.at("fit_seconds").get<double>();
+  row.supportVectors = jsonInteger<std::size_t>(r.at("support_vectors"));
+  row.fitClouds = r.at("fit_clouds").get<std::vector<std::string>>();
+  row.validationClouds = r.at("validation_clouds").get<std::vector<std::string>>();
+  return row;
 }
 
 double numberOrNan(const nlohmann::json& v) {
@@ -316,27 +451,6 @@ PreprocessConfig preprocessFromJson(const nlohmann::json& j) {
   p.sorStddevMul = j.at("sor_stddev_mul").get<double>();
   p.voxelLeaf = j.at("voxel_leaf").get<double>();
   return p;
-}
-
-ordered_json cellToJson(const TuneCell& c) {
-  ordered_json j;
-  j["kernel"] = kernelName(c.kernel);
-  j["gamma"] = c.gamma;
-  j["C"] = c.C;
-  j["degree"] = c.degree;
-  return j;
-}
-
-TuneCell cellFromJson(const nlohmann::json& j) {
-  TuneCell c;
-  auto k = kernelFromName(j.at("kernel").get<std::string>());
-  if (!k.ok())
-    throw std::invalid_argument(k.error().reason);
-  c.kernel = k.value();
-  c.gamma = j.at("gamma").get<double>();
-  c.C = j.at("C").get<double>();
-  c.degree = detail::jsonInteger<int>(j.at("degree"));
-  return c;
 }
 
 std::size_t estimatedPoints(const std::vector<TuneCloud>& clouds) {
@@ -394,11 +508,7 @@ Status writeTunePlan(const std::string& dirIn, TunePlan plan) {
   if (auto st = createFeatureCacheDir(o.cacheDir); !st.ok())
     return st;
   plan.slurm.cpusPerTask = std::max(1, plan.slurm.cpusPerTask);
-  const TaskEstimate estimate = estimateTuneCell(o);
-
   ordered_json j;
-  j["version"] = 1;
-  j["kind"] = "tune";
   j["dataset"] = plan.dataset.empty() ? "" : detail::absolutePath(plan.dataset);
   j["split"] = plan.split;
   j["train"] = detail::cloudsToJson(o.train);
@@ -413,37 +523,25 @@ Status writeTunePlan(const std::string& dirIn, TunePlan plan) {
   j["seed"] = o.seed;
   j["out"] = o.outDir;
   j["cache"] = o.cacheDir;
-  ordered_json slurm;
-  slurm["cpus_per_task"] = plan.slurm.cpusPerTask;
-  slurm["time"] = plan.slurm.time.empty() ? slurmTime(estimate.seconds) : plan.slurm.time;
-  slurm["mem_mb"] = plan.slurm.memMb ? plan.slurm.memMb : estimate.memMb;
-  slurm["estimated_seconds_per_cell"] = estimate.seconds;
-  slurm["estimated_mem_mb_per_cell"] = estimate.memMb;
-  j["slurm"] = slurm;
   ordered_json cells = ordered_json::array();
   for (std::size_t i = 0; i < o.cells.size(); ++i) {
-    ordered_json c = cellToJson(o.cells[i]);
+    ordered_json c = detail::cellToJson(o.cells[i]);
     c["index"] = i;
     cells.push_back(c);
   }
   j["cells"] = cells;
-  if (auto st = writeFileAtomically(dir + "/plan.json", j.dump(2) + "\n"); !st.ok())
-    return st;
-  const std::string script =
-      detail::batchScript("tune", dir, o.cells.size(), plan.slurm, estimate, "cell");
-  return writeFileAtomically(dir + "/tune.sbatch", script);
+  return detail::writePlanFiles(dir, "tune", j, o.cells.size(), plan.slurm, estimateTuneCell(o),
+                                "cell");
 }
 
-Result<TunePlan> readTunePlan(const std::string& dirIn) {
-  const std::string dir = detail::absolutePath(dirIn);
-  auto text = detail::readPlanText(dir, "tune");
-  if (!text.ok())
-    return text.error();
-  const std::string path = dir + "/plan.json";
+namespace {
+
+Result<TunePlan> parseTunePlan(const detail::PlanHead& head) {
+  const std::string path = head.file();
   TunePlan plan;
   std::string field;
   try {
-    const auto j = nlohmann::json::parse(text.value());
+    const auto j = nlohmann::json::parse(head.text);
     auto& o = plan.options;
     field = "dataset";
     plan.dataset = j.at("dataset").get<std::string>();
@@ -475,10 +573,7 @@ Result<TunePlan> readTunePlan(const std::string& dirIn) {
     field = "cache";
     o.cacheDir = j.at("cache").get<std::string>();
     field = "slurm";
-    const auto& s = j.at("slurm");
-    plan.slurm.cpusPerTask = detail::jsonInteger<int>(s.at("cpus_per_task"));
-    plan.slurm.time = s.at("time").get<std::string>();
-    plan.slurm.memMb = detail::jsonInteger<std::size_t>(s.at("mem_mb"));
+    detail::readPlanSlurm(j, plan.slurm);
     o.threads = plan.slurm.cpusPerTask;
     field = "cells";
     const auto& cells = j.at("cells");
@@ -488,7 +583,7 @@ Result<TunePlan> readTunePlan(const std::string& dirIn) {
       if (detail::jsonInteger<std::size_t>(cells[i].at("index")) != i)
         return Error{path, "field \"cells\": entry " + std::to_string(i) + " has another index",
                      ErrorKind::Format};
-      o.cells.push_back(cellFromJson(cells[i]));
+      o.cells.push_back(detail::cellFromJson(cells[i]));
     }
   } catch (const std::exception& e) {
     return Error{path, "field \"" + field + "\": " + e.what(), ErrorKind::Format};
@@ -498,57 +593,29 @@ Result<TunePlan> readTunePlan(const std::string& dirIn) {
   return plan;
 }
 
-namespace {
-
-ordered_json rowToJson(const TuneRow& r) {
-  ordered_json j;
-  j["fold"] = r.fold;
-  j["auc_pr"] = r.aucPr;
-  j["average_precision"] = r.averagePrecision;
-  j["fit_seconds"] = r.fitSeconds;
-  j["support_vectors"] = r.supportVectors;
-  j["fit_clouds"] = r.fitClouds;
-  j["validation_clouds"] = r.validationClouds;
-  return j;
-}
-
 }  // namespace
 
-Result<TuneCellResult> runTunePlanCell(const std::string& dirIn, std::size_t index,
+Result<TunePlan> readTunePlan(const std::string& dir) {
+  auto loaded = detail::loadPlan(dir, "tune", parseTunePlan);
+  if (!loaded.ok())
+    return loaded.error();
+  return std::move(loaded).value().plan;
+}
+
+Result<TuneCellResult> runTunePlanCell(const std::string& dir, std::size_t index,
                                        Progress* progress) {
-  const std::string dir = detail::absolutePath(dirIn);
-  auto planText = detail::readPlanText(dir, "tune");
-  if (!planText.ok())
-    return planText.error();
-  auto plan = readTunePlan(dir);
-  if (!plan.ok())
-    return plan.error();
-  TuneOptions o = plan.value().options;
-  if (index >= o.cells.size())
-    return Error{dir + "/plan.json",
-                 "cell " + std::to_string(index) + " is out of range: the plan has " +
-                     std::to_string(o.cells.size()) + " cells (0-" +
-                     std::to_string(o.cells.size() - 1) + ")",
-                 ErrorKind::Invalid};
+  auto loaded = detail::loadPlan(dir, "tune", parseTunePlan);
+  if (!loaded.ok())
+    return loaded.error();
+  TuneOptions o = loaded.value().plan.options;
+  if (auto st = detail::checkTaskIndex(loaded.value().head, index, o.cells.size(), "cell");
+      !st.ok())
+    return st.error();
   const auto started = std::chrono::steady_clock::now();
   const TuneCell cell = o.cells[index];
-  const std::string out = detail::cellPath(dir, index);
-  ordered_json j;
-  j["version"] = 1;
-  j["kind"] = "tune";
-  j["plan"] = detail::fingerprintText(detail::planFingerprint(planText.value()));
-  j["index"] = index;
-  j["cell"] = cellToJson(cell);
-  j["host"] = detail::hostName();
-  j["job"] = detail::envOr("SLURM_ARRAY_JOB_ID", detail::envOr("SLURM_JOB_ID", ""));
-  auto fail = [&](const Error& e) -> Error {
-    if (e.isCancelled())
-      return e;
-    j["status"] = "failed";
-    j["error"] = e.message();
-    writeFileAtomically(out, j.dump(2) + "\n");
-    return e;
-  };
+  detail::TaskCell task(loaded.value().head, "tune", index);
+  task.json["cell"] = detail::cellToJson(cell);
+  auto fail = [&](const Error& e) { return task.fail(e); };
 
   // The features: the plan's output folder stays untouched until collect.
   TuneOptions inputsOptions = o;
@@ -598,59 +665,41 @@ Result<TuneCellResult> runTunePlanCell(const std::string& dirIn, std::size_t ind
   ordered_json jr = ordered_json::array();
   for (auto& r : rows) {
     result.rows.push_back(*r);
-    jr.push_back(rowToJson(*r));
+    jr.push_back(detail::rowToJson(*r));
   }
   result.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  j["status"] = "ok";
-  j["rows"] = jr;
-  j["features_computed"] = in.featuresComputed;
-  j["seconds"] = result.seconds;
-  if (auto st = writeFileAtomically(out, j.dump(2) + "\n"); !st.ok())
+  task.json["rows"] = jr;
+  task.json["features_computed"] = in.featuresComputed;
+  task.json["seconds"] = result.seconds;
+  if (auto st = task.finish(); !st.ok())
     return st.error();
   return result;
 }
 
-Result<TuneCollection> readTuneCells(const std::string& dirIn) {
-  const std::string dir = detail::absolutePath(dirIn);
-  auto planText = detail::readPlanText(dir, "tune");
-  if (!planText.ok())
-    return planText.error();
-  auto plan = readTunePlan(dir);
-  if (!plan.ok())
-    return plan.error();
+Result<TuneCollection> readTuneCells(const std::string& dir) {
+  auto loaded = detail::loadPlan(dir, "tune", parseTunePlan);
+  if (!loaded.ok())
+    return loaded.error();
   TuneCollection c;
-  c.plan = plan.value();
+  c.plan = loaded.value().plan;
   const auto& cells = c.plan.options.cells;
-  const std::string fingerprint =
-      detail::fingerprintText(detail::planFingerprint(planText.value()));
   const int folds = tuneFolds(c.plan.options);
-  c.status.tasks = cells.size();
-  for (std::size_t i = 0; i < cells.size(); ++i)
-    detail::collectTask(
-        dir, i, fingerprint, "cell",
-        [&](const nlohmann::json& j) { return cellFromJson(j.at("cell")) == cells[i]; },
-        [&](const nlohmann::json& j) -> std::string {
-          std::vector<TuneRow> rows;
-          for (const auto& r : j.at("rows")) {
-            TuneRow row;
-            row.cell = cells[i];
-            row.fold = detail::jsonInteger<int>(r.at("fold"));
-            row.aucPr = detail::numberOrNan(r.at("auc_pr"));
-            row.averagePrecision = detail::numberOrNan(r.at("average_precision"));
-            row.fitSeconds = r.at("fit_seconds").get<double>();
-            row.supportVectors = detail::jsonInteger<std::size_t>(r.at("support_vectors"));
-            row.fitClouds = r.at("fit_clouds").get<std::vector<std::string>>();
-            row.validationClouds = r.at("validation_clouds").get<std::vector<std::string>>();
-            rows.push_back(row);
-          }
-          if (rows.size() != static_cast<std::size_t>(folds))
-            return "its file has " + std::to_string(rows.size()) + " folds, the plan " +
-                   std::to_string(folds);
-          c.rows.insert(c.rows.end(), rows.begin(), rows.end());
-          return {};
-        },
-        c.status);
+  c.status = detail::collectTasks(
+      loaded.value().head, cells.size(), "cell",
+      [&](std::size_t i, const nlohmann::json& j) {
+        return detail::cellFromJson(j.at("cell")) == cells[i];
+      },
+      [&](std::size_t i, const nlohmann::json& j) -> std::string {
+        std::vector<TuneRow> rows;
+        for (const auto& r : j.at("rows"))
+          rows.push_back(detail::rowFromJson(r, cells[i]));
+        if (rows.size() != static_cast<std::size_t>(folds))
+          return "its file has " + std::to_string(rows.size()) + " folds, the plan " +
+                 std::to_string(folds);
+        c.rows.insert(c.rows.end(), rows.begin(), rows.end());
+        return {};
+      });
   return c;
 }
 
