@@ -38,7 +38,9 @@ add_library(peduncle_core
   src/eval/DatasetStats.cpp
   src/eval/Evaluate.cpp
   src/eval/Experiments.cpp
+  src/eval/ReproducePlan.cpp
   src/eval/PaperReference.cpp
+  src/eval/PosePlan.cpp
   src/eval/Review.cpp
   src/eval/PlanFiles.h
   src/eval/ScorePlan.cpp

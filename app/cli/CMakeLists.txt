@@ -11,6 +11,7 @@ add_executable(peduncle
   FeaturesCommand.cpp
   GenerateCommand.cpp
   PipelineOptions.cpp
+  PlanCli.cpp
   PredictCommand.cpp
   ReproduceCommand.cpp
   ReproduceReport.cpp

@@ -1,7 +1,6 @@
 // peduncle cutpose: per pepper, where to cut its peduncle (and, with --truth, how well).
 
-#include <chrono>
-#include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -11,8 +10,10 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "PlanCli.h"
 #include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/eval/PosePlan.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/pose/CloudCuts.h"
 #include "peduncle/core/pose/CutEvaluation.h"
@@ -27,38 +28,95 @@ struct CutposeOptions {
   std::optional<double> cutDistance;
   float threshold = core::kDefaultCutThreshold;
   bool json = false, truth = false;
+  PlanFlags plan;  // one array task per cloud (core/eval/PosePlan.h)
 };
 
-nlohmann::ordered_json vec(const Eigen::Vector3f& v) {
-  auto r = [](float x) { return std::round(static_cast<double>(x) * 1e6) / 1e6; };
-  return {r(v.x()), r(v.y()), r(v.z())};
-}
-
-nlohmann::ordered_json summaryJson(const core::CutSummary& s) {
-  nlohmann::ordered_json j;
-  j["peppers"] = s.peppers;
-  j["counted"] = s.counted;
-  j["found"] = s.found;
-  j["succeeded"] = s.succeeded;
-  j["success_rate"] = s.successRate;
-  j["median_distance_mm"] = s.medianDistanceMm;
-  j["median_axis_error_deg"] = s.medianAxisDegrees;
-  j["hidden"] = s.hidden;
-  j["hidden_guessed"] = s.hiddenGuessed;
-  return j;
-}
-
-std::string summaryText(const core::CutSummary& s) {
+std::string summaryText(const nlohmann::json& s) {
   std::ostringstream o;
-  o << std::fixed << std::setprecision(1) << 100.0 * s.successRate << " % cut (" << s.succeeded
-    << " of " << s.counted << " peppers with a peduncle at least half visible; " << s.found
-    << " found), median distance " << s.medianDistanceMm << " mm, median axis error "
-    << s.medianAxisDegrees << " deg; " << s.hidden << " hidden peduncles, " << s.hiddenGuessed
-    << " of them cut anyway";
+  o << std::fixed << std::setprecision(1) << 100.0 * s["success_rate"].get<double>() << " % cut ("
+    << s["succeeded"] << " of " << s["counted"]
+    << " peppers with a peduncle at least half visible; " << s["found"]
+    << " found), median distance " << s["median_distance_mm"].get<double>()
+    << " mm, median axis error " << s["median_axis_error_deg"].get<double>() << " deg; "
+    << s["hidden"] << " hidden peduncles, " << s["hidden_guessed"] << " of them cut anyway";
   return o.str();
 }
 
+/// One cloud's poses for a person.
+void printCloud(const nlohmann::json& cj) {
+  std::cout << cj["file"].get<std::string>() << ": " << cj["peppers"].size() << " pepper(s), "
+            << std::fixed << std::setprecision(2) << cj["seconds"].get<double>() << " s\n";
+  for (const auto& p : cj["peppers"]) {
+    std::cout << "  pepper " << p["id"] << ": " << p["status"].get<std::string>();
+    if (p["status"] == "ok")
+      std::cout << std::setprecision(4) << " cut at (" << p["cut_point"][0].get<double>() << ", "
+                << p["cut_point"][1].get<double>() << ", " << p["cut_point"][2].get<double>()
+                << ") axis (" << p["axis"][0].get<double>() << ", " << p["axis"][1].get<double>()
+                << ", " << p["axis"][2].get<double>() << ") confidence " << std::setprecision(2)
+                << p["confidence"].get<double>() << ", " << p["support"] << " detections";
+    else
+      std::cout << ": " << p["reason"].get<std::string>();
+    std::cout << "\n";
+  }
+}
+
+/// The report, local or collected: written to `out` when given, printed as JSON or text.
+int finishCutpose(const nlohmann::ordered_json& report, const std::string& out, bool json) {
+  if (!json && report.contains("evaluation"))
+    std::cout << "cut success: " << summaryText(report["evaluation"]) << "\n";
+  if (!out.empty()) {
+    if (auto st = core::writeFileAtomically(out, report.dump(1) + "\n"); !st.ok())
+      return failInput(st.error());
+    if (!json)
+      std::cout << "wrote " << out << "\n";
+  }
+  if (json)
+    std::cout << report.dump() << "\n";
+  return kExitOk;
+}
+
+/// cutpose --plan DIR --cell K, and --collect DIR.
+int runCutposeTask(const CutposeOptions& o) {
+  const PlanFlags& f = o.plan;
+  if (f.cell >= 0) {
+    CliProgress bar(true);
+    auto r = core::runPosePlanCell(f.plan, static_cast<std::size_t>(f.cell), &bar.progress());
+    if (!r.ok())
+      return failInput(r.error());
+    if (o.json)
+      std::cout << r.value().dump() << "\n";
+    else
+      printCloud(r.value());
+    return kExitOk;
+  }
+  CliProgress bar(o.json);
+  if (const int code = waitForPlanJob(f, &bar.progress()); code != kExitOk)
+    return code;
+  core::PoseCollection c;
+  auto r = core::collectPosePlan(f.collect, &c);
+  if (!r.ok()) {
+    if (c.status.tasks == 0 || c.status.complete())
+      return failInput(r.error());
+    return reportIncompletePlan(f, f.collect, c.status, r.error(), o.json);
+  }
+  if (f.resubmit)
+    std::cerr << "peduncle cutpose: every cloud is done, nothing to resubmit\n";
+  if (!o.json)
+    std::cout << "collected " << c.plan.clouds.size() << " clouds into " << c.plan.out << "\n";
+  return finishCutpose(r.value(), {}, o.json);
+}
+
 int runCutpose(const CutposeOptions& o) {
+  if (const auto why = o.plan.misuse(); !why.empty()) {
+    std::cerr << "peduncle cutpose: " << why << "\n";
+    return kExitUsage;
+  }
+  if (o.plan.cell >= 0 || !o.plan.collect.empty())
+    return runCutposeTask(o);
+  if (o.model.empty()) {
+    std::cerr << "peduncle cutpose: --model is required\n";
+    return kExitUsage;
+  }
   auto refs = o.clouds.resolve();
   if (!refs.ok())
     return CloudSelection::fail("cutpose", refs.error());
@@ -82,135 +140,48 @@ int runCutpose(const CutposeOptions& o) {
     std::cerr << "peduncle cutpose: --fruit model needs --pepper-model\n";
     return kExitUsage;
   }
-  core::CutPoseParams params;
-  params.cutDistance = o.cutDistance ? *o.cutDistance : o.clouds.cutDistance();
-  params.threshold = o.threshold;
-  const auto source = o.fruit == "labels"  ? core::FruitSource::Labels
-                      : o.fruit == "model" ? core::FruitSource::Model
-                                           : core::FruitSource::Auto;
+  core::PoseSettings settings;
+  settings.model = o.model;
+  settings.pepperModel = o.pepperModel;
+  settings.params.cutDistance = o.cutDistance ? *o.cutDistance : o.clouds.cutDistance();
+  settings.params.threshold = o.threshold;
+  settings.fruit = o.fruit == "labels"  ? core::FruitSource::Labels
+                   : o.fruit == "model" ? core::FruitSource::Model
+                                        : core::FruitSource::Auto;
+  settings.detections =
+      o.detections == "labels" ? core::DetectionSource::Labels : core::DetectionSource::Model;
+  settings.truth = o.truth;
+  std::vector<core::PoseCloud> clouds;
+  for (const auto& ref : refs.value())
+    clouds.push_back({ref.id.empty() ? std::filesystem::path(ref.path).stem().string() : ref.id,
+                      ref.path, ref.truth, ref.trip});
 
-  nlohmann::ordered_json out;
-  out["model"] = o.model;
-  out["cut_distance"] = params.cutDistance;
-  out["threshold"] = params.threshold;
-  out["clouds"] = nlohmann::ordered_json::array();
-  std::vector<core::PepperCutResult> allResults;
-  std::map<std::string, std::vector<core::PepperCutResult>> byTrip;
-  const auto& list = refs.value();
-  for (std::size_t c = 0; c < list.size(); ++c) {
-    const auto& ref = list[c];
-    const auto t0 = std::chrono::steady_clock::now();
-    core::SubProgress part(&bar.progress(), double(c) / list.size(), double(c + 1) / list.size());
-    auto loaded = core::readCloud(ref.path);
-    if (!loaded.ok())
-      return failInput(loaded.error());
-    auto cuts = core::cutPoses(
-        model.value(), pepper ? &*pepper : nullptr, loaded.value().cloud, ref.path, params, source,
-        o.detections == "labels" ? core::DetectionSource::Labels : core::DetectionSource::Model,
-        part.get());
-    if (!cuts.ok())
-      return failInput(cuts.error().file.empty()
-                           ? cuts.error().rephrased(ref.path, cuts.error().reason)
-                           : cuts.error());
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto& cc = cuts.value();
-    nlohmann::ordered_json cj;
-    cj["file"] = ref.path;
-    cj["seconds"] = seconds;
-    cj["seconds_scores_to_poses"] = cc.secondsPoses;
-    cj["fruit_source"] = cc.fruitSource;
-    cj["peppers"] = nlohmann::ordered_json::array();
-    for (const auto& p : cc.peppers) {
-      nlohmann::ordered_json pj;
-      pj["id"] = p.id;
-      pj["status"] = core::cutStatusName(p.status);
-      pj["reason"] = p.reason;
-      const bool ok = p.status == core::CutStatus::Ok;
-      pj["cut_point"] = ok ? vec(p.cutPoint) : nlohmann::ordered_json();
-      pj["axis"] = ok ? vec(p.axis) : nlohmann::ordered_json();
-      pj["approach"] = ok ? vec(p.approach) : nlohmann::ordered_json();
-      pj["confidence"] = std::round(p.confidence * 1000.0) / 1000.0;
-      pj["support"] = p.support;
-      pj["fruit_centre"] = vec(p.fruitCentre);
-      pj["fruit_radius"] = std::round(p.fruitRadius * 1e6) / 1e6;
-      pj["residual_mm"] = std::round(p.residual * 1e4) / 10.0;
-      cj["peppers"].push_back(pj);
-    }
-    if (o.truth) {
-      if (ref.truth.empty())
-        return failInput(core::Error{ref.path,
-                                     "--truth: there is no truth file for this cloud (expected " +
-                                         core::truthPathFor(ref.path) + ")",
-                                     core::ErrorKind::Io});
-      auto truth = core::readTruth(ref.truth);
-      if (!truth.ok())
-        return failInput(truth.error());
-      core::placeTruthCuts(truth.value(), params.cutDistance);
-      const auto results = core::evaluateCuts(cc.peppers, truth.value());
-      cj["truth_file"] = ref.truth;
-      cj["truth"] = nlohmann::ordered_json::array();
-      for (const auto& r : results) {
-        nlohmann::ordered_json rj;
-        rj["truth_id"] = r.truthId;
-        rj["pose_id"] = r.poseId;
-        rj["colour"] = r.colour;
-        rj["occlusion"] = r.occlusion;
-        rj["peduncle_visible"] = r.peduncleVisible;
-        rj["status"] = r.poseId ? core::cutStatusName(r.status) : "not_found";
-        rj["distance_mm"] = r.distanceMm;
-        rj["along_mm"] = r.alongMm;
-        rj["stalk_length_mm"] = r.stalkLengthMm;
-        rj["axis_error_deg"] = r.axisErrorDegrees;
-        rj["success"] = r.success;
-        rj["counted"] = r.counted;
-        cj["truth"].push_back(rj);
-        allResults.push_back(r);
-        byTrip["trip" + std::to_string(ref.trip)].push_back(r);
-      }
-    }
-    out["clouds"].push_back(cj);
-    if (!o.json) {
-      std::cout << ref.path << ": " << cc.peppers.size() << " pepper(s), " << std::fixed
-                << std::setprecision(2) << seconds << " s\n";
-      for (const auto& p : cc.peppers) {
-        std::cout << "  pepper " << p.id << ": " << core::cutStatusName(p.status);
-        if (p.status == core::CutStatus::Ok)
-          std::cout << std::setprecision(4) << " cut at (" << p.cutPoint.x() << ", "
-                    << p.cutPoint.y() << ", " << p.cutPoint.z() << ") axis (" << p.axis.x() << ", "
-                    << p.axis.y() << ", " << p.axis.z() << ") confidence " << std::setprecision(2)
-                    << p.confidence << ", " << p.support << " detections";
-        else
-          std::cout << ": " << p.reason;
-        std::cout << "\n";
-      }
-    }
-  }
-  if (o.truth) {
-    nlohmann::ordered_json ev = summaryJson(core::summariseCuts(allResults));
-    for (const char* key : {"colour", "occlusion"}) {
-      nlohmann::ordered_json g = nlohmann::ordered_json::object();
-      for (const auto& [name, s] : core::summariseCutsBy(allResults, key))
-        g[name] = summaryJson(s);
-      ev[std::string("by_") + key] = g;
-    }
-    nlohmann::ordered_json trips = nlohmann::ordered_json::object();
-    for (const auto& [name, r] : byTrip)
-      trips[name] = summaryJson(core::summariseCuts(r));
-    ev["by_trip"] = trips;
-    out["evaluation"] = ev;
-    if (!o.json)
-      std::cout << "cut success: " << summaryText(core::summariseCuts(allResults)) << "\n";
-  }
-  if (!o.out.empty()) {
-    if (auto st = core::writeFileAtomically(o.out, out.dump(1) + "\n"); !st.ok())
+  if (!o.plan.plan.empty()) {
+    core::PosePlan plan;
+    plan.settings = settings;
+    plan.clouds = clouds;
+    plan.out = o.out;
+    plan.dataset = o.clouds.dataset;
+    plan.split = o.clouds.split;
+    plan.subset = o.clouds.subset;
+    plan.slurm = o.plan.slurm;
+    if (auto st = core::writePosePlan(o.plan.plan, plan); !st.ok())
       return failInput(st.error());
-    if (!o.json)
-      std::cout << "wrote " << o.out << "\n";
+    return reportPlanWritten(o.plan, clouds.size(), o.json);
   }
-  if (o.json)
-    std::cout << out.dump() << "\n";
-  return kExitOk;
+  const core::PoseModels models{std::move(model).value(), std::move(pepper)};
+  std::vector<nlohmann::ordered_json> entries;
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    core::SubProgress part(&bar.progress(), double(c) / clouds.size(),
+                           double(c + 1) / clouds.size());
+    auto entry = core::cloudPosesJson(models, clouds[c], settings, part.get());
+    if (!entry.ok())
+      return failInput(entry.error());
+    if (!o.json)
+      printCloud(entry.value());
+    entries.push_back(std::move(entry).value());
+  }
+  return finishCutpose(core::posesReport(settings, clouds, entries), o.out, o.json);
 }
 
 }  // namespace
@@ -219,7 +190,7 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
   auto opts = std::make_shared<CutposeOptions>();
   auto* sub = app.add_subcommand(
       "cutpose", "Per pepper, where to cut its peduncle: cut point, axis, approach, confidence");
-  sub->add_option("--model", opts->model, "peduncle detector from `peduncle train`")->required();
+  sub->add_option("--model", opts->model, "peduncle detector from `peduncle train`");
   sub->add_option("--pepper-model", opts->pepperModel,
                   "fruit finder from `peduncle train --target pepper` (else the cloud's painted "
                   "pepper labels)");
@@ -242,8 +213,11 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
   sub->add_flag("--truth", opts->truth,
                 "compare with the truth files (NAME.truth.json beside each cloud, or the "
                 "manifest's): distance to the centreline, axis error, success");
-  sub->add_option("--out", opts->out, "also write the JSON to this file (atomically)");
+  sub->add_option("--out", opts->out,
+                  "also write the JSON to this file (atomically); with --plan, where --collect "
+                  "writes it (default DIR/cutpose.json)");
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");
+  opts->plan.add(sub, "cutpose", "cloud", "the JSON of --out (default DIR/cutpose.json)");
   sub->callback([&run, opts] { run = [opts] { return runCutpose(*opts); }; });
 }
 

@@ -8,6 +8,7 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "PlanCli.h"
 #include "peduncle/core/detector/BatchPredictor.h"
 #include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/features/PreparedCloud.h"
@@ -24,15 +25,8 @@ struct PredictOptions {
   bool json = false;
   // Batch scoring over many clouds, as a plan for a cluster (core/eval/SweepPlan.h).
   CloudSelection clouds;
-  std::string plan, collect, wait;
-  long long cell = -1;
-  bool resubmit = false, submit = false;
-  core::SlurmOptions slurm;
+  PlanFlags cluster;
 };
-
-std::string absolute(const std::string& path) {
-  return std::filesystem::absolute(path).lexically_normal().string();
-}
 
 nlohmann::ordered_json collectionJson(const core::ScoreCollection& c) {
   nlohmann::ordered_json j;
@@ -50,35 +44,14 @@ nlohmann::ordered_json collectionJson(const core::ScoreCollection& c) {
 
 int collectScores(const PredictOptions& o, const std::string& dir) {
   CliProgress bar(o.json);
-  if (!o.wait.empty()) {
-    auto states = core::waitForJob(o.wait, 2.0, &bar.progress());
-    if (!states.ok())
-      return failInput(states.error().rephrased("", "--wait: " + states.error().reason));
-  }
+  if (const int code = waitForPlanJob(o.cluster, &bar.progress()); code != kExitOk)
+    return code;
   core::ScoreCollection c;
   auto r = core::collectScorePlan(dir, &c);
-  const std::string script = absolute(dir + "/predict.sbatch");
   if (!r.ok()) {
     if (c.status.tasks == 0 || c.status.complete())
       return failInput(r.error());
-    std::cerr << "peduncle predict: " << r.error().message() << " (" << c.status.done.size()
-              << " of " << c.status.tasks << " clouds done)\n";
-    if (o.json) {
-      auto j = collectionJson(c);
-      j["resubmit"] = c.status.resubmitCommand(script);
-      std::cout << j.dump() << "\n";
-    } else if (o.resubmit) {
-      std::cout << c.status.resubmitCommand(script) << "\n";
-    }
-    if (o.resubmit && o.submit) {
-      std::vector<std::size_t> again = c.status.missing;
-      again.insert(again.end(), c.status.failed.begin(), c.status.failed.end());
-      auto job = core::submitBatchScript(script, core::arrayRanges(again));
-      if (!job.ok())
-        return failInput(job.error());
-      std::cout << job.value() << "\n";
-    }
-    return kExitBadInput;
+    return reportIncompletePlan(o.cluster, dir, c.status, r.error(), o.json, collectionJson(c));
   }
   if (o.json)
     std::cout << collectionJson(c).dump() << "\n";
@@ -92,21 +65,22 @@ int collectScores(const PredictOptions& o, const std::string& dir) {
 /// predict --dataset/CLOUD...: a plan (--plan DIR), one cloud of it (--cell K), or all of
 /// them here, one after the other (the same files as on a cluster).
 int runBatch(const PredictOptions& o) {
-  if (o.cell >= 0) {
+  if (o.cluster.cell >= 0) {
     CliProgress bar(true);
-    auto r = core::runScorePlanCell(o.plan, static_cast<std::size_t>(o.cell), &bar.progress());
+    auto r = core::runScorePlanCell(o.cluster.plan, static_cast<std::size_t>(o.cluster.cell),
+                                    &bar.progress());
     if (!r.ok())
       return failInput(r.error());
     if (o.json)
-      std::cout << nlohmann::ordered_json{{"cell", o.cell},
+      std::cout << nlohmann::ordered_json{{"cell", o.cluster.cell},
                                           {"id", r.value().id},
                                           {"scored", r.value().scored},
                                           {"auc_pr", r.value().aucPr}}
                        .dump()
                 << "\n";
     else
-      std::cout << "cloud " << o.cell << " (" << r.value().id << "): wrote " << r.value().scored
-                << "\n";
+      std::cout << "cloud " << o.cluster.cell << " (" << r.value().id << "): wrote "
+                << r.value().scored << "\n";
     return kExitOk;
   }
   if (o.model.empty()) {
@@ -116,7 +90,7 @@ int runBatch(const PredictOptions& o) {
   core::ScorePlan plan;
   plan.model = o.model;
   plan.threshold = o.threshold;
-  plan.slurm = o.slurm;
+  plan.slurm = o.cluster.slurm;
   plan.outDir = o.out;
   if (!o.clouds.dataset.empty() && o.clouds.split.empty()) {
     if (!o.clouds.subset.empty()) {
@@ -140,35 +114,16 @@ int runBatch(const PredictOptions& o) {
   plan.dataset = o.clouds.dataset;
   plan.split = o.clouds.split;
   plan.subset = o.clouds.split.empty() ? "" : (o.clouds.subset.empty() ? "test" : o.clouds.subset);
-  const std::string dir = o.plan.empty() ? o.out + "/plan" : o.plan;
-  if (o.plan.empty() && o.out.empty()) {
+  const std::string dir = o.cluster.plan.empty() ? o.out + "/plan" : o.cluster.plan;
+  if (o.cluster.plan.empty() && o.out.empty()) {
     std::cerr << "peduncle predict: --out DIR is required (or --plan DIR)\n";
     return kExitUsage;
   }
   if (auto st = core::writeScorePlan(dir, plan); !st.ok())
     return failInput(st.error());
-  if (!o.plan.empty()) {
-    const std::string script = absolute(dir + "/predict.sbatch");
-    nlohmann::ordered_json j;
-    j["plan"] = absolute(dir + "/plan.json");
-    j["script"] = script;
-    j["clouds"] = plan.clouds.size();
-    if (o.submit) {
-      auto job = core::submitBatchScript(script);
-      if (!job.ok())
-        return failInput(job.error());
-      j["job"] = job.value();
-    }
-    if (o.json)
-      std::cout << j.dump() << "\n";
-    else
-      std::cout << "wrote " << j["plan"].get<std::string>() << " (" << plan.clouds.size()
-                << " clouds) and " << script << "\n"
-                << (o.submit ? "submitted job " + j["job"].get<std::string>() + "\n"
-                             : "next: sbatch " + script + "\n")
-                << "then: peduncle predict --collect " << dir << "\n";
-    return kExitOk;
-  }
+  if (!o.cluster.plan.empty())
+    return reportPlanWritten(o.cluster, plan.clouds.size(), o.json,
+                             {{"clouds", plan.clouds.size()}});
   // Here, cloud after cloud.
   CliProgress bar(o.json);
   for (std::size_t k = 0; k < plan.clouds.size(); ++k) {
@@ -182,20 +137,20 @@ int runBatch(const PredictOptions& o) {
 }
 
 int runPredict(const PredictOptions& o) {
-  const bool batch = !o.plan.empty() || !o.collect.empty() || o.cell >= 0 ||
+  const bool batch = !o.cluster.plan.empty() || !o.cluster.collect.empty() || o.cluster.cell >= 0 ||
                      !o.clouds.dataset.empty() || !o.clouds.clouds.empty();
-  if (!batch && (o.resubmit || o.submit || !o.wait.empty())) {
+  if (!batch && (o.cluster.resubmit || o.cluster.submit || !o.cluster.wait.empty())) {
     std::cerr << "peduncle predict: --resubmit, --submit and --wait go with --plan or --collect\n";
     return kExitUsage;
   }
-  if (!o.collect.empty()) {
-    if (!o.plan.empty() || o.cell >= 0) {
+  if (!o.cluster.collect.empty()) {
+    if (!o.cluster.plan.empty() || o.cluster.cell >= 0) {
       std::cerr << "peduncle predict: --collect goes alone (not with --plan or --cell)\n";
       return kExitUsage;
     }
-    return collectScores(o, o.collect);
+    return collectScores(o, o.cluster.collect);
   }
-  if (o.cell >= 0 && o.plan.empty()) {
+  if (o.cluster.cell >= 0 && o.cluster.plan.empty()) {
     std::cerr << "peduncle predict: --cell needs --plan DIR\n";
     return kExitUsage;
   }
@@ -280,26 +235,8 @@ void addPredictCommand(CLI::App& app, Runner& run) {
       ->check(finiteNumber());
   opts->pre.add(sub);
   sub->add_flag("--json", opts->json, "print one JSON object to stdout");
-  auto* batch = sub->add_option_group("batch", "many clouds, here or as array jobs");
   opts->clouds.add(sub, "test");
-  batch->add_option("--plan", opts->plan,
-                    "write DIR/plan.json and DIR/predict.sbatch (one array task per cloud); "
-                    "with --cell, the plan to score a cloud of");
-  batch->add_option("--cell", opts->cell, "score cloud K of --plan DIR")
-      ->check(CLI::NonNegativeNumber);
-  batch->add_option("--collect", opts->collect,
-                    "merge DIR's cells into summary.json and summary.csv; names missing and "
-                    "failed clouds (exit 2)");
-  batch->add_flag("--resubmit", opts->resubmit,
-                  "with --collect: print the sbatch line for the missing and failed clouds");
-  batch->add_flag("--submit", opts->submit, "with --plan: run sbatch and print the job id");
-  batch->add_option("--wait", opts->wait, "with --collect: wait for Slurm job JOBID first");
-  batch->add_option("--cpus-per-task", opts->slurm.cpusPerTask, "threads of one task (default 1)")
-      ->check(CLI::PositiveNumber);
-  batch->add_option("--time", opts->slurm.time, "Slurm --time per task (default: an estimate)");
-  batch->add_option("--mem", opts->slurm.memMb,
-                    "Slurm --mem per task in MB (default: an estimate)");
-  batch->add_option("--sbatch", opts->slurm.extra, "a further #SBATCH option (repeatable)");
+  opts->cluster.add(sub, "predict", "cloud", "summary.json and summary.csv");
   sub->callback([&run, opts] { run = [opts] { return runPredict(*opts); }; });
 }
 

@@ -6,11 +6,14 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "CliProgress.h"
 #include "Commands.h"
+#include "PlanCli.h"
 #include "ReproduceReport.h"
 #include "peduncle/core/eval/Experiments.h"
+#include "peduncle/core/eval/ReproducePlan.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/core/pose/CloudCuts.h"
@@ -22,6 +25,7 @@ namespace {
 struct ReproduceOptions {
   core::ExperimentsOptions experiments;
   bool json = false;
+  PlanFlags plan;  // one array task per experiment model (core/eval/ReproducePlan.h)
 };
 
 /// Section 7: each 50-50 model's cut poses on the test clouds that have truth files.
@@ -72,6 +76,23 @@ core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions
   return rows;
 }
 
+/// The end of a run, local or collected: the cut poses, report.md and its figures.
+int finishReproduce(const core::ExperimentsOptions& options, const core::ExperimentsResult& result,
+                    std::chrono::steady_clock::time_point start, CliProgress& bar, bool json) {
+  auto cuts = cutPoseRows(options, result, &bar.progress());
+  if (!cuts.ok())
+    return failInput(cuts.error());
+  auto report = writeReproduceReport(options, result, cuts.value(), start);
+  if (!report.ok())
+    return failInput(report.error());
+  if (json)
+    std::cout << report.value().dump() << "\n";
+  else
+    std::printf("wrote %s/report.md and its figures in %.0f s\n", options.workDir.c_str(),
+                report.value()["seconds"].get<double>());
+  return kExitOk;
+}
+
 int runReproduce(const ReproduceOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   CliProgress bar(o.json);
@@ -80,18 +101,75 @@ int runReproduce(const ReproduceOptions& o) {
   auto result = core::runExperiments(o.experiments, &bar.progress());
   if (!result.ok())
     return failInput(result.error());
-  auto cuts = cutPoseRows(o.experiments, result.value(), &bar.progress());
-  if (!cuts.ok())
-    return failInput(cuts.error());
-  auto json = writeReproduceReport(o.experiments, result.value(), cuts.value(), start);
-  if (!json.ok())
-    return failInput(json.error());
-  if (o.json)
-    std::cout << json.value().dump() << "\n";
-  else
-    std::printf("wrote %s/report.md and its figures in %.0f s\n", o.experiments.workDir.c_str(),
-                json.value()["seconds"].get<double>());
-  return kExitOk;
+  return finishReproduce(o.experiments, result.value(), start, bar, o.json);
+}
+
+/// reproduce --plan DIR [--cell K] | --collect DIR.
+int runReproducePlan(const ReproduceOptions& o) {
+  const PlanFlags& f = o.plan;
+  if (const auto why = f.misuse(); !why.empty()) {
+    std::cerr << "peduncle reproduce: " << why << "\n";
+    return kExitUsage;
+  }
+  if (f.cell >= 0) {
+    CliProgress bar(true);
+    const auto k = static_cast<std::size_t>(f.cell);
+    auto r = core::runReproducePlanTask(f.plan, k, &bar.progress());
+    if (!r.ok())
+      return failInput(r.error());
+    const auto task = core::experimentTasks()[k];
+    if (o.json)
+      std::cout << nlohmann::ordered_json{{"model", k},
+                                          {"name", task.name},
+                                          {"split", task.split},
+                                          {"seconds", r.value().seconds}}
+                       .dump()
+                << "\n";
+    else
+      std::cout << "model " << k << " (" << task.name << " " << task.split << ") in "
+                << r.value().seconds << " s\n";
+    return kExitOk;
+  }
+  if (!f.collect.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    CliProgress bar(o.json);
+    if (const int code = waitForPlanJob(f, &bar.progress()); code != kExitOk)
+      return code;
+    core::ReproduceCollection c;
+    auto r = core::collectReproducePlan(f.collect, &c);
+    if (!r.ok()) {
+      if (c.status.tasks == 0 || c.status.complete())
+        return failInput(r.error());
+      return reportIncompletePlan(f, f.collect, c.status, r.error(), o.json);
+    }
+    if (o.plan.resubmit)
+      std::cerr << "peduncle reproduce: every model is done, nothing to resubmit\n";
+    // The report's time: the tasks' compute time, then this collect's.
+    const auto tasks = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(r.value().seconds));
+    return finishReproduce(c.plan.options, r.value(), start - tasks, bar, o.json);
+  }
+  if (o.experiments.manifest.empty()) {
+    std::cerr << "peduncle reproduce: --dataset is required\n";
+    return kExitUsage;
+  }
+  core::ReproducePlan plan;
+  plan.options = o.experiments;
+  plan.slurm = f.slurm;
+  if (auto st = core::writeReproducePlan(f.plan, plan); !st.ok())
+    return failInput(st.error());
+  return reportPlanWritten(f, core::experimentTasks().size(), o.json);
+}
+
+int runReproduceMode(const ReproduceOptions& o) {
+  if (o.plan.any())
+    return runReproducePlan(o);
+  if (o.experiments.manifest.empty() || o.experiments.workDir.empty()) {
+    std::cerr << "peduncle reproduce: --dataset and --report are required (or --plan DIR, "
+                 "--collect DIR)\n";
+    return kExitUsage;
+  }
+  return runReproduce(o);
 }
 
 }  // namespace
@@ -101,9 +179,9 @@ void addReproduceCommand(CLI::App& app, Runner& run) {
   auto* sub = app.add_subcommand("reproduce",
                                  "Run the paper's experiments on a dataset with its 50-50 and "
                                  "79-21 splits; write report.md and figures");
-  sub->add_option("--dataset", opts->experiments.manifest, "manifest with the paper's splits")
-      ->required();
-  sub->add_option("--report", opts->experiments.workDir, "output folder")->required();
+  sub->add_option("--dataset", opts->experiments.manifest, "manifest with the paper's splits");
+  sub->add_option("--report", opts->experiments.workDir,
+                  "output folder (with --plan: where --collect writes, default the plan folder)");
   sub->add_option("--max-samples", opts->experiments.maxSamples,
                   "training sample per model (default 6000)");
   sub->add_option("--selection-samples", opts->experiments.selectionSamples,
@@ -115,7 +193,8 @@ void addReproduceCommand(CLI::App& app, Runner& run) {
                   "model selection: C values instead of the paper's sweep")
       ->delimiter(',');
   sub->add_flag("--json", opts->json, "print every number of the report as one JSON object");
-  sub->callback([&run, opts] { run = [opts] { return runReproduce(*opts); }; });
+  opts->plan.add(sub, "reproduce", "model", "report.md and its figures");
+  sub->callback([&run, opts] { run = [opts] { return runReproduceMode(*opts); }; });
 }
 
 }  // namespace peduncle::cli

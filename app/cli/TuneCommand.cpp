@@ -7,6 +7,7 @@
 #include "CloudSelection.h"
 #include "Commands.h"
 #include "PipelineOptions.h"
+#include "PlanCli.h"
 #include "peduncle/core/detector/NamedConfig.h"
 #include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/eval/Tune.h"
@@ -32,11 +33,7 @@ struct TuneCliOptions {
   PreprocessFlags pre;
   FeatureFlags feat;
   bool standardise = false, balance = false, json = false;
-  // A plan for a cluster (core/eval/SweepPlan.h).
-  std::string plan, collect, wait;
-  long long cell = -1;
-  bool resubmit = false, submit = false;
-  core::SlurmOptions slurm;
+  PlanFlags cluster;  // a plan for a cluster (core/eval/SweepPlan.h)
 };
 
 nlohmann::ordered_json bestJson(const core::TuneResult& res,
@@ -83,19 +80,20 @@ int reportTune(const core::TuneResult& res, const core::TuneOptions& t, const st
 /// `tune --plan DIR --cell K`: one cell of the plan into DIR/cells/K.json.
 int runPlanCell(const TuneCliOptions& o) {
   CliProgress bar(true);
-  auto r = core::runTunePlanCell(o.plan, static_cast<std::size_t>(o.cell), &bar.progress());
+  auto r = core::runTunePlanCell(o.cluster.plan, static_cast<std::size_t>(o.cluster.cell),
+                                 &bar.progress());
   if (!r.ok())
     return failInput(r.error());
   const auto& c = r.value();
   nlohmann::ordered_json j;
-  j["cell"] = o.cell;
+  j["cell"] = o.cluster.cell;
   j["folds"] = c.rows.size();
   j["features_computed"] = c.featuresComputed;
   j["seconds"] = c.seconds;
   if (o.json) {
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << "cell " << o.cell << ": " << c.rows.size() << " folds in " << c.seconds
+    std::cout << "cell " << o.cluster.cell << ": " << c.rows.size() << " folds in " << c.seconds
               << " s, mean validation AUC ";
     double sum = 0;
     for (const auto& row : c.rows)
@@ -107,56 +105,23 @@ int runPlanCell(const TuneCliOptions& o) {
 
 /// `tune --collect DIR [--wait JOB] [--resubmit [--submit]]`.
 int runCollect(const TuneCliOptions& o) {
+  const PlanFlags& f = o.cluster;
   CliProgress bar(o.json);
-  if (!o.wait.empty()) {
-    auto states = core::waitForJob(o.wait, 2.0, &bar.progress());
-    if (!states.ok())
-      return failInput(states.error().rephrased("", "--wait: " + states.error().reason));
-    for (const auto& s : states.value())
-      std::cerr << "peduncle tune: job " << s << "\n";
-  }
+  if (const int code = waitForPlanJob(f, &bar.progress()); code != kExitOk)
+    return code;
   core::TuneCollection collection;
-  auto r = core::collectTunePlan(o.collect, &collection, &bar.progress());
-  const std::string sbatch =
-      collection.plan.options.cells.empty()
-          ? std::string()
-          : (std::filesystem::absolute(o.collect) / "tune.sbatch").lexically_normal().string();
+  auto r = core::collectTunePlan(f.collect, &collection, &bar.progress());
   if (!r.ok()) {
     if (collection.status.tasks == 0 || collection.status.complete())
       return failInput(r.error());  // the plan itself, or the final fit
-    const auto& st = collection.status;
-    std::cerr << "peduncle tune: " << r.error().message() << " (" << st.done.size() << " of "
-              << st.tasks << " cells done)\n";
-    if (o.json) {
-      nlohmann::ordered_json j;
-      j["cells"] = st.tasks;
-      j["done"] = st.done;
-      j["missing"] = st.missing;
-      j["failed"] = st.failed;
-      j["resubmit"] = st.resubmitCommand(sbatch);
-      std::cout << j.dump() << "\n";
-    } else if (o.resubmit) {
-      std::cout << st.resubmitCommand(sbatch) << "\n";
-    } else {
-      std::cerr << "peduncle tune: `peduncle tune --collect " << o.collect
-                << " --resubmit` prints the sbatch line for them\n";
-    }
-    if (o.resubmit && o.submit) {
-      std::vector<std::size_t> again = st.missing;
-      again.insert(again.end(), st.failed.begin(), st.failed.end());
-      auto job = core::submitBatchScript(sbatch, core::arrayRanges(again));
-      if (!job.ok())
-        return failInput(job.error());
-      std::cerr << "peduncle tune: submitted job " << job.value() << "\n";
-      std::cout << job.value() << "\n";
-    }
-    return kExitBadInput;
+    return reportIncompletePlan(f, f.collect, collection.status, r.error(), o.json,
+                                {{"cells", collection.status.tasks}});
   }
   const auto& res = r.value();
   const auto& t = collection.plan.options;
   if (const int code = reportTune(res, t, t.outDir, o.json); code != kExitOk)
     return code;
-  if (o.resubmit)
+  if (f.resubmit)
     std::cerr << "peduncle tune: every cell is done, nothing to resubmit\n";
   return kExitOk;
 }
@@ -211,45 +176,20 @@ int runTuneCommand(const TuneCliOptions& o) {
   t.seed = o.seed;
   t.balance = o.balance;
   t.outDir = o.out;
-  if (!o.plan.empty()) {
+  if (!o.cluster.plan.empty()) {
     core::TunePlan plan;
     plan.options = t;
     plan.dataset = o.clouds.dataset;
     plan.split = o.clouds.split;
-    plan.slurm = o.slurm;
-    if (auto st = core::writeTunePlan(o.plan, plan); !st.ok()) {
+    plan.slurm = o.cluster.slurm;
+    if (auto st = core::writeTunePlan(o.cluster.plan, plan); !st.ok()) {
       if (!st.error().file.empty())
         return failInput(st.error());
-      return failInput(st.error().rephrased("", o.plan + ": " + st.error().reason));
+      return failInput(st.error().rephrased("", o.cluster.plan + ": " + st.error().reason));
     }
-    const auto script =
-        (std::filesystem::absolute(o.plan) / "tune.sbatch").lexically_normal().string();
-    nlohmann::ordered_json j;
-    j["plan"] = (std::filesystem::absolute(o.plan) / "plan.json").lexically_normal().string();
-    j["script"] = script;
-    j["cells"] = t.cells.size();
-    j["folds"] = core::tuneFolds(t);
-    if (o.submit) {
-      auto job = core::submitBatchScript(script);
-      if (!job.ok())
-        return failInput(job.error());
-      j["job"] = job.value();
-    }
-    if (o.json) {
-      std::cout << j.dump() << "\n";
-    } else {
-      std::cout << "wrote " << j["plan"].get<std::string>() << " (" << t.cells.size() << " cells x "
-                << core::tuneFolds(t) << " folds) and " << script << "\n";
-      if (o.submit)
-        std::cout << "submitted job " << j["job"].get<std::string>()
-                  << "\nthen: peduncle tune --collect " << o.plan << " --wait "
-                  << j["job"].get<std::string>() << "\n";
-      else
-        std::cout << "next: sbatch " << script << "   (or: peduncle tune --plan " << o.plan
-                  << " --cell K, for K in 0.." << t.cells.size() - 1
-                  << ")\nthen: peduncle tune --collect " << o.plan << "\n";
-    }
-    return kExitOk;
+    return reportPlanWritten(o.cluster, t.cells.size(), o.json,
+                             {{"cells", t.cells.size()}, {"folds", core::tuneFolds(t)}},
+                             " x " + std::to_string(core::tuneFolds(t)) + " folds");
   }
   CliProgress bar(o.json);
   auto r = core::runTune(t, &bar.progress());
@@ -264,34 +204,16 @@ int runTuneCommand(const TuneCliOptions& o) {
 
 /// Which mode the flags ask for: a local run, writing a plan, one cell, or collecting.
 int runTuneMode(const TuneCliOptions& o) {
-  const bool cell = o.cell >= 0;
-  if (!o.collect.empty()) {
-    if (!o.plan.empty() || cell) {
-      std::cerr << "peduncle tune: --collect goes alone (not with --plan or --cell)\n";
-      return kExitUsage;
-    }
-    if (o.submit && !o.resubmit) {
-      std::cerr << "peduncle tune: with --collect, --submit needs --resubmit\n";
-      return kExitUsage;
-    }
+  const PlanFlags& f = o.cluster;
+  if (const auto why = f.misuse(); !why.empty()) {
+    std::cerr << "peduncle tune: " << why << "\n";
+    return kExitUsage;
+  }
+  if (!f.collect.empty())
     return runCollect(o);
-  }
-  if (o.resubmit || !o.wait.empty()) {
-    std::cerr << "peduncle tune: --resubmit and --wait go with --collect DIR\n";
-    return kExitUsage;
-  }
-  if (cell) {
-    if (o.plan.empty()) {
-      std::cerr << "peduncle tune: --cell needs --plan DIR\n";
-      return kExitUsage;
-    }
+  if (f.cell >= 0)
     return runPlanCell(o);
-  }
-  if (o.submit && o.plan.empty()) {
-    std::cerr << "peduncle tune: --submit goes with --plan DIR (or --collect DIR --resubmit)\n";
-    return kExitUsage;
-  }
-  if (o.plan.empty() && o.out.empty()) {
+  if (f.plan.empty() && o.out.empty()) {
     std::cerr << "peduncle tune: --out is required (or --plan DIR, --collect DIR)\n";
     return kExitUsage;
   }
@@ -332,38 +254,7 @@ void addTuneCommand(CLI::App& app, Runner& run) {
   sub->add_flag("--standardise", opts->standardise, "standardise each feature");
   sub->add_flag("--balance", opts->balance, "class weights n/(2 n_class)");
   sub->add_flag("--json", opts->json, "print the best setting as one JSON object");
-  auto* cluster = sub->add_option_group("cluster", "plan, run and collect the grid as array jobs");
-  cluster->add_option("--plan", opts->plan,
-                      "write DIR/plan.json and DIR/tune.sbatch (one array task per cell) "
-                      "instead of running; with --cell, the plan to compute a cell of");
-  cluster
-      ->add_option("--cell", opts->cell,
-                   "compute cell K of --plan DIR into DIR/cells/K.json "
-                   "(the batch script passes $SLURM_ARRAY_TASK_ID)")
-      ->check(CLI::NonNegativeNumber);
-  cluster->add_option("--collect", opts->collect,
-                      "merge DIR/cells into tune.csv, heatmap.png and best.model; names missing "
-                      "and failed cells (exit 2)");
-  cluster->add_flag("--resubmit", opts->resubmit,
-                    "with --collect: print the sbatch --array line for the missing and failed "
-                    "cells (with --submit: run it)");
-  cluster->add_flag("--submit", opts->submit,
-                    "with --plan: run sbatch on the script and print the job id");
-  cluster->add_option("--wait", opts->wait,
-                      "with --collect: first wait for Slurm job JOBID to finish (squeue)");
-  cluster
-      ->add_option("--cpus-per-task", opts->slurm.cpusPerTask,
-                   "threads of one cell's task (folds in parallel; default 1)")
-      ->check(CLI::PositiveNumber);
-  cluster->add_option("--time", opts->slurm.time,
-                      "Slurm --time per task (default: an estimate from the clouds' sizes)");
-  cluster->add_option("--mem", opts->slurm.memMb,
-                      "Slurm --mem per task in MB (default: an estimate)");
-  cluster->add_option("--max-parallel", opts->slurm.maxParallel,
-                      "at most N tasks at once (the array's %N)");
-  cluster->add_option("--job-name", opts->slurm.jobName, "Slurm job name (default peduncle-tune)");
-  cluster->add_option("--sbatch", opts->slurm.extra,
-                      "a further #SBATCH option, e.g. --sbatch=--partition=long (repeatable)");
+  opts->cluster.add(sub, "tune", "cell", "tune.csv, heatmap.png and best.model");
   sub->callback([&run, opts] { run = [opts] { return runTuneMode(*opts); }; });
 }
 

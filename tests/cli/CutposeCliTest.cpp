@@ -132,4 +132,56 @@ TEST_F(CutposeCli, RefusesWhatItCannotUse) {
   EXPECT_NE(r.err.find("--target pepper"), std::string::npos) << r.err;
 }
 
+/// A report without its timings: what a plan's collect must give as a local run does.
+nlohmann::json withoutTimes(nlohmann::json j) {
+  for (auto& c : j["clouds"]) {
+    c.erase("seconds");
+    c.erase("seconds_scores_to_poses");
+  }
+  return j;
+}
+
+TEST_F(CutposeCli, PlanCellsOneByOneEqualALocalRun) {
+  // Every cloud of the manifest, named on the command line, with the truth evaluation.
+  const auto m = nlohmann::json::parse(test::readBytes(manifest()));
+  std::string clouds;
+  for (const auto& c : m["clouds"])
+    clouds += " " + test::quote(dir->file("scenes/" + c["path"].get<std::string>()));
+  const std::string common =
+      "cutpose --truth --model " + test::quote(dir->file("det.model")) + clouds;
+  TempDir here;
+  const auto local = test::runCli(common + " --json --out " + test::quote(here.file("local.json")));
+  ASSERT_EQ(local.code, 0) << local.err;
+  const std::string plan = here.file("plan");
+  const auto planned = test::runCli(common + " --json --plan " + test::quote(plan));
+  ASSERT_EQ(planned.code, 0) << planned.err;
+  const std::size_t n = m["clouds"].size();
+  ASSERT_GE(n, 2u);
+  EXPECT_EQ(nlohmann::json::parse(planned.out)["tasks"], n);
+  EXPECT_NE(test::readBytes(plan + "/cutpose.sbatch")
+                .find("#SBATCH --array=0-" + std::to_string(n - 1) + "\n"),
+            std::string::npos);
+  // The last cloud first; the first one held back: collect names it and the resubmit line.
+  for (std::size_t k = n; k-- > 1;)
+    ASSERT_EQ(
+        test::runCli("cutpose --plan " + test::quote(plan) + " --cell " + std::to_string(k)).code,
+        0);
+  auto partial = test::runCli("cutpose --collect " + test::quote(plan) + " --resubmit");
+  EXPECT_EQ(partial.code, 2);
+  EXPECT_NE(partial.err.find("missing cloud 0"), std::string::npos) << partial.err;
+  EXPECT_NE(partial.out.find("sbatch --array=0 "), std::string::npos) << partial.out;
+  ASSERT_EQ(test::runCli("cutpose --plan " + test::quote(plan) + " --cell 0").code, 0);
+  const auto collected = test::runCli("cutpose --json --collect " + test::quote(plan));
+  ASSERT_EQ(collected.code, 0) << collected.err;
+
+  const auto a = withoutTimes(nlohmann::json::parse(collected.out));
+  const auto b = withoutTimes(nlohmann::json::parse(local.out));
+  ASSERT_TRUE(b.contains("evaluation"));
+  EXPECT_EQ(a["clouds"].size(), n);
+  EXPECT_EQ(a, b);  // every pose of every cloud, and the dataset's evaluation
+  // The file collect writes is the report it printed, as the local --out is.
+  EXPECT_EQ(withoutTimes(nlohmann::json::parse(test::readBytes(plan + "/cutpose.json"))), a);
+  EXPECT_EQ(withoutTimes(nlohmann::json::parse(test::readBytes(here.file("local.json")))), b);
+}
+
 }  // namespace

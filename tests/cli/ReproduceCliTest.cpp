@@ -87,4 +87,66 @@ TEST(ReproduceCli, ASplitWithoutRedTestCloudsIsRefusedWithTheReason) {
       << r.err;
 }
 
+/// `reproduce --json` without what differs between two runs: timings and where files went.
+nlohmann::json withoutTimesAndPaths(const nlohmann::json& j) {
+  if (j.is_object()) {
+    nlohmann::json out = nlohmann::json::object();
+    for (const auto& [key, value] : j.items())
+      if (key.find("seconds") == std::string::npos && key != "report" && key != "tune_csv")
+        out[key] = withoutTimesAndPaths(value);
+    return out;
+  }
+  if (j.is_array()) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const auto& v : j)
+      out.push_back(withoutTimesAndPaths(v));
+    return out;
+  }
+  return j;
+}
+
+TEST(ReproduceCli, PlanTasksAsArrayTasksGiveTheLocalReport) {
+  TempDir dir;
+  const auto spec = test::tinyPaperDataset(520, core::Clutter::Low);
+  ASSERT_TRUE(core::writeSynthDataset(spec, dir.file("data")).ok());
+  const std::string settings =
+      " --dataset " + test::quote(dir.file("data/manifest.json")) +
+      " --max-samples 1000 --selection-samples 500 --selection-gammas 0.01 --selection-Cs 1,100";
+  auto local =
+      test::runCli("reproduce --json --report " + test::quote(dir.file("local")) + settings);
+  ASSERT_EQ(local.code, 0) << local.err;
+  const std::string plan = dir.file("plan");
+  auto planned = test::runCli("reproduce --json --plan " + test::quote(plan) + settings);
+  ASSERT_EQ(planned.code, 0) << planned.err;
+  EXPECT_EQ(nlohmann::json::parse(planned.out)["tasks"], 15);
+  const std::string script = plan + "/reproduce.sbatch";
+  EXPECT_NE(test::readBytes(script).find("#SBATCH --array=0-14\n"), std::string::npos);
+
+  // Tasks 1-14 as an array job would run them: the script itself, SLURM_ARRAY_TASK_ID picking
+  // the model, two at a time; the model selection (task 0) held back.
+  std::string all = "for k in $(seq 1 14); do echo $k; done | xargs -P 2 -I {} sh -c " +
+                    test::quote("SLURM_ARRAY_TASK_ID={} PEDUNCLE=" + test::quote(PEDUNCLE_CLI) +
+                                " bash " + test::quote(script) + " >/dev/null 2>&1");
+  ASSERT_EQ(std::system(all.c_str()), 0);
+  auto partial = test::runCli("reproduce --collect " + test::quote(plan) + " --resubmit");
+  EXPECT_EQ(partial.code, 2);
+  EXPECT_NE(partial.err.find("missing model 0"), std::string::npos) << partial.err;
+  EXPECT_NE(partial.out.find("sbatch --array=0 "), std::string::npos) << partial.out;
+  EXPECT_FALSE(std::filesystem::exists(plan + "/report.md"));
+  ASSERT_EQ(test::runCli("reproduce --plan " + test::quote(plan) + " --cell 0").code, 0);
+  auto collected = test::runCli("reproduce --json --collect " + test::quote(plan));
+  ASSERT_EQ(collected.code, 0) << collected.err;
+
+  // Every number of the report but the timings, and the same report sections and figures.
+  const auto a = withoutTimesAndPaths(nlohmann::json::parse(collected.out));
+  const auto b = withoutTimesAndPaths(nlohmann::json::parse(local.out));
+  for (const char* key : {"model_selection", "features_red", "ablation", "cut_poses"})
+    EXPECT_EQ(a[key], b[key]) << key;
+  EXPECT_EQ(a, b);
+  for (const char* file :
+       {"report.md", "fig_features_red.png", "fig_split_50-50.png", "fig_colour.png",
+        "model_selection/heatmap.png", "models/paper-50-50.model", "models/best-50-50.model"})
+    EXPECT_TRUE(std::filesystem::exists(plan + "/" + file)) << file;
+}
+
 }  // namespace

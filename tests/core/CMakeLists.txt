@@ -31,6 +31,7 @@ add_executable(peduncle_core_tests
   eval/EvaluateTest.cpp
   eval/ExperimentsTest.cpp
   eval/PaperReferenceTest.cpp
+  eval/ReproducePlanTest.cpp
   eval/ReviewTest.cpp
   eval/SweepPlanTest.cpp
   eval/TuneTest.cpp

@@ -160,10 +160,10 @@ Status selectModel(Context& ctx, const DetectorConfig& paper, const Clouds& redT
   tune.features = paper.features;
   tune.preprocess = paper.preprocess;
   tune.maxSamples = o.selectionSamples;
+  tune.threads = o.selectionThreads;
   tune.outDir = o.workDir + "/model_selection";
   tune.cacheDir = ctx.cache;
-  SubProgress tuneProgress(ctx.progress, 0.02, 0.4);
-  auto tuned = runTune(tune, tuneProgress.get());
+  auto tuned = runTune(tune, ctx.progress);
   if (isCancelled(ctx.progress))
     return Error::cancelled(o.manifest);
   if (!tuned.ok())
@@ -174,23 +174,7 @@ Status selectModel(Context& ctx, const DetectorConfig& paper, const Clouds& redT
   out.cells = tune.cells;
   out.rows = tuned.value().rows;
   out.best = tuned.value().best;
-  out.means = meanAucPerCell(tune.cells, out.rows);
   out.tuneCsv = tune.outDir + "/tune.csv";
-  for (Kernel k : kernels) {
-    std::size_t bestCell = tune.cells.size();
-    for (std::size_t c = 0; c < tune.cells.size(); ++c)
-      if (tune.cells[c].kernel == k &&
-          (bestCell == tune.cells.size() || out.means[c] > out.means[bestCell]))
-        bestCell = c;
-    if (bestCell == tune.cells.size())
-      continue;
-    out.perKernel.push_back({k, tune.cells[bestCell], out.means[bestCell]});
-  }
-  out.paperSettingMeanAucPr = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t c = 0; c < tune.cells.size(); ++c)
-    if (tune.cells[c].kernel == paper.train.svm.kernel &&
-        tune.cells[c].gamma == paper.train.svm.gamma && tune.cells[c].C == paper.train.svm.C)
-      out.paperSettingMeanAucPr = out.means[c];
   return {};
 }
 
@@ -225,7 +209,207 @@ double secondsToPredict(const Model& model, const FeatureMatrix& rows, int threa
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+/// The means, the best cell per kernel and the paper setting's mean, from the cells and rows.
+void summariseSelection(ModelSelection& out) {
+  out.means = meanAucPerCell(out.cells, out.rows);
+  out.perKernel.clear();
+  for (Kernel k : {Kernel::Linear, Kernel::Rbf, Kernel::Poly}) {
+    std::size_t bestCell = out.cells.size();
+    for (std::size_t c = 0; c < out.cells.size(); ++c)
+      if (out.cells[c].kernel == k &&
+          (bestCell == out.cells.size() || out.means[c] > out.means[bestCell]))
+        bestCell = c;
+    if (bestCell == out.cells.size())
+      continue;
+    out.perKernel.push_back({k, out.cells[bestCell], out.means[bestCell]});
+  }
+  out.paperSettingMeanAucPr = std::numeric_limits<double>::quiet_NaN();
+  const auto& svm = out.config.train.svm;
+  for (std::size_t c = 0; c < out.cells.size(); ++c)
+    if (out.cells[c].kernel == svm.kernel && out.cells[c].gamma == svm.gamma &&
+        out.cells[c].C == svm.C)
+      out.paperSettingMeanAucPr = out.means[c];
+}
+
+Result<Dataset> loadChecked(const ExperimentsOptions& o) {
+  auto loaded = loadManifest(o.manifest);
+  if (!loaded.ok())
+    return loaded.error();
+  const Dataset& d = loaded.value();
+  for (const char* split : {"50-50", "79-21"})
+    if (!d.splits.count(split))
+      return Error(o.manifest,
+                   "the manifest has no '" + std::string(split) +
+                       "' split (the synthetic paper preset has both)",
+                   ErrorKind::Invalid);
+  auto isRed = [](const DatasetCloud& c) { return c.colour == "red"; };
+  const Clouds redTrain = filter(d.subset("50-50", "train").value(), isRed);
+  const Clouds redTest = filter(d.subset("50-50", "test").value(), isRed);
+  if (redTrain.size() < 2 || redTest.empty())
+    return Error(o.manifest,
+                 "the 50-50 split needs at least 2 red training clouds and 1 red test cloud "
+                 "(model selection and the feature study use red peppers only); it has " +
+                     std::to_string(redTrain.size()) + " and " + std::to_string(redTest.size()),
+                 ErrorKind::Invalid);
+  return loaded;
+}
+
+/// Where task `index` of the local run sits in its progress: the sweep takes the most.
+std::pair<double, double> taskProgressRange(std::size_t index) {
+  if (index == 0)
+    return {0.02, 0.4};
+  if (index <= 4)
+    return {0.42 + 0.02 * double(index - 1), 0.42 + 0.02 * double(index)};
+  const double step = 0.4 / 10.0;
+  return {0.5 + step * double(index - 5), 0.5 + step * double(index - 4)};
+}
+
 }  // namespace
+
+std::vector<ExperimentTask> experimentTasks() {
+  const auto paper = namedConfig("paper").value();
+  std::vector<ExperimentTask> tasks;
+  tasks.push_back({"model_selection", "model selection", "50-50", paper});
+  for (const char* list : {"hsv", "hsv,fpfh"})
+    for (Kernel k : {Kernel::Linear, Kernel::Rbf}) {
+      DetectorConfig cfg = paper;
+      cfg.features = FeatureConfig::fromList(list).value();
+      cfg.train.svm.kernel = k;
+      tasks.push_back({"features_red", std::string(list) + " " + kernelName(k), "50-50", cfg});
+    }
+  std::vector<std::pair<std::string, DetectorConfig>> configs = {{"paper", paper}};
+  for (const auto& [name, list] :
+       std::vector<std::pair<std::string, std::string>>{{"paper+hue2", "hue2,fpfh"},
+                                                        {"paper+fpfh-ms", "hsv,fpfh-ms"},
+                                                        {"paper+context", "hsv,fpfh,context"}}) {
+    DetectorConfig cfg = paper;
+    cfg.features = FeatureConfig::fromList(list).value();
+    configs.emplace_back(name, cfg);
+  }
+  configs.emplace_back("best", namedConfig("best").value());
+  for (const auto& [name, cfg] : configs)
+    for (const char* split : {"50-50", "79-21"})
+      tasks.push_back({"ablation", name, split, cfg});
+  return tasks;
+}
+
+Status checkExperimentsDataset(const ExperimentsOptions& o) {
+  auto d = loadChecked(o);
+  if (!d.ok())
+    return d.error();
+  return {};
+}
+
+Result<ExperimentTaskResult> runExperimentTask(const ExperimentsOptions& o, std::size_t index,
+                                               Progress* progress) {
+  const auto started = std::chrono::steady_clock::now();
+  const auto tasks = experimentTasks();
+  if (index >= tasks.size())
+    return Error(o.manifest, "the experiments have no task " + std::to_string(index),
+                 ErrorKind::Invalid);
+  const ExperimentTask& task = tasks[index];
+  auto loaded = loadChecked(o);
+  if (!loaded.ok())
+    return loaded.error();
+  const Dataset& d = loaded.value();
+  const std::string cache = featureCacheDir(o.workDir);
+  if (auto made = createFeatureCacheDir(cache); !made.ok())
+    return made.error();
+  Context ctx{o, cache, progress, Progress({}, progress)};
+  auto isRed = [](const DatasetCloud& c) { return c.colour == "red"; };
+  const Clouds train = d.subset(task.split, "train").value();
+  const Clouds test = d.subset(task.split, "test").value();
+  ExperimentTaskResult out;
+  if (task.section == "model_selection") {
+    reportProgress(progress, 0.0, "Model selection (red peppers)");
+    if (auto st = selectModel(ctx, task.config, filter(train, isRed), out.selection); !st.ok())
+      return st.error();
+  } else {
+    reportProgress(progress, 0.0,
+                   task.section == "ablation" ? "Ablation " + task.name + " " + task.split
+                                              : std::string("Features on red peppers"));
+    const bool red = task.section == "features_red";
+    const bool is5050 = task.split == "50-50";
+    const bool keep =
+        task.section == "ablation" && is5050 && (task.name == "paper" || task.name == "best");
+    std::optional<Model> model;
+    auto run = runOne(ctx, task.name, task.split, task.config, red ? filter(train, isRed) : train,
+                      red ? filter(test, isRed) : test, keep ? &model : nullptr);
+    if (!run.ok())
+      return run.error();
+    if (red && !run.value().group("all"))
+      return Error(o.manifest, "the red test clouds of the 50-50 split have no labelled points",
+                   ErrorKind::Invalid);
+    out.run = std::move(run).value();
+    if (keep) {
+      // The 50-50 models, for what comes after the experiments (reproduce's cut poses).
+      std::error_code ec;
+      std::filesystem::create_directories(o.workDir + "/models", ec);
+      out.model = o.workDir + "/models/" + task.name + "-50-50.model";
+      if (auto st = model->save(out.model); !st.ok())
+        return st.error();
+    }
+    if (keep && task.name == "paper") {
+      // 5. Speed: the paper's 6,094 points (or as many as the 50-50 test clouds have).
+      reportProgress(progress, 0.95, "Speed");
+      auto rows = firstRows(ctx, test, task.config, 6094);
+      if (!rows.ok())
+        return rows.error();
+      if (isCancelled(progress))
+        return Error::cancelled(o.manifest);
+      SpeedResult& speed = out.speed;
+      out.hasSpeed = true;
+      speed.points = static_cast<std::size_t>(rows.value().rows());
+      speed.supportVectors = model->supportVectors();
+      speed.threads = omp_get_max_threads();
+      speed.predictSecondsOneCore = secondsToPredict(*model, rows.value(), 1);
+      speed.predictSecondsAllCores = secondsToPredict(*model, rows.value(), 0);
+      speed.trainSeconds = out.run.trainSeconds;
+      speed.trainPoints = out.run.trainPoints;
+    }
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return out;
+}
+
+Result<ExperimentsResult> assembleExperiments(const ExperimentsOptions& o,
+                                              const std::vector<ExperimentTaskResult>& results) {
+  const auto tasks = experimentTasks();
+  if (results.size() != tasks.size())
+    return Error(o.workDir,
+                 "the experiments have " + std::to_string(tasks.size()) + " tasks, not " +
+                     std::to_string(results.size()),
+                 ErrorKind::Invalid);
+  auto loaded = loadChecked(o);
+  if (!loaded.ok())
+    return loaded.error();
+  const Dataset& d = loaded.value();
+  ExperimentsResult result;
+  result.datasetName = d.name;
+  result.clouds = d.clouds.size();
+  result.splitCounts = countSplits(d);
+  bool speed = false;
+  for (std::size_t i = 0; i < tasks.size(); ++i) {
+    const auto& t = tasks[i];
+    const auto& r = results[i];
+    result.seconds += r.seconds;
+    if (t.section == "model_selection") {
+      result.modelSelection = r.selection;
+      summariseSelection(result.modelSelection);
+      continue;
+    }
+    (t.section == "ablation" ? result.ablation : result.featuresRed).push_back(r.run);
+    if (!r.model.empty())
+      result.models[t.name] = r.model;
+    if (r.hasSpeed) {
+      result.speed = r.speed;
+      speed = true;
+    }
+  }
+  if (!speed || !result.run("paper", "50-50"))
+    return Error(o.workDir, "the paper 50-50 task's results are missing", ErrorKind::Invalid);
+  return result;
+}
 
 const EvaluationSummary* ExperimentRun::group(const std::string& groupName) const {
   const auto it = groups.find(groupName);
@@ -242,122 +426,26 @@ const ExperimentRun* ExperimentsResult::run(const std::string& config,
 
 Result<ExperimentsResult> runExperiments(const ExperimentsOptions& o, Progress* progress) {
   const auto start = std::chrono::steady_clock::now();
-  auto loaded = loadManifest(o.manifest);
-  if (!loaded.ok())
-    return loaded.error();
-  const Dataset& d = loaded.value();
-  for (const char* split : {"50-50", "79-21"})
-    if (!d.splits.count(split))
-      return Error(o.manifest,
-                   "the manifest has no '" + std::string(split) +
-                       "' split (the synthetic paper preset has both)",
-                   ErrorKind::Invalid);
-  const std::string cache = featureCacheDir(o.workDir);
-  if (auto made = createFeatureCacheDir(cache); !made.ok())
-    return made.error();
-  Context ctx{o, cache, progress, Progress({}, progress)};
-  const auto paper = namedConfig("paper").value();
-  const auto best = namedConfig("best").value();
-  ExperimentsResult result;
-  result.datasetName = d.name;
-  result.clouds = d.clouds.size();
-  result.splitCounts = countSplits(d);
-  const auto train5050 = d.subset("50-50", "train").value();
-  const auto test5050 = d.subset("50-50", "test").value();
-  auto isRed = [](const DatasetCloud& c) { return c.colour == "red"; };
-
-  // 1. Model selection on red peppers only.
-  reportProgress(progress, 0.02, "Model selection (red peppers)");
-  const Clouds redTrain = filter(train5050, isRed);
-  const Clouds redTest = filter(test5050, isRed);
-  if (redTrain.size() < 2 || redTest.empty())
-    return Error(o.manifest,
-                 "the 50-50 split needs at least 2 red training clouds and 1 red test cloud "
-                 "(model selection and the feature study use red peppers only); it has " +
-                     std::to_string(redTrain.size()) + " and " + std::to_string(redTest.size()),
-                 ErrorKind::Invalid);
-  if (auto st = selectModel(ctx, paper, redTrain, result.modelSelection); !st.ok())
+  if (auto st = checkExperimentsDataset(o); !st.ok())
     return st.error();
-
-  // 2. Features on red peppers: HSV vs HSV+FPFH x linear vs RBF.
-  reportProgress(progress, 0.42, "Features on red peppers");
-  for (const char* list : {"hsv", "hsv,fpfh"})
-    for (Kernel k : {Kernel::Linear, Kernel::Rbf}) {
-      DetectorConfig cfg = paper;
-      cfg.features = FeatureConfig::fromList(list).value();
-      cfg.train.svm.kernel = k;
-      auto run =
-          runOne(ctx, std::string(list) + " " + kernelName(k), "50-50", cfg, redTrain, redTest);
-      if (!run.ok())
-        return run.error();
-      if (!run.value().group("all"))
-        return Error(o.manifest, "the red test clouds of the 50-50 split have no labelled points",
-                     ErrorKind::Invalid);
-      result.featuresRed.push_back(std::move(run).value());
-    }
-
-  // 3, 4 and 6: the paper config per split (per trip, per colour) and the ablation.
-  std::vector<std::pair<std::string, DetectorConfig>> configs = {{"paper", paper}};
-  for (const auto& [name, list] :
-       std::vector<std::pair<std::string, std::string>>{{"paper+hue2", "hue2,fpfh"},
-                                                        {"paper+fpfh-ms", "hsv,fpfh-ms"},
-                                                        {"paper+context", "hsv,fpfh,context"}}) {
-    DetectorConfig cfg = paper;
-    cfg.features = FeatureConfig::fromList(list).value();
-    configs.emplace_back(name, cfg);
+  const std::size_t count = experimentTasks().size();
+  std::vector<ExperimentTaskResult> results;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (isCancelled(progress))
+      return Error::cancelled(o.manifest);
+    const auto [from, to] = taskProgressRange(i);
+    SubProgress part(progress, from, to);
+    auto r = runExperimentTask(o, i, part.get());
+    if (!r.ok())
+      return r.error();
+    results.push_back(std::move(r).value());
   }
-  configs.emplace_back("best", best);
-  std::optional<Model> paperModel5050;  // reused for the speed section
-  std::optional<Model> bestModel5050;
-  std::size_t step = 0;
-  for (const auto& [name, cfg] : configs)
-    for (const char* split : {"50-50", "79-21"}) {
-      reportProgress(progress, 0.5 + 0.4 * double(step++) / double(configs.size() * 2),
-                     "Ablation " + name + " " + split);
-      const bool is5050 = std::string(split) == "50-50";
-      std::optional<Model>* keep = !is5050           ? nullptr
-                                   : name == "paper" ? &paperModel5050
-                                   : name == "best"  ? &bestModel5050
-                                                     : nullptr;
-      const Clouds train = d.subset(split, "train").value(), test = d.subset(split, "test").value();
-      auto run = runOne(ctx, name, split, cfg, train, test, keep);
-      if (!run.ok())
-        return run.error();
-      result.ablation.push_back(std::move(run).value());
-    }
-
-  // The 50-50 models, for what comes after the experiments (reproduce's cut poses).
-  std::error_code ec;
-  std::filesystem::create_directories(o.workDir + "/models", ec);
-  for (const auto& [name, model] :
-       {std::pair<std::string, const std::optional<Model>*>{"paper", &paperModel5050},
-        {"best", &bestModel5050}}) {
-    if (!*model)
-      continue;
-    const std::string path = o.workDir + "/models/" + name + "-50-50.model";
-    if (auto st = (*model)->save(path); !st.ok())
-      return st.error();
-    result.models[name] = path;
-  }
-
-  // 5. Speed: the paper's 6,094 points (or as many as the 50-50 test clouds have).
-  reportProgress(progress, 0.92, "Speed");
-  auto rows = firstRows(ctx, test5050, paper, 6094);
-  if (!rows.ok())
-    return rows.error();
-  if (isCancelled(progress))
-    return Error::cancelled(o.manifest);
-  const ExperimentRun& paperRun = *result.run("paper", "50-50");
-  SpeedResult& speed = result.speed;
-  speed.points = static_cast<std::size_t>(rows.value().rows());
-  speed.supportVectors = paperModel5050->supportVectors();
-  speed.threads = omp_get_max_threads();
-  speed.predictSecondsOneCore = secondsToPredict(*paperModel5050, rows.value(), 1);
-  speed.predictSecondsAllCores = secondsToPredict(*paperModel5050, rows.value(), 0);
-  speed.trainSeconds = paperRun.trainSeconds;
-  speed.trainPoints = paperRun.trainPoints;
+  auto result = assembleExperiments(o, results);
+  if (!result.ok())
+    return result.error();
   reportProgress(progress, 1.0, "Experiments done");
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.value().seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

@@ -27,6 +27,7 @@ struct ExperimentsOptions {
   /// Model selection grid: empty lists = the paper's 16 settings per kernel.
   std::vector<double> selectionGammas, selectionCs;
   int selectionFolds = 3;
+  int selectionThreads = 0;  ///< cells of the model-selection sweep at once (0 = all cores)
 };
 
 /// Section 1, model selection on red peppers: the grid, its rows and, per kernel, the best cell.
@@ -103,8 +104,45 @@ struct ExperimentsResult {
 };
 
 /// Runs the experiments. Errors name the manifest (bad dataset) or the working folder;
-/// cancelling `progress` returns Error::cancelled().
+/// cancelling `progress` returns Error::cancelled(). It runs experimentTasks() one after the
+/// other (runExperimentTask) and assembles them (assembleExperiments), as a plan does on a
+/// cluster.
 Result<ExperimentsResult> runExperiments(const ExperimentsOptions& options,
                                          Progress* progress = nullptr);
+
+// --- the experiments as tasks (one per model), for a plan on a cluster ------------------------
+
+/// One task: the model-selection sweep, or one model of the feature study or the ablation.
+struct ExperimentTask {
+  std::string section;  ///< "model_selection", "features_red" or "ablation"
+  std::string name;     ///< the run's name ("hsv linear", "paper+hue2", ...)
+  std::string split;    ///< "50-50" or "79-21"
+  DetectorConfig config;
+};
+/// Every task, in the order the report lists them: the model selection, the four feature-study
+/// models, then the ablation (each configuration on 50-50, then 79-21).
+std::vector<ExperimentTask> experimentTasks();
+
+/// What one task computed.
+struct ExperimentTaskResult {
+  ModelSelection selection;  ///< the model-selection task's
+  ExperimentRun run;         ///< the others'
+  bool hasSpeed = false;     ///< the "paper" 50-50 task also times the speed section
+  SpeedResult speed;
+  std::string model;  ///< the "paper" and "best" 50-50 tasks save their model: its path
+  double seconds = 0;
+};
+
+/// Checks the dataset has what the experiments need (the splits, the red clouds); the error
+/// names the manifest.
+Status checkExperimentsDataset(const ExperimentsOptions& options);
+/// Runs task `index` of experimentTasks(): features in workDir's cache (shared by concurrent
+/// tasks), a saved model under workDir/models, the sweep's tune.csv under model_selection/.
+Result<ExperimentTaskResult> runExperimentTask(const ExperimentsOptions& options, std::size_t index,
+                                               Progress* progress = nullptr);
+/// The tasks' results, one per task in order, as the ExperimentsResult runExperiments returns
+/// (its `seconds` the tasks' sum).
+Result<ExperimentsResult> assembleExperiments(const ExperimentsOptions& options,
+                                              const std::vector<ExperimentTaskResult>& tasks);
 
 }  // namespace peduncle::core
