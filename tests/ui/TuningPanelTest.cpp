@@ -337,7 +337,26 @@ class TuningPanelTest : public QObject {
       auto cell = core::runTunePlanCell(plan.toStdString(), k);
       QVERIFY2(cell.ok(), cell.ok() ? "" : cell.error().message().c_str());
     }
+    // The form changed meanwhile: loading puts the plan's settings back, so the form says
+    // what the heat map shows (and running it again would compute the same grid).
+    panel.setKernels({core::Kernel::Linear, core::Kernel::Poly});
+    panel.setGridPreset(ui::TuningPanel::GridPreset::Paper);
+    panel.setFolds(5);
+    panel.setMaxSamples(100);
     QVERIFY2(panel.loadCollected(plan, &error), qPrintable(error));
+    QCOMPARE(panel.kernels(), std::vector<core::Kernel>({core::Kernel::Rbf}));
+    QCOMPARE(int(panel.gridPreset()), int(ui::TuningPanel::GridPreset::Custom));
+    QCOMPARE(panel.folds(), 2);
+    QCOMPARE(panel.maxSamples(), std::size_t(800));
+    QVERIFY(!panel.validateOnTest());
+    QCOMPARE(panel.split(), QString("50-50"));
+    {
+      auto again = panel.tuneOptions();
+      QVERIFY(again.ok());
+      auto planned = core::readTunePlan(plan.toStdString());
+      QVERIFY(planned.ok());
+      QVERIFY(again.value().cells == planned.value().options.cells);
+    }
     QCOMPARE(panel.cells().size(), std::size_t(4));
     QCOMPARE(panel.rows().size(), std::size_t(3 * 2));
     QVERIFY2(panel.statusText().contains("missing cell 2"), qPrintable(panel.statusText()));

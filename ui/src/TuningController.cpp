@@ -66,7 +66,7 @@ bool TuningController::start(core::TuneOptions options, QString* error) {
 }
 
 bool TuningController::loadCollected(const QString& planDir, core::PlanStatus* status,
-                                     QString* error) {
+                                     QString* error, core::TunePlan* plan) {
   if (isRunning()) {
     if (error)
       *error = tr("A grid search is running: cancel it first.");
@@ -86,6 +86,8 @@ bool TuningController::loadCollected(const QString& planDir, core::PlanStatus* s
     addRow(row);
   if (status)
     *status = c.status;
+  if (plan)
+    *plan = c.plan;
   return true;
 }
 

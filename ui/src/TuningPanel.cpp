@@ -551,10 +551,48 @@ bool TuningPanel::exportPlan(const QString& planDir, QString* error) {
   return true;
 }
 
+QString TuningPanel::showPlanSettings(const core::TunePlan& plan) {
+  const auto& o = plan.options;
+  std::vector<core::Kernel> ks;
+  std::vector<double> gammas, Cs;
+  auto add = [](std::vector<double>& list, double v) {
+    if (std::find(list.begin(), list.end(), v) == list.end())
+      list.push_back(v);
+  };
+  for (const auto& c : o.cells) {
+    if (std::find(ks.begin(), ks.end(), c.kernel) == ks.end())
+      ks.push_back(c.kernel);
+    if (c.kernel != core::Kernel::Linear)
+      add(gammas, c.gamma);
+    add(Cs, c.C);
+  }
+  setKernels(ks);
+  const auto ordered = kernels();  // the grids are built in this order
+  if (core::paperGrid(ordered) == o.cells)
+    setGridPreset(GridPreset::Paper);
+  else if (core::libsvmGrid(ordered) == o.cells)
+    setGridPreset(GridPreset::Libsvm);
+  else
+    setGrid(gammas, Cs);
+  setValidateOnTest(!o.validation.empty());
+  setFolds(std::clamp(o.folds, m_folds->minimum(), m_folds->maximum()));
+  setMaxSamples(o.maxSamples);
+  if (!plan.split.empty())
+    setSplit(QString::fromStdString(plan.split));
+  if (!plan.dataset.empty() &&
+      QFileInfo(QString::fromStdString(plan.dataset)).canonicalFilePath() !=
+          QFileInfo(m_manifestPath).canonicalFilePath())
+    return tr(" The plan tuned on %1, not the open dataset.")
+        .arg(QDir::toNativeSeparators(QString::fromStdString(plan.dataset)));
+  return {};
+}
+
 bool TuningPanel::loadCollected(const QString& planDir, QString* error) {
   core::PlanStatus status;
-  if (!m_controller->loadCollected(planDir, &status, error))
+  core::TunePlan plan;
+  if (!m_controller->loadCollected(planDir, &status, error, &plan))
     return false;
+  const QString note = showPlanSettings(plan);
   rebuildHeatMaps();
   m_progress->setValue(static_cast<int>(
       status.tasks ? std::lround(1000.0 * double(status.done.size()) / double(status.tasks)) : 0));
@@ -562,12 +600,14 @@ bool TuningPanel::loadCollected(const QString& planDir, QString* error) {
   if (status.complete())
     updateStatus(tr("Collected all %1 cells from %2.")
                      .arg(status.tasks)
-                     .arg(QDir::toNativeSeparators(planDir)));
+                     .arg(QDir::toNativeSeparators(planDir)) +
+                 note);
   else
     updateStatus(tr("Collected %1 of %2 cells (%3).")
                      .arg(status.done.size())
                      .arg(status.tasks)
-                     .arg(QString::fromStdString(status.describe())));
+                     .arg(QString::fromStdString(status.describe())) +
+                 note);
   updateControls();
   return true;
 }

@@ -29,9 +29,10 @@ class TuningController : public QObject {
   bool start(core::TuneOptions options, QString* error);
   /// Shows the cells of a plan run elsewhere (`peduncle tune --plan DIR`, cells computed on a
   /// cluster): its grid, folds and every finished cell's rows (core::readTuneCells), with
-  /// `status` saying which cells are missing or failed. False with `error` set when DIR holds
-  /// no readable plan, or while a run is going.
-  bool loadCollected(const QString& planDir, core::PlanStatus* status, QString* error);
+  /// `status` saying which cells are missing or failed, and `plan` (when given) the plan read.
+  /// False with `error` set when DIR holds no readable plan, or while a run is going.
+  bool loadCollected(const QString& planDir, core::PlanStatus* status, QString* error,
+                     core::TunePlan* plan = nullptr);
   /// Asks the run to stop; it ends with finished(true) and keeps the finished rows.
   void cancel();
   bool isRunning() const;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "peduncle/core/detector/NamedConfig.h"
+#include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/eval/Tune.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/ui/TuneHeatMap.h"
@@ -97,7 +98,9 @@ class TuningPanel : public QWidget {
   /// DIR/cache. `peduncle tune --collect DIR`, or loadCollected(), brings the results back.
   bool exportPlan(const QString& planDir, QString* error);
   /// The cells computed so far from a plan folder into the heat maps (missing cells stay
-  /// empty, and the status names them). False with `error` when it holds no readable plan.
+  /// empty, and the status names them), and the plan's settings into the form: kernels, grid,
+  /// folds (or validation on the test clouds), points per fit and, when the open dataset has
+  /// it, the split. False with `error` when it holds no readable plan.
   bool loadCollected(const QString& planDir, QString* error);
   TuneHeatMap* heatMap(core::Kernel kernel) const;  ///< nullptr if that kernel was not run
   TuningController* controller() const { return m_controller; }
@@ -121,6 +124,9 @@ class TuningPanel : public QWidget {
   void rebuildHeatMaps();
   void updateControls();
   void updateStatus(const QString& lead);
+  /// The form shows `plan`'s settings (after loadCollected); a note for the status when the
+  /// plan's dataset is not the open one.
+  QString showPlanSettings(const core::TunePlan& plan);
   void chooseCsv();
   void choosePng();
   void choosePlanFolder();
