@@ -1,9 +1,8 @@
 #include "ClassOptions.h"
 
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <iostream>
 
+#include "Commands.h"
 #include "peduncle/core/io/Dataset.h"
 
 namespace peduncle::cli {
@@ -17,10 +16,37 @@ std::map<uint32_t, std::string> ClassSetup::names() const {
   return out;
 }
 
-void ClassOptions::add(CLI::App* sub, const std::string& what) {
+core::Result<uint32_t> ClassSetup::fruit() const {
+  if (auto id = schema->fruitId())
+    return *id;
+  return core::Error{"",
+                     "the schema has no fruit class (give one class \"role\": \"fruit\", or "
+                     "name it pepper or fruit)",
+                     core::ErrorKind::Invalid};
+}
+
+std::optional<ClassSetup> ClassOptions::resolveOrReport(const std::string& command,
+                                                        const std::string& manifest,
+                                                        const std::vector<std::string>& clouds,
+                                                        int& exitCode) const {
+  auto setup = resolve(manifest, clouds);
+  if (setup.ok())
+    return std::move(setup).value();
+  if (!setup.error().file.empty()) {
+    exitCode = failInput(setup.error());
+  } else {
+    std::cerr << "peduncle " << command << ": --target/--ignore: " << setup.error().reason << "\n";
+    exitCode = kExitUsage;
+  }
+  return std::nullopt;
+}
+
+void ClassOptions::add(CLI::App* sub, const std::string& what, bool withIgnore) {
   sub->add_option("--target", target,
                   "the class to find, by name or id (" + what +
                       "; default: the dataset's `target`, else peduncle)");
+  if (!withIgnore)
+    return;
   sub->add_option("--ignore", ignore,
                   "classes neither positive nor negative, by name or id (comma-separated; "
                   "default: the dataset's `ignore`)")
@@ -44,20 +70,13 @@ core::Result<ClassSetup> ClassOptions::resolve(const std::string& manifest,
     datasetTarget = d.value().target;
     datasetIgnore = d.value().ignore;
   } else if (!clouds.empty()) {
-    const std::string beside = core::LabelSchema::besideCloud(clouds.front());
-    if (std::filesystem::exists(beside)) {
-      std::ifstream in(beside, std::ios::binary);
-      std::ostringstream text;
-      text << in.rdbuf();
-      auto schema = core::LabelSchema::fromJson(text.str(), beside);
-      if (!schema.ok())
-        return schema.error();
-      setup.schema = std::make_shared<const core::LabelSchema>(std::move(schema).value());
-    }
+    auto schema = core::LabelSchema::forCloud(clouds.front());
+    if (!schema.ok())
+      return schema.error();
+    setup.schema = std::move(schema).value();
   }
   if (!setup.schema)
-    setup.schema = std::shared_ptr<const core::LabelSchema>(&core::LabelSchema::instance(),
-                                                            [](const core::LabelSchema*) {});
+    setup.schema = core::LabelSchema::paperShared();
   const std::string t = !target.empty() ? target : datasetTarget;
   const std::vector<std::string>& ig = !ignore.empty() ? ignore : datasetIgnore;
   auto roles = setup.schema->roles(t, ig);

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,20 +32,33 @@ struct ClassSetup {
   }
   /// Class names for the model file (empty for the paper's schema).
   std::map<uint32_t, std::string> names() const;
+  /// The fruit class of the cut pose (LabelSchema::fruitId, the paper's pepper); an error when
+  /// the schema has none.
+  core::Result<uint32_t> fruit() const;
 };
 
 struct ClassOptions {
   std::string target;
   std::vector<std::string> ignore;
 
-  /// Adds --target and --ignore to `sub`; `what` says what the target is for in the help.
-  void add(CLI::App* sub, const std::string& what);
+  /// Adds --target and (unless `withIgnore` is false: cutpose, which fits nothing) --ignore to
+  /// `sub`; `what` says what the target is for in the help.
+  void add(CLI::App* sub, const std::string& what, bool withIgnore = true);
   /// The schema and roles for the clouds `selection` names: the flags first, then the dataset's
   /// `target` and `ignore`, then the schema's default target (peduncle in the paper's).
   core::Result<ClassSetup> resolve(const CloudSelection& selection) const;
   core::Result<ClassSetup> resolve(const std::string& manifest,
                                    const std::vector<std::string>& clouds) const;
   bool given() const { return !target.empty() || !ignore.empty(); }
+  /// resolve(), with its error reported as `peduncle COMMAND` reports errors: one naming a file
+  /// as bad input, a flag's as a usage error. Empty then, and `exitCode` is set.
+  std::optional<ClassSetup> resolveOrReport(const std::string& command, const std::string& manifest,
+                                            const std::vector<std::string>& clouds,
+                                            int& exitCode) const;
+  std::optional<ClassSetup> resolveOrReport(const std::string& command,
+                                            const CloudSelection& selection, int& exitCode) const {
+    return resolveOrReport(command, selection.dataset, selection.clouds, exitCode);
+  }
 };
 
 }  // namespace peduncle::cli

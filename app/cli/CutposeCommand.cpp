@@ -7,6 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "CloudSelection.h"
 #include "Commands.h"
@@ -24,6 +25,7 @@ namespace {
 struct CutposeOptions {
   std::string model, pepperModel, out, fruit = "auto", detections = "model";
   CloudSelection clouds;
+  ClassOptions classes;
   std::optional<double> cutDistance;
   float threshold = core::kDefaultCutThreshold;
   bool json = false, truth = false;
@@ -66,10 +68,23 @@ int runCutpose(const CutposeOptions& o) {
   auto model = core::Model::load(o.model);
   if (!model.ok())
     return failInput(model.error());
-  if (model.value().positiveLabel != core::kPeduncle)
+  // The stalk is the target class (--target, the dataset's, else peduncle), the fruit the
+  // schema's fruit class (LabelSchema::fruitId: "role": "fruit", else pepper or fruit).
+  int exitCode = kExitOk;
+  const auto classes = o.classes.resolveOrReport("cutpose", o.clouds, exitCode);
+  if (!classes)
+    return exitCode;
+  const auto fruit = classes->fruit();
+  if (!fruit.ok()) {
+    std::cerr << "peduncle cutpose: " << fruit.error().reason << "\n";
+    return kExitUsage;
+  }
+  if (model.value().positiveLabel != classes->roles.target)
     return failInput(core::Error{o.model,
-                                 "is a pepper model; --model wants the peduncle detector (give "
-                                 "this one as --pepper-model)",
+                                 "finds '" + model.value().className(model.value().positiveLabel) +
+                                     "'; --model wants the detector of '" +
+                                     classes->schema->nameOf(classes->roles.target) +
+                                     "' (a pepper model, the fruit finder, goes in --pepper-model)",
                                  core::ErrorKind::Invalid});
   std::optional<core::Model> pepper;
   if (!o.pepperModel.empty()) {
@@ -85,6 +100,8 @@ int runCutpose(const CutposeOptions& o) {
   core::CutPoseParams params;
   params.cutDistance = o.cutDistance ? *o.cutDistance : o.clouds.cutDistance();
   params.threshold = o.threshold;
+  params.peduncleLabel = classes->roles.target;
+  params.fruitLabel = fruit.value();
   const auto source = o.fruit == "labels"  ? core::FruitSource::Labels
                       : o.fruit == "model" ? core::FruitSource::Model
                                            : core::FruitSource::Auto;
@@ -101,7 +118,7 @@ int runCutpose(const CutposeOptions& o) {
     const auto& ref = list[c];
     const auto t0 = std::chrono::steady_clock::now();
     core::SubProgress part(&bar.progress(), double(c) / list.size(), double(c + 1) / list.size());
-    auto loaded = core::readCloud(ref.path);
+    auto loaded = core::readCloud(ref.path, classes->read());
     if (!loaded.ok())
       return failInput(loaded.error());
     auto cuts = core::cutPoses(
@@ -232,6 +249,10 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
                   "or labels (the cloud's painted peduncle: the pose of the ground truth)")
       ->check(CLI::IsMember({"model", "labels"}));
   opts->clouds.add(sub, "test");
+  opts->classes.add(sub,
+                    "the stalk: the detector's class and, with --detections labels, the "
+                    "painted one; the fruit is the schema's fruit class",
+                    false);
   sub->add_option("--cut-distance", opts->cutDistance,
                   "metres along the stalk from the fruit top (default: the manifest's, else "
                   "0.015)")

@@ -63,23 +63,19 @@ int runEvaluate(const EvaluateOptions& o) {
     inputs.push_back({c.path, core::evaluationGroup(o.by, c.id, c.colour, c.trip)});
   // The classes the model was trained with, unless --target/--ignore say otherwise; the ids
   // are read with the dataset's schema (or a labels.json beside the clouds).
-  auto classes = o.classes.resolve(o.clouds);
-  if (!classes.ok()) {
-    if (!classes.error().file.empty())
-      return failInput(classes.error());
-    std::cerr << "peduncle evaluate: --target/--ignore: " << classes.error().reason << "\n";
-    return kExitUsage;
-  }
-  const ClassSetup& setup = classes.value();
+  int exitCode = kExitOk;
+  const auto setup = o.classes.resolveOrReport("evaluate", o.clouds, exitCode);
+  if (!setup)
+    return exitCode;
   core::ClassRoles roles = m.roles();
   if (o.classes.given()) {
-    roles = setup.roles;
+    roles = setup->roles;
     if (roles.target != m.positiveLabel)
-      std::cerr << "peduncle evaluate: warning: --target " << setup.schema->nameOf(roles.target)
+      std::cerr << "peduncle evaluate: warning: --target " << setup->schema->nameOf(roles.target)
                 << " is not the class the model was trained to find ("
                 << m.className(m.positiveLabel) << ")\n";
   }
-  auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress(), &roles, setup.read());
+  auto evaluation = core::evaluateModel(m, inputs, pre, &bar.progress(), &roles, setup->read());
   if (!evaluation.ok())
     return failInput(evaluation.error());
   const core::ModelEvaluation& ev = evaluation.value();

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "Commands.h"
 #include "ReproduceReport.h"
@@ -21,14 +22,19 @@ namespace {
 
 struct ReproduceOptions {
   core::ExperimentsOptions experiments;
+  ClassOptions classes;
   bool json = false;
 };
 
 /// Section 7: each 50-50 model's cut poses on the test clouds that have truth files.
 core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions& o,
                                                   const core::ExperimentsResult& r,
+                                                  const ClassSetup& classes,
                                                   core::Progress* progress) {
   std::vector<CutPoseRow> rows;
+  const auto fruit = classes.fruit();
+  if (!fruit.ok())
+    return rows;  // a schema without a fruit class: no cut poses to report
   auto d = core::loadManifest(o.manifest);
   if (!d.ok())
     return d.error();
@@ -47,11 +53,13 @@ core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions
     std::vector<core::PepperCutResult> results;
     core::CutPoseParams params;
     params.cutDistance = d.value().cutDistance;
+    params.peduncleLabel = o.roles.target;
+    params.fruitLabel = fruit.value();
     for (const auto* c : test.value()) {
       if (c->resolvedTruth.empty())
         continue;
       reportProgress(progress, 0.99, std::string("Cut poses ") + name + " " + c->id);
-      auto cloud = core::readCloud(c->resolvedPath);
+      auto cloud = core::readCloud(c->resolvedPath, classes.read());
       if (!cloud.ok())
         return cloud.error();
       auto truth = core::readTruth(c->resolvedTruth);
@@ -74,16 +82,24 @@ core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions
 
 int runReproduce(const ReproduceOptions& o) {
   const auto start = std::chrono::steady_clock::now();
+  int exitCode = kExitOk;
+  const auto classes = o.classes.resolveOrReport("reproduce", o.experiments.manifest, {}, exitCode);
+  if (!classes)
+    return exitCode;
+  core::ExperimentsOptions experiments = o.experiments;
+  experiments.roles = classes->roles;
+  experiments.labelNames = classes->names();
+  experiments.schema = classes->schema;
   CliProgress bar(o.json);
   // libsvm prints "WARNING: reaching max number of iterations" straight to stderr for slow
   // linear fits; the fits still finish and are reported.
-  auto result = core::runExperiments(o.experiments, &bar.progress());
+  auto result = core::runExperiments(experiments, &bar.progress());
   if (!result.ok())
     return failInput(result.error());
-  auto cuts = cutPoseRows(o.experiments, result.value(), &bar.progress());
+  auto cuts = cutPoseRows(experiments, result.value(), *classes, &bar.progress());
   if (!cuts.ok())
     return failInput(cuts.error());
-  auto json = writeReproduceReport(o.experiments, result.value(), cuts.value(), start);
+  auto json = writeReproduceReport(experiments, result.value(), cuts.value(), start);
   if (!json.ok())
     return failInput(json.error());
   if (o.json)
@@ -114,6 +130,7 @@ void addReproduceCommand(CLI::App& app, Runner& run) {
   sub->add_option("--selection-Cs", opts->experiments.selectionCs,
                   "model selection: C values instead of the paper's sweep")
       ->delimiter(',');
+  opts->classes.add(sub, "what every model learns to find");
   sub->add_flag("--json", opts->json, "print every number of the report as one JSON object");
   sub->callback([&run, opts] { run = [opts] { return runReproduce(*opts); }; });
 }

@@ -57,18 +57,14 @@ int runTrain(const TrainCliOptions& o) {
     }
     train.svm.kernel = k.value();
   }
-  auto classes = o.classes.resolve(o.clouds);
-  if (!classes.ok()) {
-    if (!classes.error().file.empty())
-      return failInput(classes.error());
-    std::cerr << "peduncle train: --target/--ignore: " << classes.error().reason << "\n";
-    return kExitUsage;
-  }
-  const ClassSetup& setup = classes.value();
-  train.positiveLabel = setup.roles.target;
-  train.negativeLabels = setup.roles.negatives;
-  train.ignoredLabels = setup.roles.ignored;
-  train.labelNames = setup.names();
+  int exitCode = kExitOk;
+  const auto setup = o.classes.resolveOrReport("train", o.clouds, exitCode);
+  if (!setup)
+    return exitCode;
+  train.positiveLabel = setup->roles.target;
+  train.negativeLabels = setup->roles.negatives;
+  train.ignoredLabels = setup->roles.ignored;
+  train.labelNames = setup->names();
   if (o.gamma && !(*o.gamma >= 0)) {
     std::cerr << "peduncle train: --gamma: expected a number >= 0, got " << *o.gamma << "\n";
     return kExitUsage;
@@ -103,7 +99,7 @@ int runTrain(const TrainCliOptions& o) {
   for (std::size_t c = 0; c < clouds.size(); ++c) {
     core::SubProgress sub(&bar.progress(), 0.5 * double(c) / double(clouds.size()),
                           0.5 * double(c + 1) / double(clouds.size()));
-    auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get(), setup.read());
+    auto p = core::prepareCloud(clouds[c].path, pre, feat, sub.get(), setup->read());
     if (!p.ok())
       return failInput(p.error());
     p.value().name = clouds[c].id;

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "CloudSelection.h"
 #include "Commands.h"
@@ -20,6 +21,7 @@ namespace {
 struct TuneCliOptions {
   std::string out;
   CloudSelection clouds;
+  ClassOptions classes;
   bool validate = false;
   std::string config = "paper";
   std::string kernels = "linear,rbf,poly";
@@ -193,6 +195,19 @@ int runTuneCommand(const TuneCliOptions& o) {
     return CloudSelection::fail("tune", selected.error());
   for (const auto& c : selected.value())
     t.train.push_back({c.id, c.path});
+  int exitCode = kExitOk;
+  const auto classes = o.classes.resolveOrReport("tune", o.clouds, exitCode);
+  if (!classes)
+    return exitCode;
+  t.roles = classes->roles;
+  t.labelNames = classes->names();
+  t.schema = classes->schema;
+  if (!o.plan.empty() && (classes->explicitRoles || !t.labelNames.empty())) {
+    // A plan's cells run from plan.json, which records no classes yet.
+    std::cerr << "peduncle tune: --plan runs the paper's classes only; --target/--ignore and "
+                 "a dataset's own classes need a local run\n";
+    return kExitUsage;
+  }
   if (o.validate) {
     if (o.clouds.dataset.empty()) {
       std::cerr << "peduncle tune: --validate needs --dataset and --split\n";
@@ -309,6 +324,7 @@ void addTuneCommand(CLI::App& app, Runner& run) {
                   "output folder (rerun into it to resume); with --plan, where --collect writes "
                   "(default: the plan folder)");
   opts->clouds.add(sub, "train");
+  opts->classes.add(sub, "what the grid's models learn to find");
   sub->add_option("--config", opts->config,
                   "features, preprocessing and scaling of paper (default) or best; the grid "
                   "replaces the kernel settings")

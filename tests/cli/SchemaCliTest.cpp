@@ -201,3 +201,73 @@ TEST(SchemaCli, IdsOutsideTheSchemaAreReportedByNumber) {
 }
 
 }  // namespace
+
+TEST(SchemaCli, TuneAndCutposeTakeTheDatasetsClassesAndTheFlags) {
+  FiveClassDataset data;
+  // tune: a one-cell grid on the dataset's target; best.model records the roles.
+  const std::string out = data.dir.file("tune");
+  auto tune = test::runCli("tune --json --dataset " + test::quote(data.manifest) +
+                           " --split 50-50 --kernels rbf --gammas 0.01 --Cs 10 --folds 2 "
+                           "--max-samples 1500 --ignore background,leaf --out " +
+                           test::quote(out) + kExact);
+  ASSERT_EQ(tune.code, 0) << tune.err;
+  auto best = core::Model::load(out + "/best.model");
+  ASSERT_TRUE(best.ok()) << best.error().message();
+  EXPECT_EQ(best.value().positiveLabel, 12u);
+  EXPECT_EQ(best.value().roles().negatives, (std::vector<uint32_t>{11, 14}));
+  EXPECT_EQ(best.value().roles().ignored, (std::vector<uint32_t>{15, 13}));
+  EXPECT_EQ(best.value().className(14), "stem");
+  // An unknown class is a usage error; a plan with a user's classes is refused (it would run
+  // the paper's).
+  auto unknown = test::runCli("tune --dataset " + test::quote(data.manifest) +
+                              " --split 50-50 --target pepper --out " + test::quote(out));
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.err.find("'pepper' is not in the schema"), std::string::npos) << unknown.err;
+  auto plan = test::runCli("tune --dataset " + test::quote(data.manifest) +
+                           " --split 50-50 --plan " + test::quote(data.dir.file("plan")));
+  EXPECT_EQ(plan.code, 1);
+  EXPECT_NE(plan.err.find("--plan runs the paper's classes only"), std::string::npos) << plan.err;
+
+  // cutpose: the stalk is the target (12), the fruit the schema's fruit class (named "fruit",
+  // 11). With the painted labels as detections, the cuts come from the labels alone.
+  // Trains a detector on `manifest` (no voxel grid: every point stays) and counts the peppers
+  // cutpose cuts from the painted labels.
+  auto cutsFrom = [&](const std::string& manifest, const std::string& model) -> long {
+    if (test::runCli("train --dataset " + test::quote(manifest) +
+                     " --split 50-50 --max-samples 2000 --out " + test::quote(model) + kExact)
+            .code != 0)
+      return -1;
+    auto cuts = test::runCli("cutpose --json --dataset " + test::quote(manifest) +
+                             " --split 50-50 --subset test --fruit labels --detections labels "
+                             "--model " +
+                             test::quote(model));
+    EXPECT_EQ(cuts.code, 0) << cuts.err;
+    if (cuts.code != 0)
+      return -1;
+    long found = 0;
+    const auto j = nlohmann::json::parse(cuts.out);  // kept alive for the loop
+    for (const auto& c : j["clouds"])
+      for (const auto& p : c["peppers"])
+        found += p["status"] == "ok";
+    EXPECT_GT(found, 0) << cuts.out;
+    return found;
+  };
+  const std::string model = data.dir.file("own.model");
+  const long found = cutsFrom(data.manifest, model);
+  // The same clouds under the paper's ids cut the same peppers.
+  EXPECT_EQ(found, cutsFrom(data.paperManifest, data.dir.file("paper.model")));
+  // --target fruit: the peduncle model is not a fruit detector.
+  auto wrong =
+      test::runCli("cutpose --dataset " + test::quote(data.manifest) +
+                   " --split 50-50 --subset test --target fruit --model " + test::quote(model));
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_NE(wrong.err.find("wants the detector of 'fruit'"), std::string::npos) << wrong.err;
+  // A schema without a fruit class cannot cut.
+  auto j = nlohmann::json::parse(test::readBytes(data.manifest));
+  j["labels"][0]["name"] = "capsicum";
+  test::writeBytes(data.manifest, j.dump(2));
+  auto noFruit = test::runCli("cutpose --dataset " + test::quote(data.manifest) +
+                              " --split 50-50 --subset test --model " + test::quote(model));
+  EXPECT_EQ(noFruit.code, 1);
+  EXPECT_NE(noFruit.err.find("no fruit class"), std::string::npos) << noFruit.err;
+}

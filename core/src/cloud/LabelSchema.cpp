@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace peduncle::core {
@@ -25,6 +27,7 @@ const LabelSchema& LabelSchema::instance() {
       lc.name = c.at("name").get<std::string>();
       lc.display = c.at("display").get<std::string>();
       lc.key = c.at("key").get<std::string>();
+      lc.role = c.value("role", std::string());
       const auto& rgb = c.at("colour");
       for (int i = 0; i < 3; ++i)
         lc.colour[i] = rgb.at(i).get<uint8_t>();
@@ -34,6 +37,10 @@ const LabelSchema& LabelSchema::instance() {
     return s;
   }();
   return schema;
+}
+
+std::shared_ptr<const LabelSchema> LabelSchema::paperShared() {
+  return {&instance(), [](const LabelSchema*) {}};
 }
 
 const LabelClass* LabelSchema::find(uint32_t id) const {
@@ -153,6 +160,15 @@ Result<LabelSchema> LabelSchema::fromJson(const std::string& text, const std::st
         return Error{file, where + ": \"key\" must be one character", ErrorKind::Format};
       lc.key = c["key"].get<std::string>();
     }
+    if (c.contains("role")) {
+      if (!c["role"].is_string() || c["role"].get<std::string>() != "fruit")
+        return Error{file,
+                     where +
+                         ": \"role\" can only be \"fruit\" (the class the cut pose "
+                         "works from)",
+                     ErrorKind::Format};
+      lc.role = "fruit";
+    }
     if (c.contains("colour") || c.contains("color")) {
       const auto& rgb = c.contains("colour") ? c["colour"] : c["color"];
       if (!rgb.is_array() || rgb.size() != 3)
@@ -192,6 +208,10 @@ Result<LabelSchema> LabelSchema::fromJson(const std::string& text, const std::st
           break;
         }
     }
+  if (std::count_if(s.m_classes.begin(), s.m_classes.end(),
+                    [](const LabelClass& c) { return c.role == "fruit"; }) > 1)
+    return Error{file, "label schema: only one class can have \"role\": \"fruit\"",
+                 ErrorKind::Format};
   s.m_positive = s.m_classes.size() > 1 ? s.m_classes[1].id : kUnlabelled;
   if (s.contains(kPeduncle) && s.nameOf(kPeduncle) == "peduncle")
     s.m_positive = kPeduncle;
@@ -203,6 +223,60 @@ Result<LabelSchema> LabelSchema::fromJson(const std::string& text, const std::st
 
 std::string LabelSchema::besideCloud(const std::string& cloudPath) {
   return (std::filesystem::path(cloudPath).parent_path() / "labels.json").string();
+}
+
+Result<std::shared_ptr<const LabelSchema>> LabelSchema::forCloud(const std::string& cloudPath) {
+  const std::string beside = besideCloud(cloudPath);
+  std::error_code ec;
+  if (!std::filesystem::exists(beside, ec))
+    return paperShared();
+  std::ifstream in(beside, std::ios::binary);
+  std::ostringstream text;
+  if (!in || !(text << in.rdbuf()))
+    return Error{beside, "cannot read the label schema", ErrorKind::Io};
+  auto schema = fromJson(text.str(), beside);
+  if (!schema.ok())
+    return schema.error();
+  return std::make_shared<const LabelSchema>(std::move(schema).value());
+}
+
+LabelSchema LabelSchema::withIds(const std::vector<uint32_t>& ids) const {
+  LabelSchema s = *this;
+  std::size_t k = m_classes.size();
+  for (uint32_t id : ids) {
+    if (s.contains(id))
+      continue;
+    LabelClass c;
+    c.id = id;
+    c.name = std::to_string(id);
+    c.display = std::to_string(id) + " (not in the schema)";
+    c.colour = defaultColour(k++);
+    c.declared = false;
+    s.m_classes.push_back(c);
+  }
+  return s;
+}
+
+std::optional<uint32_t> LabelSchema::fruitId() const {
+  for (const auto& c : m_classes)
+    if (c.role == "fruit")
+      return c.id;
+  for (const char* name : {"pepper", "fruit"})
+    if (auto id = idForName(name))
+      return id;
+  return std::nullopt;
+}
+
+bool LabelSchema::sameClasses(const LabelSchema& other) const {
+  if (m_classes.size() != other.m_classes.size())
+    return false;
+  for (std::size_t i = 0; i < m_classes.size(); ++i) {
+    const auto &a = m_classes[i], &b = other.m_classes[i];
+    if (a.id != b.id || a.name != b.name || a.display != b.display || a.key != b.key ||
+        a.colour != b.colour || a.declared != b.declared)
+      return false;
+  }
+  return true;
 }
 
 Result<ClassRoles> LabelSchema::roles(const std::string& target,

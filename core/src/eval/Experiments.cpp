@@ -41,7 +41,9 @@ Error within(const std::string& file, const std::string& context, const Error& e
 
 Result<CloudFeatures> featuresOf(const Context& ctx, const DatasetCloud& cloud,
                                  const DetectorConfig& cfg) {
-  return cachedFeatures(cloud.resolvedPath, cfg.features, cfg.preprocess, ctx.cache);
+  ReadOptions read;
+  read.schema = ctx.options.schema.get();
+  return cachedFeatures(cloud.resolvedPath, cfg.features, cfg.preprocess, ctx.cache, nullptr, read);
 }
 
 Result<Model> trainOn(Context& ctx, const Clouds& clouds, const DetectorConfig& cfg) {
@@ -53,10 +55,14 @@ Result<Model> trainOn(Context& ctx, const Clouds& clouds, const DetectorConfig& 
     auto f = featuresOf(ctx, *c, cfg);
     if (!f.ok())
       return f.error();
-    set.append(f.value().features, f.value().labels, c->id);
+    set.append(f.value().features, f.value().labels, c->id, ctx.options.roles);
   }
   TrainOptions t = cfg.train;
   t.maxSamples = ctx.options.maxSamples;
+  t.positiveLabel = ctx.options.roles.target;
+  t.negativeLabels = ctx.options.roles.negatives;
+  t.ignoredLabels = ctx.options.roles.ignored;
+  t.labelNames = ctx.options.labelNames;
   return trainModel(set, cfg.features, cfg.preprocess, t, &ctx.quiet);
 }
 
@@ -75,7 +81,7 @@ Result<std::map<std::string, EvaluationSummary>> evaluateGroups(Context& ctx, co
       return Error::cancelled(ctx.options.manifest);
     for (const std::string& g :
          {std::string("all"), evaluationGroup("trip", c->id, c->colour, c->trip), c->colour})
-      scores[g].append(s, f.value().labels);
+      scores[g].append(s, f.value().labels, ctx.options.roles);
   }
   std::map<std::string, EvaluationSummary> out;
   for (const auto& [g, s] : scores) {
@@ -160,6 +166,9 @@ Status selectModel(Context& ctx, const DetectorConfig& paper, const Clouds& redT
   tune.features = paper.features;
   tune.preprocess = paper.preprocess;
   tune.maxSamples = o.selectionSamples;
+  tune.roles = o.roles;
+  tune.labelNames = o.labelNames;
+  tune.schema = o.schema;
   tune.outDir = o.workDir + "/model_selection";
   tune.cacheDir = ctx.cache;
   SubProgress tuneProgress(ctx.progress, 0.02, 0.4);

@@ -15,16 +15,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "peduncle/core/cloud/LabelSchema.h"
-
 namespace peduncle::core {
 
 namespace {
-
-/// The labelled classes as training and evaluation count them (TrainingSet, LabelledScores).
-bool isLabelled(uint32_t label) {
-  return label == kPeduncle || label == kPepper || label == kOtherPlant;
-}
 
 void requireSize(std::size_t got, std::size_t points, const char* what) {
   if (got != points)
@@ -35,16 +28,16 @@ void requireSize(std::size_t got, std::size_t points, const char* what) {
 }  // namespace
 
 std::vector<Outcome> outcomesAt(const LabeledCloud& cloud, const std::vector<float>& scores,
-                                double threshold) {
+                                double threshold, const ClassRoles& roles) {
   requireSize(scores.size(), cloud.size(), "scores");
   const auto& labels = cloud.labels();
   std::vector<Outcome> out(cloud.size(), Outcome::Unlabelled);
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const uint32_t l = labels[i];
-    if (!isLabelled(l))
+    const int role = roles.roleOf(labels[i]);
+    if (role == 0)
       continue;
     const bool predicted = scores[i] >= threshold;
-    if (l == kPeduncle)
+    if (role > 0)
       out[i] = predicted ? Outcome::TruePositive : Outcome::FalseNegative;
     else
       out[i] = predicted ? Outcome::FalsePositive : Outcome::TrueNegative;

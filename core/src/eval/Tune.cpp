@@ -219,6 +219,10 @@ TrainOptions trainOptionsFor(const TuneCell& c, const TuneOptions& o) {
   t.standardise = o.standardise;
   t.maxSamples = o.maxSamples;
   t.seed = o.seed;
+  t.positiveLabel = o.roles.target;
+  t.negativeLabels = o.roles.negatives;
+  t.ignoredLabels = o.roles.ignored;
+  t.labelNames = o.labelNames;
   return t;
 }
 
@@ -252,7 +256,9 @@ Result<TuneInputs> prepareTuneInputs(const TuneOptions& o, Progress* progress) {
       return Error::cancelled();
     reportProgress(progress, double(i) / double(in.all.size()), "Features " + in.all[i].id);
     bool computed = false;
-    auto f = cachedFeatures(in.all[i].path, o.features, o.preprocess, cacheDir, &computed);
+    ReadOptions read;
+    read.schema = o.schema.get();
+    auto f = cachedFeatures(in.all[i].path, o.features, o.preprocess, cacheDir, &computed, read);
     if (!f.ok())
       return f.error();
     in.features[i] = std::move(f).value();
@@ -274,7 +280,7 @@ Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const
     if (inValidation)
       validate.push_back(i);
     else
-      fit.append(in.features[i].features, in.features[i].labels, o.train[i].id);
+      fit.append(in.features[i].features, in.features[i].labels, o.train[i].id, o.roles);
   }
   for (std::size_t i = o.train.size(); i < in.all.size(); ++i)
     validate.push_back(i);
@@ -294,7 +300,7 @@ Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const
   BatchPredictor predictor(model.value());
   predictor.setThreads(1);
   for (std::size_t i : validate)
-    validation.append(predictor.decision(in.features[i].features), in.features[i].labels);
+    validation.append(predictor.decision(in.features[i].features), in.features[i].labels, o.roles);
   auto s = summarise(validation);
   if (s.ok()) {
     row.aucPr = s.value().curve.aucPr;
@@ -336,7 +342,7 @@ Result<TuneResult> finishTune(const TuneOptions& o, const TuneInputs& in,
   TrainingSet everything;
   everything.dimension = o.features.dimension();
   for (std::size_t i = 0; i < o.train.size(); ++i)
-    everything.append(in.features[i].features, in.features[i].labels, o.train[i].id);
+    everything.append(in.features[i].features, in.features[i].labels, o.train[i].id, o.roles);
   auto model = trainModel(everything, o.features, o.preprocess, trainOptionsFor(result.best, o));
   if (!model.ok())
     return model.error();

@@ -93,7 +93,8 @@ Status createFeatureCacheDir(const std::string& cacheDir) {
 Result<CloudFeatures> cachedFeatures(const std::string& cloudPath,
                                      const FeatureConfig& featureConfig,
                                      const PreprocessConfig& preprocess,
-                                     const std::string& cacheDir, bool* computed) {
+                                     const std::string& cacheDir, bool* computed,
+                                     const ReadOptions& read) {
   if (computed)
     *computed = false;
   const std::string bytes = detail::readFileBytes(cloudPath);
@@ -111,7 +112,7 @@ Result<CloudFeatures> cachedFeatures(const std::string& cloudPath,
   ExclusiveFileLock lock(cacheDir + "/." + name + ".lock");
   if (readCacheFile(path, featureConfig, out))
     return out;
-  auto p = core::prepareCloud(cloudPath, preprocess, featureConfig);
+  auto p = core::prepareCloud(cloudPath, preprocess, featureConfig, nullptr, read);
   if (!p.ok())
     return p.error();
   out.features = std::move(p.value().features);

@@ -21,6 +21,41 @@ namespace peduncle::core::detail {
 constexpr std::size_t kMaxValuesPerPoint = 4096;
 constexpr std::size_t kMaxListLength = 65536;
 
+/// The header comment our writers add when a cloud has a sensor pose that is the identity (a
+/// sensor's own frame): PCL writes the identity into every file that has no pose, so without
+/// the comment the readers take the identity for "no pose".
+constexpr const char* kPosePresentComment = "peduncle sensor_pose present";
+
+/// A copy of a text body with some of its tokens replaced and every other byte (spacing,
+/// number text, comments) as it was: the ascii label patchers of PLY, PCD and text clouds.
+class TokenSplice {
+ public:
+  /// `data`/`size`: the whole file; the tokens handed to replace() point into it, in order.
+  TokenSplice(const char* data, std::size_t size) : m_data(data), m_size(size) {
+    m_out.reserve(size + size / 16);
+  }
+  /// Puts `text` where `old` is (nothing changes when they are equal).
+  void replace(std::string_view old, const std::string& text) {
+    if (text == old)
+      return;
+    const auto start = static_cast<std::size_t>(old.data() - m_data);
+    m_out.append(m_data + m_copied, start - m_copied);
+    m_out += text;
+    m_copied = start + old.size();
+  }
+  /// The whole file with the replacements.
+  std::string finish() {
+    m_out.append(m_data + m_copied, m_size - m_copied);
+    return std::move(m_out);
+  }
+
+ private:
+  const char* m_data;
+  std::size_t m_size;
+  std::size_t m_copied = 0;
+  std::string m_out;
+};
+
 /// a * b and a + b in size_t; false when the result does not fit.
 inline bool checkedMul(std::size_t a, std::size_t b, std::size_t& out) {
   return !__builtin_mul_overflow(a, b, &out);

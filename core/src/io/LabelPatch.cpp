@@ -125,8 +125,13 @@ std::string labelToken(uint32_t label, std::string_view old) {
 
 bool LabelFeed::next(double x, double y, double z, bool& keep, uint32_t& label) {
   ++m_row;
-  const float fx = static_cast<float>(x), fy = static_cast<float>(y), fz = static_cast<float>(z);
+  float fx = static_cast<float>(x), fy = static_cast<float>(y), fz = static_cast<float>(z);
   keep = !std::isfinite(fx) || !std::isfinite(fy) || !std::isfinite(fz);
+  if (m_scale != 1.0f) {  // as readCloud scaled them: the float, times the float scale
+    fx *= m_scale;
+    fy *= m_scale;
+    fz *= m_scale;
+  }
   if (keep) {
     ++m_keptAsIs;
     return true;
@@ -182,7 +187,12 @@ std::string labelsFit(const LabeledCloud& cloud, ScalarType type, const std::str
 
 namespace peduncle::core {
 
-Status writeLabelsInPlace(const std::string& path, const LabeledCloud& cloud) {
+Status writeLabelsInPlace(const std::string& path, const LabeledCloud& cloud, double scale) {
+  if (!validInputScale(scale))
+    return Error{path,
+                 "scale " + std::to_string(scale) + " is not a factor above 0 and at most 1e6",
+                 ErrorKind::Invalid};
+  const auto s = static_cast<float>(scale);
   detail::MappedFile file;
   if (std::string reason = file.open(path); !reason.empty())
     return Error{path, reason, ErrorKind::Io};
@@ -190,13 +200,17 @@ Status writeLabelsInPlace(const std::string& path, const LabeledCloud& cloud) {
   const std::size_t size = file.size();
   try {
     if (detail::looksLikePly(data, size))
-      return detail::patchPlyLabels(path, data, size, cloud);
+      return detail::patchPlyLabels(path, data, size, cloud, s);
     if (detail::looksLikePcd(data, size))
-      return detail::patchPcdLabels(path, data, size, cloud);
+      return detail::patchPcdLabels(path, data, size, cloud, s);
+    if (formatFromExtension(path) == CloudFormat::Text)
+      return detail::patchTextLabels(path, data, size, cloud, s);
   } catch (const std::bad_alloc&) {
     return Error{path, "not enough memory to rewrite the labels", ErrorKind::Internal};
   }
-  return Error{path, "only PLY and PCD files hold labels that can be written back in place",
+  return Error{path,
+               "only PLY, PCD and text (.xyz .txt .pts .asc) files hold labels that can be "
+               "written back in place",
                ErrorKind::Unsupported};
 }
 

@@ -28,7 +28,9 @@ std::string labelToken(uint32_t label, std::string_view old);
 /// skipping points with non-finite coordinates (the reader dropped them; they keep theirs).
 class LabelFeed {
  public:
-  LabelFeed(const std::string& path, const LabeledCloud& cloud) : m_path(path), m_cloud(cloud) {}
+  /// `scale`: the factor the reader multiplied the file's coordinates by (1: none).
+  LabelFeed(const std::string& path, const LabeledCloud& cloud, float scale = 1.0f)
+      : m_path(path), m_cloud(cloud), m_scale(scale) {}
 
   /// For the next point of the file. Returns false when it does not match the cloud (error()
   /// says why); `keep` is set when the point was dropped on reading and keeps its label.
@@ -43,6 +45,7 @@ class LabelFeed {
   std::size_t m_keptAsIs = 0;
   std::string m_path;
   const LabeledCloud& m_cloud;
+  float m_scale = 1.0f;
   std::size_t m_next = 0;
   std::size_t m_row = 0;
   Error m_error;
@@ -74,8 +77,11 @@ std::string labelsFit(const LabeledCloud& cloud, ScalarType type, const std::str
 
 /// Format back ends of writeLabelsInPlace. `data`/`size` is the whole file as it is now.
 Status patchPlyLabels(const std::string& path, const char* data, std::size_t size,
-                      const LabeledCloud& cloud);
+                      const LabeledCloud& cloud, float scale);
 Status patchPcdLabels(const std::string& path, const char* data, std::size_t size,
-                      const LabeledCloud& cloud);
+                      const LabeledCloud& cloud, float scale);
+/// Text clouds (.xyz/.txt/.pts/.asc) with a class column: only the class tokens change.
+Status patchTextLabels(const std::string& path, const char* data, std::size_t size,
+                       const LabeledCloud& cloud, float scale);
 
 }  // namespace peduncle::core::detail

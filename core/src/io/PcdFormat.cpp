@@ -34,6 +34,7 @@ struct PcdHeader {
   std::string data;  ///< ascii, binary, binary_compressed
   SensorPose viewpoint;
   bool hasViewpoint = false;
+  bool posePresentComment = false;  ///< our writer's comment: the default VIEWPOINT is a pose
   std::size_t recordSize = 0;
   std::size_t bodyOffset = 0;
 };
@@ -92,6 +93,8 @@ std::string parseHeader(const char* data, std::size_t size, PcdHeader& h) {
     if (line.find('\0') != std::string_view::npos)
       return "PCD header line " + std::to_string(lineNo) + " holds binary data; not a PCD file";
     const auto w = splitWords(line);
+    if (!w.empty() && w[0][0] == '#' && line.find(kPosePresentComment) != std::string_view::npos)
+      h.posePresentComment = true;
     if (w.empty() || w[0][0] == '#')
       continue;
     const std::string where = " (header line " + std::to_string(lineNo) + ")";
@@ -336,7 +339,7 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
   // PCL writes a VIEWPOINT into every file, the default (0 0 0 1 0 0 0) when it knows none, so
   // only a VIEWPOINT other than the default is a pose; an organized cloud (HEIGHT > 1) is one
   // sensor's image grid, in that sensor's frame unless its VIEWPOINT says otherwise.
-  h.viewpoint.present = h.hasViewpoint || h.height > 1;
+  h.viewpoint.present = h.hasViewpoint || h.height > 1 || h.posePresentComment;
   info.hasSensorPose = h.viewpoint.present;
   builder.cloud().setSensorPose(h.viewpoint);
   if (iLabel >= 0) {
@@ -469,8 +472,12 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
     counts += " 1";
   }
   std::ostringstream header;
-  header << "# .PCD v0.7 - Point Cloud Data file format (written by Peduncle Studio)\n"
-         << "VERSION 0.7\n"
+  header << "# .PCD v0.7 - Point Cloud Data file format (written by Peduncle Studio)\n";
+  // A pose that is there but is the default VIEWPOINT (a sensor's own frame) is marked, or it
+  // would read back as no pose.
+  if (pose.present && pose.isIdentity())
+    header << "# " << kPosePresentComment << "\n";
+  header << "VERSION 0.7\n"
          << "FIELDS " << names << "\nSIZE " << sizes << "\nTYPE " << types << "\nCOUNT " << counts
          << "\nWIDTH " << n << "\nHEIGHT 1\n";
   header.precision(9);
@@ -550,7 +557,7 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
 }
 
 Status patchPcdLabels(const std::string& path, const char* data, std::size_t size,
-                      const LabeledCloud& cloud) {
+                      const LabeledCloud& cloud, float scale) {
   PcdHeader h;
   if (std::string reason = parseHeader(data, size, h); !reason.empty())
     return Error{path, reason, ErrorKind::Format};
@@ -580,7 +587,7 @@ Status patchPcdLabels(const std::string& path, const char* data, std::size_t siz
   }
   const PcdField lf = addField ? PcdField{"label", 4, 'U', 1, 0, ScalarType::UInt32}
                                : h.fields[static_cast<std::size_t>(il)];
-  LabelFeed feed(path, cloud);
+  LabelFeed feed(path, cloud, scale);
   auto rewrite = [&]() -> Status {
     if (feed.keptAsIs())
       return Error{path,
@@ -615,9 +622,7 @@ Status patchPcdLabels(const std::string& path, const char* data, std::size_t siz
       firstValue[k] = valuesPerPoint;
       valuesPerPoint += h.fields[k].count;
     }
-    std::string out;
-    out.reserve(size + size / 16);
-    std::size_t copied = 0;
+    TokenSplice splice(data, size);
     TokenCursor cursor(body, body + bodySize);
     std::vector<std::string_view> tokens(valuesPerPoint);
     for (std::size_t i = 0; i < n; ++i) {
@@ -637,20 +642,13 @@ Status patchPcdLabels(const std::string& path, const char* data, std::size_t siz
       if (keep || addField)
         continue;
       const std::string_view old = tokens[firstValue[static_cast<std::size_t>(il)]];
-      const std::string text = labelToken(label, old);
-      if (text == old)
-        continue;
-      const std::size_t start = static_cast<std::size_t>(old.data() - data);
-      out.append(data + copied, start - copied);
-      out += text;
-      copied = start + old.size();
+      splice.replace(old, labelToken(label, old));
     }
     if (Status st = feed.finish(); !st.ok())
       return st;
     if (addField)
       return rewrite();
-    out.append(data + copied, size - copied);
-    return writeFileAtomically(path, out);
+    return writeFileAtomically(path, splice.finish());
   }
 
   // Binary: records of recordSize bytes. binary_compressed: the same bytes column by column,

@@ -51,6 +51,7 @@ enum class PlyEncoding { Ascii, BinaryLittle, BinaryBig };
 
 struct PlyHeader {
   PlyEncoding encoding = PlyEncoding::Ascii;
+  bool posePresent = false;  ///< our writer's comment: the identity camera is a pose
   std::vector<PlyElement> elements;
   std::size_t bodyOffset = 0;
 };
@@ -105,8 +106,12 @@ std::string parseHeader(const char* data, std::size_t size, PlyHeader& header) {
       continue;
     const std::string& key = words[0];
     const std::string where = " (header line " + std::to_string(lineNo) + ")";
-    if (key == "comment" || key == "obj_info")
+    if (key == "comment" || key == "obj_info") {
+      if (key == "comment" && line.substr(std::min(line.size(), std::size_t(8))) ==
+                                  std::string_view(kPosePresentComment))
+        header.posePresent = true;
       continue;
+    }
     if (key == "format") {
       if (words.size() < 3)
         return "malformed format line" + where;
@@ -299,7 +304,8 @@ std::string resolveLayout(const PlyElement& vertex, VertexLayout& layout) {
   return {};
 }
 
-SensorPose poseFromCamera(const PlyElement& camera, const std::vector<double>& row) {
+SensorPose poseFromCamera(const PlyElement& camera, const std::vector<double>& row,
+                          bool markedPresent) {
   const auto names = camera.names();
   auto get = [&](const char* n, double fallback) {
     int i = findField(names, {n});
@@ -323,8 +329,8 @@ SensorPose poseFromCamera(const PlyElement& camera, const std::vector<double>& r
     q = Eigen::Quaternionf::Identity();
   pose.orientation = q.normalized();
   // PCL's writer adds a camera element to every PLY, the identity when it knows no pose: only
-  // a camera other than the identity is a pose.
-  pose.present = !pose.isIdentity();
+  // a camera other than the identity is a pose, or one our writer marked present.
+  pose.present = markedPresent || !pose.isIdentity();
   return pose;
 }
 
@@ -487,7 +493,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
       } else if (isCamera && e.count > 0) {
         std::size_t p = pos;
         readBinaryRow(e, body, bodySize, p, swap, row);
-        builder.cloud().setSensorPose(poseFromCamera(e, row));
+        builder.cloud().setSensorPose(poseFromCamera(e, row, header.posePresent));
         info.hasSensorPose = builder.cloud().sensorPose().present;
       }
       pos += e.count * stride;
@@ -534,7 +540,7 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
           reportProgress(progress, double(i + 1) / double(e.count), "Reading " + path);
         }
       } else if (isCamera && i == 0) {
-        builder.cloud().setSensorPose(poseFromCamera(e, row));
+        builder.cloud().setSensorPose(poseFromCamera(e, row, header.posePresent));
         info.hasSensorPose = builder.cloud().sensorPose().present;
       }
     }
@@ -545,12 +551,15 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
 
 Status writePly(const std::string& path, const LabeledCloud& cloud, const WriteOptions& options) {
   const bool withScores = options.writeScores && cloud.hasScores();
-  const bool withCamera = !cloud.sensorPose().isIdentity();
+  // A pose that is there stays there, the identity (a sensor's own frame) included.
+  const bool withCamera = cloud.sensorPose().known();
   std::ostringstream header;
   header << "ply\n"
          << "format " << (options.ascii ? "ascii" : "binary_little_endian") << " 1.0\n"
-         << "comment written by Peduncle Studio\n"
-         << "element vertex " << cloud.size() << "\n"
+         << "comment written by Peduncle Studio\n";
+  if (withCamera && cloud.sensorPose().isIdentity())
+    header << "comment " << kPosePresentComment << "\n";
+  header << "element vertex " << cloud.size() << "\n"
          << "property float x\nproperty float y\nproperty float z\n"
          << "property uchar red\nproperty uchar green\nproperty uchar blue\n"
          << "property uint label\n";
@@ -722,7 +731,7 @@ double tokenValue(std::string_view t) {
 }  // namespace
 
 Status patchPlyLabels(const std::string& path, const char* data, std::size_t size,
-                      const LabeledCloud& cloud) {
+                      const LabeledCloud& cloud, float scale) {
   PlyHeader header;
   if (std::string reason = parseHeader(data, size, header); !reason.empty())
     return Error{path, reason, ErrorKind::Format};
@@ -759,7 +768,7 @@ Status patchPlyLabels(const std::string& path, const char* data, std::size_t siz
   const bool swap = header.encoding == PlyEncoding::BinaryBig;
   const char* body = data + header.bodyOffset;
   const std::size_t bodySize = size - header.bodyOffset;
-  LabelFeed feed(path, cloud);
+  LabelFeed feed(path, cloud, scale);
   const Error truncated{path, "the body ends inside the vertex rows", ErrorKind::Format};
   const char* nanLoss =
       "the file has no label field, and adding one would drop its points with NaN coordinates";
@@ -797,9 +806,7 @@ Status patchPlyLabels(const std::string& path, const char* data, std::size_t siz
 
   // Ascii: only the label tokens change; every other byte (spacing, number text, comments,
   // the other elements) is copied.
-  std::string out;
-  out.reserve(size + size / 16);
-  std::size_t copied = 0;
+  TokenSplice splice(data, size);
   TokenCursor cursor(body, body + bodySize);
   std::vector<std::string_view> tokens;
   for (std::size_t ei = 0; ei < vi; ++ei)
@@ -817,21 +824,14 @@ Status patchPlyLabels(const std::string& path, const char* data, std::size_t siz
     if (keep || addField)
       continue;
     const std::string_view old = tokens[static_cast<std::size_t>(il)];
-    const std::string text = labelToken(label, old);
-    if (text == old)
-      continue;
-    const std::size_t start = static_cast<std::size_t>(old.data() - data);
-    out.append(data + copied, start - copied);
-    out += text;
-    copied = start + old.size();
+    splice.replace(old, labelToken(label, old));
   }
   if (Status s = feed.finish(); !s.ok())
     return s;
   if (addField)
     return feed.keptAsIs() ? Error{path, nanLoss, ErrorKind::Unsupported}
                            : rewriteWithLabels(path, cloud, header, vertex);
-  out.append(data + copied, size - copied);
-  return writeFileAtomically(path, out);
+  return writeFileAtomically(path, splice.finish());
 }
 
 }  // namespace peduncle::core::detail

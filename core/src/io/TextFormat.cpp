@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "FormatCommon.h"
+#include "LabelPatch.h"
 #include "peduncle/core/base/AtomicFile.h"
 
 namespace peduncle::core::detail {
@@ -106,25 +107,20 @@ bool columnsFromHeader(const std::vector<std::string>& names, Columns& c, std::s
   return true;
 }
 
-}  // namespace
-
-Result<LoadedCloud> readText(const std::string& path, const char* data, std::size_t size,
-                             const ReadOptions& options, Progress* progress) {
+/// Walks the point lines of a text cloud: finds the columns (a header line, else the first
+/// point line's count), checks every line, parses the values of the columns used into `v` and
+/// calls onRow(tokens, v) per point line, in file order. The reader and the in-place label
+/// writer share it, so both see the same points.
+template <typename OnRow>
+Status walkTextRows(const std::string& path, const char* data, std::size_t size, Progress* progress,
+                    Columns& cols, OnRow&& onRow) {
   if (std::memchr(data, '\0', std::min<std::size_t>(size, 1 << 16)))
     return Error{path, "holds binary data; not a text cloud (X Y Z R G B [class [instance]])",
                  ErrorKind::Format};
-
   std::vector<std::pair<const char*, const char*>> tokens;
-  Columns cols;
   bool haveColumns = false;
-  std::vector<float> xyz;
-  std::vector<double> rawColour, labels, scores;
   std::vector<double> v;
-  double maxColour = 0;
-  bool colourHasFraction = false;
   std::size_t pos = 0, lineNo = 0, lastProgress = 0;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-
   while (pos < size) {
     const char* nl = static_cast<const char*>(std::memchr(data + pos, '\n', size - pos));
     const std::size_t end = nl ? static_cast<std::size_t>(nl - data) : size;
@@ -198,21 +194,7 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
                      ErrorKind::Format};
       }
     }
-    xyz.push_back(static_cast<float>(v[cols.x]));
-    xyz.push_back(static_cast<float>(v[cols.y]));
-    xyz.push_back(static_cast<float>(v[cols.z]));
-    if (cols.r >= 0) {
-      for (int c : {cols.r, cols.g, cols.b}) {
-        rawColour.push_back(v[c]);
-        maxColour = std::max(maxColour, v[c]);
-        if (v[c] != std::floor(v[c]))
-          colourHasFraction = true;
-      }
-    }
-    if (cols.label >= 0)
-      labels.push_back(v[cols.label]);
-    if (cols.score >= 0)
-      scores.push_back(v[cols.score]);
+    onRow(tokens, v);
     if (pos - lastProgress > (8u << 20)) {
       lastProgress = pos;
       if (isCancelled(progress))
@@ -222,6 +204,41 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
   }
   if (!haveColumns)
     return Error{path, "the file holds no points", ErrorKind::Format};
+  return {};
+}
+
+}  // namespace
+
+Result<LoadedCloud> readText(const std::string& path, const char* data, std::size_t size,
+                             const ReadOptions& options, Progress* progress) {
+  Columns cols;
+  std::vector<float> xyz;
+  std::vector<double> rawColour, labels, scores;
+  double maxColour = 0;
+  bool colourHasFraction = false;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+
+  const Status walked = walkTextRows(
+      path, data, size, progress, cols,
+      [&](const std::vector<std::pair<const char*, const char*>>&, const std::vector<double>& v) {
+        xyz.push_back(static_cast<float>(v[cols.x]));
+        xyz.push_back(static_cast<float>(v[cols.y]));
+        xyz.push_back(static_cast<float>(v[cols.z]));
+        if (cols.r >= 0) {
+          for (int c : {cols.r, cols.g, cols.b}) {
+            rawColour.push_back(v[c]);
+            maxColour = std::max(maxColour, v[c]);
+            if (v[c] != std::floor(v[c]))
+              colourHasFraction = true;
+          }
+        }
+        if (cols.label >= 0)
+          labels.push_back(v[cols.label]);
+        if (cols.score >= 0)
+          scores.push_back(v[cols.score]);
+      });
+  if (!walked.ok())
+    return walked.error();
 
   // Colour scale for the whole file: 0..1 floats or 0..255.
   const bool unitRange = colourHasFraction && maxColour <= 1.0;
@@ -264,6 +281,44 @@ Status writeText(const std::string& path, const LabeledCloud& cloud, const Write
     writeAsciiPoints(out, cloud, withScores, false, options.extraFields);
     return {};
   });
+}
+
+Status patchTextLabels(const std::string& path, const char* data, std::size_t size,
+                       const LabeledCloud& cloud, float scale) {
+  // The points as readText sees them; only the class tokens change, every other byte (spacing,
+  // number text, header and comment lines) is copied.
+  Columns cols;
+  LabelFeed feed(path, cloud, scale);
+  TokenSplice splice(data, size);
+  bool refused = false;
+  const Status walked = walkTextRows(
+      path, data, size, nullptr, cols,
+      [&](const std::vector<std::pair<const char*, const char*>>& tokens,
+          const std::vector<double>& v) {
+        if (refused || cols.label < 0)
+          return;
+        bool keep = false;
+        uint32_t label = 0;
+        if (!feed.next(v[cols.x], v[cols.y], v[cols.z], keep, label)) {
+          refused = true;
+          return;
+        }
+        if (keep)
+          return;
+        const auto& t = tokens[static_cast<std::size_t>(cols.label)];
+        const std::string_view old(t.first, static_cast<std::size_t>(t.second - t.first));
+        splice.replace(old, labelToken(label, old));
+      });
+  if (!walked.ok())
+    return walked.error();
+  if (cols.label < 0)
+    return Error{path,
+                 "the text cloud has no class column (a header line naming one, or 4 or 7 "
+                 "columns and more)",
+                 ErrorKind::Unsupported};
+  if (Status st = feed.finish(); !st.ok())
+    return st;
+  return writeFileAtomically(path, splice.finish());
 }
 
 }  // namespace peduncle::core::detail

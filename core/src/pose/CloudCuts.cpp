@@ -17,11 +17,11 @@ Result<CloudCuts> cutPoses(const Model& detector, const Model* fruitModel,
   if (useModel && !fruitModel)
     return Error{name, "the fruit is to come from a pepper model, and none was given",
                  ErrorKind::Invalid};
-  if (useModel && fruitModel->positiveLabel != kPepper)
+  if (useModel && fruitModel->positiveLabel != params.fruitLabel)
     return Error{name,
-                 "the pepper model finds '" +
-                     LabelSchema::instance().nameOf(fruitModel->positiveLabel) +
-                     "', not pepper (train it with --target pepper)",
+                 "the pepper model finds '" + fruitModel->className(fruitModel->positiveLabel) +
+                     "', not the fruit class '" + fruitModel->className(params.fruitLabel) +
+                     "' (train it with --target " + fruitModel->className(params.fruitLabel) + ")",
                  ErrorKind::Invalid};
   if (useModel && !(fruitModel->preprocess == detector.preprocess))
     return Error{name,
@@ -57,7 +57,7 @@ Result<CloudCuts> cutPoses(const Model& detector, const Model* fruitModel,
     out.fruitSource = "labels";
     std::size_t painted = 0;
     for (std::size_t i = 0; i < prepared.size(); ++i) {
-      out.isPepper[i] = prepared.labels()[i] == kPepper ? 1 : 0;
+      out.isPepper[i] = prepared.labels()[i] == params.fruitLabel ? 1 : 0;
       painted += out.isPepper[i];
     }
     if (painted == 0)
@@ -75,7 +75,7 @@ Result<CloudCuts> cutPoses(const Model& detector, const Model* fruitModel,
   input.peduncleScores = out.scored.scores;
   if (detections == DetectionSource::Labels)
     for (std::size_t i = 0; i < prepared.size(); ++i)
-      input.peduncleScores[i] = prepared.labels()[i] == kPeduncle ? 1.0f : -1.0f;
+      input.peduncleScores[i] = prepared.labels()[i] == params.peduncleLabel ? 1.0f : -1.0f;
   input.sensor = prepared.sensorPose();
   SubProgress poses(progress, 0.9, 1.0);
   out.peppers = estimateCutPoses(input, params, poses.get());

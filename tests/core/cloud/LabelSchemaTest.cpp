@@ -106,3 +106,49 @@ TEST(LabelSchema, BadSchemasAndRolesNameTheProblem) {
   EXPECT_EQ(d.target, 2u);
   EXPECT_EQ(d.negatives, (std::vector<uint32_t>{1, 3}));
 }
+
+TEST(LabelSchema, TheFruitRoleForeignIdsAndTheSchemaBesideACloud) {
+  // The paper's pepper is its fruit; a user's schema names its own with "role": "fruit".
+  EXPECT_EQ(core::LabelSchema::instance().fruitId(), std::optional<uint32_t>(core::kPepper));
+  auto own = core::LabelSchema::fromJson(
+      R"([{"id": 5, "name": "capsicum", "role": "fruit"}, {"id": 6, "name": "stalk"}])", "a.json");
+  ASSERT_TRUE(own.ok()) << own.error().message();
+  EXPECT_EQ(own.value().fruitId(), std::optional<uint32_t>(5));
+  auto none = core::LabelSchema::fromJson(R"([{"id": 5, "name": "leaf"}])", "b.json");
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none.value().fruitId());
+  auto bad = core::LabelSchema::fromJson(R"([{"id": 5, "name": "leaf", "role": "stalk"}])", "c");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().reason.find("role"), std::string::npos);
+  auto twice = core::LabelSchema::fromJson(
+      R"([{"id": 5, "name": "a", "role": "fruit"}, {"id": 6, "name": "b", "role": "fruit"}])", "d");
+  EXPECT_FALSE(twice.ok());
+
+  // Ids a cloud holds that the schema does not declare: a class each, by number.
+  const auto shown = own.value().withIds({0, 5, 9, 300});
+  ASSERT_TRUE(shown.find(9) && shown.find(300));
+  EXPECT_FALSE(shown.find(9)->declared);
+  EXPECT_TRUE(shown.find(5)->declared);
+  EXPECT_EQ(shown.nameOf(300), "300");
+  EXPECT_EQ(shown.find(300)->display, "300 (not in the schema)");
+  EXPECT_NE(shown.find(9)->colour, shown.find(300)->colour);
+  EXPECT_TRUE(shown.find(9)->key.empty());
+  EXPECT_EQ(shown.classes().size(), own.value().classes().size() + 2);
+  EXPECT_FALSE(shown.sameClasses(own.value()));
+  EXPECT_TRUE(own.value().withIds({5, 6}).sameClasses(own.value()));
+
+  // forCloud: the labels.json beside the cloud, else the paper's; a broken one names itself.
+  test::TempDir dir;
+  const std::string cloud = dir.file("scan.ply");
+  auto paper = core::LabelSchema::forCloud(cloud);
+  ASSERT_TRUE(paper.ok());
+  EXPECT_EQ(paper.value().get(), &core::LabelSchema::instance());
+  test::writeBytes(dir.file("labels.json"), R"({"classes": [{"id": 1, "name": "leaf"}]})");
+  auto beside = core::LabelSchema::forCloud(cloud);
+  ASSERT_TRUE(beside.ok());
+  EXPECT_EQ(beside.value()->nameOf(1), "leaf");
+  test::writeBytes(dir.file("labels.json"), "{not json");
+  auto broken = core::LabelSchema::forCloud(cloud);
+  ASSERT_FALSE(broken.ok());
+  EXPECT_EQ(broken.error().file, dir.file("labels.json"));
+}

@@ -230,3 +230,40 @@ TEST(Review, ClusteringRefusesBadArguments) {
 }
 
 }  // namespace
+
+TEST(Review, OutcomesFollowTheRolesOfAUsersSchema) {
+  // Five classes: fruit 11, peduncle 12, leaf 13, stem 14, background 15 (ignored), target
+  // peduncle; 9 is outside the schema.
+  auto schema = core::LabelSchema::fromJson(
+      R"([{"id": 11, "name": "fruit"}, {"id": 12, "name": "peduncle"}, {"id": 13, "name": "leaf"},
+          {"id": 14, "name": "stem"}, {"id": 15, "name": "background"}])",
+      "labels.json");
+  ASSERT_TRUE(schema.ok());
+  auto roles = schema.value().roles("peduncle", {"background"});
+  ASSERT_TRUE(roles.ok());
+  core::LabeledCloud cloud = test::makeCloud(600, false, 5);
+  const uint32_t ids[] = {0, 9, 11, 12, 13, 14, 15, 2};
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    cloud.labels()[i] = ids[i % 8];
+  std::vector<float> scores(cloud.size());
+  for (std::size_t i = 0; i < scores.size(); ++i)
+    scores[i] = (i % 3 == 0) ? 1.0f : -1.0f;
+  const auto out = core::outcomesAt(cloud, scores, 0.0, roles.value());
+  core::LabelledScores labelled;
+  labelled.append(scores, cloud.labels(), roles.value());
+  expectSame(core::countOutcomes(out), core::confusionAt(labelled.scores, labelled.positive, 0.0));
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const uint32_t l = cloud.labels()[i];
+    const bool predicted = scores[i] >= 0;
+    if (l == 12)
+      EXPECT_EQ(out[i], predicted ? Outcome::TruePositive : Outcome::FalseNegative) << i;
+    else if (l == 11 || l == 13 || l == 14)
+      EXPECT_EQ(out[i], predicted ? Outcome::FalsePositive : Outcome::TrueNegative) << i;
+    else  // 0, 9 outside, 15 ignored, and the paper's 2, which this schema does not have
+      EXPECT_EQ(out[i], Outcome::Unlabelled) << i << " label " << l;
+  }
+  // The paper's roles (the default) on the same cloud: only 2 is positive, nothing negative.
+  const auto paper = core::outcomesAt(cloud, scores, 0.0);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    EXPECT_EQ(paper[i] != Outcome::Unlabelled, cloud.labels()[i] == 2) << i;
+}

@@ -337,12 +337,60 @@ TEST(LabelsInPlace, RefusesWhatTheFileCannotHoldAndChangesNothing) {
   EXPECT_EQ(st.error().kind, core::ErrorKind::Unsupported);
   EXPECT_NE(st.error().reason.find("'nx'"), std::string::npos) << st.error().reason;
 
-  // Text clouds go to a sidecar.
+  // A text cloud without a class column goes to a sidecar.
   const std::string text = dir.file("c.xyz");
-  test::writeBytes(text, "0 0 0 1 2 3 1\n");
+  test::writeBytes(text, "0 0 0 1 2 3\n");
   st = core::writeLabelsInPlace(text, core::readCloud(text).value().cloud);
   ASSERT_FALSE(st.ok());
   EXPECT_EQ(st.error().kind, core::ErrorKind::Unsupported);
+  EXPECT_NE(st.error().reason.find("class column"), std::string::npos) << st.error().reason;
+}
+
+TEST(LabelsInPlace, ATextCloudWithAClassColumnKeepsEveryOtherByte) {
+  TempDir dir;
+  // CloudCompare's ascii export: a //X header, commas, many decimals, a scalar field after the
+  // class, a comment line and a NaN point (dropped on reading, kept as it is).
+  const std::string path = dir.file("scan.txt");
+  const std::string before =
+      "//X,Y,Z,R,G,B,Classification,Intensity\n"
+      "352104.123456789,6012345.987654321,12.5,10,20,30,2.000000,0.25\n"
+      "# a comment\n"
+      "nan,nan,nan,0,0,0,3.000000,0\n"
+      "352104.2,6012346.0,12.75,40,50,60,3.000000,0.5\n"
+      "352104.3,6012346.5,13.0,70,80,90,0.000000,0.75\n";
+  test::writeBytes(path, before);
+  auto loaded = core::readCloud(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  core::LabeledCloud cloud = loaded.value().cloud;
+  ASSERT_EQ(cloud.size(), 3u);
+  cloud.labels() = {2, 1, 3};
+  ASSERT_TRUE(core::writeLabelsInPlace(path, cloud).ok());
+  const std::string expected =
+      "//X,Y,Z,R,G,B,Classification,Intensity\n"
+      "352104.123456789,6012345.987654321,12.5,10,20,30,2.000000,0.25\n"
+      "# a comment\n"
+      "nan,nan,nan,0,0,0,3.000000,0\n"
+      "352104.2,6012346.0,12.75,40,50,60,1.000000,0.5\n"
+      "352104.3,6012346.5,13.0,70,80,90,3.000000,0.75\n";
+  EXPECT_EQ(test::readBytes(path), expected);
+  auto reread = core::readCloud(path);
+  ASSERT_TRUE(reread.ok());
+  EXPECT_EQ(reread.value().cloud.labels(), cloud.labels());
+
+  // A cloud read in millimetres as metres (scale 0.001): told the scale, it still saves in
+  // place; not told, the coordinates do not match and nothing is written.
+  core::ReadOptions scaled;
+  scaled.scale = 0.001;
+  auto mm = core::readCloud(path, scaled);
+  ASSERT_TRUE(mm.ok());
+  core::LabeledCloud metres = mm.value().cloud;
+  metres.labels() = {3, 3, 3};
+  auto refused = core::writeLabelsInPlace(path, metres);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().kind, core::ErrorKind::Invalid);
+  EXPECT_EQ(test::readBytes(path), expected);
+  ASSERT_TRUE(core::writeLabelsInPlace(path, metres, 0.001).ok());
+  EXPECT_EQ(core::readCloud(path).value().cloud.labels(), metres.labels());
 }
 
 TEST(LabelsInPlace, AFileWithoutLabelsGetsALabelFieldWhenNothingElseIsLost) {

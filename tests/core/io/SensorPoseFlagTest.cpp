@@ -123,3 +123,33 @@ TEST(InputScale, AManifestsScaleAppliesToItsCloudAndWinsOverTheDefault) {
   EXPECT_NE(bad.error().reason.find("cloud 'a' has scale"), std::string::npos)
       << bad.error().reason;
 }
+
+TEST(SensorPoseFlag, AnIdentityPoseThatIsThereSurvivesAFlattenedWrite) {
+  // The Kinect capture: organized, in the sensor's own frame (an identity pose, present). Its
+  // points written to an unorganized PLY, PCD (binary and ascii) keep the pose; read back by
+  // PCL, the files are ordinary (the marker is a header comment).
+  test::TempDir dir;
+  const auto milk = read(test::dataFile("milk_cartoon_all_small_clorox.pcd"));
+  ASSERT_TRUE(milk.cloud.sensorPose().present);
+  ASSERT_TRUE(milk.cloud.sensorPose().isIdentity());
+  core::WriteOptions ascii;
+  ascii.ascii = true;
+  const std::vector<std::pair<std::string, core::WriteOptions>> files = {
+      {"flat.ply", {}}, {"flat.pcd", {}}, {"flat_ascii.ply", ascii}, {"flat_ascii.pcd", ascii}};
+  for (const auto& [name, options] : files) {
+    const std::string path = dir.file(name);
+    ASSERT_TRUE(core::writeCloud(path, milk.cloud, options).ok()) << name;
+    const auto back = read(path);
+    EXPECT_TRUE(back.info.hasSensorPose) << name;
+    EXPECT_TRUE(back.cloud.sensorPose().present) << name;
+    EXPECT_TRUE(back.cloud.sensorPose().isIdentity()) << name;
+    EXPECT_EQ(back.cloud.size(), milk.cloud.size()) << name;
+  }
+  // A cloud without a pose still writes none (no marker, no camera element).
+  const auto plain = test::makeCloud(50, false);
+  const std::string path = dir.file("plain.ply");
+  ASSERT_TRUE(core::writeCloud(path, plain).ok());
+  const std::string text = test::readBytes(path);
+  EXPECT_EQ(text.find("sensor_pose"), std::string::npos);
+  EXPECT_EQ(text.find("element camera"), std::string::npos);
+}

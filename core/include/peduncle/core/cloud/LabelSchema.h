@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -25,6 +26,11 @@ struct LabelClass {
   std::string display;  ///< human name, e.g. "Peduncle"
   std::string key;      ///< keyboard shortcut in the GUI
   std::array<uint8_t, 3> colour{};
+  /// "fruit" for the class the cut pose works from (the paper's pepper); empty for the others.
+  std::string role;
+  /// False for an id the cloud holds that its schema does not declare (see withIds): shown by
+  /// its number, never merged into a declared class.
+  bool declared = true;
 };
 
 /// Which classes a detector learns and is scored on: the target is positive, the negatives
@@ -54,6 +60,8 @@ class LabelSchema {
  public:
   /// The compiled-in schema (parsed once, thread-safe): the paper's.
   static const LabelSchema& instance();
+  /// The same, shared (never freed), for holders of a schema that may be a user's.
+  static std::shared_ptr<const LabelSchema> paperShared();
   /// A user's schema from JSON: an object with `classes` (as resources/labels.json) or the
   /// array itself (a manifest's `labels`); each class {"id", "name"[, "display", "colour",
   /// "key"]}. Ids and names must be unique; id 0 is unlabelled (added when missing); colours
@@ -61,6 +69,12 @@ class LabelSchema {
   static Result<LabelSchema> fromJson(const std::string& text, const std::string& file);
   /// The `labels.json` beside a cloud (same folder), when there is one.
   static std::string besideCloud(const std::string& cloudPath);
+  /// The schema of a standalone cloud: the `labels.json` beside it, else the paper's (shared,
+  /// never freed). Errors name the labels.json and the reason.
+  static Result<std::shared_ptr<const LabelSchema>> forCloud(const std::string& cloudPath);
+  /// This schema with a class for every id in `ids` it does not declare: named by the number,
+  /// displayed as "9 (not in the schema)", a colour of its own, no key, `declared` false.
+  LabelSchema withIds(const std::vector<uint32_t>& ids) const;
 
   /// The roles for detecting `target` (a name or an id; empty = the schema's default target)
   /// with `ignore` skipped; every other class but 0 is negative. Errors name the unknown class.
@@ -74,6 +88,11 @@ class LabelSchema {
   /// The machine name of an id, or the id as text when it is not in the schema.
   std::string nameOf(uint32_t id) const;
   uint32_t positiveId() const { return m_positive; }
+  /// The fruit class of the cut pose: the class with "role": "fruit", else one named "pepper"
+  /// or "fruit" (the paper's pepper, 1); none when the schema has no such class.
+  std::optional<uint32_t> fruitId() const;
+  /// The same ids, names, displays, keys and colours (what the GUI shows).
+  bool sameClasses(const LabelSchema& other) const;
   /// "0 unlabelled, 1 pepper, 2 peduncle, 3 other" for error messages.
   std::string describe() const;
   /// True for the compiled-in paper schema's classes (ids, names).

@@ -27,6 +27,13 @@ struct ExperimentsOptions {
   /// Model selection grid: empty lists = the paper's 16 settings per kernel.
   std::vector<double> selectionGammas, selectionCs;
   int selectionFolds = 3;
+  /// The classes every model learns and is scored on (`--target`/`--ignore`, the dataset's
+  /// `target`/`ignore`; the paper's: peduncle against pepper and other plant) and a user
+  /// schema's class names for the model files (empty: the paper's).
+  ClassRoles roles;
+  std::map<uint32_t, std::string> labelNames;
+  /// The schema the clouds' ids are checked against (null: the paper's).
+  std::shared_ptr<const LabelSchema> schema;
 };
 
 /// Section 1, model selection on red peppers: the grid, its rows and, per kernel, the best cell.

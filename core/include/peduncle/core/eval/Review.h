@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/cloud/LabeledCloud.h"
 #include "peduncle/core/eval/Evaluate.h"
 
@@ -20,13 +21,14 @@ enum class Outcome : uint8_t {
   TrueNegative
 };
 
-/// Per point of `cloud`: the outcome at `threshold` (score >= threshold is predicted peduncle)
-/// for the labelled points: peduncle (2) is positive, pepper (1) and other plant (3) negative,
-/// as training and evaluation count them; label 0 and ids outside the schema are Unlabelled.
+/// Per point of `cloud`: the outcome at `threshold` (score >= threshold is predicted target)
+/// for the labelled points: `roles.target` is positive, `roles.negatives` negative, as training
+/// and evaluation count them (the paper's: peduncle 2 against pepper 1 and other plant 3);
+/// label 0, ignored classes and ids outside the roles are Unlabelled.
 /// A NaN score is never >= threshold, so it counts as predicted negative (as in confusionAt).
 /// Throws std::invalid_argument when scores.size() != cloud.size().
 std::vector<Outcome> outcomesAt(const LabeledCloud& cloud, const std::vector<float>& scores,
-                                double threshold);
+                                double threshold, const ClassRoles& roles = ClassRoles::paper());
 
 /// Counts of the labelled outcomes; equal to confusionAt() over the labelled points (the
 /// LabelledScores that evaluate builds) at the same threshold.

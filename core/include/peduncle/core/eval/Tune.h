@@ -1,6 +1,8 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,13 @@ struct TuneOptions {
   bool balance = false;
   std::size_t maxSamples = 0;  ///< cap on fitting points per cell and fold (stratified)
   uint32_t seed = 1;
+  /// Which class is positive and which are negative or skipped, in fitting and scoring (the
+  /// paper's: peduncle against pepper and other plant), and a user schema's class names for
+  /// best.model (empty: the paper's).
+  ClassRoles roles;
+  std::map<uint32_t, std::string> labelNames;
+  /// The schema the clouds' ids are checked against (null: the paper's).
+  std::shared_ptr<const LabelSchema> schema;
   int threads = 0;     ///< grid cells in parallel (0 = all cores)
   std::string outDir;  ///< tune.csv, heatmap.png, best.model, cache/
   /// Feature cache folder; empty = outDir/cache (featureCacheDir). Lets runs in different

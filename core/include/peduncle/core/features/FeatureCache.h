@@ -7,6 +7,7 @@
 #include "peduncle/core/base/Error.h"
 #include "peduncle/core/features/Features.h"
 #include "peduncle/core/features/Preprocess.h"
+#include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::core {
 
@@ -30,9 +31,10 @@ Status createFeatureCacheDir(const std::string& cacheDir);
 /// the first takes an exclusive lock on .<hash>.lock (removed when done) and computes, the others
 /// wait for it and read its file, so each cloud is computed once; the file appears whole by a
 /// rename, and a damaged one is recomputed. `computed` (may be null) says whether this call
-/// computed.
+/// computed. `read` is how a cloud is read when it is computed (its schema's ids).
 Result<CloudFeatures> cachedFeatures(const std::string& path, const FeatureConfig& features,
                                      const PreprocessConfig& preprocess,
-                                     const std::string& cacheDir, bool* computed = nullptr);
+                                     const std::string& cacheDir, bool* computed = nullptr,
+                                     const ReadOptions& read = {});
 
 }  // namespace peduncle::core

@@ -49,6 +49,11 @@ struct CutPoseParams {
   /// How far inwards (in stalk radii) the cut moves from the centreline of the visible surface,
   /// which lies on the stalk's side facing the sensor.
   double surfaceBias = 0.6;
+  /// The classes of the cloud's labels (its schema): the fruit (painted fruit when the fruit
+  /// comes from the labels; the class a fruit model must find) and the stalk (painted
+  /// detections; the class the detector must find). The paper's pepper (1) and peduncle (2).
+  uint32_t fruitLabel = 1;
+  uint32_t peduncleLabel = 2;
 };
 
 /// One pepper and its cut, in the cloud's own coordinates (metres).
