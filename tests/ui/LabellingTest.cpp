@@ -508,12 +508,44 @@ class LabellingTest : public QObject {
     QVERIFY(g.labels() == f.labels());
   }
 
-  void sidecarForTextCloudsAndAMismatchIsRefused() {
+  void textCloudsSaveInTheirClassColumnElseASidecarAndAMismatchIsRefused() {
     test::TempDir dir;
     std::size_t front = 0;
     auto cloud = twoLayers(&front);
+    // With a class column (our writer's "//X Y Z R G B label"): saved into the file itself.
+    {
+      const std::string path = dir.file("labelled.xyz");
+      QVERIFY(core::writeCloud(path, cloud).ok());
+      const std::string before = test::readBytes(path);
+      Fixture f;
+      QVERIFY(f.open(path));
+      f.key(Qt::Key_B);
+      f.key(Qt::Key_1);
+      f.stroke({f.centre(), f.centre() + QPoint(0, 25)});
+      QVERIFY(f.window.saveLabels());
+      QVERIFY(!QFileInfo::exists(QString::fromStdString(core::sidecarPath(path))));
+      QVERIFY(test::readBytes(path) != before);
+      QVERIFY(core::readCloud(path).value().cloud.labels() == f.labels());
+    }
+    // Without one (x y z r g b): the labels go to a sidecar.
     const std::string path = dir.file("layers.xyz");
-    QVERIFY(core::writeCloud(path, cloud).ok());
+    auto writeSixColumns = [&] {
+      std::string text;
+      for (std::size_t i = 0; i < cloud.size(); ++i) {
+        const auto& p = cloud.positions()[i];
+        const auto& c = cloud.colours()[i];
+        text += QString("%1 %2 %3 %4 %5 %6\n")
+                    .arg(double(p.x()), 0, 'g', 9)
+                    .arg(double(p.y()), 0, 'g', 9)
+                    .arg(double(p.z()), 0, 'g', 9)
+                    .arg(c[0])
+                    .arg(c[1])
+                    .arg(c[2])
+                    .toStdString();
+      }
+      test::writeBytes(path, text);
+    };
+    writeSixColumns();
     const QString sidecar = QString::fromStdString(core::sidecarPath(path));
     std::vector<uint32_t> painted;
     {
@@ -533,7 +565,7 @@ class LabellingTest : public QObject {
     }
     // Move one point: the sidecar no longer belongs to the cloud.
     cloud.positions()[17].x() += 1e-3f;
-    QVERIFY(core::writeCloud(path, cloud).ok());
+    writeSixColumns();
     Fixture f;
     QVERIFY(f.open(path));
     auto* box = f.window.findChild<QMessageBox*>("errorDialog");

@@ -1,12 +1,18 @@
 // GUI tests of the main window under a real (virtual) display: open clouds, render, grab the
 // frame buffer and look at the pixels; bad files give a dialog and keep the open cloud.
 
+#include <QAction>
+#include <QDialogButtonBox>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QProgressBar>
+#include <QPushButton>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
+#include <QTimer>
 #include <QtTest/QtTest>
 #include <set>
 
@@ -282,6 +288,58 @@ class MainWindowTest : public QObject {
     QVERIFY(waitLoaded(w, loaded));
     QCOMPARE(w.current()->cloud.size(), std::size_t(500));
     QCOMPARE(w.recentFiles().value(0), QFileInfo(QString::fromStdString(path)).absoluteFilePath());
+  }
+
+  void anRgbdFrameConvertsOnAWorkerWithProgressAndOpens() {
+    // A 32 x 24 frame: colour with Qt, 16-bit depth 0.8 m in millimetres, one pixel missing.
+    test::TempDir dir;
+    const int kW = 32, kH = 24;
+    QImage colour(kW, kH, QImage::Format_RGB888);
+    colour.fill(QColor(200, 60, 30));
+    QImage depth(kW, kH, QImage::Format_Grayscale16);
+    for (int v = 0; v < kH; ++v) {
+      auto* row = reinterpret_cast<quint16*>(depth.scanLine(v));
+      for (int u = 0; u < kW; ++u)
+        row[u] = (u == 3 && v == 5) ? 0 : 800;
+    }
+    const QString c = QString::fromStdString(dir.file("c.png"));
+    const QString d = QString::fromStdString(dir.file("d.png"));
+    QVERIFY(colour.save(c) && depth.save(d));
+    test::writeBytes(dir.file("k.json"),
+                     R"({"fx": 30, "fy": 30, "cx": 15.5, "cy": 11.5, "width": 32, "height": 24})");
+    const QString out = QString::fromStdString(dir.file("frame.pcd"));
+    ui::MainWindow w;
+    w.resize(900, 700);
+    w.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
+    bool sawProgress = false, filled = false;
+    auto* poll = new QTimer(&w);
+    connect(poll, &QTimer::timeout, &w, [&] {
+      auto* dialog = QApplication::activeModalWidget();
+      if (!dialog || dialog->objectName() != "rgbdFrameDialog")
+        return;
+      if (!filled) {
+        dialog->findChild<QLineEdit*>("rgbdColour")->setText(c);
+        dialog->findChild<QLineEdit*>("rgbdDepth")->setText(d);
+        dialog->findChild<QLineEdit*>("rgbdIntrinsics")
+            ->setText(QString::fromStdString(dir.file("k.json")));
+        dialog->findChild<QLineEdit*>("rgbdOutput")->setText(out);
+        filled = true;
+        dialog->findChild<QDialogButtonBox*>()->button(QDialogButtonBox::Ok)->click();
+        // The conversion runs on a worker: the dialog shows its progress meanwhile.
+        sawProgress = dialog->findChild<QProgressBar*>("rgbdProgress")->isVisible();
+      }
+    });
+    poll->start(20);
+    w.findChild<QAction*>("actionOpenRgbd")->trigger();  // exec() returns once converted
+    poll->stop();
+    QVERIFY(filled);
+    QVERIFY(sawProgress);
+    QVERIFY(waitLoaded(w, loaded));
+    QCOMPARE(w.currentPath(), QFileInfo(out).absoluteFilePath());
+    QCOMPARE(w.current()->cloud.size(), std::size_t(kW * kH - 1));
+    QVERIFY(w.current()->cloud.sensorPose().present);
   }
 };
 

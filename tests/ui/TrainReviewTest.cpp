@@ -13,8 +13,11 @@
 #include <QSpinBox>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
+#include <QToolButton>
+#include <QTreeWidget>
 #include <QtTest/QtTest>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 
 #include "TestSupport.h"
 #include "UiTestSupport.h"
@@ -23,9 +26,11 @@
 #include "peduncle/core/eval/Review.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/io/Dataset.h"
+#include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/DetectorController.h"
 #include "peduncle/ui/LabelDocument.h"
+#include "peduncle/ui/LabelPanel.h"
 #include "peduncle/ui/MainWindow.h"
 #include "peduncle/ui/PrChartView.h"
 #include "peduncle/ui/ReviewPanel.h"
@@ -42,6 +47,48 @@ std::string copySample(const test::TempDir& dir) {
   for (const auto& e : std::filesystem::directory_iterator(PEDUNCLE_SAMPLE_DIR))
     std::filesystem::copy_file(e.path(), dir.file(e.path().filename().string()));
   return dir.file("manifest.json");
+}
+
+/// The sample dataset with a five-class schema of its own: pepper 1 -> fruit 11, peduncle 2 ->
+/// stem-like "peduncle" 12, other 3 -> leaf 13 / stem 14 / background 15 by point index; target
+/// peduncle, background ignored. The first cloud also holds 7 points of id 9, which the schema
+/// does not declare.
+std::string fiveClassSample(const test::TempDir& dir) {
+  const std::string paper = copySample(dir);
+  auto j = nlohmann::json::parse(test::readBytes(paper));
+  bool first = true;
+  for (auto& c : j["clouds"]) {
+    const std::string path = dir.file(c["path"].get<std::string>());
+    auto cloud = core::readCloud(path).value().cloud;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      uint32_t& l = cloud.labels()[i];
+      l = l == 1 ? 11 : l == 2 ? 12 : l == 3 ? (i % 5 == 0 ? 15 : (i % 2 ? 13 : 14)) : l;
+    }
+    if (first)
+      for (std::size_t i = 0; i < 7; ++i)
+        cloud.labels()[i * 11] = 9;
+    first = false;
+    EXPECT_TRUE(core::writeCloud(path, cloud).ok());
+    c.erase("truth");
+  }
+  j["labels"] = nlohmann::json::parse(R"([
+    {"id": 11, "name": "fruit", "colour": [230, 40, 40], "key": "1", "role": "fruit"},
+    {"id": 12, "name": "peduncle", "colour": [255, 215, 0], "key": "2"},
+    {"id": 13, "name": "leaf", "colour": [60, 180, 75], "key": "3"},
+    {"id": 14, "name": "stem", "colour": [170, 110, 40], "key": "4"},
+    {"id": 15, "name": "background", "colour": [90, 90, 90], "key": "5"}])");
+  j["target"] = "peduncle";
+  j["ignore"] = {"background"};
+  const std::string manifest = dir.file("five.json");
+  test::writeBytes(manifest, j.dump(2));
+  return manifest;
+}
+
+std::map<uint32_t, std::size_t> countsOf(const std::vector<uint32_t>& labels) {
+  std::map<uint32_t, std::size_t> n;
+  for (uint32_t l : labels)
+    ++n[l];
+  return n;
 }
 
 struct Session {
@@ -244,6 +291,102 @@ class TrainReviewTest : public QObject {
       QCOMPARE(s.window.document()->cloud().labels()[i], uint32_t(core::kPeduncle));
     QVERIFY(s.window.document()->undo());
     QVERIFY(s.window.document()->cloud().labels() == labels);
+  }
+
+  void aFiveClassDatasetShowsItsClassesPaintsWithItsKeysAndIsReviewedOnItsTarget() {
+    test::TempDir dir;
+    const std::string manifest = fiveClassSample(dir);
+    Session s;
+    QVERIFY(s.open(manifest));
+    const QString path = s.window.currentPath();
+    QVERIFY(path.endsWith("sample_01_red.ply"));
+    const auto& schema = s.window.schema();
+    // The classes panel: the dataset's classes with their keys, and id 9 by its number.
+    for (const char* name : {"unlabelled", "fruit", "peduncle", "leaf", "stem", "background", "9"})
+      QVERIFY2(s.window.labelPanel()->findChild<QToolButton*>(QString("paint_") + name), name);
+    QVERIFY(!s.window.labelPanel()->findChild<QToolButton*>("paint_pepper"));
+    QVERIFY(s.window.labelPanel()->findChild<QToolButton*>("paint_leaf")->text().startsWith("3"));
+    QVERIFY(schema.find(9) && !schema.find(9)->declared);
+    // The counts in the panel and in the Clouds list, per id; 9 on its own, never merged.
+    auto counts = countsOf(s.window.document()->cloud().labels());
+    QCOMPARE(counts[9], std::size_t(7));
+    for (uint32_t id : {11u, 12u, 13u, 14u, 15u, 9u})
+      QCOMPARE(s.window.labelPanel()->countText(id), QString::number(counts[id]));
+    s.window.cloudList()->waitForCounts();
+    QCOMPARE(s.window.cloudList()->countText(path, 13), QString::number(counts[13]));
+    QCOMPARE(s.window.cloudList()->countText(path, 9), QString("9: 7"));
+    QStringList headers;
+    for (int c = 0; c < s.window.cloudList()->tree()->columnCount(); ++c)
+      headers << s.window.cloudList()->tree()->headerItem()->text(c);
+    QVERIFY2(headers.join(",").endsWith("Fruit,Peduncle,Leaf,Stem,Background,Other ids"),
+             qPrintable(headers.join(",")));
+
+    // Paint with the schema's key 3 (leaf): a brush stroke across the middle of the view.
+    QApplication::setActiveWindow(&s.window);
+    QTRY_VERIFY(s.window.isActiveWindow());
+    s.window.view()->setFocus();
+    QTest::keyClick(s.window.view(), Qt::Key_3);
+    QCOMPARE(s.window.labelPanel()->currentClass(), 13u);
+    QTest::keyClick(s.window.view(), Qt::Key_B);
+    const QPoint c(s.window.view()->width() / 2, s.window.view()->height() / 2);
+    test::stroke(s.window.view(), {c - QPoint(60, 0), c, c + QPoint(60, 0)});
+    const auto painted = countsOf(s.window.document()->cloud().labels());
+    QVERIFY2(painted.at(13) > counts[13],
+             qPrintable(QString("leaf %1 -> %2").arg(counts[13]).arg(painted.at(13))));
+    QCOMPARE(s.window.labelPanel()->countText(13), QString::number(painted.at(13)));
+    // Saved into the file itself (ids 9 and 11..15 fit its uint label field).
+    QVERIFY(s.window.saveLabels());
+    core::ReadOptions any;
+    any.validateLabels = false;
+    auto reread = core::readCloud(path.toStdString(), any);
+    QVERIFY(reread.ok());
+    QVERIFY(reread.value().cloud.labels() == s.window.document()->cloud().labels());
+    QVERIFY(!QFileInfo::exists(path + ".labels"));
+
+    // Train on the split: the model learns the dataset's target against its classes.
+    QVERIFY(s.trainOnSplit());
+    QVERIFY(s.scored.count() > 0 || s.scored.wait(60000));
+    const auto model = s.window.detector()->model();
+    QCOMPARE(model->positiveLabel, 12u);
+    QCOMPARE(model->className(13), std::string("leaf"));
+    const core::ClassRoles roles = model->roles();
+    QVERIFY(roles.roleOf(15) == 0 && roles.roleOf(13) == -1 && roles.roleOf(11) == -1);
+    // The review counts the open cloud with those roles: core's outcomes exactly; ignored
+    // background and the undeclared 9 are left out, leaf and stem are negatives.
+    auto* review = s.window.reviewPanel();
+    QCOMPARE(review->roles().target, 12u);
+    review->setThreshold(-0.5);
+    const auto& cloud = s.window.document()->cloud();
+    const auto& scores = review->openScores();
+    auto expected = core::outcomesAt(cloud, scores, review->threshold(), roles);
+    for (std::size_t i = 0; i < expected.size(); ++i)
+      if (!std::isfinite(scores[i]))
+        expected[i] = core::Outcome::Unlabelled;
+    QVERIFY(review->outcomes() == expected);
+    std::size_t negatives = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const uint32_t l = cloud.labels()[i];
+      if (l == 15 || l == 9)
+        QCOMPARE(review->outcomes()[i], core::Outcome::Unlabelled);
+      if ((l == 13 || l == 14) && std::isfinite(scores[i])) {
+        QVERIFY(review->outcomes()[i] == core::Outcome::TrueNegative ||
+                review->outcomes()[i] == core::Outcome::FalsePositive);
+        ++negatives;
+      }
+    }
+    QVERIFY(negatives > 0);
+    QVERIFY2(review->countsText().contains("positive: Peduncle"), qPrintable(review->countsText()));
+    // Relabelling offers the dataset's classes; a false positive defaults to the target.
+    const auto choices = review->relabelChoices();
+    QVERIFY(std::find(choices.begin(), choices.end(), 13u) != choices.end());
+    QVERIFY(std::find(choices.begin(), choices.end(), uint32_t(core::kOtherPlant)) ==
+            choices.end());
+    review->setBrowsedOutcome(core::Outcome::FalsePositive);
+    QCOMPARE(review->relabelClass(), 12u);
+    // The exported scored cloud predicts the target's id.
+    const QString exported = QString::fromStdString(dir.file("scored.pcd"));
+    QVERIFY(s.window.exportScoredCloud(exported));
+    QVERIFY(test::readBytes(exported.toStdString()).find("predicted") != std::string::npos);
   }
 
   void cancelKeepsThePreviousModelAndTheWindowResponsive() {

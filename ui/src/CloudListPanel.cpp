@@ -30,12 +30,7 @@ CloudListPanel::CloudListPanel(QWidget* parent)
   m_tree->setRootIsDecorated(false);
   m_tree->setUniformRowHeights(true);
   m_tree->setSortingEnabled(false);
-  QStringList headers{"Cloud", "Trip", "Colour", "Done"};
-  const auto& schema = core::LabelSchema::instance();
-  for (const auto& c : schema.classes())
-    if (c.id != core::kUnlabelled)
-      headers << QString::fromStdString(c.display);
-  m_tree->setHeaderLabels(headers);
+  setSchema(core::LabelSchema::paperShared());
   m_tree->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
   setMinimumWidth(380);
   auto* layout = new QVBoxLayout(this);
@@ -56,6 +51,45 @@ void CloudListPanel::clear() {
   m_toCount.clear();
   m_reader->abandon();
   m_tree->clear();
+  m_countsOf.clear();
+}
+
+void CloudListPanel::setSchema(std::shared_ptr<const core::LabelSchema> schema) {
+  m_schema = std::move(schema);
+  QStringList headers{"Cloud", "Trip", "Colour", "Done"};
+  for (const auto& c : m_schema->classes())
+    if (c.id != core::kUnlabelled && c.declared)
+      headers << QString::fromStdString(c.display);
+  headers << "Other ids";
+  m_tree->setColumnCount(headers.size());
+  m_tree->setHeaderLabels(headers);
+  for (int i = 0; i < m_tree->topLevelItemCount(); ++i) {
+    QTreeWidgetItem* item = m_tree->topLevelItem(i);
+    for (int c = kFirstClass; c < m_tree->columnCount(); ++c)
+      item->setText(c, QString());
+    const auto it = m_countsOf.find(item->data(kName, Qt::UserRole).toString());
+    if (it != m_countsOf.end())
+      showCounts(item, it->second);
+  }
+}
+
+int CloudListPanel::otherColumn() const {
+  return m_tree->columnCount() - 1;
+}
+
+QString CloudListPanel::countText(const QString& path, uint32_t id) const {
+  QTreeWidgetItem* item = itemOf(path);
+  if (!item)
+    return QString();
+  int column = kFirstClass;
+  for (const auto& c : m_schema->classes()) {
+    if (c.id == core::kUnlabelled || !c.declared)
+      continue;
+    if (c.id == id)
+      return item->text(column);
+    ++column;
+  }
+  return item->text(otherColumn());
 }
 
 void CloudListPanel::setLiveCloud(const QString& path,
@@ -166,16 +200,33 @@ void CloudListPanel::setCounts(const QString& path, const std::map<uint32_t, std
     if (id != core::kUnlabelled)
       labelled += n;
   }
+  m_countsOf[item->data(kName, Qt::UserRole).toString()] = counts;
   item->setText(
       kProgress,
       total ? QString::number(100.0 * double(labelled) / double(total), 'f', 1) + " %" : "empty");
+  showCounts(item, counts);
+}
+
+void CloudListPanel::showCounts(QTreeWidgetItem* item,
+                                const std::map<uint32_t, std::size_t>& counts) {
   int column = kFirstClass;
-  for (const auto& c : core::LabelSchema::instance().classes()) {
-    if (c.id == core::kUnlabelled)
+  for (const auto& c : m_schema->classes()) {
+    if (c.id == core::kUnlabelled || !c.declared)
       continue;
     auto it = counts.find(c.id);
     item->setText(column++, QString::number(it == counts.end() ? 0 : it->second));
   }
+  // Ids the schema does not declare: each by its number, never added to a declared class.
+  QStringList other;
+  for (const auto& [id, n] : counts) {
+    const core::LabelClass* c = m_schema->find(id);
+    if (id != core::kUnlabelled && (!c || !c->declared))
+      other << QString("%1: %2").arg(id).arg(n);
+  }
+  item->setText(otherColumn(), other.join(", "));
+  item->setToolTip(otherColumn(), other.isEmpty() ? QString()
+                                                  : "Label ids the schema does not declare "
+                                                    "(id: points)");
 }
 
 QString CloudListPanel::progressText(const QString& path) const {

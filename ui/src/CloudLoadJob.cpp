@@ -9,7 +9,11 @@ namespace peduncle::ui {
 
 core::Result<core::LoadedCloud> readCloudAndSidecar(const QString& path, core::Progress* progress,
                                                     SidecarOutcome* sidecar) {
-  auto outcome = core::readCloud(path.toStdString(), {}, progress);
+  // Every id the file holds is shown: the classes of the cloud's schema by name, the others by
+  // number (MainWindow::schema), never refused or merged.
+  core::ReadOptions options;
+  options.validateLabels = false;
+  auto outcome = core::readCloud(path.toStdString(), options, progress);
   if (!outcome.ok())
     return outcome;
   const QString sidecarFile = QString::fromStdString(core::sidecarPath(path.toStdString()));

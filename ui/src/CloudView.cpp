@@ -676,10 +676,15 @@ void CloudView::updateScoreRange() {
   m_scoreScale = m;
 }
 
+void CloudView::setSchema(std::shared_ptr<const core::LabelSchema> schema) {
+  m_schema = std::move(schema);
+  if (m_cloud)
+    refreshColours();
+}
+
 core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
   const core::Rgb& rgb = m_cloud->colours()[i];
-  const auto& schema = core::LabelSchema::instance();
-  const core::LabelClass* c = schema.find(label);
+  const core::LabelClass* c = m_schema->find(label);
   static const core::Rgb kUnknown{255, 0, 255};
   switch (m_mode) {
     case ColourMode::Rgb:
@@ -954,7 +959,7 @@ std::vector<uint32_t> CloudView::brushSelection(const QPoint& pos) {
 
 void CloudView::takeIntoStroke(const std::vector<uint32_t>& indices) {
   const auto& labels = m_cloud->labels();
-  const auto* cls = core::LabelSchema::instance().find(m_paintLabel);
+  const auto* cls = m_schema->find(m_paintLabel);
   bool any = false;
   for (uint32_t i : indices) {
     if (m_strokeMark[i] || m_locked.count(labels[i]))

@@ -26,12 +26,12 @@ namespace peduncle::ui {
 
 namespace {
 
-QImage renderCloud(const core::LabeledCloud& cloud, bool labels, int size) {
+QImage renderCloud(const core::LabeledCloud& cloud, const core::LabelSchema* schema, int size) {
   auto poly = vtkSmartPointer<vtkPolyData>::New();
   auto colours = detail::setPointGeometry(poly, &cloud);
-  const auto& schema = core::LabelSchema::instance();
+  const bool labels = schema != nullptr;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto* c = schema.find(cloud.labels()[i]);
+    const auto* c = labels ? schema->find(cloud.labels()[i]) : nullptr;
     const core::Rgb rgb = labels ? (c ? c->colour : core::Rgb{255, 0, 255}) : cloud.colours()[i];
     colours->SetTypedTuple(static_cast<vtkIdType>(i), rgb.data());
   }
@@ -105,9 +105,13 @@ core::Status renderContactSheet(const std::string& outPng,
     auto loaded = core::readCloud(clouds[k].path);
     if (!loaded.ok())
       return loaded.error();
+    // Label colours from the cloud's own schema (a labels.json beside it), else the paper's.
+    auto schema = core::LabelSchema::forCloud(clouds[k].path);
+    if (!schema.ok())
+      return schema.error();
     const int x = static_cast<int>(k % columns) * cellW, y = static_cast<int>(k / columns) * cellH;
-    p.drawImage(x, y, renderCloud(loaded.value().cloud, false, tile));
-    p.drawImage(x + tile, y, renderCloud(loaded.value().cloud, true, tile));
+    p.drawImage(x, y, renderCloud(loaded.value().cloud, nullptr, tile));
+    p.drawImage(x + tile, y, renderCloud(loaded.value().cloud, schema.value().get(), tile));
     p.setPen(QColor(230, 230, 230));
     p.drawText(QRect(x + 6, y + tile, cellW - 12, 24), Qt::AlignLeft | Qt::AlignVCenter,
                QString::fromStdString(clouds[k].caption));

@@ -33,7 +33,7 @@ bool CutPoseController::loadPepperModel(const QString& path, QString* error) {
       *error = QString::fromStdString(model.error().message());
     return false;
   }
-  if (model.value().positiveLabel != core::kPepper) {
+  if (model.value().positiveLabel == core::kPeduncle && model.value().labelNames.empty()) {
     if (error)
       *error = QFileInfo(path).fileName() +
                " detects peduncles, not peppers: load it as the detector (Train > Load model) "

@@ -13,6 +13,14 @@ namespace peduncle::ui {
 
 namespace {
 
+/// The app reads every id a cloud holds (its schema's by name, the others by number); the
+/// model's roles decide which count, so evaluation does not refuse ids outside the paper's.
+core::ReadOptions anyIds() {
+  core::ReadOptions r;
+  r.validateLabels = false;
+  return r;
+}
+
 struct TrainOutcome {
   std::shared_ptr<core::Model> model;
   QString summary;
@@ -23,15 +31,15 @@ struct TrainOutcome {
 /// Holds out a stratified 25 % of each cloud's labelled points (their labels set to 0 for the
 /// fit) and returns the held-out (cloud, point) pairs with their true labels.
 std::vector<std::vector<std::pair<uint32_t, uint32_t>>> holdOut(
-    std::vector<core::PreparedCloud>& clouds) {
+    std::vector<core::PreparedCloud>& clouds, const core::ClassRoles& roles) {
   std::mt19937 rng(1);
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> held(clouds.size());
   for (std::size_t c = 0; c < clouds.size(); ++c) {
     auto& labels = clouds[c].cloud.labels();
-    for (const bool positive : {true, false}) {
+    for (const int role : {1, -1}) {
       std::vector<uint32_t> idx;
       for (std::size_t i = 0; i < labels.size(); ++i)
-        if (labels[i] != core::kUnlabelled && (labels[i] == core::kPeduncle) == positive)
+        if (roles.roleOf(labels[i]) == role)
           idx.push_back(static_cast<uint32_t>(i));
       std::shuffle(idx.begin(), idx.end(), rng);
       for (std::size_t k = 0; k < idx.size() / 4; ++k) {
@@ -79,7 +87,7 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
   }
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> held;
   if (validation.empty())
-    held = holdOut(prepared);
+    held = holdOut(prepared, config.train.roles());
   std::vector<const core::PreparedCloud*> fit;
   for (const auto& p : prepared)
     fit.push_back(&p);
@@ -101,7 +109,7 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
   QString validationText;
   if (!validation.empty()) {
     core::SubProgress sub(progress, 0.8, 1.0);
-    auto ev = core::evaluateModel(m, validation, m.preprocess, sub.get());
+    auto ev = core::evaluateModel(m, validation, m.preprocess, sub.get(), nullptr, anyIds());
     validationText = ev.ok() ? QString("validation AUC %1 on %2 test cloud(s)")
                                    .arg(ev.value().overall.curve.aucPr, 0, 'f', 3)
                                    .arg(validation.size())
@@ -119,7 +127,7 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
         s.push_back(all[i]);
         l.push_back(label);
       }
-      scores.append(s, l);
+      scores.append(s, l, m.roles());
     }
     auto summary = core::summarise(scores);
     validationText = summary.ok() ? QString(
@@ -132,7 +140,7 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.summary = QString(
-                    "%1 SVM, gamma %2, C %3: %4 points (%5 peduncle) from %6 cloud(s); "
+                    "%1 SVM, gamma %2, C %3: %4 points (%5 %11) from %6 cloud(s); "
                     "fit %7 s (total %8 s); %9 support vectors; %10")
                     .arg(core::kernelName(m.params.kernel))
                     .arg(m.params.gamma)
@@ -143,7 +151,8 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
                     .arg(m.training.seconds, 0, 'f', 2)
                     .arg(seconds, 0, 'f', 2)
                     .arg(m.supportVectors())
-                    .arg(validationText);
+                    .arg(validationText)
+                    .arg(QString::fromStdString(m.className(m.positiveLabel)));
   return out;
 }
 
@@ -282,7 +291,7 @@ void DetectorController::evaluate(std::vector<core::EvaluationInput> clouds) {
   runModelJob<core::ModelEvaluation>(
       m_evalRunner, "Cannot evaluate",
       [model, clouds = std::move(clouds)](core::Progress* progress) {
-        return core::evaluateModel(*model, clouds, model->preprocess, progress);
+        return core::evaluateModel(*model, clouds, model->preprocess, progress, nullptr, anyIds());
       },
       [this](std::shared_ptr<const core::ModelEvaluation> e) { emit evaluated(std::move(e)); });
 }

@@ -137,23 +137,16 @@ void LabelDocument::markSaved() {
 LabelDocument::SaveTarget LabelDocument::saveTarget() const {
   const core::CloudFileInfo& info = m_cloud->info;
   SaveTarget t;
-  if (info.format != core::CloudFormat::Ply && info.format != core::CloudFormat::Pcd) {
+  if (info.format != core::CloudFormat::Ply && info.format != core::CloudFormat::Pcd &&
+      info.format != core::CloudFormat::Text) {
     t.path = QString::fromStdString(core::sidecarPath(m_path.toStdString()));
     t.sidecar = true;
     t.reason = "this format has no label field";
     return t;
   }
-  if (info.scale != 1.0) {
-    t.path = QString::fromStdString(core::sidecarPath(m_path.toStdString()));
-    t.sidecar = true;
-    t.reason = QString(
-                   "the cloud was read with scale %1 (its manifest's units); rewriting "
-                   "would change the file's coordinates")
-                   .arg(info.scale);
-    return t;
-  }
-  // PLY and PCD: the labels go into the file's own label field, nothing else changes
-  // (core::writeLabelsInPlace); save() falls back to the sidecar when the file cannot hold them.
+  // PLY, PCD and text: the labels go into the file's own label field or class column, nothing
+  // else changes (core::writeLabelsInPlace); save() falls back to the sidecar when the file
+  // cannot hold them (a text cloud without a class column, say).
   t.path = m_path;
   return t;
 }
@@ -164,7 +157,8 @@ bool LabelDocument::save(QString* message, QString* error) {
   core::Status status;
   SaveTarget used = target;
   if (!target.sidecar) {
-    status = core::writeLabelsInPlace(out, m_cloud->cloud);
+    // Told the scale the cloud was read with: its coordinates are the file's times that.
+    status = core::writeLabelsInPlace(out, m_cloud->cloud, m_cloud->info.scale);
     if (!status.ok() && (status.error().kind == core::ErrorKind::Unsupported ||
                          status.error().kind == core::ErrorKind::Invalid)) {
       // The file cannot take the labels without losing something, or changed on disk: the

@@ -24,52 +24,17 @@ LabelPanel::LabelPanel(QWidget* parent) : QWidget(parent) {
   auto* layout = new QVBoxLayout(this);
 
   auto* classBox = new QGroupBox("Classes");
-  auto* grid = new QGridLayout(classBox);
-  grid->addWidget(new QLabel("Paint"), 0, 0);
-  grid->addWidget(new QLabel("Lock"), 0, 1);
-  grid->addWidget(new QLabel("Show"), 0, 2);
+  m_classGrid = new QGridLayout(classBox);
   m_classes = new QButtonGroup(this);
   m_classes->setExclusive(true);
-  int row = 1;
-  for (const auto& c : core::LabelSchema::instance().classes()) {
-    auto* button = new QToolButton;
-    const QString name = QString::fromStdString(c.display);
-    button->setText(c.id == core::kUnlabelled
-                        ? QString("%1  Eraser (%2)").arg(QString::fromStdString(c.key), name)
-                        : QString("%1  %2").arg(QString::fromStdString(c.key), name));
-    button->setIcon(detail::swatch(c.colour));
-    button->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
-    button->setCheckable(true);
-    button->setObjectName(QString("paint_%1").arg(QString::fromStdString(c.name)));
-    button->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
-    m_classes->addButton(button, static_cast<int>(c.id));
-    grid->addWidget(button, row, 0);
-    auto* lock = new QCheckBox;
-    lock->setObjectName(QString("lock_%1").arg(QString::fromStdString(c.name)));
-    lock->setToolTip("Lock: no stroke changes points of this class");
-    m_locks[c.id] = lock;
-    grid->addWidget(lock, row, 1);
-    auto* show = new QCheckBox;
-    show->setChecked(true);
-    show->setObjectName(QString("show_%1").arg(QString::fromStdString(c.name)));
-    m_visible[c.id] = show;
-    grid->addWidget(show, row, 2);
-    connect(lock, &QCheckBox::toggled, this, [this] { emit lockedChanged(lockedClasses()); });
-    const uint32_t id = c.id;
-    connect(show, &QCheckBox::toggled, this,
-            [this, id](bool on) { emit visibilityChanged(id, on); });
-    ++row;
-  }
-  if (auto* b = m_classes->button(static_cast<int>(m_current)))
-    b->setChecked(true);
   connect(m_classes, &QButtonGroup::idClicked, this, [this](int id) {
     m_current = static_cast<uint32_t>(id);
     emit currentClassChanged(m_current);
   });
-  auto* fill = new QPushButton("Fill unlabelled with this class");
-  fill->setObjectName("fillUnlabelled");
-  connect(fill, &QPushButton::clicked, this, &LabelPanel::fillRequested);
-  grid->addWidget(fill, row, 0, 1, 3);
+  m_fill = new QPushButton("Fill unlabelled with this class");
+  m_fill->setObjectName("fillUnlabelled");
+  connect(m_fill, &QPushButton::clicked, this, &LabelPanel::fillRequested);
+  setSchema(core::LabelSchema::instance());
   layout->addWidget(classBox);
 
   auto* brushBox = new QGroupBox("Brush and lasso");
@@ -164,6 +129,96 @@ LabelPanel::LabelPanel(QWidget* parent) : QWidget(parent) {
   saveForm->addRow("Recovery every", m_autosave);
   layout->addWidget(saveBox);
   layout->addStretch(1);
+}
+
+void LabelPanel::setSchema(const core::LabelSchema& schema) {
+  // Rebuilt from scratch: a lock or a hidden class of the old schema does not carry over.
+  const bool hadLocks = !lockedClasses().empty();
+  std::vector<uint32_t> hidden;
+  for (const auto& [id, box] : m_visible)
+    if (!box->isChecked())
+      hidden.push_back(id);
+  while (QLayoutItem* item = m_classGrid->takeAt(0)) {
+    if (QWidget* w = item->widget(); w && w != m_fill)
+      delete w;  // now, not later: a test or a shortcut must not find the old class's widgets
+    delete item;
+  }
+  for (QAbstractButton* b : m_classes->buttons())
+    m_classes->removeButton(b);
+  m_locks.clear();
+  m_visible.clear();
+  m_counts.clear();
+  m_classGrid->addWidget(new QLabel("Paint"), 0, 0);
+  m_classGrid->addWidget(new QLabel("Points"), 0, 1);
+  m_classGrid->addWidget(new QLabel("Lock"), 0, 2);
+  m_classGrid->addWidget(new QLabel("Show"), 0, 3);
+  int row = 1;
+  for (const auto& c : schema.classes()) {
+    auto* button = new QToolButton;
+    const QString name = QString::fromStdString(c.display);
+    const QString key = c.key.empty() ? QString("   ") : QString::fromStdString(c.key);
+    button->setText(c.id == core::kUnlabelled ? QString("%1  Eraser (%2)").arg(key, name)
+                                              : QString("%1  %2").arg(key, name));
+    button->setToolTip(c.declared
+                           ? QString("id %1, %2").arg(c.id).arg(QString::fromStdString(c.name))
+                           : QString("id %1: the cloud holds it, its schema does not "
+                                     "declare it")
+                                 .arg(c.id));
+    button->setIcon(detail::swatch(c.colour));
+    button->setToolButtonStyle(Qt::ToolButtonTextBesideIcon);
+    button->setCheckable(true);
+    button->setObjectName(QString("paint_%1").arg(QString::fromStdString(c.name)));
+    button->setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
+    m_classes->addButton(button, static_cast<int>(c.id));
+    m_classGrid->addWidget(button, row, 0);
+    auto* count = new QLabel("0");
+    count->setObjectName(QString("count_%1").arg(QString::fromStdString(c.name)));
+    count->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+    m_counts[c.id] = count;
+    m_classGrid->addWidget(count, row, 1);
+    auto* lock = new QCheckBox;
+    lock->setObjectName(QString("lock_%1").arg(QString::fromStdString(c.name)));
+    lock->setToolTip("Lock: no stroke changes points of this class");
+    m_locks[c.id] = lock;
+    m_classGrid->addWidget(lock, row, 2);
+    auto* show = new QCheckBox;
+    show->setChecked(true);
+    show->setObjectName(QString("show_%1").arg(QString::fromStdString(c.name)));
+    m_visible[c.id] = show;
+    m_classGrid->addWidget(show, row, 3);
+    connect(lock, &QCheckBox::toggled, this, [this] { emit lockedChanged(lockedClasses()); });
+    const uint32_t id = c.id;
+    connect(show, &QCheckBox::toggled, this,
+            [this, id](bool on) { emit visibilityChanged(id, on); });
+    ++row;
+  }
+  m_classGrid->addWidget(m_fill, row, 0, 1, 4);
+  if (hadLocks)
+    emit lockedChanged({});
+  for (uint32_t id : hidden)
+    emit visibilityChanged(id, true);
+  // The class painted stays when the new schema has it; else the schema's first class.
+  uint32_t current = m_current;
+  if (!schema.contains(current))
+    current = schema.classes().size() > 1 ? schema.classes()[1].id : core::kUnlabelled;
+  if (auto* b = m_classes->button(static_cast<int>(current)))
+    b->setChecked(true);
+  if (current != m_current) {
+    m_current = current;
+    emit currentClassChanged(current);
+  }
+}
+
+void LabelPanel::setCounts(const std::map<uint32_t, std::size_t>& counts) {
+  for (const auto& [id, label] : m_counts) {
+    const auto it = counts.find(id);
+    label->setText(QString::number(it == counts.end() ? 0 : it->second));
+  }
+}
+
+QString LabelPanel::countText(uint32_t id) const {
+  const auto it = m_counts.find(id);
+  return it == m_counts.end() ? QString() : it->second->text();
 }
 
 void LabelPanel::setCurrentClass(uint32_t id) {

@@ -269,14 +269,9 @@ void MainWindow::buildMenus() {
   }
   m_toolActions.at(Tool::Navigate)->setChecked(true);
   tools->addSeparator();
-  for (const auto& c : core::LabelSchema::instance().classes()) {
-    const uint32_t id = c.id;
-    QAction* a = tools->addAction(
-        id == core::kUnlabelled ? QString("Eraser") : QString::fromStdString(c.display), this,
-        [this, id] { setPaintClass(id); });
-    a->setShortcut(QKeySequence(QString::fromStdString(c.key)));
-  }
-  tools->addSeparator();
+  m_toolsMenu = tools;
+  m_classesEnd = tools->addSeparator();
+  rebuildClassActions();
   QAction* grow = tools->addAction("Larger brush", this, [this] {
     m_labelPanel->setBrushRadius(
         std::max(m_labelPanel->brushRadius() + 1, m_labelPanel->brushRadius() * 5 / 4));
@@ -324,6 +319,66 @@ void MainWindow::buildMenus() {
   toolBar->addAction(m_undo);
   toolBar->addAction(m_redo);
   toolBar->addAction(save);
+}
+
+void MainWindow::rebuildClassActions() {
+  // One action per class of the schema in force, with the class's key as its shortcut.
+  for (QAction* a : m_classActions)
+    delete a;
+  m_classActions.clear();
+  for (const auto& c : m_schema->classes()) {
+    const uint32_t id = c.id;
+    auto* a = new QAction(
+        id == core::kUnlabelled ? QString("Eraser") : QString::fromStdString(c.display), this);
+    connect(a, &QAction::triggered, this, [this, id] { setPaintClass(id); });
+    if (!c.key.empty())
+      a->setShortcut(QKeySequence(QString::fromStdString(c.key)));
+    a->setObjectName(QString("actionPaint_%1").arg(QString::fromStdString(c.name)));
+    m_toolsMenu->insertAction(m_classesEnd, a);
+    m_classActions.push_back(a);
+  }
+}
+
+void MainWindow::applySchema(const QString& path, const core::LabeledCloud& cloud) {
+  // The dataset's schema for its clouds; else the labels.json beside the cloud; else the
+  // paper's. Ids the cloud holds that the schema does not declare get a class of their own.
+  std::shared_ptr<const core::LabelSchema> base;
+  std::string target;
+  std::vector<std::string> ignore;
+  if (m_dataset)
+    for (const auto& c : m_dataset->clouds)
+      if (QFileInfo(QString::fromStdString(c.resolvedPath)).absoluteFilePath() == path) {
+        base = m_dataset->schema ? m_dataset->schema : core::LabelSchema::paperShared();
+        target = m_dataset->target;
+        ignore = m_dataset->ignore;
+        break;
+      }
+  if (!base) {
+    auto beside = core::LabelSchema::forCloud(path.toStdString());
+    if (beside.ok()) {
+      base = std::move(beside).value();
+    } else {
+      showError("Cannot read the label schema",
+                QString::fromStdString(beside.error().message()) +
+                    "\n\nThe cloud is shown with the paper's classes.");
+      base = core::LabelSchema::paperShared();
+    }
+  }
+  auto roles = base->roles(target, ignore);
+  m_roles = roles.ok() ? roles.value() : core::ClassRoles::paper();
+  std::vector<uint32_t> ids;
+  for (const auto& [id, n] : cloud.labelCounts())
+    ids.push_back(id);
+  auto schema = std::make_shared<const core::LabelSchema>(base->withIds(ids));
+  const bool changed = !m_schema->sameClasses(*schema);
+  m_schema = std::move(schema);
+  if (changed) {
+    m_labelPanel->setSchema(*m_schema);
+    rebuildClassActions();
+    m_view->setSchema(m_schema);
+    m_cloudList->setSchema(m_schema);
+  }
+  m_reviewPanel->setClasses(m_schema, reviewRoles());
 }
 
 void MainWindow::buildDocks() {
@@ -459,6 +514,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   }
   cancelRegion();
   delete m_doc;
+  applySchema(path, loaded->cloud);
   m_doc = new LabelDocument(path, loaded, this);
   m_region->setCloud(m_doc->shared());
   m_doc->setRejectedSidecar(sidecar.kind == SidecarOutcome::Refused);
@@ -561,7 +617,7 @@ void MainWindow::onHover(int64_t index) {
   const auto i = static_cast<std::size_t>(index);
   const Eigen::Vector3f& p = c.positions()[i];
   const core::Rgb& rgb = c.colours()[i];
-  const core::LabelClass* cls = core::LabelSchema::instance().find(c.labels()[i]);
+  const core::LabelClass* cls = m_schema->find(c.labels()[i]);
   QString text =
       QString("#%1  (%2, %3, %4)  %5  RGB %6 %7 %8")
           .arg(index)
@@ -601,7 +657,7 @@ void MainWindow::setColourMode(ColourMode mode) {
 void MainWindow::setPaintClass(uint32_t id) {
   m_labelPanel->setCurrentClass(id);
   m_view->setPaintLabel(id);
-  const core::LabelClass* c = core::LabelSchema::instance().find(id);
+  const core::LabelClass* c = m_schema->find(id);
   statusBar()->showMessage(
       QString("Painting %1").arg(c ? QString::fromStdString(c->display) : QString::number(id)),
       2000);
@@ -827,12 +883,13 @@ void MainWindow::updateStatus() {
     return;
   const auto& cloud = m_doc->cloud();
   const auto& info = m_doc->loaded().info;
-  const auto& schema = core::LabelSchema::instance();
+  const auto& schema = *m_schema;
   QString text =
       QString("%1   %2 points").arg(QFileInfo(m_doc->path()).fileName()).arg(cloud.size());
   if (info.dropped)
     text += QString(" (%1 NaN dropped)").arg(info.dropped);
   const auto counts = cloud.labelCounts();
+  m_labelPanel->setCounts(counts);
   for (const auto& c : schema.classes()) {
     auto it = counts.find(c.id);
     text += QString("   %1: %2")
@@ -890,7 +947,7 @@ void MainWindow::regrow() {
 void MainWindow::showRegionPreview(const std::vector<uint32_t>& previous) {
   m_view->refreshColours(previous);
   const auto& region = m_region->preview();
-  const core::LabelClass* c = core::LabelSchema::instance().find(m_labelPanel->currentClass());
+  const core::LabelClass* c = m_schema->find(m_labelPanel->currentClass());
   m_view->showPreview(region, c ? c->colour : core::Rgb{255, 0, 255});
   m_labelPanel->setRegionPreview(static_cast<long long>(region.size()));
   emit regionPreviewChanged(static_cast<int>(region.size()));

@@ -90,29 +90,43 @@ bool MainWindow::findCuts() {
               "one first.");
     return false;
   }
-  if (detector->positiveLabel != core::kPeduncle) {
+  // The stalk is the schema's target class, the fruit its fruit class (the paper's peduncle
+  // and pepper).
+  const auto fruit = m_schema->fruitId();
+  if (!fruit) {
     showError(title,
-              "The loaded model finds peppers, not peduncles: load a peduncle detector in the "
-              "Train panel and give the pepper model with Load pepper model... here.");
+              "The cloud's classes have no fruit class to cut from: give one class "
+              "\"role\": \"fruit\" in its labels.json or manifest, or name it pepper.");
+    return false;
+  }
+  if (detector->positiveLabel != m_roles.target) {
+    showError(title, QString("The loaded model finds %1, not %2: load a %2 detector in the "
+                             "Train panel and give a fruit model with Load pepper model... here.")
+                         .arg(QString::fromStdString(detector->className(detector->positiveLabel)),
+                              QString::fromStdString(m_schema->nameOf(m_roles.target))));
     return false;
   }
   const QString name = QFileInfo(m_doc->path()).fileName();
   if (!m_cutPoses->pepperModel()) {
     const auto counts = m_doc->cloud().labelCounts();
-    const auto it = counts.find(core::kPepper);
+    const auto it = counts.find(*fruit);
     if (it == counts.end() || it->second == 0) {
       showError("No fruit to cut from",
                 name +
                     " has no painted pepper points and no pepper model is loaded, so there is no "
                     "fruit to find the peduncles of.\n\nLoad a pepper model (one trained with "
                     "train --target pepper) with Load pepper model... in the Cut poses panel, or "
-                    "paint the peppers (key 1) first.");
+                    "paint the peppers (class " +
+                    QString::fromStdString(m_schema->nameOf(*fruit)) + ") first.");
       return false;
     }
   }
   // A snapshot: painting goes on while the worker estimates.
+  core::CutPoseParams params = m_cutPanel->params();
+  params.fruitLabel = *fruit;
+  params.peduncleLabel = m_roles.target;
   m_cutPoses->findCuts(detector, std::make_shared<const core::LabeledCloud>(m_doc->cloud()), name,
-                       m_cutPanel->params());
+                       params);
   m_cutPanel->setRunning(true);
   m_cutPanel->setResult("Finding cuts...");
   return true;

@@ -167,8 +167,20 @@ bool MainWindow::openModel(const QString& path) {
   return true;
 }
 
+core::ClassRoles MainWindow::reviewRoles() const {
+  return m_detector->model() ? m_detector->model()->roles() : m_roles;
+}
+
 void MainWindow::startTraining() {
-  const core::DetectorConfig config = m_trainPanel->config();
+  core::DetectorConfig config = m_trainPanel->config();
+  // The classes of the open cloud's schema: its target positive, the ignored ones skipped.
+  config.train.positiveLabel = m_roles.target;
+  config.train.negativeLabels = m_roles.negatives;
+  config.train.ignoredLabels = m_roles.ignored;
+  if (!m_schema->isPaper())
+    for (const auto& c : m_schema->classes())
+      if (c.declared)
+        config.train.labelNames[c.id] = c.name;
   std::vector<DetectorController::TrainInput> inputs;
   std::vector<core::EvaluationInput> validation;
   const auto source = m_trainPanel->source();
@@ -192,7 +204,8 @@ void MainWindow::startTraining() {
         validation.push_back({c->resolvedPath, c->colour});
   } else {
     if (!m_doc) {
-      showError("Cannot train", "Open a cloud and paint some peduncle and other points first.");
+      showError("Cannot train", QString("Open a cloud and paint some %1 and other points first.")
+                                    .arg(QString::fromStdString(m_schema->nameOf(m_roles.target))));
       return;
     }
     // A snapshot of the open cloud: painting goes on while the worker trains.
@@ -231,7 +244,7 @@ void MainWindow::onScored(std::shared_ptr<const core::ScoredCloud> scored) {
   if (m_reviewPanel->evaluationSet() == ReviewPanel::EvaluationSet::OpenCloud) {
     // The open cloud's evaluation: its labelled points as the model's pipeline sees them.
     core::LabelledScores labelled;
-    labelled.append(scored->scores, scored->prepared.cloud.labels());
+    labelled.append(scored->scores, scored->prepared.cloud.labels(), reviewRoles());
     auto summary = core::summarise(labelled);
     if (summary.ok()) {
       auto ev = std::make_shared<core::ModelEvaluation>();
@@ -280,6 +293,7 @@ void MainWindow::startEvaluation() {
 void MainWindow::showScores(const std::vector<float>& scores) {
   m_view->setScoreOverlay(scores);
   m_colourActions.at(ColourMode::Score)->setEnabled(true);
+  m_reviewPanel->setClasses(m_schema, reviewRoles());
   m_reviewPanel->setOpenCloud(m_doc->sharedCloud(), scores);
 }
 
@@ -336,12 +350,13 @@ bool MainWindow::exportScoredCloud(const QString& path) {
     return false;
   }
   // The open cloud's points and labels with the model's score and the prediction at the
-  // review threshold (2 peduncle / 0 not), as `peduncle predict` writes them.
+  // review threshold (the model's target id / 0 not), as `peduncle predict` writes them.
   core::LabeledCloud cloud = m_doc->cloud();
   cloud.setScores(scores);
   std::vector<uint32_t> predicted(cloud.size(), 0);
+  const uint32_t target = m_reviewPanel->roles().target;
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    predicted[i] = scores[i] >= m_reviewPanel->threshold() ? 2u : 0u;
+    predicted[i] = scores[i] >= m_reviewPanel->threshold() ? target : 0u;
   core::WriteOptions w;
   w.extraFields = {{"predicted", &predicted}};
   if (auto st = core::writeCloud(path.toStdString(), cloud, w); !st.ok()) {

@@ -150,9 +150,6 @@ ReviewPanel::ReviewPanel(QWidget* parent) : QWidget(parent) {
   auto* next = new QPushButton("Next (.)");
   m_relabel = new QComboBox;
   m_relabel->setObjectName("relabelClass");
-  for (const auto& c : core::LabelSchema::instance().classes())
-    m_relabel->addItem(QString::fromStdString(c.display), c.id);
-  m_relabel->setCurrentIndex(m_relabel->findData(uint32_t(core::kPeduncle)));
   auto* relabel = new QPushButton("Relabel as");
   relabel->setObjectName("relabelCluster");
   nav->addWidget(prev);
@@ -175,9 +172,7 @@ ReviewPanel::ReviewPanel(QWidget* parent) : QWidget(parent) {
                             m_relabel->currentData().toUInt());
   });
   auto refresh = [this] {
-    // Relabelling a false positive usually means it is a peduncle, a false negative that it is not.
-    m_relabel->setCurrentIndex(m_relabel->findData(
-        m_browseFp->isChecked() ? uint32_t(core::kPeduncle) : uint32_t(core::kOtherPlant)));
+    chooseRelabelDefault();
     updateClusters();
   };
   connect(m_browseFp, &QRadioButton::toggled, this, refresh);
@@ -198,7 +193,42 @@ ReviewPanel::ReviewPanel(QWidget* parent) : QWidget(parent) {
     exports->addWidget(button);
   }
   layout->addLayout(exports);
+  setClasses(m_schema, m_roles);
+}
+
+void ReviewPanel::setClasses(std::shared_ptr<const core::LabelSchema> schema,
+                             const core::ClassRoles& roles) {
+  m_schema = std::move(schema);
+  m_roles = roles;
+  {
+    const QSignalBlocker block(m_relabel);
+    m_relabel->clear();
+    for (const auto& c : m_schema->classes())
+      m_relabel->addItem(QString::fromStdString(c.display), c.id);
+  }
+  chooseRelabelDefault();
   updateCounts();
+  updateOutcomes();
+}
+
+void ReviewPanel::chooseRelabelDefault() {
+  // A false positive relabelled is usually the target; a false negative is usually not: the
+  // last negative class (the paper's "other plant"), else unlabelled.
+  uint32_t id = m_roles.target;
+  if (!m_browseFp->isChecked())
+    id = m_roles.negatives.empty() ? uint32_t(core::kUnlabelled) : m_roles.negatives.back();
+  m_relabel->setCurrentIndex(std::max(0, m_relabel->findData(id)));
+}
+
+uint32_t ReviewPanel::relabelClass() const {
+  return m_relabel->currentData().toUInt();
+}
+
+std::vector<uint32_t> ReviewPanel::relabelChoices() const {
+  std::vector<uint32_t> out;
+  for (int i = 0; i < m_relabel->count(); ++i)
+    out.push_back(m_relabel->itemData(i).toUInt());
+  return out;
 }
 
 ReviewPanel::EvaluationSet ReviewPanel::evaluationSet() const {
@@ -300,7 +330,7 @@ void ReviewPanel::updateCounts() {
   }
   const core::Confusion c = counts();
   m_counts->setText(QString("TP %1   FP %2   FN %3   TN %4   precision %5  recall %6  F1 %7  at "
-                            "threshold %8  (%9 labelled points)")
+                            "threshold %8  (%9 labelled points; positive: %10)")
                         .arg(c.tp)
                         .arg(c.fp)
                         .arg(c.fn)
@@ -309,14 +339,18 @@ void ReviewPanel::updateCounts() {
                         .arg(c.recall(), 0, 'f', 3)
                         .arg(c.f1(), 0, 'f', 3)
                         .arg(m_threshold, 0, 'f', 4)
-                        .arg(m_eval->overall.points));
+                        .arg(m_eval->overall.points)
+                        .arg(QString::fromStdString([this] {
+                          const core::LabelClass* target = m_schema->find(m_roles.target);
+                          return target ? target->display : std::to_string(m_roles.target);
+                        }())));
   m_chart->setOperatingPoint(m_threshold, c);
 }
 
 void ReviewPanel::updateOutcomes() {
   m_outcomes.clear();
   if (m_cloud && m_scores.size() == m_cloud->size()) {
-    m_outcomes = core::outcomesAt(*m_cloud, m_scores, m_threshold);
+    m_outcomes = core::outcomesAt(*m_cloud, m_scores, m_threshold, m_roles);
     for (std::size_t i = 0; i < m_outcomes.size(); ++i)
       if (!std::isfinite(m_scores[i]))
         m_outcomes[i] = core::Outcome::Unlabelled;  // dropped by the model's preprocessing

@@ -9,9 +9,11 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QMessageBox>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
 
+#include "JobRunner.h"
 #include "peduncle/core/io/RgbdFrame.h"
 
 namespace peduncle::ui {
@@ -41,9 +43,41 @@ QLineEdit* fileRow(QWidget* parent, QFormLayout* form, const QString& label, con
   return edit;
 }
 
+/// What a conversion needs, copied off the widgets for the worker.
+struct FrameJob {
+  std::string colour, depth, intrinsics, labels, out;
+  double depthScale = 0.001;
+};
+
+/// Reads the frame and writes the organized PCD; the error text (file: reason), empty when it
+/// worked. Stops before writing when `progress` was cancelled (`cancelled` set).
+QString convertFrame(const FrameJob& job, core::Progress* progress, bool* cancelled) {
+  core::reportProgress(progress, 0.05, "Reading the intrinsics");
+  auto k = core::readIntrinsics(job.intrinsics);
+  if (!k.ok())
+    return QString::fromStdString(k.error().message());
+  core::RgbdOptions options;
+  options.depthScale = job.depthScale;
+  options.labelsPath = job.labels;
+  core::reportProgress(progress, 0.1, "Reading the colour and depth images");
+  auto frame = core::readRgbdFrame(job.colour, job.depth, k.value(), options);
+  if (!frame.ok())
+    return QString::fromStdString(frame.error().message());
+  if (core::isCancelled(progress)) {
+    if (cancelled)
+      *cancelled = true;
+    return QString();
+  }
+  core::reportProgress(progress, 0.7, "Writing " + job.out);
+  if (auto st = core::writeRgbdFramePcd(job.out, frame.value()); !st.ok())
+    return QString::fromStdString(st.error().message());
+  core::reportProgress(progress, 1.0, "Converted");
+  return QString();
+}
+
 }  // namespace
 
-RgbdFrameDialog::RgbdFrameDialog(QWidget* parent) : QDialog(parent) {
+RgbdFrameDialog::RgbdFrameDialog(QWidget* parent) : QDialog(parent), m_runner(new JobRunner(this)) {
   setObjectName("rgbdFrameDialog");
   setWindowTitle("Open RGB-D frame");
   auto* form = new QFormLayout(this);
@@ -69,11 +103,23 @@ RgbdFrameDialog::RgbdFrameDialog(QWidget* parent) : QDialog(parent) {
       this);
   note->setWordWrap(true);
   form->addRow(note);
-  auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
-  buttons->button(QDialogButtonBox::Ok)->setText("Convert and open");
-  form->addRow(buttons);
-  connect(buttons, &QDialogButtonBox::accepted, this, &RgbdFrameDialog::accept);
-  connect(buttons, &QDialogButtonBox::rejected, this, &RgbdFrameDialog::reject);
+  m_progress = new QProgressBar(this);
+  m_progress->setObjectName("rgbdProgress");
+  m_progress->setRange(0, 100);
+  m_progress->setVisible(false);
+  m_state = new QLabel(this);
+  m_state->setObjectName("rgbdState");
+  form->addRow(m_progress);
+  form->addRow(m_state);
+  connect(m_runner, &JobRunner::progress, this, [this](double fraction, const QString& message) {
+    m_progress->setValue(static_cast<int>(fraction * 100.0));
+    m_state->setText(message);
+  });
+  m_buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
+  m_buttons->button(QDialogButtonBox::Ok)->setText("Convert and open");
+  form->addRow(m_buttons);
+  connect(m_buttons, &QDialogButtonBox::accepted, this, &RgbdFrameDialog::accept);
+  connect(m_buttons, &QDialogButtonBox::rejected, this, &RgbdFrameDialog::reject);
   // The output follows the colour image until the user picks one.
   connect(m_colour, &QLineEdit::textChanged, this, [this](const QString& colour) {
     if (m_output->isModified() || colour.isEmpty())
@@ -106,42 +152,100 @@ QString RgbdFrameDialog::outputPath() const {
   return m_output->text();
 }
 
-bool RgbdFrameDialog::convert(QString* error) {
-  auto fail = [error](const QString& message) {
-    if (error)
-      *error = message;
-    return false;
-  };
-  if (m_colour->text().isEmpty() || m_depth->text().isEmpty() || m_intrinsics->text().isEmpty())
-    return fail("Choose the colour image, the depth image and the intrinsics.");
-  const QString out = m_output->text();
+namespace {
+
+/// The chosen files, or why they cannot be converted (nothing chosen, not a .pcd output).
+QString frameJob(const QString& colour, const QString& depth, const QString& intrinsics,
+                 const QString& labels, const QString& out, double scale, FrameJob& job) {
+  if (colour.isEmpty() || depth.isEmpty() || intrinsics.isEmpty())
+    return "Choose the colour image, the depth image and the intrinsics.";
   if (!out.endsWith(".pcd", Qt::CaseInsensitive))
-    return fail(out + ": the organized cloud is written as a .pcd file");
-  auto k = core::readIntrinsics(m_intrinsics->text().toStdString());
-  if (!k.ok())
-    return fail(QString::fromStdString(k.error().message()));
-  core::RgbdOptions options;
-  options.depthScale = m_scale->value();
-  options.labelsPath = m_labels->text().toStdString();
-  auto frame = core::readRgbdFrame(m_colour->text().toStdString(), m_depth->text().toStdString(),
-                                   k.value(), options);
-  if (!frame.ok())
-    return fail(QString::fromStdString(frame.error().message()));
-  if (auto st = core::writeRgbdFramePcd(out.toStdString(), frame.value()); !st.ok())
-    return fail(QString::fromStdString(st.error().message()));
-  return true;
+    return out + ": the organized cloud is written as a .pcd file";
+  job = {colour.toStdString(), depth.toStdString(), intrinsics.toStdString(),
+         labels.toStdString(), out.toStdString(),   scale};
+  return QString();
+}
+
+}  // namespace
+
+bool RgbdFrameDialog::convert(QString* error) {
+  FrameJob job;
+  QString message = frameJob(m_colour->text(), m_depth->text(), m_intrinsics->text(),
+                             m_labels->text(), m_output->text(), m_scale->value(), job);
+  if (message.isEmpty())
+    message = convertFrame(job, nullptr, nullptr);
+  if (error)
+    *error = message;
+  return message.isEmpty();
+}
+
+bool RgbdFrameDialog::isConverting() const {
+  return m_runner->isRunning();
+}
+
+void RgbdFrameDialog::setConverting(bool on) {
+  m_progress->setVisible(on);
+  m_progress->setValue(0);
+  m_buttons->button(QDialogButtonBox::Ok)->setEnabled(!on);
+  for (QLineEdit* e : {m_colour, m_depth, m_intrinsics, m_labels, m_output})
+    e->setEnabled(!on);
+  m_scale->setEnabled(!on);
 }
 
 void RgbdFrameDialog::accept() {
-  QString error;
-  if (!convert(&error)) {
-    QMessageBox box(QMessageBox::Warning, "Cannot open the RGB-D frame", error, QMessageBox::Ok,
-                    this);
-    box.setObjectName("rgbdErrorDialog");
-    box.exec();
+  if (isConverting())
+    return;
+  FrameJob job;
+  const QString invalid = frameJob(m_colour->text(), m_depth->text(), m_intrinsics->text(),
+                                   m_labels->text(), m_output->text(), m_scale->value(), job);
+  auto fail = [this](const QString& error) {
+    auto* box = new QMessageBox(QMessageBox::Warning, "Cannot open the RGB-D frame", error,
+                                QMessageBox::Ok, this);
+    box->setObjectName("rgbdErrorDialog");
+    box->setAttribute(Qt::WA_DeleteOnClose);
+    box->open();
+  };
+  if (!invalid.isEmpty()) {
+    fail(invalid);
     return;
   }
-  QDialog::accept();
+  struct Outcome {
+    QString error;
+    bool cancelled = false;
+  };
+  setConverting(true);
+  m_state->setText("Converting...");
+  m_runner->start(
+      [job](JobRunner::Context& context) {
+        Outcome out;
+        out.error = convertFrame(job, context.progress(), &out.cancelled);
+        return out;
+      },
+      [this, fail](Outcome out) {
+        setConverting(false);
+        if (out.cancelled) {
+          m_state->setText("Cancelled: nothing was written");
+          emit converted(false, QString());
+          return;
+        }
+        if (!out.error.isEmpty()) {
+          m_state->setText(QString());
+          fail(out.error);
+          emit converted(false, out.error);
+          return;
+        }
+        emit converted(true, QString());
+        QDialog::accept();
+      });
+}
+
+void RgbdFrameDialog::reject() {
+  if (isConverting()) {
+    m_state->setText("Cancelling...");
+    m_runner->cancel();
+    return;
+  }
+  QDialog::reject();
 }
 
 }  // namespace peduncle::ui

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/cloud/LabeledCloud.h"
 
 class QTimer;
@@ -17,7 +18,8 @@ namespace peduncle::ui {
 class JobRunner;
 
 /// The clouds of the session or of an open dataset, with field trip, colour and annotation
-/// progress (share of points labelled and the count per class). Counts of clouds not open are
+/// progress (share of points labelled and the count per class of the schema in force, ids it
+/// does not declare in an "Other ids" column by number). Counts of clouds not open are
 /// read in the background (labels from the file, or from a matching sidecar).
 class CloudListPanel : public QWidget {
   Q_OBJECT
@@ -42,6 +44,11 @@ class CloudListPanel : public QWidget {
   void setCurrent(const QString& path);
   /// The cloud after (step 1) or before (step -1) `path`, or empty at the end.
   QString neighbour(const QString& path, int step) const;
+  /// The classes of the count columns (the paper's until set); the rows are refilled.
+  void setSchema(std::shared_ptr<const core::LabelSchema> schema);
+  /// A row's text in the column of class `id` (or the "Other ids" column for an id the schema
+  /// does not declare), for tests.
+  QString countText(const QString& path, uint32_t id) const;
   /// Updates a row's annotation progress: points per label id.
   void setCounts(const QString& path, const std::map<uint32_t, std::size_t>& counts);
   /// The open cloud, whose counts come from `cloud` in memory (with unsaved labels), not from
@@ -62,8 +69,12 @@ class CloudListPanel : public QWidget {
  private:
   void countNext();
   QTreeWidgetItem* itemOf(const QString& path) const;
+  void showCounts(QTreeWidgetItem* item, const std::map<uint32_t, std::size_t>& counts);
+  int otherColumn() const;
 
   QTreeWidget* m_tree = nullptr;
+  std::shared_ptr<const core::LabelSchema> m_schema;
+  std::map<QString, std::map<uint32_t, std::size_t>> m_countsOf;  ///< by absolute path
   std::vector<QString> m_toCount;
   QString m_live;
   std::shared_ptr<const core::LabeledCloud> m_liveCloud;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "peduncle/core/cloud/FirstView.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/cloud/LabeledCloud.h"
 #include "peduncle/core/io/TruthFile.h"
 #include "peduncle/core/label/ScreenSelector.h"
@@ -66,6 +67,9 @@ class CloudView : public QWidget {
   /// Shows `cloud` (shared with the caller, who keeps it alive and may change its labels).
   void setCloud(std::shared_ptr<const core::LabeledCloud> cloud);
   const core::LabeledCloud* cloud() const { return m_cloud.get(); }
+  /// The classes' colours (the open cloud's schema; the paper's until set). Recolours.
+  void setSchema(std::shared_ptr<const core::LabelSchema> schema);
+  const core::LabelSchema& schema() const { return *m_schema; }
 
   ColourMode colourMode() const { return m_mode; }
   void setColourMode(ColourMode mode);
@@ -235,6 +239,7 @@ class CloudView : public QWidget {
   std::vector<uint32_t> m_highlight;
   bool m_outcomeShown[8] = {true, true, true, true, true, true, true, true};
   std::set<uint32_t> m_hidden;
+  std::shared_ptr<const core::LabelSchema> m_schema = core::LabelSchema::paperShared();
   std::vector<uint8_t> m_shown;  ///< per point when a class is hidden, else empty
   bool m_edl = false;
   bool m_renderPending = false;

@@ -4,11 +4,13 @@
 #include <map>
 #include <set>
 
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/label/RegionGrow.h"
 
 class QButtonGroup;
 class QCheckBox;
 class QDoubleSpinBox;
+class QGridLayout;
 class QGroupBox;
 class QLabel;
 class QPushButton;
@@ -17,14 +19,22 @@ class QSpinBox;
 
 namespace peduncle::ui {
 
-/// The labelling controls: the class to paint (from resources/labels.json), per-class lock and
-/// visibility, label opacity over RGB, brush size and paint-through, fill, and the region-grow
-/// tolerances with apply/cancel of its preview. Only widgets and signals: the window acts.
+/// The labelling controls: the class to paint (the open cloud's schema: its dataset's `labels`,
+/// a labels.json beside it, else the paper's; ids it does not declare by number), the points
+/// per class, per-class lock and visibility, label opacity over RGB, brush size and paint-through,
+/// fill, and the region-grow tolerances with apply/cancel of its preview. Only widgets and signals:
+/// the window acts.
 class LabelPanel : public QWidget {
   Q_OBJECT
  public:
   explicit LabelPanel(QWidget* parent = nullptr);
 
+  /// Shows `schema`'s classes (names, colours, keys); locks and hidden classes are cleared. The
+  /// class painted stays if the schema has it, else becomes its first class.
+  void setSchema(const core::LabelSchema& schema);
+  /// The points per class of the open cloud.
+  void setCounts(const std::map<uint32_t, std::size_t>& counts);
+  QString countText(uint32_t id) const;
   uint32_t currentClass() const { return m_current; }
   void setCurrentClass(uint32_t id);
   std::set<uint32_t> lockedClasses() const;
@@ -57,6 +67,9 @@ class LabelPanel : public QWidget {
  private:
   uint32_t m_current = 1;
   QButtonGroup* m_classes = nullptr;
+  QGridLayout* m_classGrid = nullptr;
+  QPushButton* m_fill = nullptr;
+  std::map<uint32_t, QLabel*> m_counts;
   std::map<uint32_t, QCheckBox*> m_locks;
   std::map<uint32_t, QCheckBox*> m_visible;
   QSlider* m_opacity = nullptr;

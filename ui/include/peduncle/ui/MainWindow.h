@@ -7,6 +7,7 @@
 #include <memory>
 #include <vector>
 
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
@@ -101,6 +102,13 @@ class MainWindow : public QMainWindow {
   bool exportScoredCloud(const QString& path);
   bool exportPrCsv(const QString& path);
   bool exportChartPng(const QString& path);
+  /// The classes in force for the open cloud: its dataset's `labels`, else a labels.json beside
+  /// it, else the paper's; ids the cloud holds that the schema does not declare are added by
+  /// number (LabelClass::declared false). The panels, keys, colours and counts follow it.
+  const core::LabelSchema& schema() const { return *m_schema; }
+  /// The target and ignored classes for training in the app (the dataset's `target`/`ignore`,
+  /// else the schema's default target); a model's own roles count its review.
+  const core::ClassRoles& roles() const { return m_roles; }
   /// The open dataset (null when none).
   const core::Dataset* dataset() const { return m_dataset.get(); }
 
@@ -137,6 +145,12 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildMenus();
+  /// The Tools menu's paint-class actions (shortcuts = the schema's keys).
+  void rebuildClassActions();
+  /// Finds the schema of the cloud at `path` and, when it changed, shows it everywhere.
+  void applySchema(const QString& path, const core::LabeledCloud& cloud);
+  /// The roles the open cloud's review counts with: the model's, else the schema's.
+  core::ClassRoles reviewRoles() const;
   void buildDocks();
   void buildStatusBar();
   void restoreSettings();
@@ -194,6 +208,8 @@ class MainWindow : public QMainWindow {
   DetectorController* m_detector = nullptr;
   LiveController* m_live = nullptr;
   CutPoseController* m_cutPoses = nullptr;
+  std::shared_ptr<const core::LabelSchema> m_schema = core::LabelSchema::paperShared();
+  core::ClassRoles m_roles;
   QMap<QString, QString> m_pendingRecovery;  ///< cloud path -> recovery file to apply on open
 
   // Panels, actions, status bar.
@@ -204,6 +220,9 @@ class MainWindow : public QMainWindow {
   TuningPanel* m_tuningPanel = nullptr;
   CutPosePanel* m_cutPanel = nullptr;
   QMenu* m_recentMenu = nullptr;
+  QMenu* m_toolsMenu = nullptr;
+  QAction* m_classesEnd = nullptr;  ///< the class actions are inserted before it
+  std::vector<QAction*> m_classActions;
   std::map<ColourMode, QAction*> m_colourActions;
   std::map<Tool, QAction*> m_toolActions;
   QAction* m_undo = nullptr;

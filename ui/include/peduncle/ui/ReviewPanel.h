@@ -44,6 +44,13 @@ class ReviewPanel : public QWidget {
   /// Shows an evaluation (curves, counts) and puts the threshold at its best-F1 point.
   void setEvaluation(std::shared_ptr<const core::ModelEvaluation> evaluation);
   const core::ModelEvaluation* evaluation() const { return m_eval.get(); }
+  /// The classes (relabel choices) and the roles outcomes are counted with: the model's target
+  /// is positive, its negatives negative, the rest (ignored, ids outside) unlabelled.
+  void setClasses(std::shared_ptr<const core::LabelSchema> schema, const core::ClassRoles& roles);
+  const core::ClassRoles& roles() const { return m_roles; }
+  /// The relabel choice (class id) and the ids offered.
+  uint32_t relabelClass() const;
+  std::vector<uint32_t> relabelChoices() const;
   /// The open cloud and the model's scores of its points (NaN where not scored).
   void setOpenCloud(std::shared_ptr<const core::LabeledCloud> cloud, std::vector<float> scores);
   void clearOpenCloud();
@@ -92,6 +99,11 @@ class ReviewPanel : public QWidget {
   void updateClusters();
   void updateCounts();
 
+  /// The relabel default: a false positive is usually the target, a false negative not.
+  void chooseRelabelDefault();
+
+  std::shared_ptr<const core::LabelSchema> m_schema = core::LabelSchema::paperShared();
+  core::ClassRoles m_roles;
   std::shared_ptr<const core::ModelEvaluation> m_eval;
   std::shared_ptr<const core::LabeledCloud> m_cloud;
   std::vector<float> m_scores;
