@@ -6,6 +6,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "CloudSelection.h"
 #include "Commands.h"
@@ -25,6 +26,7 @@ namespace {
 struct CutposeOptions {
   std::string model, pepperModel, out, fruit = "auto", detections = "model";
   CloudSelection clouds;
+  ClassOptions classes;
   std::optional<double> cutDistance;
   float threshold = core::kDefaultCutThreshold;
   bool json = false, truth = false;
@@ -124,10 +126,23 @@ int runCutpose(const CutposeOptions& o) {
   auto model = core::Model::load(o.model);
   if (!model.ok())
     return failInput(model.error());
-  if (model.value().positiveLabel != core::kPeduncle)
+  // The stalk is the target class (--target, the dataset's, else peduncle), the fruit the
+  // schema's fruit class (LabelSchema::fruitId: "role": "fruit", else pepper or fruit).
+  int exitCode = kExitOk;
+  const auto classes = o.classes.resolveOrReport("cutpose", o.clouds, exitCode);
+  if (!classes)
+    return exitCode;
+  const auto fruit = classes->fruit();
+  if (!fruit.ok()) {
+    std::cerr << "peduncle cutpose: " << fruit.error().reason << "\n";
+    return kExitUsage;
+  }
+  if (model.value().positiveLabel != classes->roles.target)
     return failInput(core::Error{o.model,
-                                 "is a pepper model; --model wants the peduncle detector (give "
-                                 "this one as --pepper-model)",
+                                 "finds '" + model.value().className(model.value().positiveLabel) +
+                                     "'; --model wants the detector of '" +
+                                     classes->schema->nameOf(classes->roles.target) +
+                                     "' (a pepper model, the fruit finder, goes in --pepper-model)",
                                  core::ErrorKind::Invalid});
   std::optional<core::Model> pepper;
   if (!o.pepperModel.empty()) {
@@ -145,6 +160,9 @@ int runCutpose(const CutposeOptions& o) {
   settings.pepperModel = o.pepperModel;
   settings.params.cutDistance = o.cutDistance ? *o.cutDistance : o.clouds.cutDistance();
   settings.params.threshold = o.threshold;
+  settings.params.peduncleLabel = classes->roles.target;
+  settings.params.fruitLabel = fruit.value();
+  settings.schema = classes->schema;
   settings.fruit = o.fruit == "labels"  ? core::FruitSource::Labels
                    : o.fruit == "model" ? core::FruitSource::Model
                                         : core::FruitSource::Auto;
@@ -157,6 +175,12 @@ int runCutpose(const CutposeOptions& o) {
                       ref.path, ref.truth, ref.trip});
 
   if (!o.plan.plan.empty()) {
+    if (classes->explicitRoles || !classes->names().empty()) {
+      // A plan's cells run from plan.json, which records no classes yet.
+      std::cerr << "peduncle cutpose: --plan runs the paper's classes only; --target and a "
+                   "dataset's own classes need a local run\n";
+      return kExitUsage;
+    }
     core::PosePlan plan;
     plan.settings = settings;
     plan.clouds = clouds;
@@ -203,6 +227,10 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
                   "or labels (the cloud's painted peduncle: the pose of the ground truth)")
       ->check(CLI::IsMember({"model", "labels"}));
   opts->clouds.add(sub, "test");
+  opts->classes.add(sub,
+                    "the stalk: the detector's class and, with --detections labels, the "
+                    "painted one; the fruit is the schema's fruit class",
+                    false);
   sub->add_option("--cut-distance", opts->cutDistance,
                   "metres along the stalk from the fruit top (default: the manifest's, else "
                   "0.015)")

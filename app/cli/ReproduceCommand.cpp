@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "ClassOptions.h"
 #include "CliProgress.h"
 #include "Commands.h"
 #include "PlanCli.h"
@@ -24,6 +25,7 @@ namespace {
 
 struct ReproduceOptions {
   core::ExperimentsOptions experiments;
+  ClassOptions classes;
   bool json = false;
   PlanFlags plan;  // one array task per experiment model (core/eval/ReproducePlan.h)
 };
@@ -31,8 +33,12 @@ struct ReproduceOptions {
 /// Section 7: each 50-50 model's cut poses on the test clouds that have truth files.
 core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions& o,
                                                   const core::ExperimentsResult& r,
+                                                  const ClassSetup& classes,
                                                   core::Progress* progress) {
   std::vector<CutPoseRow> rows;
+  const auto fruit = classes.fruit();
+  if (!fruit.ok())
+    return rows;  // a schema without a fruit class: no cut poses to report
   auto d = core::loadManifest(o.manifest);
   if (!d.ok())
     return d.error();
@@ -51,11 +57,13 @@ core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions
     std::vector<core::PepperCutResult> results;
     core::CutPoseParams params;
     params.cutDistance = d.value().cutDistance;
+    params.peduncleLabel = o.roles.target;
+    params.fruitLabel = fruit.value();
     for (const auto* c : test.value()) {
       if (c->resolvedTruth.empty())
         continue;
       reportProgress(progress, 0.99, std::string("Cut poses ") + name + " " + c->id);
-      auto cloud = core::readCloud(c->resolvedPath);
+      auto cloud = core::readCloud(c->resolvedPath, classes.read());
       if (!cloud.ok())
         return cloud.error();
       auto truth = core::readTruth(c->resolvedTruth);
@@ -77,9 +85,10 @@ core::Result<std::vector<CutPoseRow>> cutPoseRows(const core::ExperimentsOptions
 }
 
 /// The end of a run, local or collected: the cut poses, report.md and its figures.
-int finishReproduce(const core::ExperimentsOptions& options, const core::ExperimentsResult& result,
+int finishReproduce(const core::ExperimentsOptions& options, const ClassSetup& classes,
+                    const core::ExperimentsResult& result,
                     std::chrono::steady_clock::time_point start, CliProgress& bar, bool json) {
-  auto cuts = cutPoseRows(options, result, &bar.progress());
+  auto cuts = cutPoseRows(options, result, classes, &bar.progress());
   if (!cuts.ok())
     return failInput(cuts.error());
   auto report = writeReproduceReport(options, result, cuts.value(), start);
@@ -95,13 +104,21 @@ int finishReproduce(const core::ExperimentsOptions& options, const core::Experim
 
 int runReproduce(const ReproduceOptions& o) {
   const auto start = std::chrono::steady_clock::now();
+  int exitCode = kExitOk;
+  const auto classes = o.classes.resolveOrReport("reproduce", o.experiments.manifest, {}, exitCode);
+  if (!classes)
+    return exitCode;
+  core::ExperimentsOptions experiments = o.experiments;
+  experiments.roles = classes->roles;
+  experiments.labelNames = classes->names();
+  experiments.schema = classes->schema;
   CliProgress bar(o.json);
   // libsvm prints "WARNING: reaching max number of iterations" straight to stderr for slow
   // linear fits; the fits still finish and are reported.
-  auto result = core::runExperiments(o.experiments, &bar.progress());
+  auto result = core::runExperiments(experiments, &bar.progress());
   if (!result.ok())
     return failInput(result.error());
-  return finishReproduce(o.experiments, result.value(), start, bar, o.json);
+  return finishReproduce(experiments, *classes, result.value(), start, bar, o.json);
 }
 
 /// reproduce --plan DIR [--cell K] | --collect DIR.
@@ -147,10 +164,25 @@ int runReproducePlan(const ReproduceOptions& o) {
     // The report's time: the tasks' compute time, then this collect's.
     const auto tasks = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(r.value().seconds));
-    return finishReproduce(c.plan.options, r.value(), start - tasks, bar, o.json);
+    int exitCode = kExitOk;
+    const auto classes =
+        o.classes.resolveOrReport("reproduce", c.plan.options.manifest, {}, exitCode);
+    if (!classes)
+      return exitCode;
+    return finishReproduce(c.plan.options, *classes, r.value(), start - tasks, bar, o.json);
   }
   if (o.experiments.manifest.empty()) {
     std::cerr << "peduncle reproduce: --dataset is required\n";
+    return kExitUsage;
+  }
+  int exitCode = kExitOk;
+  const auto classes = o.classes.resolveOrReport("reproduce", o.experiments.manifest, {}, exitCode);
+  if (!classes)
+    return exitCode;
+  if (classes->explicitRoles || !classes->names().empty()) {
+    // A plan's tasks run from plan.json, which records no classes yet.
+    std::cerr << "peduncle reproduce: --plan runs the paper's classes only; --target/--ignore "
+                 "and a dataset's own classes need a local run\n";
     return kExitUsage;
   }
   core::ReproducePlan plan;
@@ -192,6 +224,7 @@ void addReproduceCommand(CLI::App& app, Runner& run) {
   sub->add_option("--selection-Cs", opts->experiments.selectionCs,
                   "model selection: C values instead of the paper's sweep")
       ->delimiter(',');
+  opts->classes.add(sub, "what every model learns to find");
   sub->add_flag("--json", opts->json, "print every number of the report as one JSON object");
   opts->plan.add(sub, "reproduce", "model", "report.md and its figures");
   sub->callback([&run, opts] { run = [opts] { return runReproduceMode(*opts); }; });

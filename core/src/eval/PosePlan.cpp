@@ -186,7 +186,9 @@ Result<ordered_json> cloudPosesJson(const PoseModels& models, const PoseCloud& c
                  "--truth: there is no truth file for this cloud (expected " +
                      truthPathFor(cloud.path) + ")",
                  ErrorKind::Io};
-  auto loaded = readCloud(cloud.path);
+  ReadOptions read;
+  read.schema = settings.schema.get();
+  auto loaded = readCloud(cloud.path, read);
   if (!loaded.ok())
     return loaded.error();
   auto cuts =

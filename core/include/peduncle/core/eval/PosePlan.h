@@ -6,6 +6,7 @@
 // holds that cloud's entry, and a collect that writes the report a local run writes.
 
 #include <cstddef>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "peduncle/core/base/Error.h"
 #include "peduncle/core/base/Progress.h"
+#include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/Model.h"
 #include "peduncle/core/eval/SweepPlan.h"
 #include "peduncle/core/pose/CloudCuts.h"
@@ -33,6 +35,8 @@ struct PoseSettings {
   FruitSource fruit = FruitSource::Auto;
   DetectionSource detections = DetectionSource::Model;
   bool truth = false;  ///< compare each cloud with its truth file
+  /// The schema the clouds' label ids are read with (null: the paper's); plans record none.
+  std::shared_ptr<const LabelSchema> schema;
 };
 
 /// The detector and the optional fruit model of `settings`, loaded.
