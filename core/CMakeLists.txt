@@ -31,6 +31,7 @@ add_library(peduncle_core
   src/detector/NamedConfig.cpp
   src/detector/RbfKernel.h
   src/detector/RbfKernelAvx2.cpp
+  src/detector/RbfKernelAvx2F32.cpp
   src/detector/RbfKernelGeneric.cpp
   src/detector/Sampling.cpp
   src/detector/Training.cpp
@@ -98,6 +99,8 @@ target_link_libraries(peduncle_core
           libsvm::svm
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The RBF kernel is built twice and chosen at run time (BatchPredictor checks the CPU).
-set_source_files_properties(src/detector/RbfKernelAvx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
+# The RBF kernel is built three times and chosen at run time (BatchPredictor checks the CPU):
+# float32 and double AVX2+FMA, and the portable double one.
+set_source_files_properties(src/detector/RbfKernelAvx2.cpp src/detector/RbfKernelAvx2F32.cpp
+                            PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
 set_source_files_properties(src/detector/RbfKernelGeneric.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -11,10 +11,17 @@
 // The model's support vectors and the points are drawn around the same feature clusters with
 // paper-config magnitudes (H in degrees, S and V in 0..1, FPFH blocks summing to 100), so the
 // kernel values are spread as in a trained model; the cost depends only on the counts.
+//
+// Kernels: "avx2-f32" (float32, 8 lanes, the default where the CPU has AVX2+FMA) against
+// "avx2" (double, 4 lanes) in the same run, besides libsvm. GFLOP/s counts the dot products'
+// 2 x 36 flops per point and support vector (the exp and the rest not counted), against the
+// machine's limit printed at the start: cores x FMA pipes x lanes x 2 flops x clock.
 
 #include <omp.h>
 
+#include <fstream>
 #include <random>
+#include <string>
 
 #include "RatioReporter.h"
 #include "SyntheticModel.h"
@@ -75,15 +82,31 @@ void libsvmLoop(benchmark::State& state, const core::FeatureMatrix& rows, int th
   state.counters["threads"] = n;
 }
 
-void batched(benchmark::State& state, const core::FeatureMatrix& rows, int threads) {
+void batched(benchmark::State& state, const core::FeatureMatrix& rows, int threads,
+             bool useDouble = false) {
   core::BatchPredictor p(fixture().model);
   p.setThreads(threads);
+  if (useDouble)
+    p.useDoubleKernel();
   for (auto _ : state)
     benchmark::DoNotOptimize(p.decision(rows));
   state.SetLabel(p.path());
   state.counters["points/s"] =
       benchmark::Counter(double(rows.rows()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["GFLOP/s"] = benchmark::Counter(
+      2.0 * 36 * double(rows.rows()) * double(fixture().model.supportVectors()) * 1e-9,
+      benchmark::Counter::kIsIterationInvariantRate);
   state.counters["threads"] = threads > 0 ? threads : omp_get_max_threads();
+}
+
+/// The clock the CPU reports (MHz in /proc/cpuinfo, else 0).
+double cpuMhz() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("cpu MHz", 0) == 0)
+      return std::stod(line.substr(line.find(':') + 1));
+  return 0;
 }
 
 void BM_Libsvm6094OneCore(benchmark::State& s) {
@@ -107,6 +130,12 @@ void BM_Batched100kAllCores(benchmark::State& s) {
 void BM_Batched6094OneCore(benchmark::State& s) {
   batched(s, fixture().small, 1);
 }
+void BM_Double6094AllCores(benchmark::State& s) {
+  batched(s, fixture().small, 0, true);
+}
+void BM_Double6094OneCore(benchmark::State& s) {
+  batched(s, fixture().small, 1, true);
+}
 void BM_Batched100kOneCore(benchmark::State& s) {
   batched(s, fixture().large, 1);
 }
@@ -126,6 +155,8 @@ BENCHMARK(BM_Libsvm6094AllCores)
     ->UseRealTime();
 BENCHMARK(BM_Batched6094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_Batched6094AllCores)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Double6094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Double6094AllCores)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_Libsvm100kOneCore)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
@@ -146,10 +177,19 @@ BENCHMARK(BM_Batched100kAllCores)->Unit(benchmark::kMillisecond)->Iterations(3)-
 int main(int argc, char** argv) {
   std::printf("model: %zu support vectors, %d features, RBF gamma 0.01\n",
               fixture().model.supportVectors(), fixture().model.dimension());
+  // AVX2 FMA: two 256-bit FMA pipes a core (Zen 2, Haswell and later), 8 float lanes each.
+  const double ghz = cpuMhz() / 1000.0;
+  const int cores = omp_get_max_threads();
+  std::printf(
+      "arithmetic limit (float32 AVX2 FMA): %d cores x 2 pipes x 8 lanes x 2 flops x "
+      "%.3f GHz = %.1f GFLOP/s (double: half)\n",
+      cores, ghz, cores * 2 * 8 * 2 * ghz);
   // Threads-equal pairs only: one core against one core, all against all.
   return bench::runWithRatios(argc, argv,
                               {{"BM_Batched6094OneCore", "BM_Libsvm6094OneCore"},
                                {"BM_Batched6094AllCores", "BM_Libsvm6094AllCores"},
+                               {"BM_Batched6094OneCore", "BM_Double6094OneCore"},
+                               {"BM_Batched6094AllCores", "BM_Double6094AllCores"},
                                {"BM_Batched100kOneCore", "BM_Libsvm100kOneCore"},
                                {"BM_Batched100kAllCores", "BM_Libsvm100kAllCores"}});
 }

@@ -23,9 +23,34 @@ struct RbfBlock {
   double* out = nullptr;
 };
 
+/// Support vectors per register tile of the float32 kernel (two vectors of 8 floats).
+constexpr int kRbfF32TileCols = 16;
+
+/// The float32 variant: the points and support vectors are taken relative to a centre shared
+/// by the block's support vectors (a compact group of them, see BatchPredictor), so the squared
+/// norms, and with them the rounding of |x|^2 + |s|^2 - 2 x.s, stay small where the kernel
+/// value matters. Each exp is accumulated into `out` in double.
+struct RbfBlockF32 {
+  const double* x = nullptr;       ///< rows x dim, row-major (as RbfBlock::x)
+  const double* centre = nullptr;  ///< dim: the group's centre
+  float* scratch = nullptr;        ///< rows x dim + rows floats: x - centre and its norms
+  int rows = 0;                    ///< a multiple of kRbfTileRows
+  int dim = 0;
+  const float* svT = nullptr;  ///< dim x svCount, transposed, minus the centre
+  const float* svNorm = nullptr;
+  const double* coef = nullptr;  ///< 0 for padding
+  int svCount = 0;               ///< a multiple of kRbfF32TileCols
+  float gamma = 0;
+  double* out = nullptr;
+};
+
 namespace generic {
 void rbfAccumulate(const RbfBlock& block);
 }
+namespace avx2f32 {
+/// Needs AVX2 and FMA (BatchPredictor checks the CPU).
+void rbfAccumulate(const RbfBlockF32& block);
+}  // namespace avx2f32
 namespace avx2 {
 void rbfAccumulate(const RbfBlock& block);
 }
