@@ -34,13 +34,16 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const LabeledCloud& cloud);
 
 /// The cloud as PCL's feature estimators see it: points, a k-d tree over them and normals
 /// oriented towards the sensor (estimateNormals' fallback where they cannot be estimated).
+/// With `shareSearch` the tree runs the radius search at `normalRadius` once per point and
+/// answers the normals and any histogram at the same radius from it (the same neighbours, so
+/// the same features, as separate searches).
 struct PclNeighbourhood {
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz;
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree;
   pcl::PointCloud<pcl::Normal>::Ptr normals;
 };
 PclNeighbourhood pclNeighbourhood(const LabeledCloud& cloud, double normalRadius,
-                                  std::size_t& normalFallbacks);
+                                  std::size_t& normalFallbacks, bool shareSearch);
 
 /// FPFH-33, PFH-125 or multi-scale FPFH at `featureRadius`; a histogram that cannot be
 /// computed is all zeros (counted in fm.fallbackHistograms). Cancelled between scales.

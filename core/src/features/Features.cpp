@@ -189,8 +189,11 @@ Result<FeatureMatrix> computeFeatures(const LabeledCloud& cloud, const FeatureCo
     return fm;
   }
   reportProgress(progress, 0.05, "Normals");
+  // The histograms search at the normals' radius (the paper's r_N = r_I): share that search.
+  const bool share =
+      config.geometry != GeometryFeature::None && config.featureRadius == config.normalRadius;
   const auto neighbourhood =
-      detail::pclNeighbourhood(cloud, config.normalRadius, fm.fallbackNormals);
+      detail::pclNeighbourhood(cloud, config.normalRadius, fm.fallbackNormals, share);
   if (isCancelled(progress))
     return Error::cancelled();
   if (Status st = detail::writeGeometryColumns(config.geometry, neighbourhood, config.featureRadius,

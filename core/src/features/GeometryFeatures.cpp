@@ -4,6 +4,7 @@
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/features/pfh.h>
 
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -25,6 +26,61 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const LabeledCloud& cloud) {
 }
 
 namespace {
+
+/// A k-d tree that runs one radius search per point of its cloud up front, in parallel, and
+/// answers PCL's feature estimators (normals, FPFH's two passes, PFH) from those results when
+/// they ask for the same cloud and radius: one search where there were three. Every other
+/// query goes to the k-d tree itself. The results are the tree's own, so the features are
+/// exactly those of separate searches.
+class SharedRadiusSearch : public pcl::search::KdTree<pcl::PointXYZ> {
+ public:
+  using Base = pcl::search::KdTree<pcl::PointXYZ>;
+  using Base::radiusSearch;
+  /// Neighbours kept at most (indices and squared distances, 8 bytes each); past that the
+  /// searches are not shared.
+  static constexpr std::size_t kMaxShared = std::size_t{1} << 26;
+
+  void share(double radius) {
+    const auto& cloud = *getInputCloud();
+    const auto n = static_cast<std::ptrdiff_t>(cloud.size());
+    m_indices.assign(cloud.size(), {});
+    m_squared.assign(cloud.size(), {});
+    std::atomic<std::size_t> total{0};
+#pragma omp parallel for schedule(dynamic, 256)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      if (total.load(std::memory_order_relaxed) > kMaxShared)
+        continue;
+      const auto k = static_cast<std::size_t>(i);
+      Base::radiusSearch(cloud, static_cast<pcl::index_t>(i), radius, m_indices[k], m_squared[k],
+                         0);
+      total.fetch_add(m_indices[k].size(), std::memory_order_relaxed);
+    }
+    if (total.load() > kMaxShared) {
+      m_indices = {};
+      m_squared = {};
+      return;
+    }
+    m_cloud = &cloud;
+    m_radius = radius;
+  }
+
+  int radiusSearch(const PointCloud& cloud, pcl::index_t index, double radius,
+                   pcl::Indices& indices, std::vector<float>& squared,
+                   unsigned int maxNeighbours = 0) const override {
+    if (&cloud != m_cloud || radius != m_radius || maxNeighbours != 0 || index < 0 ||
+        static_cast<std::size_t>(index) >= m_indices.size())
+      return Base::radiusSearch(cloud, index, radius, indices, squared, maxNeighbours);
+    indices = m_indices[static_cast<std::size_t>(index)];
+    squared = m_squared[static_cast<std::size_t>(index)];
+    return static_cast<int>(indices.size());
+  }
+
+ private:
+  const PointCloud* m_cloud = nullptr;
+  double m_radius = 0;
+  std::vector<pcl::Indices> m_indices;
+  std::vector<std::vector<float>> m_squared;
+};
 
 pcl::PointCloud<pcl::Normal>::Ptr normalsFor(const pcl::PointCloud<pcl::PointXYZ>::Ptr& xyz,
                                              const pcl::search::KdTree<pcl::PointXYZ>::Ptr& tree,
@@ -96,11 +152,14 @@ using PfhEstimator = pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSign
 }  // namespace
 
 PclNeighbourhood pclNeighbourhood(const LabeledCloud& cloud, double normalRadius,
-                                  std::size_t& normalFallbacks) {
+                                  std::size_t& normalFallbacks, bool shareSearch) {
   PclNeighbourhood c;
   c.xyz = toPcl(cloud);
-  c.tree = pcl::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
-  c.tree->setInputCloud(c.xyz);
+  auto tree = pcl::make_shared<SharedRadiusSearch>();
+  tree->setInputCloud(c.xyz);
+  if (shareSearch)
+    tree->share(normalRadius);
+  c.tree = tree;
   c.normals = normalsFor(c.xyz, c.tree, cloud.sensorPose().origin, normalRadius, normalFallbacks);
   return c;
 }
@@ -135,7 +194,7 @@ Status writeGeometryColumns(GeometryFeature geometry, const PclNeighbourhood& cl
 std::vector<Eigen::Vector3f> estimateNormals(const LabeledCloud& cloud, double radius,
                                              std::size_t* fallbacks) {
   std::size_t fb = 0;
-  const auto c = detail::pclNeighbourhood(cloud, radius, fb);
+  const auto c = detail::pclNeighbourhood(cloud, radius, fb, false);
   if (fallbacks)
     *fallbacks = fb;
   std::vector<Eigen::Vector3f> out(c.normals->size());

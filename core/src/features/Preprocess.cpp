@@ -1,8 +1,8 @@
 #include "peduncle/core/features/Preprocess.h"
 
-#include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/search/kdtree.h>
 
 #include <algorithm>
 #include <array>
@@ -88,6 +88,58 @@ PreprocessResult subset(const LabeledCloud& cloud, const std::vector<int>& keep)
   return r;
 }
 
+/// The points pcl::StatisticalOutlierRemoval keeps (PCL 1.13's applyFilterIndices, the same
+/// k-d tree, searches and arithmetic in the same order, so the same points), with the k nearest
+/// neighbour searches, nearly all of its time, spread over the cores.
+std::vector<int> statisticalOutlierInliers(const LabeledCloud& cloud, int meanK, double stddevMul) {
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  xyz->resize(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const auto& p = cloud.positions()[i];
+    (*xyz)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
+  }
+  pcl::search::KdTree<pcl::PointXYZ> tree(false);
+  tree.setInputCloud(xyz);
+  const int n = static_cast<int>(xyz->size());
+  const int searchK = meanK + 1;  // the query point is among the results
+  std::vector<float> distances(static_cast<std::size_t>(n), 0.0f);
+  std::vector<uint8_t> valid(static_cast<std::size_t>(n), 0);
+#pragma omp parallel
+  {
+    pcl::Indices indices(static_cast<std::size_t>(searchK));
+    std::vector<float> squared(static_cast<std::size_t>(searchK));
+#pragma omp for schedule(dynamic, 1024)
+    for (int i = 0; i < n; ++i) {
+      const auto& p = (*xyz)[static_cast<std::size_t>(i)];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
+          tree.nearestKSearch(i, searchK, indices, squared) == 0)
+        continue;
+      double sum = 0.0;
+      for (int k = 1; k < searchK; ++k)
+        sum += std::sqrt(squared[static_cast<std::size_t>(k)]);
+      distances[static_cast<std::size_t>(i)] = static_cast<float>(sum / meanK);
+      valid[static_cast<std::size_t>(i)] = 1;
+    }
+  }
+  int validCount = 0;
+  double sum = 0, squaredSum = 0;
+  for (std::size_t i = 0; i < distances.size(); ++i) {
+    validCount += valid[i];
+    sum += distances[i];
+    squaredSum += distances[i] * distances[i];  // a float product, as PCL's
+  }
+  const double mean = sum / static_cast<double>(validCount);
+  const double variance = (squaredSum - sum * sum / static_cast<double>(validCount)) /
+                          (static_cast<double>(validCount) - 1);
+  const double threshold = mean + stddevMul * std::sqrt(variance);
+  std::vector<int> keep;
+  keep.reserve(distances.size());
+  for (int i = 0; i < n; ++i)
+    if (!(distances[static_cast<std::size_t>(i)] > threshold))
+      keep.push_back(i);
+  return keep;
+}
+
 }  // namespace
 
 Result<PreprocessResult> voxelGrid(const LabeledCloud& cloud, double leaf) {
@@ -170,20 +222,7 @@ Result<PreprocessResult> preprocess(const LabeledCloud& cloud, const PreprocessC
   reportProgress(progress, 0.0, "Removing outliers");
   PreprocessResult cleaned;
   if (config.sorEnabled && cloud.size() > static_cast<std::size_t>(config.sorMeanK)) {
-    auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-    xyz->resize(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const auto& p = cloud.positions()[i];
-      (*xyz)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
-    }
-    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
-    sor.setInputCloud(xyz);
-    sor.setMeanK(config.sorMeanK);
-    sor.setStddevMulThresh(config.sorStddevMul);
-    pcl::Indices keep;
-    sor.filter(keep);
-    std::sort(keep.begin(), keep.end());
-    cleaned = subset(cloud, std::vector<int>(keep.begin(), keep.end()));
+    cleaned = subset(cloud, statisticalOutlierInliers(cloud, config.sorMeanK, config.sorStddevMul));
   } else {
     std::vector<int> all(cloud.size());
     std::iota(all.begin(), all.end(), 0);

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <pcl/features/fpfh.h>
+#include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/features/pfh.h>
 #include <pcl/search/kdtree.h>
@@ -302,6 +303,85 @@ TEST_P(RealCaptureGeometry, FpfhPfhAndMultiScaleMatchPcl) {
   expectGeometryMatchesPcl(c, 5);
 }
 
+/// The paper's radii (r_N = r_I = 1 cm): computeFeatures runs one radius search per point and
+/// answers the normals and both FPFH passes from it. The histograms must be bit for bit those
+/// of PCL's FPFHEstimationOMP searching on its own (on the normals estimateNormals gives, which
+/// searches on its own too), and PFH-125 likewise on every `pfhStride`-th point (0: no PFH).
+void expectSharedSearchIsExact(const core::LabeledCloud& c, int pfhStride) {
+  core::FeatureConfig cfg;
+  cfg.colour = core::ColourFeature::None;
+  cfg.normalRadius = cfg.featureRadius = 0.01;
+  const auto in = pclInput(c);
+  const auto normals = asPclNormals(core::estimateNormals(c, cfg.normalRadius));
+  cfg.geometry = core::GeometryFeature::Fpfh33;
+  auto fpfh = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(fpfh.ok());
+  pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> ref;
+  ref.setInputCloud(in.xyz);
+  ref.setInputNormals(normals);
+  ref.setSearchMethod(in.tree);
+  ref.setRadiusSearch(cfg.featureRadius);
+  pcl::PointCloud<pcl::FPFHSignature33> expected;
+  ref.compute(expected);
+  ASSERT_EQ(expected.size(), c.size());
+  std::size_t different = 0, zero = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    bool finite = true;
+    float sum = 0;
+    for (float v : expected[i].histogram) {
+      finite = finite && std::isfinite(v);
+      sum += v;
+    }
+    zero += !(finite && sum > 0);
+    for (int b = 0; b < 33; ++b) {
+      const float want = finite && sum > 0 ? expected[i].histogram[b] : 0.0f;
+      if (fpfh.value().values(static_cast<Eigen::Index>(i), b) != want && ++different <= 5)
+        ADD_FAILURE() << "point " << i << " bin " << b << ": shared search "
+                      << fpfh.value().values(static_cast<Eigen::Index>(i), b) << ", PCL " << want;
+    }
+  }
+  EXPECT_EQ(different, 0u);
+  EXPECT_LT(zero, c.size() / 10);
+  if (pfhStride == 0)
+    return;
+  cfg.geometry = core::GeometryFeature::Pfh125;
+  auto pfh = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(pfh.ok());
+  auto indices = pcl::make_shared<std::vector<int>>();
+  for (int i = 0; i < static_cast<int>(c.size()); i += pfhStride)
+    indices->push_back(i);
+  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfhRef;
+  pfhRef.setInputCloud(in.xyz);
+  pfhRef.setInputNormals(normals);
+  pfhRef.setIndices(indices);
+  pfhRef.setSearchMethod(in.tree);
+  pfhRef.setRadiusSearch(cfg.featureRadius);
+  pcl::PointCloud<pcl::PFHSignature125> pfhOut;
+  pfhRef.compute(pfhOut);
+  different = 0;
+  for (std::size_t k = 0; k < pfhOut.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>((*indices)[k]);
+    bool finite = true;
+    float sum = 0;
+    for (float v : pfhOut[k].histogram) {
+      finite = finite && std::isfinite(v);
+      sum += v;
+    }
+    for (int b = 0; b < 125; ++b)
+      different +=
+          pfh.value().values(row, b) != (finite && sum > 0 ? pfhOut[k].histogram[b] : 0.0f);
+  }
+  EXPECT_EQ(different, 0u) << "pfh";
+}
+
+TEST_P(RealCaptureGeometry, PaperRadiiShareOneSearchAndGiveExactlyPclsHistograms) {
+  auto loaded = core::readCloud(test::dataFile(GetParam()));
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  const auto c = core::voxelGrid(loaded.value().cloud, 0.003).value().cloud;
+  ASSERT_GT(c.size(), 50000u);
+  expectSharedSearchIsExact(c, 0);  // the whole capture at the paper's 3 mm grid
+}
+
 INSTANTIATE_TEST_SUITE_P(Captures, RealCaptureGeometry,
                          ::testing::Values("milk_cartoon_all_small_clorox.pcd",
                                            "table_scene_mug_stereo_textured.pcd"));
@@ -324,6 +404,7 @@ TEST_P(SyntheticShapeGeometry, NormalsFpfhPfhAndMultiScaleMatchPcl) {
   const auto c = syntheticShape(GetParam());
   expectNormalsMatchPcl(c, 0.01);
   expectGeometryMatchesPcl(c, 11);
+  expectSharedSearchIsExact(c, 11);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, SyntheticShapeGeometry,

@@ -1,12 +1,15 @@
 // Guards against a voxel grid with the wrong majority label or mean colour, nondeterministic
-// output, an outlier filter that keeps far points, and bad --sor values accepted.
+// output, an outlier filter that keeps far points or other points than PCL's, and bad --sor
+// values accepted.
 #include <gtest/gtest.h>
+#include <pcl/filters/statistical_outlier_removal.h>
 
 #include <random>
 
 #include "TestSupport.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/features/Preprocess.h"
+#include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
 
@@ -91,6 +94,40 @@ TEST(Preprocess, StatisticalOutlierRemovalDropsFarPoints) {
     EXPECT_EQ(l, 1u);
   cfg.sorEnabled = false;
   EXPECT_EQ(core::preprocess(c, cfg).value().cloud.size(), c.size());
+}
+
+// The outlier filter runs its neighbour searches in parallel; it must keep exactly the points
+// pcl::StatisticalOutlierRemoval keeps, on a real 640x480 capture (241,407 points).
+TEST(Preprocess, StatisticalOutlierRemovalKeepsExactlyPclsPoints) {
+  auto loaded = core::readCloud(test::dataFile("milk_cartoon_all_small_clorox.pcd"));
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  const auto& cloud = loaded.value().cloud;
+  for (const auto& [k, mul] : {std::pair{50, 1.0}, std::pair{8, 0.5}}) {
+    auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (const auto& p : cloud.positions())
+      xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+    sor.setInputCloud(xyz);
+    sor.setMeanK(k);
+    sor.setStddevMulThresh(mul);
+    pcl::Indices keep;
+    sor.filter(keep);
+    std::vector<uint8_t> kept(cloud.size(), 0);
+    for (auto i : keep)
+      kept[static_cast<std::size_t>(i)] = 1;
+    core::PreprocessConfig cfg;
+    cfg.sorMeanK = k;
+    cfg.sorStddevMul = mul;
+    cfg.voxelLeaf = 0;
+    auto r = core::preprocess(cloud, cfg);
+    ASSERT_TRUE(r.ok()) << r.error().message();
+    ASSERT_EQ(r.value().cloud.size(), keep.size()) << k << ":" << mul;
+    std::size_t different = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      different += (r.value().sourceToOut[i] >= 0) != (kept[i] == 1);
+    EXPECT_EQ(different, 0u) << k << ":" << mul;
+    EXPECT_GT(cloud.size() - keep.size(), 1000u) << "the filter should remove something";
+  }
 }
 
 TEST(Preprocess, ParsesSorOption) {
