@@ -16,6 +16,10 @@ target_link_libraries(peduncle_bench_predict PRIVATE peduncle_core peduncle_benc
 add_executable(peduncle_bench_live LiveBench.cpp)
 target_link_libraries(peduncle_bench_live PRIVATE peduncle_core peduncle_bench_support
                                                   peduncle_warnings OpenMP::OpenMP_CXX)
+add_executable(peduncle_bench_frame FrameBench.cpp)
+target_link_libraries(peduncle_bench_frame PRIVATE peduncle_core peduncle_bench_support
+                                                   peduncle_warnings peduncle::pcl_features
+                                                   peduncle::pcl_filters peduncle::pcl_search)
 add_executable(peduncle_bench_features FeaturesBench.cpp)
 target_link_libraries(peduncle_bench_features PRIVATE peduncle_core peduncle_bench_support
                                                       peduncle_warnings)

@@ -116,7 +116,7 @@ std::vector<int> statisticalOutlierInliers(const LabeledCloud& cloud, int meanK,
         continue;
       double sum = 0.0;
       for (int k = 1; k < searchK; ++k)
-        sum += std::sqrt(squared[static_cast<std::size_t>(k)]);
+        sum += std::sqrt(double(squared[static_cast<std::size_t>(k)]));  // PCL: double sqrt
       distances[static_cast<std::size_t>(i)] = static_cast<float>(sum / meanK);
       valid[static_cast<std::size_t>(i)] = 1;
     }
