@@ -214,6 +214,22 @@ pcl::PointCloud<pcl::FPFHSignature33> pclFpfh(const PclInput& in,
   return out;
 }
 
+/// PCL's PFH-125 at `indices`.
+pcl::PointCloud<pcl::PFHSignature125> pclPfh(const PclInput& in,
+                                             const pcl::PointCloud<pcl::Normal>::Ptr& normals,
+                                             const pcl::shared_ptr<std::vector<int>>& indices,
+                                             double radius) {
+  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfh;
+  pfh.setInputCloud(in.xyz);
+  pfh.setInputNormals(normals);
+  pfh.setIndices(indices);
+  pfh.setSearchMethod(in.tree);
+  pfh.setRadiusSearch(radius);
+  pcl::PointCloud<pcl::PFHSignature125> out;
+  pfh.compute(out);
+  return out;
+}
+
 /// Normals: PCL's NormalEstimation at r_N with the cloud's sensor as view point, element-wise;
 /// where PCL has none (too few neighbours) ours is the unit vector towards the sensor.
 void expectNormalsMatchPcl(const core::LabeledCloud& c, double radius) {
@@ -277,14 +293,7 @@ void expectGeometryMatchesPcl(const core::LabeledCloud& c, int pfhStride) {
   auto indices = pcl::make_shared<std::vector<int>>();
   for (int i = 0; i < static_cast<int>(c.size()); i += pfhStride)
     indices->push_back(i);
-  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfhRef;
-  pfhRef.setInputCloud(in.xyz);
-  pfhRef.setInputNormals(normals);
-  pfhRef.setIndices(indices);
-  pfhRef.setSearchMethod(in.tree);
-  pfhRef.setRadiusSearch(cfg.featureRadius);
-  pcl::PointCloud<pcl::PFHSignature125> pfhOut;
-  pfhRef.compute(pfhOut);
+  const auto pfhOut = pclPfh(in, normals, indices, cfg.featureRadius);
   ASSERT_EQ(pfhOut.size(), indices->size());
   EXPECT_EQ(expectHistogramsEqual(pfhOut, *indices, pfh.value(), 0, 125, "pfh"), indices->size());
 }
@@ -350,14 +359,7 @@ void expectSharedSearchIsExact(const core::LabeledCloud& c, int pfhStride) {
   auto indices = pcl::make_shared<std::vector<int>>();
   for (int i = 0; i < static_cast<int>(c.size()); i += pfhStride)
     indices->push_back(i);
-  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfhRef;
-  pfhRef.setInputCloud(in.xyz);
-  pfhRef.setInputNormals(normals);
-  pfhRef.setIndices(indices);
-  pfhRef.setSearchMethod(in.tree);
-  pfhRef.setRadiusSearch(cfg.featureRadius);
-  pcl::PointCloud<pcl::PFHSignature125> pfhOut;
-  pfhRef.compute(pfhOut);
+  const auto pfhOut = pclPfh(in, normals, indices, cfg.featureRadius);
   different = 0;
   for (std::size_t k = 0; k < pfhOut.size(); ++k) {
     const auto row = static_cast<Eigen::Index>((*indices)[k]);
