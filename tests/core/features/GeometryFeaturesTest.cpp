@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 #include <pcl/features/fpfh.h>
+#include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/features/pfh.h>
 #include <pcl/search/kdtree.h>
@@ -213,6 +214,22 @@ pcl::PointCloud<pcl::FPFHSignature33> pclFpfh(const PclInput& in,
   return out;
 }
 
+/// PCL's PFH-125 at `indices`.
+pcl::PointCloud<pcl::PFHSignature125> pclPfh(const PclInput& in,
+                                             const pcl::PointCloud<pcl::Normal>::Ptr& normals,
+                                             const pcl::shared_ptr<std::vector<int>>& indices,
+                                             double radius) {
+  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfh;
+  pfh.setInputCloud(in.xyz);
+  pfh.setInputNormals(normals);
+  pfh.setIndices(indices);
+  pfh.setSearchMethod(in.tree);
+  pfh.setRadiusSearch(radius);
+  pcl::PointCloud<pcl::PFHSignature125> out;
+  pfh.compute(out);
+  return out;
+}
+
 /// Normals: PCL's NormalEstimation at r_N with the cloud's sensor as view point, element-wise;
 /// where PCL has none (too few neighbours) ours is the unit vector towards the sensor.
 void expectNormalsMatchPcl(const core::LabeledCloud& c, double radius) {
@@ -276,14 +293,7 @@ void expectGeometryMatchesPcl(const core::LabeledCloud& c, int pfhStride) {
   auto indices = pcl::make_shared<std::vector<int>>();
   for (int i = 0; i < static_cast<int>(c.size()); i += pfhStride)
     indices->push_back(i);
-  pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125> pfhRef;
-  pfhRef.setInputCloud(in.xyz);
-  pfhRef.setInputNormals(normals);
-  pfhRef.setIndices(indices);
-  pfhRef.setSearchMethod(in.tree);
-  pfhRef.setRadiusSearch(cfg.featureRadius);
-  pcl::PointCloud<pcl::PFHSignature125> pfhOut;
-  pfhRef.compute(pfhOut);
+  const auto pfhOut = pclPfh(in, normals, indices, cfg.featureRadius);
   ASSERT_EQ(pfhOut.size(), indices->size());
   EXPECT_EQ(expectHistogramsEqual(pfhOut, *indices, pfh.value(), 0, 125, "pfh"), indices->size());
 }
@@ -300,6 +310,78 @@ TEST_P(RealCaptureGeometry, FpfhPfhAndMultiScaleMatchPcl) {
   const auto c = realPatch(GetParam());
   ASSERT_GT(c.size(), 500u);
   expectGeometryMatchesPcl(c, 5);
+}
+
+/// The paper's radii (r_N = r_I = 1 cm): computeFeatures runs one radius search per point and
+/// answers the normals and both FPFH passes from it. The histograms must be bit for bit those
+/// of PCL's FPFHEstimationOMP searching on its own (on the normals estimateNormals gives, which
+/// searches on its own too), and PFH-125 likewise on every `pfhStride`-th point (0: no PFH).
+void expectSharedSearchIsExact(const core::LabeledCloud& c, int pfhStride) {
+  core::FeatureConfig cfg;
+  cfg.colour = core::ColourFeature::None;
+  cfg.normalRadius = cfg.featureRadius = 0.01;
+  const auto in = pclInput(c);
+  const auto normals = asPclNormals(core::estimateNormals(c, cfg.normalRadius));
+  cfg.geometry = core::GeometryFeature::Fpfh33;
+  auto fpfh = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(fpfh.ok());
+  pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> ref;
+  ref.setInputCloud(in.xyz);
+  ref.setInputNormals(normals);
+  ref.setSearchMethod(in.tree);
+  ref.setRadiusSearch(cfg.featureRadius);
+  pcl::PointCloud<pcl::FPFHSignature33> expected;
+  ref.compute(expected);
+  ASSERT_EQ(expected.size(), c.size());
+  std::size_t different = 0, zero = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    bool finite = true;
+    float sum = 0;
+    for (float v : expected[i].histogram) {
+      finite = finite && std::isfinite(v);
+      sum += v;
+    }
+    zero += !(finite && sum > 0);
+    for (int b = 0; b < 33; ++b) {
+      const float want = finite && sum > 0 ? expected[i].histogram[b] : 0.0f;
+      if (fpfh.value().values(static_cast<Eigen::Index>(i), b) != want && ++different <= 5)
+        ADD_FAILURE() << "point " << i << " bin " << b << ": shared search "
+                      << fpfh.value().values(static_cast<Eigen::Index>(i), b) << ", PCL " << want;
+    }
+  }
+  EXPECT_EQ(different, 0u);
+  EXPECT_LT(zero, c.size() / 10);
+  if (pfhStride == 0)
+    return;
+  cfg.geometry = core::GeometryFeature::Pfh125;
+  auto pfh = core::computeFeatures(c, cfg);
+  ASSERT_TRUE(pfh.ok());
+  auto indices = pcl::make_shared<std::vector<int>>();
+  for (int i = 0; i < static_cast<int>(c.size()); i += pfhStride)
+    indices->push_back(i);
+  const auto pfhOut = pclPfh(in, normals, indices, cfg.featureRadius);
+  different = 0;
+  for (std::size_t k = 0; k < pfhOut.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>((*indices)[k]);
+    bool finite = true;
+    float sum = 0;
+    for (float v : pfhOut[k].histogram) {
+      finite = finite && std::isfinite(v);
+      sum += v;
+    }
+    for (int b = 0; b < 125; ++b)
+      different +=
+          pfh.value().values(row, b) != (finite && sum > 0 ? pfhOut[k].histogram[b] : 0.0f);
+  }
+  EXPECT_EQ(different, 0u) << "pfh";
+}
+
+TEST_P(RealCaptureGeometry, PaperRadiiShareOneSearchAndGiveExactlyPclsHistograms) {
+  auto loaded = core::readCloud(test::dataFile(GetParam()));
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  const auto c = core::voxelGrid(loaded.value().cloud, 0.003).value().cloud;
+  ASSERT_GT(c.size(), 50000u);
+  expectSharedSearchIsExact(c, 0);  // the whole capture at the paper's 3 mm grid
 }
 
 INSTANTIATE_TEST_SUITE_P(Captures, RealCaptureGeometry,
@@ -324,6 +406,7 @@ TEST_P(SyntheticShapeGeometry, NormalsFpfhPfhAndMultiScaleMatchPcl) {
   const auto c = syntheticShape(GetParam());
   expectNormalsMatchPcl(c, 0.01);
   expectGeometryMatchesPcl(c, 11);
+  expectSharedSearchIsExact(c, 11);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, SyntheticShapeGeometry,
