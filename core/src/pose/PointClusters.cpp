@@ -163,18 +163,24 @@ class CellGrid {
 
   /// The slot ranges of cell `a`'s 13 forward neighbour cells (each unordered pair of
   /// neighbouring cells once) that are occupied.
-  void forwardNeighbours(std::size_t a, std::vector<std::pair<uint32_t, uint32_t>>& ranges) const {
+  void forwardNeighbours(std::size_t a, std::vector<std::pair<uint32_t, uint32_t>>& ranges,
+                         std::vector<uint32_t>* cells = nullptr) const {
     const Eigen::Vector3i& ca = coords_[a];
     ranges.clear();
+    if (cells)
+      cells->clear();
     for (int dx = 0; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dz = -1; dz <= 1; ++dz) {
           if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0)))
             continue;
           const int64_t b = table_.find(pack(ca.x() + dx, ca.y() + dy, ca.z() + dz));
-          if (b >= 0)
+          if (b >= 0) {
             ranges.emplace_back(start_[static_cast<std::size_t>(b)],
                                 start_[static_cast<std::size_t>(b) + 1]);
+            if (cells)
+              cells->push_back(static_cast<uint32_t>(b));
+          }
         }
   }
 
@@ -254,8 +260,42 @@ std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Vec3>& al
   if (!grid.ok())
     return euclideanClustersKdTree(all, indices, tolerance, minSize);
   const std::size_t n = indices.size();
+  const float tol2 = tolerance * tolerance;
   UnionFind sets(n);
-  grid.forEachPair(tolerance * tolerance, [&](uint32_t i, uint32_t j) { sets.unite(i, j); });
+  // The pairs within each cell first; then, between two neighbouring cells whose points are
+  // each one set already, one linked pair is all that can matter (and none when the two are
+  // one set by now): on a dense surface most neighbouring cells are such pairs, so most of the
+  // pairwise checks are skipped and the clusters are those of every pair.
+  std::vector<uint8_t> whole(grid.cells(), 1);
+  for (std::size_t a = 0; a < grid.cells(); ++a) {
+    for (uint32_t i = grid.begin(a); i < grid.end(a); ++i)
+      for (uint32_t j = i + 1; j < grid.end(a); ++j)
+        if ((grid.pos(j) - grid.pos(i)).squaredNorm() <= tol2)
+          sets.unite(i, j);
+    const uint32_t root = sets.find(grid.begin(a));
+    for (uint32_t i = grid.begin(a) + 1; i < grid.end(a) && whole[a]; ++i)
+      whole[a] = sets.find(i) == root;
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> ranges;
+  std::vector<uint32_t> cells;
+  for (std::size_t a = 0; a < grid.cells(); ++a) {
+    grid.forwardNeighbours(a, ranges, &cells);
+    for (std::size_t r = 0; r < ranges.size(); ++r) {
+      const auto [b0, b1] = ranges[r];
+      const bool once = whole[a] && whole[cells[r]];
+      if (once && sets.find(grid.begin(a)) == sets.find(b0))
+        continue;
+      bool linked = false;
+      for (uint32_t i = grid.begin(a); i < grid.end(a) && !(once && linked); ++i)
+        for (uint32_t j = b0; j < b1; ++j)
+          if ((grid.pos(j) - grid.pos(i)).squaredNorm() <= tol2) {
+            sets.unite(i, j);
+            linked = true;
+            if (once)
+              break;
+          }
+    }
+  }
 
   std::vector<int64_t> clusterOfRoot(n, -1);
   for (uint32_t slot = 0; slot < n; ++slot) {
