@@ -8,12 +8,7 @@
 namespace peduncle::cli {
 
 std::map<uint32_t, std::string> ClassSetup::names() const {
-  std::map<uint32_t, std::string> out;
-  if (schema->isPaper())
-    return out;
-  for (const auto& c : schema->classes())
-    out[c.id] = c.name;
-  return out;
+  return schema->modelNames();
 }
 
 core::Result<uint32_t> ClassSetup::fruit() const {

@@ -167,7 +167,7 @@ int runTuneCommand(const TuneCliOptions& o) {
   t.roles = classes->roles;
   t.labelNames = classes->names();
   t.schema = classes->schema;
-  if (!o.plan.empty() && (classes->explicitRoles || !t.labelNames.empty())) {
+  if (!o.cluster.plan.empty() && (classes->explicitRoles || !t.labelNames.empty())) {
     // A plan's cells run from plan.json, which records no classes yet.
     std::cerr << "peduncle tune: --plan runs the paper's classes only; --target/--ignore and "
                  "a dataset's own classes need a local run\n";

@@ -172,15 +172,7 @@ core::ClassRoles MainWindow::reviewRoles() const {
 }
 
 void MainWindow::startTraining() {
-  core::DetectorConfig config = m_trainPanel->config();
-  // The classes of the open cloud's schema: its target positive, the ignored ones skipped.
-  config.train.positiveLabel = m_roles.target;
-  config.train.negativeLabels = m_roles.negatives;
-  config.train.ignoredLabels = m_roles.ignored;
-  if (!m_schema->isPaper())
-    for (const auto& c : m_schema->classes())
-      if (c.declared)
-        config.train.labelNames[c.id] = c.name;
+  const core::DetectorConfig config = configWithClasses();
   std::vector<DetectorController::TrainInput> inputs;
   std::vector<core::EvaluationInput> validation;
   const auto source = m_trainPanel->source();
@@ -332,7 +324,17 @@ void MainWindow::buildLiveMode() {
 }
 
 void MainWindow::startLive() {
-  m_live->start(m_doc, m_trainPanel->config());
+  m_live->start(m_doc, configWithClasses());
+}
+
+core::DetectorConfig MainWindow::configWithClasses() const {
+  core::DetectorConfig config = m_trainPanel->config();
+  // The classes of the open cloud's schema: its target positive, the ignored ones skipped.
+  config.train.positiveLabel = m_roles.target;
+  config.train.negativeLabels = m_roles.negatives;
+  config.train.ignoredLabels = m_roles.ignored;
+  config.train.labelNames = m_schema->modelNames();
+  return config;
 }
 
 void MainWindow::exportScored() {

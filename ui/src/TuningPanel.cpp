@@ -336,6 +336,15 @@ core::Result<core::TuneOptions> TuningPanel::tuneOptions() const {
   if (ks.empty())
     return core::Error{"", "choose at least one kernel", core::ErrorKind::Invalid};
   core::TuneOptions t;
+  // The dataset's classes, as training uses them: its target positive, the ignored skipped.
+  t.schema = m_dataset->schema ? m_dataset->schema : core::LabelSchema::paperShared();
+  auto roles = t.schema->roles(m_dataset->target, m_dataset->ignore);
+  if (!roles.ok())
+    return roles.error().file.empty()
+               ? roles.error().rephrased(m_dataset->manifestPath, roles.error().reason)
+               : roles.error();
+  t.roles = roles.value();
+  t.labelNames = t.schema->modelNames();
   t.preprocess = m_config.preprocess;
   t.features = m_config.features;
   t.standardise = m_config.train.standardise;
@@ -531,6 +540,15 @@ bool TuningPanel::exportPlan(const QString& planDir, QString* error) {
   if (!options.ok()) {
     if (error)
       *error = QString::fromStdString(options.error().message());
+    return false;
+  }
+  if (!options.value().labelNames.empty() || !m_dataset->target.empty() ||
+      !m_dataset->ignore.empty()) {
+    // A plan's cells run from plan.json, which records no classes yet (as `tune --plan`).
+    if (error)
+      *error =
+          tr("A plan runs the paper's classes only; this dataset declares its own classes "
+             "or roles: run the sweep here instead.");
     return false;
   }
   core::TunePlan plan;

@@ -344,4 +344,14 @@ std::string LabelSchema::describe() const {
   return out;
 }
 
+std::map<uint32_t, std::string> LabelSchema::modelNames() const {
+  std::map<uint32_t, std::string> out;
+  if (isPaper())
+    return out;
+  for (const auto& c : m_classes)
+    if (c.declared)
+      out[c.id] = c.name;
+  return out;
+}
+
 }  // namespace peduncle::core

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/detector/DetectorConfig.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
@@ -190,6 +191,9 @@ class MainWindow : public QMainWindow {
   void showScores(const std::vector<float>& scores);
   void scoreOpenCloud();
   void startLive();
+  /// The train panel's configuration with the open cloud's classes (target, negatives,
+  /// ignored, names): what training and live mode fit.
+  core::DetectorConfig configWithClasses() const;
   void exportScored();
   void exportPrCsv();
   void exportChartPng();

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -97,6 +98,9 @@ class LabelSchema {
   std::string describe() const;
   /// True for the compiled-in paper schema's classes (ids, names).
   bool isPaper() const;
+  /// The declared classes' names by id, as a model file records them; empty for the paper's
+  /// schema (whose names every model knows).
+  std::map<uint32_t, std::string> modelNames() const;
 
  private:
   LabelSchema() = default;
