@@ -2,16 +2,14 @@
 
 #include "PointClusters.h"
 
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <numeric>
 #include <queue>
 
@@ -111,48 +109,38 @@ std::pair<Vec3, float> principalAxis(const std::vector<Vec3>& points) {
   return {eig.eigenvectors().col(2).cast<float>().normalized(), linearity};
 }
 
-/// Geodesic distance from `origin` of each point of one connected group of the detection graph
-/// (`inGroup` marks its members), through the graph's edges, starting from the members nearest
-/// `origin` (Dijkstra); by member, in the order of `members`.
-std::vector<float> geodesicFrom(const NeighbourGraph& graph, const std::vector<Vec3>& all,
-                                const std::vector<uint32_t>& detections,
-                                const std::vector<std::size_t>& members,
-                                const std::vector<int>& group, int g, const Vec3& origin,
-                                std::vector<float>& scratch) {
-  std::vector<float> out(members.size(), std::numeric_limits<float>::infinity());
-  if (members.empty())
-    return out;
+/// Geodesic distance from `origin` of each of `pts` (one connected group) through their
+/// neighbour graph, starting from the points nearest `origin` (Dijkstra).
+std::vector<float> geodesicFrom(const NeighbourGraph& graph, const std::vector<Vec3>& pts,
+                                const Vec3& origin) {
+  std::vector<float> dist(pts.size(), std::numeric_limits<float>::infinity());
+  if (pts.empty())
+    return dist;
   float nearest = std::numeric_limits<float>::infinity();
-  for (std::size_t d : members)
-    nearest = std::min(nearest, (all[detections[d]] - origin).norm());
+  for (const auto& p : pts)
+    nearest = std::min(nearest, (p - origin).norm());
   using Item = std::pair<float, std::size_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-  for (std::size_t d : members)
-    if ((all[detections[d]] - origin).norm() <= nearest + 0.003f) {
-      scratch[d] = 0;
+  for (std::size_t d = 0; d < pts.size(); ++d)
+    if ((pts[d] - origin).norm() <= nearest + 0.003f) {
+      dist[d] = 0;
       queue.push({0.0f, d});
     }
   while (!queue.empty()) {
-    const auto [dist, d] = queue.top();
+    const auto [at, d] = queue.top();
     queue.pop();
-    if (dist > scratch[d])
+    if (at > dist[d])
       continue;
     for (uint32_t e = graph.start[d]; e < graph.start[d + 1]; ++e) {
       const uint32_t m = graph.next[e];
-      if (group[m] != g)
-        continue;
-      const float nd = dist + graph.length[e];
-      if (nd < scratch[m]) {
-        scratch[m] = nd;
+      const float nd = at + graph.length[e];
+      if (nd < dist[m]) {
+        dist[m] = nd;
         queue.push({nd, m});
       }
     }
   }
-  for (std::size_t i = 0; i < members.size(); ++i) {
-    out[i] = scratch[members[i]];
-    scratch[members[i]] = std::numeric_limits<float>::infinity();
-  }
-  return out;
+  return dist;
 }
 
 struct Band {
@@ -357,35 +345,33 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
   std::sort(fruits.begin(), fruits.end(),
             [&](const Fruit& a, const Fruit& b) { return a.centre.dot(up) > b.centre.dot(up); });
 
-  // Detections in a kd-tree of their own, for what lies within reach of each fruit's top, and
-  // their neighbour graph at the cluster tolerance, for the region growing and the geodesics.
-  auto detCloud = toPcl(all, detections);
-  pcl::KdTreeFLANN<pcl::PointXYZ> detTree;
-  if (!detections.empty())
-    detTree.setInputCloud(detCloud);
-  const NeighbourGraph graph =
-      neighbourGraph(all, detections, static_cast<float>(params.clusterTolerance));
-  std::vector<float> geoScratch(detections.size(), std::numeric_limits<float>::infinity());
-  // For each fruit, the others whose top could be nearer to one of its detections (within two
-  // stalk lengths of its own top).
+  // For each fruit, the detections within reach of its top, and the others whose top could be
+  // nearer to one of them (within two stalk lengths of its own top).
   const float reach = static_cast<float>(params.maxStalkLength);
+  const float tolerance = static_cast<float>(params.clusterTolerance);
+  std::vector<Vec3> tops;
+  for (const auto& f : fruits)
+    tops.push_back(f.top);
+  const auto inReach = pointsWithin(all, detections, tops, reach);
   std::vector<std::vector<std::size_t>> rivals(fruits.size());
   for (std::size_t k = 0; k < fruits.size(); ++k)
     for (std::size_t j = 0; j < fruits.size(); ++j)
       if (j != k && (fruits[j].top - fruits[k].top).norm() < 2 * reach)
         rivals[k].push_back(j);
-  // Per-detection scratch, reset after each fruit.
-  std::vector<uint8_t> candidate(detections.size(), 0);
-  std::vector<int> group(detections.size(), -1);
-  std::vector<std::size_t> candidates;
   std::unique_ptr<SightLines> sight;  // built when a fruit first needs it
-  std::vector<int> reachIdx;
-  std::vector<float> reachD;
+  std::once_flag sightBuilt;
   reportProgress(progress, 0.3, "fitting peduncles");
 
-  for (std::size_t k = 0; k < fruits.size(); ++k) {
+  // Each fruit on its own (in parallel), its pose in its place.
+  std::vector<PepperPose> fitted(fruits.size());
+  std::atomic<bool> stop{false};
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::ptrdiff_t kk = 0; kk < static_cast<std::ptrdiff_t>(fruits.size()); ++kk) {
+    if (stop)
+      continue;
+    const auto k = static_cast<std::size_t>(kk);
     const Fruit& f = fruits[k];
-    PepperPose pose;
+    PepperPose& pose = fitted[k];
     pose.id = static_cast<int>(k) + 1;
     pose.fruitCentre = f.centre;
     pose.fruitTop = f.top;
@@ -393,57 +379,32 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     pose.fruitPoints = f.points;
     // Detections above this fruit's centre, within reach of its top, that no other fruit's top
     // is clearly (5 mm) nearer to.
-    for (std::size_t d : candidates) {
-      candidate[d] = 0;
-      group[d] = -1;
-    }
-    candidates.clear();
-    if (!detections.empty()) {
-      detTree.radiusSearch(pcl::PointXYZ(f.top.x(), f.top.y(), f.top.z()), reach, reachIdx, reachD);
-      for (std::size_t r = 0; r < reachIdx.size(); ++r) {
-        const auto d = static_cast<std::size_t>(reachIdx[r]);
-        const Vec3& p = all[detections[d]];
-        if ((p - f.centre).dot(up) <= 0.3f * f.radius)
-          continue;
-        const float own = std::sqrt(reachD[r]) - 0.005f;
-        bool nearer = false;
-        for (std::size_t j : rivals[k])
-          if ((p - fruits[j].top).squaredNorm() < own * own && own > 0) {
-            nearer = true;
-            break;
-          }
-        if (!nearer) {
-          candidate[d] = 1;
-          candidates.push_back(d);
-        }
-      }
-      std::sort(candidates.begin(), candidates.end());
-    }
-    // Connected groups of candidates (region growing at the cluster tolerance), each with its
-    // distance from the fruit's top.
-    std::vector<std::vector<std::size_t>> groups;
-    std::vector<float> groupGap;
-    for (std::size_t d : candidates) {
-      if (group[d] >= 0)
+    std::vector<uint32_t> candidates;
+    for (uint32_t d : inReach[k]) {
+      const Vec3& p = all[detections[d]];
+      if ((p - f.centre).dot(up) <= 0.3f * f.radius)
         continue;
-      const int g = static_cast<int>(groups.size());
-      groups.emplace_back();
-      groupGap.push_back(1e9f);
-      std::vector<std::size_t> stack{d};
-      group[d] = g;
-      while (!stack.empty()) {
-        const std::size_t cur = stack.back();
-        stack.pop_back();
-        groups[static_cast<std::size_t>(g)].push_back(cur);
-        groupGap.back() = std::min(groupGap.back(), (all[detections[cur]] - f.top).norm());
-        for (uint32_t e = graph.start[cur]; e < graph.start[cur + 1]; ++e) {
-          const uint32_t m = graph.next[e];
-          if (candidate[m] && group[m] < 0) {
-            group[m] = g;
-            stack.push_back(m);
-          }
+      const float own = (p - f.top).norm() - 0.005f;
+      bool nearer = false;
+      for (std::size_t j : rivals[k])
+        if ((p - fruits[j].top).squaredNorm() < own * own && own > 0) {
+          nearer = true;
+          break;
         }
-      }
+      if (!nearer)
+        candidates.push_back(detections[d]);
+    }
+    // Connected groups of candidates at the cluster tolerance (in the order of their first
+    // point), each with its distance from the fruit's top.
+    auto groups = euclideanClusters(all, candidates, tolerance, 1);
+    std::sort(groups.begin(), groups.end(),
+              [](const auto& a, const auto& b) { return a.front() < b.front(); });
+    std::vector<float> groupGap;
+    for (const auto& g : groups) {
+      float gap = 1e9f;
+      for (uint32_t i : g)
+        gap = std::min(gap, (all[i] - f.top).norm());
+      groupGap.push_back(gap);
     }
     // Groups that begin near the fruit's top.
     const float startGap = 0.7f * f.radius + 0.015f;
@@ -473,13 +434,12 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // No cut: occluded when the space above the fruit's top is hidden from the sensor, else
     // for `reason`.
     const auto noCut = [&](std::string reason) {
-      if (!sight)
-        sight = std::make_unique<SightLines>(all, isFruit, input.sensor);
+      std::call_once(sightBuilt,
+                     [&] { sight = std::make_unique<SightLines>(all, isFruit, input.sensor); });
       const bool hidden = aboveTopHidden(*sight, f, up);
       pose.status = hidden ? CutStatus::Occluded : CutStatus::NoPeduncle;
       pose.reason =
           hidden ? "the space above the fruit is hidden from the sensor" : std::move(reason);
-      poses.push_back(std::move(pose));
     };
     if (support < params.minSupport) {
       noCut(support == 0
@@ -488,10 +448,9 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
       continue;
     }
     std::vector<Vec3> stalk;
-    for (std::size_t d : groups[starting[0]]) {
-      stalk.push_back(all[detections[d]]);
-      pose.peduncleIndices.push_back(detections[d]);
-    }
+    for (uint32_t i : groups[starting[0]])
+      stalk.push_back(all[i]);
+    pose.peduncleIndices = groups[starting[0]];
     // A second group as big that starts as near the fruit's top: which one is the stalk is
     // not clear. One that starts clearly farther away is a neighbour's stalk or the stem.
     if (starting.size() > 1 && groups[starting[1]].size() >= params.minSupport &&
@@ -501,15 +460,14 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
       pose.reason = "two stalk-like groups of detections above the fruit (" +
                     std::to_string(support) + " and " + std::to_string(groups[starting[1]].size()) +
                     " points)";
-      poses.push_back(std::move(pose));
       continue;
     }
 
     // The centreline from the fruit's end: geodesic distance from the detections nearest the
     // fruit's top through the stalk's own points (so bends and the calyx do not mislead it),
     // then the centroid of each 3 mm band of that distance.
-    const auto geo = geodesicFrom(graph, all, detections, groups[starting[0]], group,
-                                  static_cast<int>(starting[0]), f.top, geoScratch);
+    const auto geo =
+        geodesicFrom(neighbourGraph(all, groups[starting[0]], tolerance), stalk, f.top);
     if (params.sideStart > 0) {
       // Where the group starts: its points at the start of the geodesic (within 3 mm).
       Vec3 start = Vec3::Zero();
@@ -628,10 +586,12 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
                   std::to_string(static_cast<int>(std::lround(params.cutDistance * 1000))) +
                   " mm along a stalk traced for " +
                   std::to_string(static_cast<int>(std::lround(traced * 1000))) + " mm";
-    poses.push_back(std::move(pose));
     if (isCancelled(progress))
-      return poses;
+      stop = true;
   }
+  if (stop)
+    return poses;
+  poses = std::move(fitted);
   reportProgress(progress, 1.0, "poses");
   return poses;
 }

@@ -89,7 +89,8 @@ class CellTable {
 };
 
 constexpr int kBits = 21;
-constexpr int64_t kMaxCell = (int64_t{1} << kBits) - 3;  // room for the +-1 neighbour offsets
+constexpr int kPad = 1;  // room for the +-1 neighbour offsets
+constexpr int64_t kMaxCell = (int64_t{1} << kBits) - 2 * kPad - 1;
 
 uint64_t pack(int64_t x, int64_t y, int64_t z) {
   return (static_cast<uint64_t>(x) << (2 * kBits)) | (static_cast<uint64_t>(y) << kBits) |
@@ -127,12 +128,14 @@ class CellGrid {
     if (!lo.allFinite() || !hi.allFinite() || ((hi - lo) / cell).maxCoeff() >= float(kMaxCell))
       return;  // too many cells for the packed keys
     ok_ = true;
+    lo_ = lo;
+    cell_ = cell;
     const std::size_t n = indices.size();
     std::vector<uint32_t> cellOf(n);
     for (std::size_t k = 0; k < n; ++k) {
       const Vec3 q = (all[indices[k]] - lo) / cell;
-      const Eigen::Vector3i c(static_cast<int>(q.x()) + 1, static_cast<int>(q.y()) + 1,
-                              static_cast<int>(q.z()) + 1);
+      const Eigen::Vector3i c(static_cast<int>(q.x()) + kPad, static_cast<int>(q.y()) + kPad,
+                              static_cast<int>(q.z()) + kPad);
       bool inserted = false;
       cellOf[k] =
           table_.insert(pack(c.x(), c.y(), c.z()), static_cast<uint32_t>(coords_.size()), inserted);
@@ -184,8 +187,32 @@ class CellGrid {
         }
   }
 
-  /// Calls `linked(i, j)` once for every pair of slots i < j (within a cell) or i in a cell and
-  /// j in a forward neighbour whose points are no farther apart than sqrt(`tol2`).
+  /// Calls `visit(slot)` for the points of the 27 cells around the one `q` falls in.
+  template <class Visit>
+  void forEachNear(const Vec3& q, Visit&& visit) const {
+    const Vec3 f = (q - lo_) / cell_;
+    if (!f.allFinite() || f.minCoeff() < -2.0f || f.maxCoeff() > float(kMaxCell) + 1.0f)
+      return;  // no point of the grid within one cell of q
+    const Eigen::Vector3i c(static_cast<int>(std::floor(f.x())) + kPad,
+                            static_cast<int>(std::floor(f.y())) + kPad,
+                            static_cast<int>(std::floor(f.z())) + kPad);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const Eigen::Vector3i b = c + Eigen::Vector3i(dx, dy, dz);
+          if (b.minCoeff() < 0)
+            continue;
+          const int64_t cellNo = table_.find(pack(b.x(), b.y(), b.z()));
+          if (cellNo < 0)
+            continue;
+          for (uint32_t s = start_[static_cast<std::size_t>(cellNo)];
+               s < start_[static_cast<std::size_t>(cellNo) + 1]; ++s)
+            visit(s);
+        }
+  }
+
+  /// Calls `linked(i, j, d2)` once for every pair of slots i < j (within a cell) or i in a cell
+  /// and j in a forward neighbour whose points are d2 <= `tol2` apart (squared).
   template <class Linked>
   void forEachPair(float tol2, Linked&& linked) const {
     std::vector<std::pair<uint32_t, uint32_t>> ranges;
@@ -194,12 +221,12 @@ class CellGrid {
       for (uint32_t i = begin(a); i < end(a); ++i) {
         const Vec3& p = pos_[i];
         for (uint32_t j = i + 1; j < end(a); ++j)
-          if ((pos_[j] - p).squaredNorm() <= tol2)
-            linked(i, j);
+          if (const float d2 = (pos_[j] - p).squaredNorm(); d2 <= tol2)
+            linked(i, j, d2);
         for (const auto& [b0, b1] : ranges)
           for (uint32_t j = b0; j < b1; ++j)
-            if ((pos_[j] - p).squaredNorm() <= tol2)
-              linked(i, j);
+            if (const float d2 = (pos_[j] - p).squaredNorm(); d2 <= tol2)
+              linked(i, j, d2);
       }
     }
   }
@@ -210,6 +237,8 @@ class CellGrid {
   std::vector<Eigen::Vector3i> coords_;
   std::vector<uint32_t> start_, member_;
   std::vector<Vec3> pos_;
+  Vec3 lo_ = Vec3::Zero();
+  float cell_ = 1;
 };
 
 }  // namespace
@@ -320,42 +349,69 @@ NeighbourGraph neighbourGraph(const std::vector<Vec3>& all, const std::vector<ui
   g.start.assign(n + 1, 0);
   if (n == 0 || !(tolerance > 0))
     return g;
-  std::vector<std::pair<uint32_t, uint32_t>> edges;  // (k, m), both directions
   const CellGrid grid(all, indices, tolerance);
-  if (grid.ok()) {
-    grid.forEachPair(tolerance * tolerance, [&](uint32_t i, uint32_t j) {
-      edges.emplace_back(grid.member(i), grid.member(j));
-      edges.emplace_back(grid.member(j), grid.member(i));
+  if (grid.ok()) {  // two passes over the pairs: the degrees, then the lists
+    const float tol2 = tolerance * tolerance;
+    grid.forEachPair(tol2, [&](uint32_t i, uint32_t j, float) {
+      ++g.start[grid.member(i) + 1];
+      ++g.start[grid.member(j) + 1];
     });
-  } else {  // too wide for the grid: a kd-tree
-    const auto cloud = toPcl(all, indices);
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    tree.setInputCloud(cloud);
-    std::vector<int> nbr;
-    std::vector<float> nbrD;
-    for (std::size_t k = 0; k < n; ++k) {
-      tree.radiusSearch((*cloud)[k], tolerance, nbr, nbrD);
-      for (int m : nbr)
-        if (static_cast<std::size_t>(m) != k)
-          edges.emplace_back(static_cast<uint32_t>(k), static_cast<uint32_t>(m));
-    }
+    for (std::size_t k = 0; k < n; ++k)
+      g.start[k + 1] += g.start[k];
+    g.next.resize(g.start[n]);
+    g.length.resize(g.start[n]);
+    std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
+    grid.forEachPair(tol2, [&](uint32_t i, uint32_t j, float d2) {
+      const uint32_t a = grid.member(i), b = grid.member(j);
+      const float length = std::sqrt(d2);
+      g.next[fill[a]] = b;
+      g.length[fill[a]++] = length;
+      g.next[fill[b]] = a;
+      g.length[fill[b]++] = length;
+    });
+    return g;
   }
-  for (const auto& e : edges)
-    ++g.start[e.first + 1];
-  for (std::size_t k = 0; k < n; ++k)
-    g.start[k + 1] += g.start[k];
-  g.next.resize(edges.size());
-  g.length.resize(edges.size());
-  std::vector<uint32_t> fill(g.start.begin(), g.start.end() - 1);
-  for (const auto& [k, m] : edges) {
-    g.next[fill[k]++] = m;
+  // Too wide for the grid: a kd-tree.
+  const auto cloud = toPcl(all, indices);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<int> nbr;
+  std::vector<float> nbrD;
+  for (std::size_t k = 0; k < n; ++k) {
+    tree.radiusSearch((*cloud)[k], tolerance, nbr, nbrD);
+    for (std::size_t r = 0; r < nbr.size(); ++r)
+      if (static_cast<std::size_t>(nbr[r]) != k) {
+        g.next.push_back(static_cast<uint32_t>(nbr[r]));
+        g.length.push_back(std::sqrt(nbrD[r]));
+      }
+    g.start[k + 1] = static_cast<uint32_t>(g.next.size());
   }
-  for (std::size_t k = 0; k < n; ++k)  // a stable order, whichever way the edges were found
-    std::sort(g.next.begin() + g.start[k], g.next.begin() + g.start[k + 1]);
-  for (std::size_t k = 0; k < n; ++k)
-    for (uint32_t e = g.start[k]; e < g.start[k + 1]; ++e)
-      g.length[e] = (all[indices[g.next[e]]] - all[indices[k]]).norm();
   return g;
+}
+
+std::vector<std::vector<uint32_t>> pointsWithin(const std::vector<Vec3>& all,
+                                                const std::vector<uint32_t>& indices,
+                                                const std::vector<Vec3>& queries, float radius) {
+  std::vector<std::vector<uint32_t>> out(queries.size());
+  if (indices.empty() || !(radius > 0))
+    return out;
+  const float r2 = radius * radius;
+  const CellGrid grid(all, indices, radius);
+  if (grid.ok()) {
+    for (std::size_t q = 0; q < queries.size(); ++q) {
+      grid.forEachNear(queries[q], [&](uint32_t slot) {
+        if ((grid.pos(slot) - queries[q]).squaredNorm() < r2)
+          out[q].push_back(grid.member(slot));
+      });
+      std::sort(out[q].begin(), out[q].end());
+    }
+    return out;
+  }
+  for (std::size_t q = 0; q < queries.size(); ++q)  // too wide for the grid: every point
+    for (std::size_t k = 0; k < indices.size(); ++k)
+      if ((all[indices[k]] - queries[q]).squaredNorm() < r2)
+        out[q].push_back(static_cast<uint32_t>(k));
+  return out;
 }
 
 }  // namespace peduncle::core

@@ -36,8 +36,8 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const std::vector<Eigen::Vector3f>& al
                                           const std::vector<uint32_t>& indices);
 
 /// Which points of a subset lie within a tolerance of each other, as adjacency lists over the
-/// subset's positions k = 0..n-1: the neighbours of k are next[start[k]..start[k+1]) (ascending,
-/// never k itself), at the distances in `length`.
+/// subset's positions k = 0..n-1: the neighbours of k are next[start[k]..start[k+1]) (never k
+/// itself), at the distances in `length`.
 struct NeighbourGraph {
   std::vector<uint32_t> start;  ///< n + 1 offsets
   std::vector<uint32_t> next;
@@ -48,5 +48,12 @@ struct NeighbourGraph {
 /// found on the same grid (a kd-tree when the points span too many cells).
 NeighbourGraph neighbourGraph(const std::vector<Eigen::Vector3f>& all,
                               const std::vector<uint32_t>& indices, float tolerance);
+
+/// For each query point, the positions k of the points `all[indices[k]]` strictly closer than
+/// `radius` to it, ascending (found on a grid of cells one radius wide).
+std::vector<std::vector<uint32_t>> pointsWithin(const std::vector<Eigen::Vector3f>& all,
+                                                const std::vector<uint32_t>& indices,
+                                                const std::vector<Eigen::Vector3f>& queries,
+                                                float radius);
 
 }  // namespace peduncle::core

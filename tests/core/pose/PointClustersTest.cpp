@@ -2,7 +2,8 @@
 // split at a cell border, two clusters merged through a cell they only share diagonally, and
 // lost or repeated points: its clusters must equal those of region growing over PCL's kd-tree
 // (one radius search per point) on the same points. And the neighbour graph the peduncle's
-// region growing and geodesics walk: every pair within the tolerance, no other, by brute force.
+// region growing and geodesics walk: every pair within the tolerance, no other, by brute force;
+// and the points within reach of each fruit's top, by brute force too.
 
 #include <gtest/gtest.h>
 
@@ -144,7 +145,8 @@ void expectGraphEqualsBruteForce(const std::vector<Vec3>& pts, const std::vector
   std::size_t edges = 0;
   for (uint32_t k = 0; k < indices.size(); ++k) {
     std::vector<uint32_t> mine(g.next.begin() + g.start[k], g.next.begin() + g.start[k + 1]);
-    ASSERT_TRUE(std::is_sorted(mine.begin(), mine.end()));
+    std::sort(mine.begin(), mine.end());
+    ASSERT_EQ(std::adjacent_find(mine.begin(), mine.end()), mine.end()) << "a pair twice";
     std::vector<uint32_t> sure;
     for (uint32_t m : brute[k])
       if ((pts[indices[m]] - pts[indices[k]]).norm() < tol - 1e-6f)
@@ -178,6 +180,41 @@ TEST(PointClusters, NeighbourGraphHoldsEveryPairWithinTheToleranceAndNoOther) {
   expectGraphEqualsBruteForce(wide, everyOther(wide.size()), 0.006f);
   EXPECT_EQ(core::neighbourGraph(pts, {}, 0.006f).start.size(), 1u);
   EXPECT_TRUE(core::neighbourGraph(pts, {0, 1}, 0.0f).next.empty());
+}
+
+TEST(PointClusters, PointsWithinARadiusAreThoseOfBruteForce) {
+  auto pts = mixedPoints(7, Vec3::Zero());
+  const auto subset = everyOther(pts.size());
+  // Queries among the points, between them, and far outside the grid on every side.
+  std::vector<Vec3> queries;
+  for (std::size_t i = 0; i < pts.size(); i += 97)
+    queries.push_back(pts[i] + Vec3(0.003f, -0.002f, 0.001f));
+  for (const Vec3& far : {Vec3(5, 0, 0), Vec3(-5, 0, 0), Vec3(0, 0, -3), Vec3(0.1f, 0.1f, 2.0f)})
+    queries.push_back(far);
+  for (float radius : {0.004f, 0.03f, 0.09f}) {
+    SCOPED_TRACE(testing::Message() << "radius " << radius);
+    const auto got = core::pointsWithin(pts, subset, queries, radius);
+    ASSERT_EQ(got.size(), queries.size());
+    std::size_t found = 0;
+    for (std::size_t q = 0; q < queries.size(); ++q) {
+      std::vector<uint32_t> sure, maybe;
+      for (uint32_t k = 0; k < subset.size(); ++k) {
+        const float d = (pts[subset[k]] - queries[q]).norm();
+        if (d < radius - 1e-6f)
+          sure.push_back(k);
+        if (d < radius + 1e-6f)
+          maybe.push_back(k);
+      }
+      EXPECT_TRUE(std::is_sorted(got[q].begin(), got[q].end()));
+      EXPECT_TRUE(std::includes(got[q].begin(), got[q].end(), sure.begin(), sure.end()))
+          << "query " << q;
+      EXPECT_TRUE(std::includes(maybe.begin(), maybe.end(), got[q].begin(), got[q].end()))
+          << "query " << q;
+      found += got[q].size();
+    }
+    EXPECT_GT(found, queries.size());
+  }
+  EXPECT_TRUE(core::pointsWithin(pts, {}, queries, 0.01f)[0].empty());
 }
 
 }  // namespace
