@@ -9,8 +9,8 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <numeric>
+#include <optional>
 #include <queue>
 
 namespace peduncle::core {
@@ -319,10 +319,29 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     }
   }
   reportProgress(progress, 0.1, "grouping peppers");
-  std::vector<Fruit> fruits;
-  for (auto& c : euclideanClusters(all, fruitIdx, static_cast<float>(params.clusterTolerance),
-                                   params.minPepperPoints))
-    fruits.push_back(fitFruit(all, std::move(c), sensor, up));
+  // At once: the fruit points' clusters; the detections on a grid, for what lies within reach
+  // of each fruit's top; the sight lines, for whether the space above a fruit is hidden.
+  const float reach = static_cast<float>(params.maxStalkLength);
+  const float tolerance = static_cast<float>(params.clusterTolerance);
+  std::vector<std::vector<uint32_t>> clusters;
+  std::optional<PointsNear> nearTops;
+  std::optional<SightLines> sight;
+#pragma omp parallel sections
+  {
+#pragma omp section
+    clusters = euclideanClusters(all, fruitIdx, tolerance, params.minPepperPoints);
+#pragma omp section
+    {
+      nearTops.emplace(all, detections, reach);
+      if (!fruitIdx.empty())
+        sight.emplace(all, isFruit, input.sensor);
+    }
+  }
+  std::vector<Fruit> fruits(clusters.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::ptrdiff_t c = 0; c < static_cast<std::ptrdiff_t>(clusters.size()); ++c)
+    fruits[static_cast<std::size_t>(c)] =
+        fitFruit(all, std::move(clusters[static_cast<std::size_t>(c)]), sensor, up);
   // One fruit seen in pieces (a leaf or a stalk across it): clusters whose fitted bodies nearly
   // coincide are one pepper.
   const double mergeFactor = params.fruitMerge;
@@ -345,21 +364,13 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
   std::sort(fruits.begin(), fruits.end(),
             [&](const Fruit& a, const Fruit& b) { return a.centre.dot(up) > b.centre.dot(up); });
 
-  // For each fruit, the detections within reach of its top, and the others whose top could be
-  // nearer to one of them (within two stalk lengths of its own top).
-  const float reach = static_cast<float>(params.maxStalkLength);
-  const float tolerance = static_cast<float>(params.clusterTolerance);
-  std::vector<Vec3> tops;
-  for (const auto& f : fruits)
-    tops.push_back(f.top);
-  const auto inReach = pointsWithin(all, detections, tops, reach);
+  // For each fruit, the others whose top could be nearer to one of its detections (within two
+  // stalk lengths of its own top).
   std::vector<std::vector<std::size_t>> rivals(fruits.size());
   for (std::size_t k = 0; k < fruits.size(); ++k)
     for (std::size_t j = 0; j < fruits.size(); ++j)
       if (j != k && (fruits[j].top - fruits[k].top).norm() < 2 * reach)
         rivals[k].push_back(j);
-  std::unique_ptr<SightLines> sight;  // built when a fruit first needs it
-  std::once_flag sightBuilt;
   reportProgress(progress, 0.3, "fitting peduncles");
 
   // Each fruit on its own (in parallel), its pose in its place.
@@ -380,7 +391,7 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // Detections above this fruit's centre, within reach of its top, that no other fruit's top
     // is clearly (5 mm) nearer to.
     std::vector<uint32_t> candidates;
-    for (uint32_t d : inReach[k]) {
+    for (uint32_t d : nearTops->within(f.top)) {
       const Vec3& p = all[detections[d]];
       if ((p - f.centre).dot(up) <= 0.3f * f.radius)
         continue;
@@ -434,8 +445,6 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     // No cut: occluded when the space above the fruit's top is hidden from the sensor, else
     // for `reason`.
     const auto noCut = [&](std::string reason) {
-      std::call_once(sightBuilt,
-                     [&] { sight = std::make_unique<SightLines>(all, isFruit, input.sensor); });
       const bool hidden = aboveTopHidden(*sight, f, up);
       pose.status = hidden ? CutStatus::Occluded : CutStatus::NoPeduncle;
       pose.reason =

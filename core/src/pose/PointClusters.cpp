@@ -389,28 +389,38 @@ NeighbourGraph neighbourGraph(const std::vector<Vec3>& all, const std::vector<ui
   return g;
 }
 
-std::vector<std::vector<uint32_t>> pointsWithin(const std::vector<Vec3>& all,
-                                                const std::vector<uint32_t>& indices,
-                                                const std::vector<Vec3>& queries, float radius) {
-  std::vector<std::vector<uint32_t>> out(queries.size());
-  if (indices.empty() || !(radius > 0))
+struct PointsNear::Grid {
+  CellGrid cells;
+};
+
+PointsNear::PointsNear(const std::vector<Vec3>& all, const std::vector<uint32_t>& indices,
+                       float radius)
+    : all_(&all), indices_(&indices), radius_(radius) {
+  if (!indices.empty() && radius > 0)
+    grid_ = std::make_unique<Grid>(Grid{CellGrid(all, indices, radius)});
+}
+
+PointsNear::~PointsNear() = default;
+PointsNear::PointsNear(PointsNear&&) noexcept = default;
+PointsNear& PointsNear::operator=(PointsNear&&) noexcept = default;
+
+std::vector<uint32_t> PointsNear::within(const Vec3& q) const {
+  std::vector<uint32_t> out;
+  if (!grid_)
     return out;
-  const float r2 = radius * radius;
-  const CellGrid grid(all, indices, radius);
+  const float r2 = radius_ * radius_;
+  const CellGrid& grid = grid_->cells;
   if (grid.ok()) {
-    for (std::size_t q = 0; q < queries.size(); ++q) {
-      grid.forEachNear(queries[q], [&](uint32_t slot) {
-        if ((grid.pos(slot) - queries[q]).squaredNorm() < r2)
-          out[q].push_back(grid.member(slot));
-      });
-      std::sort(out[q].begin(), out[q].end());
-    }
+    grid.forEachNear(q, [&](uint32_t slot) {
+      if ((grid.pos(slot) - q).squaredNorm() < r2)
+        out.push_back(grid.member(slot));
+    });
+    std::sort(out.begin(), out.end());
     return out;
   }
-  for (std::size_t q = 0; q < queries.size(); ++q)  // too wide for the grid: every point
-    for (std::size_t k = 0; k < indices.size(); ++k)
-      if ((all[indices[k]] - queries[q]).squaredNorm() < r2)
-        out[q].push_back(static_cast<uint32_t>(k));
+  for (std::size_t k = 0; k < indices_->size(); ++k)  // too wide for the grid: every point
+    if (((*all_)[(*indices_)[k]] - q).squaredNorm() < r2)
+      out.push_back(static_cast<uint32_t>(k));
   return out;
 }
 

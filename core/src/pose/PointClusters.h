@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace peduncle::core {
@@ -49,11 +50,24 @@ struct NeighbourGraph {
 NeighbourGraph neighbourGraph(const std::vector<Eigen::Vector3f>& all,
                               const std::vector<uint32_t>& indices, float tolerance);
 
-/// For each query point, the positions k of the points `all[indices[k]]` strictly closer than
-/// `radius` to it, ascending (found on a grid of cells one radius wide).
-std::vector<std::vector<uint32_t>> pointsWithin(const std::vector<Eigen::Vector3f>& all,
-                                                const std::vector<uint32_t>& indices,
-                                                const std::vector<Eigen::Vector3f>& queries,
-                                                float radius);
+/// The points `all[indices[k]]` on a grid of cells one radius wide, for what lies within that
+/// radius of a query point (any number of queries, from any thread).
+class PointsNear {
+ public:
+  PointsNear(const std::vector<Eigen::Vector3f>& all, const std::vector<uint32_t>& indices,
+             float radius);
+  ~PointsNear();
+  PointsNear(PointsNear&&) noexcept;
+  PointsNear& operator=(PointsNear&&) noexcept;
+  /// The positions k of the points strictly closer than the radius to `q`, ascending.
+  std::vector<uint32_t> within(const Eigen::Vector3f& q) const;
+
+ private:
+  struct Grid;
+  std::unique_ptr<Grid> grid_;
+  const std::vector<Eigen::Vector3f>* all_;
+  const std::vector<uint32_t>* indices_;
+  float radius_;
+};
 
 }  // namespace peduncle::core

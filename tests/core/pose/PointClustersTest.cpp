@@ -193,8 +193,10 @@ TEST(PointClusters, PointsWithinARadiusAreThoseOfBruteForce) {
     queries.push_back(far);
   for (float radius : {0.004f, 0.03f, 0.09f}) {
     SCOPED_TRACE(testing::Message() << "radius " << radius);
-    const auto got = core::pointsWithin(pts, subset, queries, radius);
-    ASSERT_EQ(got.size(), queries.size());
+    const core::PointsNear near(pts, subset, radius);
+    std::vector<std::vector<uint32_t>> got;
+    for (const auto& q : queries)
+      got.push_back(near.within(q));
     std::size_t found = 0;
     for (std::size_t q = 0; q < queries.size(); ++q) {
       std::vector<uint32_t> sure, maybe;
@@ -214,7 +216,8 @@ TEST(PointClusters, PointsWithinARadiusAreThoseOfBruteForce) {
     }
     EXPECT_GT(found, queries.size());
   }
-  EXPECT_TRUE(core::pointsWithin(pts, {}, queries, 0.01f)[0].empty());
+  const std::vector<uint32_t> none;
+  EXPECT_TRUE(core::PointsNear(pts, none, 0.01f).within(queries[0]).empty());
 }
 
 }  // namespace
