@@ -188,6 +188,22 @@ class CutPoseTest : public QObject {
     QCOMPARE(s.view()->truthActorCount(), 0);
     QTest::mouseClick(s.view(), Qt::LeftButton, {}, lowPos);
     QTest::mouseClick(s.view(), Qt::LeftButton, {}, highPos);
+    // Ctrl+Z (Edit > Undo) while annotating: first a pending first click, then the placement.
+    auto* undo = s.window.findChild<QAction*>("actionUndo");
+    QCOMPARE(undo->shortcut(), QKeySequence(QKeySequence::Undo));
+    QVERIFY(undo->isEnabled());
+    QVERIFY2(undo->text().contains("cut placement"), qPrintable(undo->text()));
+    QTest::mouseClick(s.view(), Qt::LeftButton, {}, lowPos);
+    QVERIFY(s.view()->hasAnnotationMarker());
+    undo->trigger();
+    QVERIFY(!s.view()->hasAnnotationMarker());
+    QVERIFY(controller->hasTruth());
+    undo->trigger();
+    QVERIFY(!controller->hasTruth());
+    QVERIFY(!undo->isEnabled());
+    QTest::mouseClick(s.view(), Qt::LeftButton, {}, lowPos);
+    QTest::mouseClick(s.view(), Qt::LeftButton, {}, highPos);
+    QVERIFY(controller->hasTruth());
     s.window.findChild<QAction*>("actionSave")->trigger();
     QVERIFY(!controller->isTruthDirty());
 

@@ -172,7 +172,20 @@ void MainWindow::buildMenus() {
   quit->setShortcut(QKeySequence::Quit);
 
   QMenu* edit = menuBar()->addMenu("&Edit");
+  // With Annotate cut, Ctrl+Z takes back the cut's first click, else the last placement.
   m_undo = edit->addAction("&Undo stroke", this, [this] {
+    if (m_view->tool() == Tool::AnnotateCut) {
+      if (m_cutPoses->pendingPoint()) {
+        m_cutPoses->cancelAnnotation();
+        m_view->setAnnotationMarker(std::nullopt);
+        showTruth();
+      } else if (m_cutPoses->canUndoPlacement()) {
+        m_cutPoses->undoPlacement();
+        m_view->setAnnotationMarker(std::nullopt);
+        statusBar()->showMessage("Cut placement undone", 4000);
+      }
+      return;
+    }
     if (m_doc && !m_view->isStroking())
       m_doc->undo();
   });
@@ -643,6 +656,7 @@ void MainWindow::setTool(Tool tool) {
   m_cutPanel->setAnnotating(tool == Tool::AnnotateCut);
   m_view->setTool(tool);
   m_toolActions.at(tool)->setChecked(true);
+  updateEditActions();
   if (tool == Tool::RegionGrow)
     m_region->prepare();
 }
@@ -873,8 +887,17 @@ void MainWindow::updateTitle() {
 }
 
 void MainWindow::updateEditActions() {
-  m_undo->setEnabled(m_doc && m_doc->canUndo());
-  m_redo->setEnabled(m_doc && m_doc->canRedo());
+  if (!m_undo)
+    return;  // before the menus exist
+  if (m_view->tool() == Tool::AnnotateCut) {
+    m_undo->setText("&Undo cut placement");
+    m_undo->setEnabled(m_cutPoses->pendingPoint() || m_cutPoses->canUndoPlacement());
+    m_redo->setEnabled(false);
+  } else {
+    m_undo->setText("&Undo stroke");
+    m_undo->setEnabled(m_doc && m_doc->canUndo());
+    m_redo->setEnabled(m_doc && m_doc->canRedo());
+  }
   m_documentActions->setEnabled(m_doc != nullptr);
 }
 

@@ -185,6 +185,7 @@ void MainWindow::showTruth() {
   if (m_cutPoses->pendingPoint())
     text += "\nNow click a point further along the stalk (Esc cancels).";
   m_cutPanel->setTruthState(text, m_cutPoses->canUndoPlacement(), m_cutPoses->isTruthDirty());
+  updateEditActions();
 }
 
 void MainWindow::selectPepper(int id) {
