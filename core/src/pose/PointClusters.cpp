@@ -14,9 +14,10 @@ namespace {
 
 using Vec3 = Eigen::Vector3f;
 
-void sortClusters(std::vector<std::vector<uint32_t>>& clusters) {
-  for (auto& c : clusters)
-    std::sort(c.begin(), c.end());
+void sortClusters(std::vector<std::vector<uint32_t>>& clusters, bool eachSorted = false) {
+  if (!eachSorted)
+    for (auto& c : clusters)
+      std::sort(c.begin(), c.end());
   std::sort(clusters.begin(), clusters.end(), [](const auto& a, const auto& b) {
     return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
   });
@@ -295,11 +296,23 @@ std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Vec3>& al
   // each one set already, one linked pair is all that can matter (and none when the two are
   // one set by now): on a dense surface most neighbouring cells are such pairs, so most of the
   // pairwise checks are skipped and the clusters are those of every pair.
+  // Within a cell, a point within the tolerance of the cell's first point is linked to it and
+  // needs no other check (any point linked to it is either linked to the first point too, or
+  // checks every point of the cell itself).
   std::vector<uint8_t> whole(grid.cells(), 1);
+  std::vector<uint32_t> far;
   for (std::size_t a = 0; a < grid.cells(); ++a) {
-    for (uint32_t i = grid.begin(a); i < grid.end(a); ++i)
-      for (uint32_t j = i + 1; j < grid.end(a); ++j)
-        if ((grid.pos(j) - grid.pos(i)).squaredNorm() <= tol2)
+    const uint32_t hub = grid.begin(a);
+    far.clear();
+    for (uint32_t i = hub + 1; i < grid.end(a); ++i) {
+      if ((grid.pos(i) - grid.pos(hub)).squaredNorm() <= tol2)
+        sets.unite(hub, i);
+      else
+        far.push_back(i);
+    }
+    for (uint32_t i : far)
+      for (uint32_t j = hub + 1; j < grid.end(a); ++j)
+        if (j != i && (grid.pos(j) - grid.pos(i)).squaredNorm() <= tol2)
           sets.unite(i, j);
     const uint32_t root = sets.find(grid.begin(a));
     for (uint32_t i = grid.begin(a) + 1; i < grid.end(a) && whole[a]; ++i)
@@ -326,19 +339,23 @@ std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Vec3>& al
     }
   }
 
+  // The clusters in the order of the points (so each comes out ascending when `indices` is).
+  std::vector<uint32_t> slotOf(n);
+  for (uint32_t slot = 0; slot < n; ++slot)
+    slotOf[grid.member(slot)] = slot;
   std::vector<int64_t> clusterOfRoot(n, -1);
-  for (uint32_t slot = 0; slot < n; ++slot) {
-    const uint32_t root = sets.find(slot);
+  for (std::size_t k = 0; k < n; ++k) {
+    const uint32_t root = sets.find(slotOf[k]);
     if (clusterOfRoot[root] < 0) {
       clusterOfRoot[root] = static_cast<int64_t>(out.size());
       out.emplace_back();
     }
-    out[static_cast<std::size_t>(clusterOfRoot[root])].push_back(indices[grid.member(slot)]);
+    out[static_cast<std::size_t>(clusterOfRoot[root])].push_back(indices[k]);
   }
   const std::size_t keep = std::max<std::size_t>(minSize, 1);
   out.erase(std::remove_if(out.begin(), out.end(), [&](const auto& c) { return c.size() < keep; }),
             out.end());
-  sortClusters(out);
+  sortClusters(out, std::is_sorted(indices.begin(), indices.end()));
   return out;
 }
 
