@@ -236,7 +236,8 @@ void addCutposeCommand(CLI::App& app, Runner& run) {
                   "0.015)")
       ->check(CLI::Range(0.001, 0.2));
   sub->add_option("--threshold", opts->threshold,
-                  "decision value above which a point is a peduncle detection (default -1.4)")
+                  "decision value above which a point is a peduncle detection (default " +
+                      CLI::detail::to_string(core::kDefaultCutThreshold) + ")")
       ->check(finiteNumber());
   sub->add_flag("--truth", opts->truth,
                 "compare with the truth files (NAME.truth.json beside each cloud, or the "
