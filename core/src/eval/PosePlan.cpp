@@ -240,7 +240,8 @@ ordered_json posesReport(const PoseSettings& settings, const std::vector<PoseClo
   ordered_json out;
   out["model"] = settings.model;
   out["cut_distance"] = settings.params.cutDistance;
-  out["threshold"] = settings.params.threshold;
+  // The float threshold as the decimal it was given as (not -1.399999976158142).
+  out["threshold"] = std::round(static_cast<double>(settings.params.threshold) * 1e6) / 1e6;
   out["clouds"] = entries;
   if (!settings.truth)
     return out;

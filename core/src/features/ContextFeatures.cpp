@@ -1,5 +1,6 @@
 #include "peduncle/core/features/ContextFeatures.h"
 
+#include <pcl/console/print.h>
 #include <pcl/sample_consensus/ransac.h>
 #include <pcl/sample_consensus/sac_model_sphere.h>
 
@@ -18,6 +19,15 @@ bool fitFruitSphere(const LabeledCloud& cloud, Eigen::Vector3f& centre, float& r
   radius = 0.04f;
   if (cloud.size() < 50)
     return false;
+  // A fit that finds no sphere is an answer here (the fallback above), not an error to print:
+  // PCL's console says "RANSAC found no model" on stderr otherwise, in the middle of a
+  // command's output.
+  static const bool quiet = [] {
+    if (pcl::console::getVerbosityLevel() > pcl::console::L_ALWAYS)
+      pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    return true;
+  }();
+  (void)quiet;
   auto xyz = detail::toPcl(cloud);
   // Deterministic: PCL seeds the model's sampler with a fixed value unless asked not to.
   auto model = pcl::make_shared<pcl::SampleConsensusModelSphere<pcl::PointXYZ>>(xyz);
