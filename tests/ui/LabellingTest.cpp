@@ -12,9 +12,11 @@
 #include <QSurfaceFormat>
 #include <QTimer>
 #include <QtTest/QtTest>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <random>
 #include <string>
 
 #include <pcl/PCLPointCloud2.h>
@@ -55,6 +57,22 @@ core::LabeledCloud twoLayers(std::size_t* frontCount) {
   return c;
 }
 
+/// Issue 12's case: a front surface sampled at about 1.7 mm (a jittered grid, as a scan samples
+/// it), 10 x 10 cm at z = 0.4 m, and a dense surface (0.8 mm) 10 cm behind it, 16 x 16 cm.
+core::LabeledCloud sparseFrontDenseBack(std::size_t* frontCount) {
+  core::LabeledCloud c;
+  std::mt19937 random(12);
+  std::uniform_real_distribution<float> jitter(-0.0003f, 0.0003f);
+  for (float x = -0.05f; x <= 0.0501f; x += 0.0017f)
+    for (float y = -0.05f; y <= 0.0501f; y += 0.0017f)
+      c.addPoint({x + jitter(random), y + jitter(random), kFrontZ}, {150, 150, 150});
+  *frontCount = c.size();
+  for (float x = -0.08f; x <= 0.0801f; x += 0.0008f)
+    for (float y = -0.08f; y <= 0.0801f; y += 0.0008f)
+      c.addPoint({x, y, kFrontZ + 0.1f}, {90, 90, 90});
+  return c;
+}
+
 /// One plane, 2 mm spacing, left half green and right half red (a pepper beside a leaf).
 core::LabeledCloud twoColours() {
   core::LabeledCloud c;
@@ -68,8 +86,10 @@ struct Fixture {
   ui::MainWindow window;
   QSignalSpy loaded{&window, &ui::MainWindow::cloudLoaded};
 
-  bool open(const std::string& path) {
-    window.resize(1100, 760);
+  /// Opens `path` in the window at `size` (an invalid size: the window's own first-start size).
+  bool open(const std::string& path, QSize size = QSize(1100, 760)) {
+    if (size.isValid())
+      window.resize(size);
     window.show();
     if (!QTest::qWaitForWindowExposed(&window))
       return false;
@@ -238,6 +258,80 @@ class LabellingTest : public QObject {
     for (std::size_t i = front; i < f.labels().size(); ++i)
       otherBack += f.labels()[i] == core::kOtherPlant;
     QVERIFY2(otherBack > 10, qPrintable(QString::number(otherBack)));
+  }
+
+  void brushStopsAtASparseSurfaceAtAnyZoom() {
+    // Issue 12: at the first-start window size a stroke across a surface sampled at 1.7 mm took
+    // points of the surface 10 cm behind it, seen through the gaps; zoomed in, more of them.
+    test::TempDir dir;
+    std::size_t front = 0;
+    const auto cloud = sparseFrontDenseBack(&front);
+    Fixture f;
+    QVERIFY(f.open(writeTemp(dir, "sparse-front.ply", cloud), QSize()));
+    f.key(Qt::Key_B);
+    f.key(Qt::Key_2);
+    const int radius = f.view()->brushRadius();
+    // Gap between two neighbouring front points on screen.
+    auto gap = [&] {
+      return pixelDistance(f.view()->projectPoint(cloud.positions()[0]),
+                           f.view()->projectPoint(cloud.positions()[1]));
+    };
+    auto strokeAndCount = [&](const char* when) {
+      // A stroke along the middle row of the front surface, within its footprint on screen.
+      int left = f.view()->width(), right = 0;
+      for (std::size_t i = 0; i < front; ++i) {
+        const QPoint p = f.view()->projectPoint(cloud.positions()[i]);
+        if (p.x() >= 0) {
+          left = std::min(left, p.x());
+          right = std::max(right, p.x());
+        }
+      }
+      const QPoint c = f.centre();
+      const int reach = std::min({c.x() - left, right - c.x(), 200}) - radius - 4;
+      QVERIFY2(reach > 10, qPrintable(QString::number(reach)));
+      std::vector<QPoint> path;
+      for (int k = -4; k <= 4; ++k)
+        path.push_back(c + QPoint(reach * k / 4, 0));
+      f.stroke(path);
+      std::size_t back = 0, frontLabelled = 0, missed = 0;
+      for (std::size_t i = 0; i < f.labels().size(); ++i) {
+        const bool labelled = f.labels()[i] == core::kPeduncle;
+        if (i >= front) {
+          back += labelled;
+          continue;
+        }
+        frontLabelled += labelled;
+        const QPoint p = f.view()->projectPoint(cloud.positions()[i]);
+        const bool under =
+            p.x() >= 0 && std::abs(p.y() - c.y()) < radius - 2 && std::abs(p.x() - c.x()) < reach;
+        missed += under && !labelled;
+      }
+      const QString what = QString("%1 (gaps %2 px): %3 front labelled, %4 missed, %5 behind")
+                               .arg(when)
+                               .arg(gap())
+                               .arg(frontLabelled)
+                               .arg(missed)
+                               .arg(back);
+      qInfo("%s", qPrintable(what));
+      QVERIFY2(frontLabelled > 50, qPrintable(what));
+      QVERIFY2(missed == 0, qPrintable(what));
+      QVERIFY2(back == 0, qPrintable(what));
+      f.key(Qt::Key_Z, Qt::ControlModifier);
+    };
+    strokeAndCount("first-start view");
+    if (QTest::currentTestFailed())
+      return;
+    // Zoom in with the wheel until the gaps are several pixels wide.
+    QWidget* target = f.view()->focusProxy() ? f.view()->focusProxy() : f.view();
+    for (int notch = 0; notch < 40 && gap() < 8.0; ++notch) {
+      const QPointF at(f.centre());
+      QWheelEvent wheel(at, target->mapToGlobal(at.toPoint()), QPoint(), QPoint(0, 120),
+                        Qt::NoButton, Qt::NoModifier, Qt::NoScrollPhase, false);
+      QApplication::sendEvent(target, &wheel);
+      f.view()->renderNow();
+    }
+    QVERIFY2(gap() >= 8.0, qPrintable(QString::number(gap())));
+    strokeAndCount("zoomed in");
   }
 
   void lockedClassStaysAndLassoTakesTheInside() {

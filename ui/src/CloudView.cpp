@@ -27,7 +27,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
+#include "JobRunner.h"
 #include "PointPolyData.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 
@@ -189,6 +191,15 @@ struct CloudView::Impl {
   vtkSmartPointer<vtkCellArray> allVerts;
   unsigned long depthObserver = 0;
   vtkMTimeType selectorCameraTime = 0;
+  /// The open cloud's surface spacing (ScreenSelector::surfaceSpacing), computed on a worker
+  /// when the cloud is set; the selector waits for it the first time a tool needs it.
+  struct Spacing {
+    std::mutex mutex;
+    std::vector<float> values;
+    bool ready = false;
+  };
+  std::shared_ptr<Spacing> spacing;
+  std::unique_ptr<JobRunner> spacingRunner = std::make_unique<JobRunner>();
   vtkRenderWindow* renderWindow() const { return widget->renderWindow(); }
 };
 
@@ -245,6 +256,7 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   setTruthCuts({});
   setAnnotationMarker(std::nullopt);
   m_selectorDirty = true;
+  startSurfaceSpacing();
   m_scoreOverlay.clear();
   m_outcomes.clear();
   updateScoreRange();
@@ -923,7 +935,48 @@ Eigen::Matrix4f CloudView::viewProjection() const {
   return out;
 }
 
+void CloudView::startSurfaceSpacing() {
+  m_selector.setSpacing({});
+  auto slot = std::make_shared<Impl::Spacing>();
+  m_impl->spacing = slot;
+  if (!m_cloud || m_cloud->empty()) {
+    m_impl->spacingRunner->abandon();
+    return;
+  }
+  std::shared_ptr<const core::LabeledCloud> cloud = m_cloud;
+  m_impl->spacingRunner->start(
+      [cloud, slot](JobRunner::Context&) {
+        auto values = core::ScreenSelector::surfaceSpacing(cloud->positions());
+        const std::lock_guard<std::mutex> lock(slot->mutex);
+        slot->values = std::move(values);
+        slot->ready = true;
+        return true;
+      },
+      [this](bool) { takeSurfaceSpacing(); });
+}
+
+void CloudView::takeSurfaceSpacing() {
+  const auto slot = m_impl->spacing;
+  if (!slot)
+    return;
+  const std::lock_guard<std::mutex> lock(slot->mutex);
+  if (!slot->ready)
+    return;
+  m_selector.setSpacing(std::move(slot->values));
+  m_impl->spacing.reset();
+  m_selectorDirty = true;
+}
+
 const core::ScreenSelector& CloudView::selector() {
+  return updatedSelector(true);
+}
+
+const core::ScreenSelector& CloudView::updatedSelector(bool waitForSpacing) {
+  if (m_impl->spacing && waitForSpacing) {
+    // A brush must not reach through a surface's gaps: wait for the spacing (once per cloud).
+    m_impl->spacingRunner->wait();
+  }
+  takeSurfaceSpacing();
   vtkCamera* camera = m_impl->renderer->GetActiveCamera();
   if (m_selectorDirty || camera->GetMTime() != m_impl->selectorCameraTime ||
       size() != m_selectorSize) {
@@ -947,7 +1000,9 @@ const core::ScreenSelector& CloudView::selector() {
 int64_t CloudView::pointAt(const QPoint& pos) {
   if (!m_cloud || m_cloud->empty())
     return -1;
-  return selector().pick(float(pos.x()) + 0.5f, float(pos.y()) + 0.5f, 4.0f);
+  // Hovering in navigation does not wait for the surface spacing; the tools do.
+  return updatedSelector(m_tool != Tool::Navigate)
+      .pick(float(pos.x()) + 0.5f, float(pos.y()) + 0.5f, 4.0f);
 }
 
 std::vector<uint32_t> CloudView::brushSelection(const QPoint& pos) {

@@ -1,11 +1,60 @@
 #include "peduncle/core/label/ScreenSelector.h"
 
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace peduncle::core {
+
+namespace {
+
+/// A square splat covers this share of a point's spacing on each side: 0.5 closes a regular
+/// grid, the rest covers irregular sampling (gaps up to 1.2 times the 4th-neighbour distance).
+constexpr float kSpacingShare = 0.6f;
+/// No splat grows beyond this many pixels each side (a point right in front of the camera).
+constexpr int kMaxSplat = 48;
+
+}  // namespace
+
+std::vector<float> ScreenSelector::surfaceSpacing(const std::vector<Eigen::Vector3f>& positions,
+                                                  int neighbours, float capFactor) {
+  const std::size_t n = positions.size();
+  neighbours = std::max(1, neighbours);
+  if (n < static_cast<std::size_t>(neighbours) + 1)
+    return {};
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  xyz->resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    (*xyz)[i].getVector3fMap() = positions[i];
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree{false};
+  tree.setInputCloud(xyz);
+  std::vector<float> spacing(n, 0.0f);
+  const int k = neighbours + 1;  // the point itself comes first
+#pragma omp parallel
+  {
+    std::vector<int> index(static_cast<std::size_t>(k));
+    std::vector<float> squared(static_cast<std::size_t>(k));
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
+      const int found = tree.nearestKSearch((*xyz)[static_cast<std::size_t>(i)], k, index, squared);
+      if (found > 1)
+        spacing[static_cast<std::size_t>(i)] =
+            std::sqrt(squared[static_cast<std::size_t>(found - 1)]);
+    }
+  }
+  std::vector<float> sorted = spacing;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2),
+                   sorted.end());
+  const float cap = capFactor * sorted[n / 2];
+  for (float& s : spacing)
+    s = std::min(s, cap);
+  return spacing;
+}
 
 void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
                              const Eigen::Matrix4f& viewProjection, int width, int height,
@@ -23,6 +72,10 @@ void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
   std::vector<uint32_t> pixelOf(n, UINT32_MAX);
   std::vector<uint32_t> counts(pixels + 1, 0);
   const bool masked = shown && shown->size() == n;
+  const bool spaced = m_spacing.size() == n;
+  // Pixels per world unit at clip depth w = 1, along x and y of the screen.
+  const float scaleX = 0.5f * static_cast<float>(m_width) * viewProjection.row(0).head<3>().norm();
+  const float scaleY = 0.5f * static_cast<float>(m_height) * viewProjection.row(1).head<3>().norm();
   for (std::size_t i = 0; i < n; ++i) {
     if (masked && !(*shown)[i])
       continue;
@@ -39,14 +92,20 @@ void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
     const auto pixel = static_cast<uint32_t>(py * m_width + px);
     pixelOf[i] = pixel;
     ++counts[pixel + 1];
-    for (int dy = -splatRadius; dy <= splatRadius; ++dy)
-      for (int dx = -splatRadius; dx <= splatRadius; ++dx) {
-        const int sx = px + dx, sy = py + dy;
-        if (sx < 0 || sy < 0 || sx >= m_width || sy >= m_height)
-          continue;
-        float& d = m_depth[static_cast<std::size_t>(sy) * m_width + sx];
-        d = std::min(d, c.w());
-      }
+    int rx = splatRadius, ry = splatRadius;
+    if (spaced) {
+      // The point's share of its surface, in pixels at its depth.
+      const float share = kSpacingShare * m_spacing[i] / c.w();
+      rx = std::max(rx, std::min(kMaxSplat, static_cast<int>(std::ceil(share * scaleX))));
+      ry = std::max(ry, std::min(kMaxSplat, static_cast<int>(std::ceil(share * scaleY))));
+    }
+    const int sx0 = std::max(0, px - rx), sx1 = std::min(m_width - 1, px + rx);
+    const int sy0 = std::max(0, py - ry), sy1 = std::min(m_height - 1, py + ry);
+    for (int sy = sy0; sy <= sy1; ++sy) {
+      float* row = m_depth.data() + static_cast<std::size_t>(sy) * m_width;
+      for (int sx = sx0; sx <= sx1; ++sx)
+        row[sx] = std::min(row[sx], c.w());
+    }
   }
   for (std::size_t p = 0; p < pixels; ++p)
     counts[p + 1] += counts[p];

@@ -6,6 +6,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <string>
+#include <utility>
 
 #include "SensorCamera.h"
 #include "peduncle/core/label/ScreenSelector.h"
@@ -170,4 +173,127 @@ TEST(ScreenSelector, HiddenPointsNeitherSelectNorOcclude) {
   const int64_t picked = s.pick(400, 300);
   ASSERT_GE(picked, 0);
   EXPECT_GE(static_cast<std::size_t>(picked), front);  // the back layer is now the surface
+}
+
+namespace {
+
+/// Issue 12's case: a front surface sampled at about 1.7 mm (a jittered grid, as a scan samples
+/// it), 8 x 8 cm at z = 0.4 m, and a dense surface 10 cm behind it, 16 x 16 cm at 0.8 mm.
+struct SparseFrontDenseBack {
+  std::vector<Eigen::Vector3f> points;
+  std::size_t front = 0;
+  SparseFrontDenseBack() {
+    std::mt19937 random(12);
+    std::uniform_real_distribution<float> jitter(-0.0003f, 0.0003f);
+    for (float x = -0.04f; x <= 0.0401f; x += 0.0017f)
+      for (float y = -0.04f; y <= 0.0401f; y += 0.0017f)
+        points.emplace_back(x + jitter(random), y + jitter(random), 0.4f + 0.5f * jitter(random));
+    front = points.size();
+    for (float x = -0.08f; x <= 0.0801f; x += 0.0008f)
+      for (float y = -0.08f; y <= 0.0801f; y += 0.0008f)
+        points.emplace_back(x, y, 0.5f);
+  }
+};
+
+/// A camera at the origin looking along +z (-y up) with a vertical field of view of `fovDegrees`.
+Eigen::Matrix4f cameraWithFov(float fovDegrees, int width, int height) {
+  Eigen::Matrix4f vp = test::sensorViewProjection(width, height);
+  const float scale = std::tan(0.5f * 45.0f * 3.14159265f / 180.0f) /
+                      std::tan(0.5f * fovDegrees * 3.14159265f / 180.0f);
+  vp.row(0) *= scale;
+  vp.row(1) *= scale;
+  return vp;
+}
+
+/// Pixels between neighbouring front points on screen.
+float frontGapPixels(const Eigen::Matrix4f& vp, int width) {
+  const Eigen::Vector4f a = vp * Eigen::Vector4f(0.0f, 0.0f, 0.4f, 1.0f);
+  const Eigen::Vector4f b = vp * Eigen::Vector4f(0.0017f, 0.0f, 0.4f, 1.0f);
+  return std::abs(b.x() / b.w() - a.x() / a.w()) * 0.5f * float(width);
+}
+
+/// Back points a brush stroke across the front takes (the stroke: radius 20 px at five
+/// places along the middle row), and front points within radius - 1 px it misses.
+std::pair<std::size_t, std::size_t> strokeAcrossFront(const core::ScreenSelector& s,
+                                                      const SparseFrontDenseBack& scene,
+                                                      const Eigen::Matrix4f& vp) {
+  std::size_t back = 0, missed = 0;
+  for (float cx = 360; cx <= 440; cx += 20) {
+    std::vector<uint8_t> taken(scene.points.size(), 0);
+    for (uint32_t i : s.selectCircle(cx, 300, 20))
+      taken[i] = 1;
+    for (std::size_t i = 0; i < scene.points.size(); ++i) {
+      if (i >= scene.front) {
+        back += taken[i];
+        continue;
+      }
+      const float d = (project(vp, scene.points[i]) - Eigen::Vector2f(cx, 300)).norm();
+      missed += d <= 19 && !taken[i];
+    }
+  }
+  return {back, missed};
+}
+
+}  // namespace
+
+TEST(ScreenSelector, SparseSurfaceIsOpaqueAtAnyZoom) {
+  const SparseFrontDenseBack scene;
+  const auto spacing = core::ScreenSelector::surfaceSpacing(scene.points);
+  ASSERT_EQ(spacing.size(), scene.points.size());
+  EXPECT_NEAR(spacing[scene.front / 2], 0.0017f, 0.0006f);
+  EXPECT_NEAR(spacing[scene.points.size() - 1000], 0.0008f, 0.0002f);
+  // The default view (the front spans most of an 800 x 600 view), then zoomed in until the gaps
+  // between front points are several pixels wide.
+  for (float fov : {45.0f, 20.0f, 10.0f, 5.0f}) {
+    const Eigen::Matrix4f vp = cameraWithFov(fov, 800, 600);
+    SCOPED_TRACE("fov " + std::to_string(fov) + " gaps " + std::to_string(frontGapPixels(vp, 800)) +
+                 " px");
+    core::ScreenSelector s;
+    // Without the surface's spacing, points splat by the point size alone: the back shows
+    // through the gaps (what the issue saw).
+    s.setView(scene.points, vp, 800, 600, 1, 0.01f);
+    const auto [backBefore, missedBefore] = strokeAcrossFront(s, scene, vp);
+    EXPECT_GT(backBefore, 0u);
+    EXPECT_EQ(missedBefore, 0u);
+    s.setSpacing(spacing);
+    s.setView(scene.points, vp, 800, 600, 1, 0.01f);
+    const auto [back, missed] = strokeAcrossFront(s, scene, vp);
+    EXPECT_EQ(back, 0u);
+    EXPECT_EQ(missed, 0u);
+  }
+}
+
+TEST(ScreenSelector, SpacingSplatsKeepTheSurfaceBesideTheFrontSelectable) {
+  // Beside the front surface the back is what is seen: the brush takes it there, and it stops
+  // being taken within one front spacing of the front's edge (no halo wider than the gaps).
+  const SparseFrontDenseBack scene;
+  const Eigen::Matrix4f vp = cameraWithFov(20.0f, 800, 600);
+  core::ScreenSelector s;
+  s.setSpacing(core::ScreenSelector::surfaceSpacing(scene.points));
+  s.setView(scene.points, vp, 800, 600, 1, 0.01f);
+  const float gap = frontGapPixels(vp, 800);
+  // The front's right edge on screen.
+  float edge = 0;
+  for (std::size_t i = 0; i < scene.front; ++i)
+    edge = std::max(edge, project(vp, scene.points[i]).x());
+  ASSERT_LT(edge + 2 * gap + 40, 800.0f);
+  const float cx = edge + 1.5f * gap + 20;
+  std::vector<uint8_t> isBack(scene.points.size(), 0);
+  std::fill(isBack.begin() + static_cast<std::ptrdiff_t>(scene.front), isBack.end(), 1);
+  expectBrushTakes(scene.points, s.selectCircle(cx, 300, 20), isBack, vp, cx, 300, 20);
+}
+
+TEST(ScreenSelector, SurfaceSpacingOfTinyClouds) {
+  EXPECT_TRUE(core::ScreenSelector::surfaceSpacing({}).empty());
+  EXPECT_TRUE(core::ScreenSelector::surfaceSpacing({{0, 0, 0}, {1, 0, 0}}).empty());
+  // A spacing of the wrong size is ignored: the points splat by the point size only.
+  std::size_t front = 0;
+  const auto points = twoLayers(front);
+  core::ScreenSelector s;
+  s.setSpacing({1.0f, 2.0f});
+  const Eigen::Matrix4f vp = test::sensorViewProjection(800, 600);
+  s.setView(points, vp, 800, 600, 2, 0.01f);
+  std::vector<uint8_t> isFront(points.size(), 0);
+  std::fill(isFront.begin(), isFront.begin() + static_cast<std::ptrdiff_t>(front), 1);
+  expectBrushTakes(points, s.selectCircle(400, 300, 30), isFront, vp, 400, 300, 30);
 }

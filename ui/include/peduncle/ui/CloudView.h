@@ -267,6 +267,10 @@ class CloudView : public QWidget {
   std::vector<PepperAnchor> m_anchors;
   int m_selectedPepper = 0;
 
+  void startSurfaceSpacing();
+  void takeSurfaceSpacing();
+  const core::ScreenSelector& updatedSelector(bool waitForSpacing);
+
   core::ScreenSelector m_selector;
   QSize m_selectorSize;
   bool m_selectorDirty = true;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace peduncle::core {
@@ -13,8 +14,23 @@ namespace peduncle::core {
 /// splatted over a small square) and a per-pixel index of points; a query then looks only at
 /// the pixels it covers, so a brush move costs little even on millions of points. A point is
 /// visible when its depth is within `depthTolerance` of the nearest depth at its pixel.
+///
+/// With setSpacing() each point's square also covers its share of the surface it samples (its
+/// local spacing, projected at its depth), so a sampled surface is opaque at any zoom: what lies
+/// behind it does not show through the gaps between its points.
 class ScreenSelector {
  public:
+  /// Per-point spacing of the surface a point samples: the distance to its `neighbours`-th
+  /// nearest neighbour (world units), capped at `capFactor` times the cloud's median so that an
+  /// isolated point does not hide a wide area. Empty for fewer than neighbours + 1 points.
+  static std::vector<float> surfaceSpacing(const std::vector<Eigen::Vector3f>& positions,
+                                           int neighbours = 4, float capFactor = 8.0f);
+
+  /// Spacing per point (world units, as surfaceSpacing() gives) used by the next setView()
+  /// calls; empty (or a size that is not the cloud's) splats by `splatRadius` only.
+  void setSpacing(std::vector<float> spacing) { m_spacing = std::move(spacing); }
+  const std::vector<float>& spacing() const { return m_spacing; }
+
   /// `viewProjection` maps world points to clip space (OpenGL convention); pixel (0, 0) is the
   /// top-left corner of a `width` x `height` viewport. With `shown`, points whose entry is 0
   /// (hidden classes in the view) are neither selected nor occlude others.
@@ -40,6 +56,7 @@ class ScreenSelector {
 
   int m_width = 0, m_height = 0;
   float m_tolerance = 0.01f;
+  std::vector<float> m_spacing;        ///< per point, world units (empty: none)
   std::vector<float> m_depth;          ///< z-buffer, view depth per pixel (splatted)
   std::vector<uint32_t> m_pixelStart;  ///< CSR over pixels: points whose centre falls in it
   std::vector<uint32_t> m_pixelPoints;
