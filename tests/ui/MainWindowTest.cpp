@@ -3,12 +3,14 @@
 
 #include <QAction>
 #include <QDialogButtonBox>
+#include <QDockWidget>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
@@ -17,6 +19,7 @@
 #include <set>
 
 #include "TestSupport.h"
+#include "UiTestSupport.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/MainWindow.h"
@@ -82,6 +85,55 @@ class MainWindowTest : public QObject {
   Q_OBJECT
  private slots:
   void initTestCase() { QStandardPaths::setTestModeEnabled(true); }
+
+  void firstStartGivesTheViewMostOfTheWindow() {
+    // Issue 12: at first start the docks left the 3D view a third of a 1200 px window.
+    for (const QSize size : {QSize(1200, 800), QSize(1600, 1000)}) {
+      test::resetAppState();  // no saved layout: a first start
+      ui::MainWindow w;
+      w.resize(size);
+      w.show();
+      QVERIFY(QTest::qWaitForWindowExposed(&w));
+      QTRY_COMPARE(w.width(), size.width());
+      auto* clouds = w.findChild<QDockWidget*>("cloudsDock");
+      auto* labels = w.findChild<QDockWidget*>("labelsDock");
+      QVERIFY(clouds && labels);
+      const double share = double(w.view()->width()) / double(w.width());
+      const QString what = QString("%1 px window: view %2 px (%3), clouds %4 px, labels %5 px")
+                               .arg(size.width())
+                               .arg(w.view()->width())
+                               .arg(share, 0, 'f', 2)
+                               .arg(clouds->width())
+                               .arg(labels->width());
+      qInfo("%s", qPrintable(what));
+      // Most of the window (it was a third of 1200 px): more than half, and more than the
+      // docks beside it together.
+      QVERIFY2(share > 0.5 && w.view()->width() > clouds->width() + labels->width(),
+               qPrintable(what));
+      // The docks stay usable: both shown, the labels' page fits without clipping.
+      QVERIFY2(clouds->isVisible() && clouds->width() >= 160, qPrintable(what));
+      auto* area = qobject_cast<QScrollArea*>(labels->widget());
+      QVERIFY(area && area->widget());
+      QVERIFY2(labels->isVisible() &&
+                   area->viewport()->width() >= area->widget()->minimumSizeHint().width(),
+               qPrintable(what + QString(", labels page needs %1 px, has %2")
+                                     .arg(area->widget()->minimumSizeHint().width())
+                                     .arg(area->viewport()->width())));
+      if (qEnvironmentVariableIsSet("PEDUNCLE_SCREENSHOT_DIR"))
+        w.grab().save(qEnvironmentVariable("PEDUNCLE_SCREENSHOT_DIR") +
+                      QString("/ui_first_start_%1.png").arg(size.width()));
+      // A wider page (Review: its chart) widens the docks when raised, unclipped.
+      auto* review = w.findChild<QDockWidget*>("reviewDock");
+      QVERIFY(review);
+      review->raise();
+      auto* page = qobject_cast<QScrollArea*>(review->widget());
+      QVERIFY(page && page->widget());
+      QTRY_VERIFY2(page->viewport()->width() >= page->widget()->minimumSizeHint().width(),
+                   qPrintable(QString("review page needs %1 px, has %2")
+                                  .arg(page->widget()->minimumSizeHint().width())
+                                  .arg(page->viewport()->width())));
+    }
+  }
 
   void opensARealCaptureAndRendersIt() {
     ui::MainWindow w;

@@ -32,7 +32,7 @@ CloudListPanel::CloudListPanel(QWidget* parent)
   m_tree->setSortingEnabled(false);
   setSchema(core::LabelSchema::paperShared());
   m_tree->header()->setSectionResizeMode(QHeaderView::ResizeToContents);
-  setMinimumWidth(380);
+  setMinimumWidth(160);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   layout->addWidget(m_tree);

@@ -15,12 +15,15 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QSpinBox>
 #include <QStatusBar>
+#include <QStyle>
 #include <QTimer>
 #include <QToolBar>
 #include <QUrl>
+#include <algorithm>
 #include <cstring>
 #include <set>
 
@@ -48,6 +51,41 @@ namespace peduncle::ui {
 
 namespace {
 constexpr int kMaxRecent = 10;
+
+/// The width a dock needs to show its page unclipped (its pages scroll vertically only).
+int pageWidth(QDockWidget* dock) {
+  auto* area = qobject_cast<QScrollArea*>(dock->widget());
+  if (!area || !area->widget())
+    return 0;
+  return area->widget()->minimumSizeHint().width() +
+         area->style()->pixelMetric(QStyle::PM_ScrollBarExtent) + 8;
+}
+
+/// First start (no saved window state): the 3D view takes most of the window. The cloud list
+/// gets a narrow fixed width and the tabbed panels on the right the width the Labels page needs
+/// (about 365 px; the view gets the rest: 55 % of a 1200 px window, 66 % of 1600 px). A wider
+/// page (Review, Tune: about 430 px) widens the docks when its tab is raised, so no page is
+/// clipped. The user's own layout is saved on close and restored after.
+void applyFirstStartLayout(QMainWindow* window) {
+  auto* clouds = window->findChild<QDockWidget*>("cloudsDock");
+  auto* labels = window->findChild<QDockWidget*>("labelsDock");
+  if (!clouds || !labels)
+    return;
+  window->resizeDocks({clouds, labels}, {160, std::max(300, pageWidth(labels))}, Qt::Horizontal);
+}
+
+/// A right-hand page raised in a dock narrower than it needs widens the dock.
+void widenDocksForTheirPages(QMainWindow* window) {
+  for (auto* dock : window->findChildren<QDockWidget*>()) {
+    if (dock->objectName() == "cloudsDock")
+      continue;
+    QObject::connect(dock, &QDockWidget::visibilityChanged, window, [window, dock](bool visible) {
+      const int need = pageWidth(dock);
+      if (visible && !dock->isFloating() && dock->width() < need)
+        window->resizeDocks({dock}, {need}, Qt::Horizontal);
+    });
+  }
+}
 const char* kCloudFilter = "Point clouds (*.ply *.pcd *.xyz *.txt *.pts);;All files (*)";
 
 ColourMode modeFromSetting(int v) {
@@ -105,7 +143,7 @@ MainWindow::~MainWindow() = default;
 void MainWindow::restoreSettings() {
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
-  restoreState(settings.value("window/state").toByteArray());
+  const bool layoutRestored = restoreState(settings.value("window/state").toByteArray());
   m_view->setPointSize(settings.value("view/pointSize", 2.0).toFloat());
   m_pointSize->setValue(static_cast<int>(m_view->pointSize()));
   m_labelPanel->setBrushRadius(settings.value("tools/brushRadius", 20).toInt());
@@ -118,6 +156,9 @@ void MainWindow::restoreSettings() {
   m_autosaveTimer->start(m_labelPanel->autosaveSeconds() * 1000);
   if (geometry().width() < 400)
     resize(1280, 860);
+  if (!layoutRestored)
+    applyFirstStartLayout(this);
+  widenDocksForTheirPages(this);
 }
 
 void MainWindow::buildMenus() {
