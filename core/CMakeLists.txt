@@ -39,6 +39,7 @@ add_library(peduncle_core
   src/eval/DatasetStats.cpp
   src/eval/Evaluate.cpp
   src/eval/Experiments.cpp
+  src/eval/Holdout.cpp
   src/eval/ReproducePlan.cpp
   src/eval/PaperReference.cpp
   src/eval/PosePlan.cpp

@@ -30,6 +30,7 @@ add_executable(peduncle_core_tests
   detector/NamedConfigTest.cpp
   eval/EvaluateTest.cpp
   eval/ExperimentsTest.cpp
+  eval/HoldoutTest.cpp
   eval/PaperReferenceTest.cpp
   eval/ReproducePlanTest.cpp
   eval/ReviewTest.cpp

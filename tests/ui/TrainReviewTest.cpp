@@ -154,7 +154,7 @@ class TrainReviewTest : public QObject {
     QVERIFY(s.open(manifest));
     QVERIFY(s.trainOnSplit());
     const QString result = s.window.trainPanel()->resultText();
-    QVERIFY2(result.contains("support vectors") && result.contains("validation AUC"),
+    QVERIFY2(result.contains("support vectors") && result.startsWith("Validation AUC"),
              qPrintable(result));
     QVERIFY(s.window.detector()->model());
 
@@ -387,6 +387,29 @@ class TrainReviewTest : public QObject {
     const QString exported = QString::fromStdString(dir.file("scored.pcd"));
     QVERIFY(s.window.exportScoredCloud(exported));
     QVERIFY(test::readBytes(exported.toStdString()).find("predicted") != std::string::npos);
+  }
+
+  void paintedLabelsAreValidatedOnBlocksOrWholeClouds() {
+    // Issue 12: validation on painted labels held out random points of the same cloud (near
+    // copies of their neighbours). One cloud: spatial blocks; several: whole clouds.
+    test::TempDir dir;
+    const std::string manifest = copySample(dir);
+    Session s;
+    QVERIFY(s.open(manifest));
+    s.quickConfig();
+    for (const auto source :
+         {ui::TrainPanel::Source::OpenCloud, ui::TrainPanel::Source::SessionClouds}) {
+      s.window.trainPanel()->setSource(source);
+      const int before = s.trained.count();
+      s.click("trainButton");
+      QVERIFY(s.trained.count() > before || s.trained.wait(180000));
+      const QString result = s.window.trainPanel()->resultText();
+      qInfo("%s", qPrintable(result));
+      QVERIFY2(result.startsWith("Validation AUC"), qPrintable(result));
+      QVERIFY2(result.contains(source == ui::TrainPanel::Source::OpenCloud ? "spatial blocks"
+                                                                           : "whole clouds"),
+               qPrintable(result));
+    }
   }
 
   void cancelKeepsThePreviousModelAndTheWindowResponsive() {

@@ -2,11 +2,10 @@
 
 #include <QFileInfo>
 #include <chrono>
-#include <random>
 
 #include "JobRunner.h"
 #include "peduncle/core/cloud/LabelSchema.h"
-#include "peduncle/core/detector/BatchPredictor.h"
+#include "peduncle/core/eval/Holdout.h"
 #include "peduncle/ui/CloudLoadJob.h"
 
 namespace peduncle::ui {
@@ -27,29 +26,6 @@ struct TrainOutcome {
   QString error;
   bool cancelled = false;  ///< stopped through the Progress (error is empty then)
 };
-
-/// Holds out a stratified 25 % of each cloud's labelled points (their labels set to 0 for the
-/// fit) and returns the held-out (cloud, point) pairs with their true labels.
-std::vector<std::vector<std::pair<uint32_t, uint32_t>>> holdOut(
-    std::vector<core::PreparedCloud>& clouds, const core::ClassRoles& roles) {
-  std::mt19937 rng(1);
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> held(clouds.size());
-  for (std::size_t c = 0; c < clouds.size(); ++c) {
-    auto& labels = clouds[c].cloud.labels();
-    for (const int role : {1, -1}) {
-      std::vector<uint32_t> idx;
-      for (std::size_t i = 0; i < labels.size(); ++i)
-        if (roles.roleOf(labels[i]) == role)
-          idx.push_back(static_cast<uint32_t>(i));
-      std::shuffle(idx.begin(), idx.end(), rng);
-      for (std::size_t k = 0; k < idx.size() / 4; ++k) {
-        held[c].emplace_back(idx[k], labels[idx[k]]);
-        labels[idx[k]] = core::kUnlabelled;
-      }
-    }
-  }
-  return held;
-}
 
 TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs,
                        const core::DetectorConfig& config,
@@ -85,9 +61,15 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
     }
     prepared.push_back(std::move(p).value());
   }
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> held;
-  if (validation.empty())
-    held = holdOut(prepared, config.train.roles());
+  // Without test clouds, validation holds out whole clouds when several are labelled, else
+  // spatial blocks of the one (random points of a cloud are near copies of their neighbours).
+  core::Holdout holdout;
+  if (validation.empty()) {
+    std::vector<core::LabeledCloud*> clouds;
+    for (auto& p : prepared)
+      clouds.push_back(&p.cloud);
+    holdout = core::holdOut(clouds, config.train.roles(), core::HoldoutKind::SpatialBlocks);
+  }
   std::vector<const core::PreparedCloud*> fit;
   for (const auto& p : prepared)
     fit.push_back(&p);
@@ -110,38 +92,25 @@ TrainOutcome trainWork(const std::vector<DetectorController::TrainInput>& inputs
   if (!validation.empty()) {
     core::SubProgress sub(progress, 0.8, 1.0);
     auto ev = core::evaluateModel(m, validation, m.preprocess, sub.get(), nullptr, anyIds());
-    validationText = ev.ok() ? QString("validation AUC %1 on %2 test cloud(s)")
+    validationText = ev.ok() ? QString("Validation AUC %1 on %2 test cloud(s)")
                                    .arg(ev.value().overall.curve.aucPr, 0, 'f', 3)
                                    .arg(validation.size())
-                             : "no validation: " + QString::fromStdString(ev.error().reason);
+                             : "No validation: " + QString::fromStdString(ev.error().reason);
   } else {
-    core::BatchPredictor predictor(m);
-    core::LabelledScores scores;
-    for (std::size_t c = 0; c < prepared.size(); ++c) {
-      if (held[c].empty())
-        continue;
-      const auto all = predictor.decision(prepared[c].features);
-      std::vector<float> s;
-      std::vector<uint32_t> l;
-      for (const auto& [i, label] : held[c]) {
-        s.push_back(all[i]);
-        l.push_back(label);
-      }
-      scores.append(s, l, m.roles());
-    }
-    auto summary = core::summarise(scores);
-    validationText = summary.ok() ? QString(
-                                        "validation AUC %1 (25 % of the labelled points held "
-                                        "out, %2 points)")
-                                        .arg(summary.value().curve.aucPr, 0, 'f', 3)
-                                        .arg(summary.value().points)
-                                  : QString("no validation (too few labelled points)");
+    auto summary = core::summarise(core::scoreHeldOut(m, prepared, holdout));
+    validationText =
+        summary.ok()
+            ? QString("Validation AUC %1 on %2 held-out points (%3)")
+                  .arg(summary.value().curve.aucPr, 0, 'f', 3)
+                  .arg(summary.value().points)
+                  .arg(QString::fromStdString(holdout.describe()))
+            : QString("no validation (%1)").arg(QString::fromStdString(holdout.describe()));
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   out.summary = QString(
-                    "%1 SVM, gamma %2, C %3: %4 points (%5 %11) from %6 cloud(s); "
-                    "fit %7 s (total %8 s); %9 support vectors; %10")
+                    "%10. %1 SVM, gamma %2, C %3: %4 points (%5 %11) from %6 cloud(s); "
+                    "fit %7 s (total %8 s); %9 support vectors")
                     .arg(core::kernelName(m.params.kernel))
                     .arg(m.params.gamma)
                     .arg(m.params.C)

@@ -34,7 +34,8 @@ class DetectorController : public QObject {
     std::shared_ptr<const core::LabeledCloud> cloud;
   };
   /// Trains in the background. With `validation` clouds the validation AUC is measured on them;
-  /// without, a stratified 25 % of the labelled points are held out of the fit and scored.
+  /// without, whole clouds (several labelled) or spatial blocks of the one are held out of the
+  /// fit and scored (core::holdOut), and the result line says which.
   void train(std::vector<TrainInput> inputs, const core::DetectorConfig& config,
              std::vector<core::EvaluationInput> validation);
   /// Cancels a running training (emits trainingCancelled); its result is dropped.
