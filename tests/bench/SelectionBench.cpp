@@ -107,21 +107,23 @@ void BM_DepthMinFilter(benchmark::State& state, int r) {
   std::vector<float> depth(std::size_t(w) * h), tmp(depth.size());
   for (std::size_t i = 0; i < depth.size(); ++i)
     depth[i] = (i * 2654435761u) % 7 == 0 ? 0.4f : std::numeric_limits<float>::infinity();
+  // One pass: the minimum over 2r+1 pixels along x (step 1) or y (step w), from `in` to `out`.
+  auto pass = [&](const std::vector<float>& in, std::vector<float>& out, bool alongY) {
+    const int n = alongY ? h : w;
+    const std::size_t step = alongY ? std::size_t(w) : 1;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int at = alongY ? y : x;
+        const std::size_t here = std::size_t(y) * w + x;
+        float m = std::numeric_limits<float>::infinity();
+        for (int k = std::max(0, at - r); k <= std::min(n - 1, at + r); ++k)
+          m = std::min(m, in[here + (std::ptrdiff_t(k) - at) * std::ptrdiff_t(step)]);
+        out[here] = m;
+      }
+  };
   for (auto _ : state) {
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        float m = std::numeric_limits<float>::infinity();
-        for (int k = std::max(0, x - r); k <= std::min(w - 1, x + r); ++k)
-          m = std::min(m, depth[std::size_t(y) * w + k]);
-        tmp[std::size_t(y) * w + x] = m;
-      }
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        float m = std::numeric_limits<float>::infinity();
-        for (int k = std::max(0, y - r); k <= std::min(h - 1, y + r); ++k)
-          m = std::min(m, tmp[std::size_t(k) * w + x]);
-        depth[std::size_t(y) * w + x] = m;
-      }
+    pass(depth, tmp, false);
+    pass(tmp, depth, true);
     benchmark::DoNotOptimize(depth.data());
   }
 }
