@@ -271,10 +271,15 @@ class LabellingTest : public QObject {
     f.key(Qt::Key_B);
     f.key(Qt::Key_2);
     const int radius = f.view()->brushRadius();
-    // Gap between two neighbouring front points on screen.
+    // Gap on screen between two neighbouring front points (the grid's next y) at its middle,
+    // which stays on screen while zooming in.
+    std::size_t middle = 0;
+    for (std::size_t i = 0; i + 1 < front; ++i)
+      if (cloud.positions()[i].head<2>().norm() < cloud.positions()[middle].head<2>().norm())
+        middle = i;
     auto gap = [&] {
-      return pixelDistance(f.view()->projectPoint(cloud.positions()[0]),
-                           f.view()->projectPoint(cloud.positions()[1]));
+      return pixelDistance(f.view()->projectPoint(cloud.positions()[middle]),
+                           f.view()->projectPoint(cloud.positions()[middle + 1]));
     };
     auto strokeAndCount = [&](const char* when) {
       // A stroke along the middle row of the front surface, within its footprint on screen.
