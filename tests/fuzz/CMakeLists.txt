@@ -3,15 +3,16 @@
 
 add_executable(peduncle_fuzz_regression_tests RegressionCorpusTest.cpp)
 target_link_libraries(peduncle_fuzz_regression_tests PRIVATE peduncle_core peduncle_test_support
-  peduncle_warnings GTest::gtest_main)
+  peduncle_warnings VTK::IOImage GTest::gtest_main)
 gtest_discover_tests(peduncle_fuzz_regression_tests TEST_PREFIX fuzz. DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS "core;fuzz" ${PEDUNCLE_TEST_PROPERTIES})
 
 if(PEDUNCLE_FUZZ)
-  foreach(reader ply pcd text model manifest sidecar truth)
+  foreach(reader ply pcd text model manifest sidecar truth rgbd intrinsics patch)
     add_executable(peduncle_fuzz_${reader} FuzzReader.cpp)
     target_compile_definitions(peduncle_fuzz_${reader} PRIVATE PEDUNCLE_FUZZ_READER="${reader}")
-    target_link_libraries(peduncle_fuzz_${reader} PRIVATE peduncle_core peduncle_warnings)
+    target_link_libraries(peduncle_fuzz_${reader} PRIVATE peduncle_core peduncle_test_support peduncle_warnings
+      VTK::IOImage)
     target_link_options(peduncle_fuzz_${reader} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()

@@ -14,8 +14,9 @@
 
 namespace {
 
-const std::string& inputPath() {
-  static const std::string path = [] {
+/// The input's file: input.<the reader's extension> (the in-place label writer's by content).
+std::string inputPath(const uint8_t* data, std::size_t size) {
+  static const std::string stem = [] {
     namespace fs = std::filesystem;
     const char* tmp = std::getenv("TMPDIR");
     fs::path root = tmp                      ? fs::path(tmp)
@@ -23,19 +24,21 @@ const std::string& inputPath() {
                                              : fs::temp_directory_path();
     const fs::path dir = root / ("peduncle-fuzz-" + std::to_string(::getpid()));
     fs::create_directories(dir);
-    std::string ext;
-    for (const auto& r : peduncle::fuzz::readers())
-      if (std::string(r.name) == PEDUNCLE_FUZZ_READER)
-        ext = r.extension;
-    return (dir / ("input" + ext)).string();
+    return (dir / "input").string();
   }();
-  return path;
+  std::string ext;
+  for (const auto& r : peduncle::fuzz::readers())
+    if (std::string(r.name) == PEDUNCLE_FUZZ_READER)
+      ext = r.extension;
+  if (ext.empty())
+    ext = peduncle::fuzz::patchExtension(data, size);
+  return stem + ext;
 }
 
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string& path = inputPath();
+  const std::string path = inputPath(data, size);
   if (FILE* f = std::fopen(path.c_str(), "wb")) {
     if (size)
       std::fwrite(data, 1, size, f);

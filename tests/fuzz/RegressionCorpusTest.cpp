@@ -112,7 +112,14 @@ TEST_P(RegressionCorpus, EveryFileIsRefusedWithAMessageInBoundedMemory) {
   ASSERT_FALSE(files.empty()) << "no regression files for reader " << reader;
   for (const auto& f : files) {
     SCOPED_TRACE(f.filename().string());
-    const std::string path = f.string();
+    // The in-place label writer writes into the file it is given: it gets a copy.
+    std::string path = f.string();
+    if (reader == "patch") {
+      path = (fs::temp_directory_path() /
+              ("peduncle-patch-" + std::to_string(::getpid()) + "-" + f.filename().string()))
+                 .string();
+      fs::copy_file(f, path, fs::copy_options::overwrite_existing);
+    }
     const auto rep = readInChild(reader, path);
     ASSERT_TRUE(rep.exited) << "the reader did not end normally: "
                             << (WIFSIGNALED(rep.status)
@@ -126,10 +133,12 @@ TEST_P(RegressionCorpus, EveryFileIsRefusedWithAMessageInBoundedMemory) {
         << "peak RSS grew by " << rep.growthKiB << " KiB for a file of " << sizeKiB << " KiB";
     std::printf("  %-8s %-44s +%6ld KiB  %s\n", reader.c_str(), f.filename().string().c_str(),
                 rep.growthKiB, rep.reason.substr(0, 110).c_str());
+    if (reader == "patch")
+      fs::remove(path);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Readers, RegressionCorpus,
                          ::testing::Values("ply", "pcd", "text", "model", "manifest", "sidecar",
-                                           "truth"),
+                                           "truth", "rgbd", "intrinsics", "patch"),
                          [](const auto& param) { return std::string(param.param); });

@@ -258,3 +258,95 @@ if len(sys.argv) > 1:
         else:
             h2[path[0]][path[1]] = value
         hostile("model", name + ".model", model(h2, libsvm.decode()))
+
+# ---- RGB-D frames (the colour, depth and label-mask PNGs) and their intrinsics ---------------
+import zlib  # noqa: E402
+
+
+def png(width, height, bit_depth, colour_type, rows=None, idat=None, crc_ok=True, iend=True):
+    """A PNG of the given IHDR; `rows` (bytes, filter byte included) deflated unless `idat`."""
+    def chunk(kind, body, good=True):
+        crc = zlib.crc32(kind + body) & 0xFFFFFFFF
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", crc if good else crc ^ 1)
+    out = b"\x89PNG\r\n\x1a\n"
+    out += chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, bit_depth, colour_type, 0, 0, 0))
+    out += chunk(b"IDAT", idat if idat is not None else zlib.compress(rows), crc_ok)
+    if iend:
+        out += chunk(b"IEND", b"")
+    return out
+
+
+def grey16_rows(w, h):
+    return b"".join(b"\0" + b"".join(struct.pack(">H", 400 + 10 * u + v) for u in range(w))
+                    for v in range(h))
+
+
+seed("rgbd", "depth16_4x3.png", png(4, 3, 16, 0, grey16_rows(4, 3)))
+seed("rgbd", "depth16_with_holes.png",
+     png(3, 2, 16, 0, b"\0" + struct.pack(">3H", 0, 500, 0) + b"\x01" + struct.pack(">3H", 7, 0, 9)))
+seed("rgbd", "colour_rgb_2x2.png", png(2, 2, 8, 2, b"\0" + bytes(range(6)) + b"\0" + bytes(range(6))))
+seed("rgbd", "grey8_2x2.png", png(2, 2, 8, 0, b"\0\1\2\0\3\4"))
+hostile("rgbd", "ihdr_100000_square.png", png(100000, 100000, 16, 0, b"\0\0\0"))
+hostile("rgbd", "ihdr_zero_width.png", png(0, 4, 16, 0, b"\0" * 4))
+hostile("rgbd", "idat_truncated.png", png(4, 3, 16, 0, idat=zlib.compress(grey16_rows(4, 3))[:-9]))
+hostile("rgbd", "idat_bad_crc.png", png(4, 3, 16, 0, grey16_rows(4, 3), crc_ok=False))
+hostile("rgbd", "idat_empty.png", png(4, 3, 16, 0, idat=b""))
+hostile("rgbd", "no_iend.png", png(4, 3, 16, 0, grey16_rows(4, 3), iend=False))
+# An image stream that inflates to 8 MB for a 1x1 image (a decompression bomb).
+hostile("rgbd", "inflates_past_ihdr.png", png(1, 1, 16, 0, b"\0" * (8 << 20)))
+hostile("rgbd", "bad_filter_byte.png", png(2, 1, 16, 0, b"\x07" + b"\0" * 4))
+hostile("rgbd", "depth16_rgb.png", png(2, 2, 16, 2, b"\0" + b"\0" * 12 + b"\0" + b"\0" * 12))
+hostile("rgbd", "colour_type_5.png", png(2, 2, 8, 5, b"\0\0\0\0\0\0"))
+hostile("rgbd", "chunk_length_2_to_31.png",
+        b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 0x7FFFFFFF) + b"IHDR" + b"\0" * 13)
+hostile("rgbd", "not_a_png.png", "P6\n2 2\n255\n" + "\0" * 12)
+
+seed("intrinsics", "pinhole.json", json.dumps(
+    {"fx": 615.0, "fy": 615.5, "cx": 320.0, "cy": 240.0, "width": 640, "height": 480}))
+seed("intrinsics", "open3d.json", json.dumps(
+    {"width": 640, "height": 480,
+     "intrinsic_matrix": [615.0, 0, 0, 0, 615.5, 0, 320.0, 240.0, 1]}))
+hostile("intrinsics", "nested_100000_deep.json", "[" * 100000 + "]" * 100000)
+hostile("intrinsics", "width_1e300.json", json.dumps(
+    {"fx": 1, "fy": 1, "cx": 0, "cy": 0, "width": 1e300, "height": 4}))
+hostile("intrinsics", "width_16385.json", json.dumps(
+    {"fx": 1, "fy": 1, "cx": 0, "cy": 0, "width": 16385, "height": 4}))
+hostile("intrinsics", "fx_negative.json", json.dumps(
+    {"fx": -1, "fy": 1, "cx": 0, "cy": 0, "width": 4, "height": 4}))
+hostile("intrinsics", "fx_is_a_string.json",
+        '{"fx": "615", "fy": 1, "cx": 0, "cy": 0, "width": 4, "height": 4}')
+hostile("intrinsics", "matrix_of_8.json", json.dumps(
+    {"width": 4, "height": 4, "intrinsic_matrix": [1, 0, 0, 0, 1, 0, 2, 2]}))
+hostile("intrinsics", "matrix_nan.json",
+        '{"width": 4, "height": 4, "intrinsic_matrix": [NaN, 0, 0, 0, 1, 0, 2, 2, 1]}')
+hostile("intrinsics", "array_not_object.json", "[615, 615, 320, 240, 640, 480]")
+
+# ---- the in-place label writer (writeLabelsInPlace: LabelPatch.cpp and the formats' patchers)
+for name in ("ascii.ply", "binary.ply", "binary_big_face.ply"):
+    with open(os.path.join(HERE, "corpus/ply", name), "rb") as f:
+        seed("patch", name, f.read())
+for name in ("ascii.pcd", "binary.pcd", "binary_compressed.pcd"):
+    with open(os.path.join(HERE, "corpus/pcd", name), "rb") as f:
+        seed("patch", name, f.read())
+seed("patch", "header.xyz", "//X Y Z R G B label\n" +
+     "".join("%g %g %g %d %d %d %d\n" % p for p in POINTS))
+seed("patch", "float_class.xyz", "".join("%g %g %g %d %d %d %d.000\n" % p for p in POINTS))
+seed("patch", "nan_point.pcd", pcd_header("ascii", 3) + "nan nan nan 0 1\n0 0 0 0 2\n1 1 1 0 3\n")
+# No class column: the writer refuses (the app then writes a sidecar).
+hostile("patch", "no_class_column.xyz", "0 0 0 1 2 3\n1 1 1 4 5 6\n")
+hostile("patch", "label_list_property.ply",
+        "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+        "property float z\nproperty list uchar int label\nend_header\n0 0 0 2 1 1\n")
+hostile("patch", "label_count_2.pcd",
+        pcd_header("ascii", 1, "x y z label", "4 4 4 4", "F F F U", "1 1 1 2") + "0 0 0 1 1\n")
+hostile("patch", "count_wraps_small.pcd",
+        pcd_header("binary", 2, "x y z label", "4 4 8 4", "F F F U", "1 1 2305843009213693953 1")
+        .encode() + b"\0" * 40)
+hostile("patch", "compressed_empty_block.pcd",
+        pcd_header("binary_compressed", 4).encode() + struct.pack("<II", 0, 80))
+hostile("patch", "vertex_count_beyond_body.ply", ply_header("ascii", 10**15) +
+        "0 0 0.4 255 0 0 1\n")
+hostile("patch", "ragged.xyz", "0 0 0 1 2 3 1\n0 0\n")
+hostile("patch", "list_count_1e30_ascii.ply",
+        ply_header("ascii", 1, "element face 1\nproperty list uchar int vertex_indices\n") +
+        "0 0 0.4 255 0 0 1\n1e30 0 1 2\n")
