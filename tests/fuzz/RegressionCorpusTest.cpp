@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "Readers.h"
+#include "TestSupport.h"
 
 namespace fs = std::filesystem;
 using peduncle::fuzz::runReader;
@@ -142,3 +143,30 @@ INSTANTIATE_TEST_SUITE_P(Readers, RegressionCorpus,
                          ::testing::Values("ply", "pcd", "text", "model", "manifest", "sidecar",
                                            "truth", "rgbd", "intrinsics", "patch"),
                          [](const auto& param) { return std::string(param.param); });
+
+// A large text cloud (generated here, 1,000,000 points in the LAST-Straw layout with four
+// decimals, about 30 MB) loads with peak RSS growth of at most 2x the file plus a margin for
+// the allocator and the label schema (16 MiB, smaller than the corpus's so that a reader that
+// keeps per-point columns besides the cloud, 3x the file, fails).
+TEST(TextReaderMemory, ALargeTextCloudLoadsInTwiceItsSize) {
+  peduncle::test::TempDir dir;
+  const std::string path = dir.file("large.xyz");
+  {
+    FILE* f = std::fopen(path.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    unsigned s = 17;
+    auto next = [&s] { return s = s * 1103515245u + 12345u; };
+    for (int i = 0; i < 1000000; ++i)
+      std::fprintf(f, "%.4f %.4f %.4f %u %u %u %u\n", (next() % 100000) / 1e5,
+                   (next() % 100000) / 1e5, (next() % 100000) / 1e5, next() % 256, next() % 256,
+                   next() % 256, next() % 3);
+    std::fclose(f);
+  }
+  const auto rep = readInChild("text", path);
+  ASSERT_TRUE(rep.exited);
+  ASSERT_EQ(rep.outcome, "loaded") << rep.reason;
+  const long sizeKiB = static_cast<long>(fs::file_size(path) / 1024);
+  std::printf("a text cloud of %ld KiB: peak RSS grew by %ld KiB (%.2fx)\n", sizeKiB, rep.growthKiB,
+              double(rep.growthKiB) / double(sizeKiB));
+  EXPECT_LE(rep.growthKiB, 2 * sizeKiB + 16 * 1024);
+}

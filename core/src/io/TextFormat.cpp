@@ -107,13 +107,20 @@ bool columnsFromHeader(const std::vector<std::string>& names, Columns& c, std::s
   return true;
 }
 
+/// What walkTextRows parses of each point line, and the share of the progress bar it spans.
+struct WalkOptions {
+  bool coloursOnly = false;  ///< parse only the colour columns (the others are only counted)
+  const bool* coloursDone = nullptr;  ///< with coloursOnly: once true, parse nothing
+  double progressFrom = 0, progressSpan = 1;
+};
+
 /// Walks the point lines of a text cloud: finds the columns (a header line, else the first
 /// point line's count), checks every line, parses the values of the columns used into `v` and
 /// calls onRow(tokens, v) per point line, in file order. The reader and the in-place label
 /// writer share it, so both see the same points.
 template <typename OnRow>
 Status walkTextRows(const std::string& path, const char* data, std::size_t size, Progress* progress,
-                    Columns& cols, OnRow&& onRow) {
+                    Columns& cols, OnRow&& onRow, const WalkOptions& walk = {}) {
   if (std::memchr(data, '\0', std::min<std::size_t>(size, 1 << 16)))
     return Error{path, "holds binary data; not a text cloud (X Y Z R G B [class [instance]])",
                  ErrorKind::Format};
@@ -181,10 +188,13 @@ Status walkTextRows(const std::string& path, const char* data, std::size_t size,
                        " columns where earlier lines have " + std::to_string(cols.count),
                    ErrorKind::Format};
     v.resize(tokens.size());
-    for (std::size_t k = 0; k < tokens.size(); ++k) {
+    const bool parseNone = walk.coloursOnly && walk.coloursDone && *walk.coloursDone;
+    for (std::size_t k = 0; k < tokens.size() && !parseNone; ++k) {
       const int ik = static_cast<int>(k);
-      const bool needed = ik == cols.x || ik == cols.y || ik == cols.z || ik == cols.r ||
-                          ik == cols.g || ik == cols.b || ik == cols.label || ik == cols.score;
+      const bool colour = ik == cols.r || ik == cols.g || ik == cols.b;
+      const bool needed =
+          colour || (!walk.coloursOnly && (ik == cols.x || ik == cols.y || ik == cols.z ||
+                                           ik == cols.label || ik == cols.score));
       if (!needed)
         continue;
       if (!parseNumber(tokens[k].first, tokens[k].second, v[k])) {
@@ -199,7 +209,8 @@ Status walkTextRows(const std::string& path, const char* data, std::size_t size,
       lastProgress = pos;
       if (isCancelled(progress))
         return Error::cancelled(path);
-      reportProgress(progress, double(pos) / double(size), "Reading " + path);
+      reportProgress(progress, walk.progressFrom + walk.progressSpan * double(pos) / double(size),
+                     "Reading " + path);
     }
   }
   if (!haveColumns)
@@ -211,38 +222,38 @@ Status walkTextRows(const std::string& path, const char* data, std::size_t size,
 
 Result<LoadedCloud> readText(const std::string& path, const char* data, std::size_t size,
                              const ReadOptions& options, Progress* progress) {
+  // Two walks, so that nothing per point is kept but the cloud itself (peak memory about the
+  // file plus the cloud): the first counts the points and finds the colour scale for the whole
+  // file (0..1 floats or 0..255), parsing only the colour columns; the second builds the cloud.
   Columns cols;
-  std::vector<float> xyz;
-  std::vector<double> rawColour, labels, scores;
+  std::size_t n = 0;
   double maxColour = 0;
   bool colourHasFraction = false;
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-
-  const Status walked = walkTextRows(
+  bool scaleKnown = false;  // no colour columns, or a value above 1 (0..255): parse no more
+  WalkOptions walk;
+  walk.coloursOnly = true;
+  walk.coloursDone = &scaleKnown;
+  walk.progressSpan = 0.3;
+  const Status counted = walkTextRows(
       path, data, size, progress, cols,
       [&](const std::vector<std::pair<const char*, const char*>>&, const std::vector<double>& v) {
-        xyz.push_back(static_cast<float>(v[cols.x]));
-        xyz.push_back(static_cast<float>(v[cols.y]));
-        xyz.push_back(static_cast<float>(v[cols.z]));
-        if (cols.r >= 0) {
-          for (int c : {cols.r, cols.g, cols.b}) {
-            rawColour.push_back(v[c]);
-            maxColour = std::max(maxColour, v[c]);
-            if (v[c] != std::floor(v[c]))
-              colourHasFraction = true;
-          }
+        ++n;
+        if (cols.r < 0)
+          scaleKnown = true;
+        if (scaleKnown)
+          return;
+        for (int c : {cols.r, cols.g, cols.b}) {
+          maxColour = std::max(maxColour, v[c]);
+          if (v[c] != std::floor(v[c]))
+            colourHasFraction = true;
         }
-        if (cols.label >= 0)
-          labels.push_back(v[cols.label]);
-        if (cols.score >= 0)
-          scores.push_back(v[cols.score]);
-      });
-  if (!walked.ok())
-    return walked.error();
-
-  // Colour scale for the whole file: 0..1 floats or 0..255.
+        scaleKnown = maxColour > 1.0;
+      },
+      walk);
+  if (!counted.ok())
+    return counted.error();
   const bool unitRange = colourHasFraction && maxColour <= 1.0;
-  const std::size_t n = xyz.size() / 3;
+
   CloudBuilder builder(path, options, n, cols.score >= 0);
   CloudFileInfo& info = builder.info();
   info.format = CloudFormat::Text;
@@ -256,17 +267,31 @@ Result<LoadedCloud> readText(const std::string& path, const char* data, std::siz
     info.labelField = cols.names[cols.label];
     builder.requireLabels();
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    Rgb colour{255, 255, 255};
-    if (cols.r >= 0)
-      colour = {channelFromValue(rawColour[3 * i], unitRange),
-                channelFromValue(rawColour[3 * i + 1], unitRange),
-                channelFromValue(rawColour[3 * i + 2], unitRange)};
-    if (!builder.add(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2], colour,
-                     cols.label >= 0 ? labels[i] : nan,
-                     cols.score >= 0 ? static_cast<float>(scores[i]) : 0.0f))
-      return Error{path, builder.error(), ErrorKind::Format};
-  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  bool refused = false;
+  walk.coloursOnly = false;
+  walk.progressFrom = 0.3;
+  walk.progressSpan = 0.7;
+  const Status built = walkTextRows(
+      path, data, size, progress, cols,
+      [&](const std::vector<std::pair<const char*, const char*>>&, const std::vector<double>& v) {
+        if (refused)
+          return;
+        Rgb colour{255, 255, 255};
+        if (cols.r >= 0)
+          colour = {channelFromValue(v[cols.r], unitRange), channelFromValue(v[cols.g], unitRange),
+                    channelFromValue(v[cols.b], unitRange)};
+        if (!builder.add(static_cast<float>(v[cols.x]), static_cast<float>(v[cols.y]),
+                         static_cast<float>(v[cols.z]), colour,
+                         cols.label >= 0 ? v[cols.label] : nan,
+                         cols.score >= 0 ? static_cast<float>(v[cols.score]) : 0.0f))
+          refused = true;
+      },
+      walk);
+  if (!built.ok())
+    return built.error();
+  if (refused)
+    return Error{path, builder.error(), ErrorKind::Format};
   reportProgress(progress, 1.0, "Read " + path);
   return builder.finish();
 }
