@@ -3,7 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -22,6 +24,36 @@ std::string temporaryNameFor(const std::filesystem::path& target) {
   tmp += suffix;
   // Hidden in the same folder so rename() stays on one filesystem.
   return (tmp.parent_path() / ("." + tmp.filename().string())).string();
+}
+
+/// Whether `name` is one of temporaryNameFor(target)'s names: "." + target + ".XXXXXXXX.tmp".
+bool isTemporaryNameOf(const std::string& name, const std::string& target) {
+  const std::string prefix = "." + target + ".";
+  if (name.size() != prefix.size() + 12 || name.compare(0, prefix.size(), prefix) != 0 ||
+      name.compare(name.size() - 4, 4, ".tmp") != 0)
+    return false;
+  for (std::size_t i = prefix.size(); i < prefix.size() + 8; ++i)
+    if (!std::isxdigit(static_cast<unsigned char>(name[i])))
+      return false;
+  return true;
+}
+
+/// Removes the temporary files killed writes of `target` left in `folder` (see the header).
+void removeStaleTemporaries(const std::filesystem::path& folder,
+                            const std::filesystem::path& target) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto cutoff =
+      fs::file_time_type::clock::now() - std::chrono::minutes(kStaleTemporaryMinutes);
+  const std::string name = target.filename().string();
+  for (fs::directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string entry = it->path().filename().string();
+    if (!isTemporaryNameOf(entry, name) || !it->is_regular_file(ec))
+      continue;
+    const auto modified = fs::last_write_time(it->path(), ec);
+    if (!ec && modified < cutoff)
+      fs::remove(it->path(), ec);
+  }
 }
 
 bool syncFile(const std::string& path) {
@@ -49,6 +81,7 @@ Status writeFileAtomically(const std::string& path,
   if (fs::is_directory(target, ec))
     return Error{path, "cannot write: is a directory", ErrorKind::Io};
 
+  removeStaleTemporaries(folder, target);
   const std::string tmp = temporaryNameFor(target);
   std::string reason;
   {

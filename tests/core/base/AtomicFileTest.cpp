@@ -2,6 +2,7 @@
 // or that reports a missing folder without naming it.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "TestSupport.h"
@@ -46,6 +47,31 @@ TEST(AtomicFile, AFailedWriteLeavesTheOldFileAndNoTemporary) {
   ASSERT_FALSE(thrown.ok());
   EXPECT_EQ(test::readBytes(dir.file("keep.txt")), "precious");
   EXPECT_EQ(filesIn(dir.path()), 1u);
+}
+
+// What a kill -9 mid-write leaves behind: the next write of the same target removes its stale
+// temporaries and nothing else (a fresh one may be another writer's, still at work).
+TEST(AtomicFile, TheNextWriteRemovesStaleTemporariesOfItsTarget) {
+  namespace fs = std::filesystem;
+  TempDir dir;
+  auto touch = [&](const std::string& name, int minutesAgo) {
+    ASSERT_TRUE(core::writeFileAtomically(dir.file(name), "left behind").ok());
+    fs::last_write_time(dir.file(name),
+                        fs::file_time_type::clock::now() - std::chrono::minutes(minutesAgo));
+  };
+  const int stale = core::kStaleTemporaryMinutes + 1;
+  touch(".cloud.ply.0badf00d.tmp", stale);    // ours, stale: removed
+  touch(".cloud.ply.1234abcd.tmp", 1);        // ours, fresh: kept
+  touch(".cloud.ply.notahex0.tmp", stale);    // not our pattern: kept
+  touch(".cloud.ply.0badf00d.tmp.x", stale);  // not our pattern: kept
+  touch(".other.ply.0badf00d.tmp", stale);    // another target's: kept
+  ASSERT_TRUE(core::writeFileAtomically(dir.file("cloud.ply"), "new").ok());
+  EXPECT_FALSE(fs::exists(dir.file(".cloud.ply.0badf00d.tmp")));
+  for (const char* kept : {".cloud.ply.1234abcd.tmp", ".cloud.ply.notahex0.tmp",
+                           ".cloud.ply.0badf00d.tmp.x", ".other.ply.0badf00d.tmp"})
+    EXPECT_TRUE(fs::exists(dir.file(kept))) << kept;
+  EXPECT_EQ(test::readBytes(dir.file("cloud.ply")), "new");
+  EXPECT_EQ(filesIn(dir.path()), 5u);
 }
 
 TEST(AtomicFile, MissingFolderIsNamed) {
