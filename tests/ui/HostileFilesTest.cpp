@@ -1,6 +1,7 @@
 // The app with hostile files: every cloud of the fuzzing regression corpus (tests/fuzz/
 // regression/{ply,pcd,text}), opened over a cloud with labels, gives the load-error dialog
-// naming the file, and the open cloud, its labels and (after the save prompt) its strokes stay.
+// naming the file, and the open cloud, its labels and its unsaved strokes stay, unasked (the
+// question about unsaved labels comes once a cloud has loaded).
 
 #include <QAbstractButton>
 #include <QElapsedTimer>
@@ -10,6 +11,7 @@
 #include <QSurfaceFormat>
 #include <QtTest/QtTest>
 #include <filesystem>
+#include <memory>
 #include <numeric>
 
 #include "TestSupport.h"
@@ -37,12 +39,20 @@ std::vector<fs::path> hostileClouds() {
   return files;
 }
 
-/// Clicks `button` of the application's modal dialog as soon as it appears.
-void answerModal(QMessageBox::StandardButton button) {
-  QTimer::singleShot(100, [button] {
-    if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget()))
+/// Clicks `button` of the next modal dialog, whenever it appears (polled); the flag says when.
+std::shared_ptr<bool> answerModal(QMessageBox::StandardButton button) {
+  auto answered = std::make_shared<bool>(false);
+  auto* poll = new QTimer(qApp);
+  QObject::connect(poll, &QTimer::timeout, [poll, button, answered] {
+    if (auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget())) {
+      poll->stop();
+      poll->deleteLater();
+      *answered = true;
       box->button(button)->click();
+    }
   });
+  poll->start(20);
+  return answered;
 }
 
 }  // namespace
@@ -95,8 +105,10 @@ class HostileFilesTest : public QObject {
 
   void unsavedStrokesStayWhenTheNextFileIsHostile() {
     test::TempDir dir;
-    const std::string good = dir.file("good.pcd");
+    const std::string good = dir.file("good.pcd"), other = dir.file("other.pcd");
     QVERIFY(core::writeCloud(good, test::makeCloud(2000, false)).ok());
+    QVERIFY(core::writeCloud(other, test::makeCloud(500, false, 9)).ok());
+    const auto onDisk = core::readCloud(good).value().cloud.labels();
     ui::MainWindow w;
     w.resize(900, 700);
     w.show();
@@ -111,24 +123,52 @@ class HostileFilesTest : public QObject {
     w.document()->applyEach(indices, labels);
     QVERIFY(w.document()->isDirty());
     const auto painted = w.document()->cloud().labels();
+    QVERIFY(painted != onDisk);
     const fs::path hostile =
         fs::path(PEDUNCLE_SOURCE_DIR) / "tests/fuzz/regression/pcd/count_a_billion_ascii.pcd";
     const std::string copy = dir.file(hostile.filename().string());
     fs::copy_file(hostile, copy);
-    // Opening another cloud asks about the unsaved labels first: keep them (Save).
-    answerModal(QMessageBox::Save);
+    // Opening a hostile file asks nothing (a question would have a modal dialog up when the
+    // refusal comes: the test fails on it below) and keeps the cloud with its unsaved strokes.
+    bool asked = false;
+    QTimer watch;
+    connect(&watch, &QTimer::timeout, [&] {
+      auto* box = qobject_cast<QMessageBox*>(QApplication::activeModalWidget());
+      if (box && box->objectName() == "unsavedDialog") {
+        asked = true;
+        box->button(QMessageBox::Discard)->click();  // the choice that lost the strokes before
+      }
+    });
+    watch.start(20);
     QVERIFY(w.openFile(QString::fromStdString(copy)));
     QVERIFY(failed.count() > 0 || failed.wait(30000));
+    watch.stop();
+    QVERIFY(!asked);
     auto* box = w.findChild<QMessageBox*>("loadErrorDialog");
     QVERIFY(box && box->isVisible());
     QVERIFY2(box->text().contains("values per point"), qPrintable(box->text()));
     box->accept();
     QCOMPARE(w.currentPath(), QFileInfo(QString::fromStdString(good)).absoluteFilePath());
+    QVERIFY(w.document()->isDirty());
     QVERIFY(w.document()->cloud().labels() == painted);
-    // ... and the strokes are in the file too.
-    auto reread = core::readCloud(good);
-    QVERIFY(reread.ok());
-    QVERIFY(reread.value().cloud.labels() == painted);
+    QVERIFY(core::readCloud(good).value().cloud.labels() == onDisk);  // nothing saved unasked
+
+    // A readable cloud asks once it has loaded: Cancel keeps the open one and its strokes ...
+    const auto cancelled = answerModal(QMessageBox::Cancel);
+    const int before = loaded.count();
+    QVERIFY(w.openFile(QString::fromStdString(other)));
+    QTRY_VERIFY_WITH_TIMEOUT(*cancelled, 60000);
+    QTRY_VERIFY(!QApplication::activeModalWidget());
+    QCOMPARE(loaded.count(), before);
+    QCOMPARE(w.currentPath(), QFileInfo(QString::fromStdString(good)).absoluteFilePath());
+    QVERIFY(w.document()->cloud().labels() == painted);
+    // ... and Discard opens it, leaving the first cloud's file as it was.
+    answerModal(QMessageBox::Discard);
+    QVERIFY(w.openFile(QString::fromStdString(other)));
+    QVERIFY(loaded.count() > before || loaded.wait(60000));
+    QCOMPARE(w.currentPath(), QFileInfo(QString::fromStdString(other)).absoluteFilePath());
+    QCOMPARE(w.current()->cloud.size(), std::size_t(500));
+    QVERIFY(core::readCloud(good).value().cloud.labels() == onDisk);
   }
 };
 

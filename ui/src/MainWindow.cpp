@@ -464,8 +464,8 @@ bool MainWindow::openFile(const QString& given) {
     statusBar()->showMessage(QFileInfo(path).fileName() + " is open with unsaved labels", 4000);
     return true;
   }
-  if (m_doc && m_doc->path() != path && !maybeSave())
-    return false;
+  // Unsaved labels of the open cloud are asked about once the new cloud has loaded (onLoaded):
+  // a file that turns out unreadable then leaves the open cloud and its strokes as they are.
   addToSession(path);
   m_loadProgress->begin();
   statusBar()->showMessage("Loading " + path);
@@ -507,7 +507,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
                           const SidecarOutcome& sidecar) {
   m_loadProgress->end();
   statusBar()->clearMessage();
-  // Strokes painted while the new cloud was loading: ask again before dropping them.
+  // Unsaved labels (from before the open or painted while it loaded): ask before dropping them.
   if (m_doc && m_doc->path() != path && hasUnsavedWork() && !maybeSave()) {
     statusBar()->showMessage("Kept " + QFileInfo(m_doc->path()).fileName() + " open", 4000);
     return;

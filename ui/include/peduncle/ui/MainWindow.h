@@ -57,7 +57,8 @@ class MainWindow : public QMainWindow {
   /// Adds the clouds to the session list and opens the first.
   void openFiles(const QStringList& paths);
   /// Opens one cloud (in the background). The current cloud stays until the new one loaded.
-  /// Asks to save unsaved labels first; returns false when the user cancelled.
+  /// Unsaved labels are asked about (Save, Discard, Cancel: keep the open cloud) once the new
+  /// cloud has loaded, so a file that cannot be read leaves them as they are, unasked.
   bool openFile(const QString& path);
   /// Lists a dataset manifest's clouds (with trip and colour) and opens its first cloud.
   bool openDataset(const QString& manifestPath);
