@@ -28,6 +28,7 @@ peduncle_ui_test(ui.TrainReview peduncle_ui_train_review_tests TrainReviewTest.c
 peduncle_ui_test(ui.Tuning peduncle_ui_tuning_tests TuningPanelTest.cpp 600)
 peduncle_ui_test(ui.CutPose peduncle_ui_cutpose_tests CutPoseTest.cpp 300)
 peduncle_ui_test(ui.HostileFiles peduncle_ui_hostile_tests HostileFilesTest.cpp 300)
+peduncle_ui_test(ui.KillApp peduncle_ui_kill_tests KillAppTest.cpp 600)
 
 # The job runner is internal to peduncle_ui (ui/src); its test reaches the private header.
 add_executable(peduncle_ui_job_runner_tests JobRunnerTest.cpp)
@@ -36,3 +37,17 @@ target_link_libraries(peduncle_ui_job_runner_tests PRIVATE peduncle_ui peduncle_
 target_include_directories(peduncle_ui_job_runner_tests PRIVATE "${PROJECT_SOURCE_DIR}/ui/src")
 add_test(NAME ui.JobRunner COMMAND peduncle_ui_job_runner_tests)
 set_tests_properties(ui.JobRunner PROPERTIES LABELS ui TIMEOUT 120)
+
+# The soak run: a random session for 60 s (120 s under the sanitizers); built a second time as
+# the 30-minute benchmark (run by hand under xvfb-run, or with PEDUNCLE_SOAK_SECONDS).
+peduncle_ui_test(ui.Soak peduncle_ui_soak_tests SoakTest.cpp 900)
+if(PEDUNCLE_SANITIZE)
+  target_compile_definitions(peduncle_ui_soak_tests PRIVATE PEDUNCLE_SOAK_DEFAULT_SECONDS=120)
+endif()
+if(PEDUNCLE_BUILD_BENCHMARKS)
+  add_executable(peduncle_bench_soak SoakTest.cpp)
+  target_link_libraries(peduncle_bench_soak PRIVATE peduncle_ui peduncle_test_support
+                                                    peduncle_warnings Qt5::Test)
+  target_compile_definitions(peduncle_bench_soak PRIVATE PEDUNCLE_SOAK_DEFAULT_SECONDS=1800
+    PEDUNCLE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
+endif()
