@@ -44,6 +44,16 @@ pid_t startCli(const std::vector<std::string>& args) {
   return pid;
 }
 
+/// After kill `attempt`: `out` must read as the old cloud or the new one, whole; counts which.
+void expectWhole(const std::string& out, std::size_t oldSize, std::size_t newSize, int attempt,
+                 int& sawOld, int& sawNew) {
+  auto r = core::readCloud(out);
+  ASSERT_TRUE(r.ok()) << "after kill " << attempt << ": " << r.error().message();
+  const std::size_t n = r.value().cloud.size();
+  ASSERT_TRUE(n == oldSize || n == newSize) << "a torn file of " << n << " points";
+  (n == newSize ? sawNew : sawOld)++;
+}
+
 }  // namespace
 
 TEST(KillMidWrite, ConvertLeavesTheOldFileOrTheNewOneWhole) {
@@ -72,15 +82,10 @@ TEST(KillMidWrite, ConvertLeavesTheOldFileOrTheNewOneWhole) {
     const pid_t pid = startCli(args);
     std::this_thread::sleep_for(std::chrono::microseconds(delay(rng)));
     midWrite += test::killMidWrite(pid, out);
-    auto r = core::readCloud(out);
-    ASSERT_TRUE(r.ok()) << "after kill " << attempts << ": " << r.error().message();
-    const std::size_t n = r.value().cloud.size();
-    ASSERT_TRUE(n == kOld || n == kNew) << "a torn file of " << n << " points";
-    if (n == kNew) {
-      ++sawNew;
+    const int newBefore = sawNew;
+    ASSERT_NO_FATAL_FAILURE(expectWhole(out, kOld, kNew, attempts, sawOld, sawNew));
+    if (sawNew > newBefore) {
       ASSERT_TRUE(core::writeCloud(out, test::makeCloud(kOld, false)).ok());
-    } else {
-      ++sawOld;
     }
   }
   std::printf("%d kills, %d mid-write; the target was the old file %d times, the new one %d\n",
@@ -130,11 +135,7 @@ TEST(KillMidWrite, PredictLeavesTheOldFileOrTheNewOneWhole) {
       std::this_thread::sleep_for(std::chrono::microseconds(delay(rng)));
       midWrite += test::killMidWrite(pid, out);
     }
-    auto r = core::readCloud(out);
-    ASSERT_TRUE(r.ok()) << "after kill " << attempts << ": " << r.error().message();
-    const std::size_t n = r.value().cloud.size();
-    ASSERT_TRUE(n == kOld || n == kNew) << "a torn file of " << n << " points";
-    (n == kNew ? sawNew : sawOld)++;
+    ASSERT_NO_FATAL_FAILURE(expectWhole(out, kOld, kNew, attempts, sawOld, sawNew));
   }
   std::printf("predict: %d kills, %d mid-write (writing takes %ld us); old file %d times, new %d\n",
               attempts, midWrite, writing, sawOld, sawNew);

@@ -7,6 +7,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -86,24 +87,33 @@ struct Child {
   int out = -1;  ///< the child's stdout
 };
 
+/// This test's own executable as the app child, its stdout on a pipe (posix_spawn: no code runs
+/// between fork and exec in this multi-threaded process).
 Child startChild(const std::string& cloud) {
   static const std::string self = fs::read_symlink("/proc/self/exe").string();
   int fds[2];
   if (pipe(fds) != 0)
     return {};
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fds[0]);
-    dup2(fds[1], 1);
-    const int null = open("/dev/null", O_WRONLY);
-    dup2(null, 2);
-    setenv(kChildVariable, cloud.c_str(), 1);
-    char* argv[] = {const_cast<char*>(self.c_str()), nullptr};
-    execv(self.c_str(), argv);
-    _exit(127);
-  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addclose(&actions, fds[0]);
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 1);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e)
+    env.emplace_back(*e);
+  env.push_back(std::string(kChildVariable) + "=" + cloud);
+  std::vector<char*> envp, argv = {const_cast<char*>(self.c_str()), nullptr};
+  for (auto& e : env)
+    envp.push_back(e.data());
+  envp.push_back(nullptr);
+  Child child;
+  if (posix_spawn(&child.pid, self.c_str(), &actions, nullptr, argv.data(), envp.data()) != 0)
+    child.pid = -1;
+  posix_spawn_file_actions_destroy(&actions);
   close(fds[1]);
-  return {pid, fds[0]};
+  child.out = fds[0];
+  return child;
 }
 
 /// Reads the child's stdout up to `word` (false when it ends first).
