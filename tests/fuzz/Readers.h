@@ -4,12 +4,17 @@
 // (as every reader of the program does) and reports whether the file loaded and, if it did
 // not, the refusal's file and reason.
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "TestPng.h"
 
@@ -123,9 +128,14 @@ inline ReaderOutcome runRgbd(const std::string& path) {
   const bool depthLike = frame.error().reason.find("16-bit; expected 8") != std::string::npos;
   if (!depthLike || w * h > 256 * 256)
     return outcomeOf(frame);
-  const std::string grey = path + ".grey.png";
+  // The grey image goes to the temporary folder, never next to the input (a corpus file).
+  const std::string grey = (std::filesystem::temp_directory_path() /
+                            ("peduncle-fuzz-grey-" + std::to_string(::getpid()) + ".png"))
+                               .string();
   test::writePng(grey, w, h, 1, false, [](int u, int v, int) { return (u + v) & 255; });
   auto second = core::readRgbdFrame(grey, path, k, options);
+  std::error_code ec;
+  std::filesystem::remove(grey, ec);
   if (second.ok()) {
     const auto cloud = second.value().toCloud();
     if (cloud.size() + second.value().missing != std::size_t(w) * std::size_t(h))
