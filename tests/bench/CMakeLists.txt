@@ -45,3 +45,7 @@ add_executable(peduncle_bench_cutpose CutPoseBench.cpp)
 target_link_libraries(peduncle_bench_cutpose PRIVATE peduncle_core peduncle_bench_support
                                                      peduncle_warnings)
 target_compile_definitions(peduncle_bench_cutpose PRIVATE PEDUNCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(peduncle_bench_tune TuneBench.cpp)
+target_link_libraries(peduncle_bench_tune PRIVATE peduncle_core peduncle_test_support
+                                                  peduncle_warnings)

@@ -28,6 +28,7 @@ add_executable(peduncle_core_tests
   detector/LiveTrainerTest.cpp
   detector/ModelTest.cpp
   detector/NamedConfigTest.cpp
+  detector/TrainingTest.cpp
   eval/EvaluateTest.cpp
   eval/ExperimentsTest.cpp
   eval/PaperReferenceTest.cpp

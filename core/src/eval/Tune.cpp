@@ -14,6 +14,8 @@
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include "peduncle/core/base/AtomicFile.h"
 #include "peduncle/core/base/Random.h"
 #include "peduncle/core/detector/BatchPredictor.h"
@@ -268,23 +270,34 @@ Result<TuneInputs> prepareTuneInputs(const TuneOptions& o, Progress* progress) {
   return in;
 }
 
-Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const TuneCell& cell,
-                               int fold, Progress* progress) {
-  const bool fixedValidation = !o.validation.empty();
+namespace {
+
+/// The clouds a row fits on (every training cloud outside `fold`, all of them with a fixed
+/// validation set) and the ones it is scored on.
+struct FoldSplit {
   TrainingSet fit;
-  fit.dimension = o.features.dimension();
-  LabelledScores validation;
   std::vector<std::size_t> validate;
+};
+
+FoldSplit foldSplit(const TuneOptions& o, const TuneInputs& in, int fold) {
+  const bool fixedValidation = !o.validation.empty();
+  FoldSplit split;
+  split.fit.dimension = o.features.dimension();
   for (std::size_t i = 0; i < o.train.size(); ++i) {
     const bool inValidation = !fixedValidation && in.foldOf[i] == fold;
     if (inValidation)
-      validate.push_back(i);
+      split.validate.push_back(i);
     else
-      fit.append(in.features[i].features, in.features[i].labels, o.train[i].id, o.roles);
+      split.fit.append(in.features[i].features, in.features[i].labels, o.train[i].id, o.roles);
   }
   for (std::size_t i = o.train.size(); i < in.all.size(); ++i)
-    validate.push_back(i);
-  auto model = trainModel(fit, o.features, o.preprocess, trainOptionsFor(cell, o), progress);
+    split.validate.push_back(i);
+  return split;
+}
+
+/// The row of a fitted (or failed) cell: the held-out clouds scored with the model.
+Result<TuneRow> tuneRowOf(const TuneOptions& o, const TuneInputs& in, const TuneCell& cell,
+                          int fold, const FoldSplit& split, const Result<Model>& model) {
   if (!model.ok()) {
     if (model.error().isCancelled())
       return model.error();
@@ -294,12 +307,13 @@ Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const
   TuneRow row;
   row.cell = cell;
   row.fold = fold;
-  row.fitClouds = fit.clouds;
-  for (std::size_t i : validate)
+  row.fitClouds = split.fit.clouds;
+  for (std::size_t i : split.validate)
     row.validationClouds.push_back(in.all[i].id);
   BatchPredictor predictor(model.value());
   predictor.setThreads(1);
-  for (std::size_t i : validate)
+  LabelledScores validation;
+  for (std::size_t i : split.validate)
     validation.append(predictor.decision(in.features[i].features), in.features[i].labels, o.roles);
   auto s = summarise(validation);
   if (s.ok()) {
@@ -309,6 +323,25 @@ Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const
   row.fitSeconds = model.value().training.seconds;
   row.supportVectors = model.value().supportVectors();
   return row;
+}
+
+}  // namespace
+
+Result<TuneRow> computeTuneRow(const TuneOptions& o, const TuneInputs& in, const TuneCell& cell,
+                               int fold, Progress* progress) {
+  const FoldSplit split = foldSplit(o, in, fold);
+  const auto model =
+      trainModel(split.fit, o.features, o.preprocess, trainOptionsFor(cell, o), progress);
+  return tuneRowOf(o, in, cell, fold, split, model);
+}
+
+std::size_t tuneKernelMemory(const TuneOptions& o) {
+  if (o.kernelMemory > 0)
+    return o.kernelMemory;
+  const long pages = sysconf(_SC_PHYS_PAGES), pageSize = sysconf(_SC_PAGE_SIZE);
+  const std::size_t physical =
+      pages > 0 && pageSize > 0 ? std::size_t(pages) * std::size_t(pageSize) : 0;
+  return std::min<std::size_t>(physical / 3, std::size_t(8) << 30);
 }
 
 Result<TuneResult> finishTune(const TuneOptions& o, const TuneInputs& in,
@@ -384,39 +417,88 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
       }
     }
 
+  // Cells that differ only in C share a kernel matrix (trainModelsAlongC): one group per fold,
+  // kernel, gamma and degree. Groups run side by side as far as their matrices fit in memory;
+  // the rest of the threads fit a group's cells in parallel.
+  struct Group {
+    int fold;
+    std::vector<Task> tasks;
+  };
+  std::vector<Group> groups;
+  for (const Task& t : tasks) {
+    const TuneCell& c = o.cells[t.cell];
+    auto same = std::find_if(groups.begin(), groups.end(), [&](const Group& g) {
+      const TuneCell& first = o.cells[g.tasks.front().cell];
+      return g.fold == t.fold && first.kernel == c.kernel && first.gamma == c.gamma &&
+             first.degree == c.degree;
+    });
+    if (same == groups.end())
+      groups.push_back({t.fold, {t}});
+    else
+      same->tasks.push_back(t);
+  }
+  const int threads = o.threads > 0
+                          ? o.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const std::size_t memory = tuneKernelMemory(o);
+  std::size_t largest = 0;  // the largest fit's kernel matrix
+  for (int f = 0; f < folds; ++f) {
+    std::size_t rowsFitted = 0;
+    for (std::size_t i = 0; i < o.train.size(); ++i)
+      if (!o.validation.empty() || in.foldOf[i] != f)
+        for (uint32_t label : in.features[i].labels)
+          rowsFitted += o.roles.roleOf(label) != 0;
+    const std::size_t n = o.maxSamples == 0 ? rowsFitted : std::min(rowsFitted, o.maxSamples);
+    largest = std::max(largest, kernelMatrixBytes(n + 2));
+  }
+  int side = threads;  // groups at once; with no room for one matrix, cells fit alone anyway
+  while (side > 1 && largest <= memory && largest * std::size_t(side) > memory)
+    --side;
+  SharedKernelOptions shared;
+  shared.threads = std::max(1, threads / side);
+  shared.memory = memory / std::size_t(side);
+
   std::mutex mutex;
   std::atomic<std::size_t> next{0}, finished{0};
   std::optional<Error> firstError;
   auto worker = [&] {
     while (true) {
-      const std::size_t t = next++;
-      if (t >= tasks.size() || isCancelled(progress))
+      const std::size_t g = next++;
+      if (g >= groups.size() || isCancelled(progress))
         return;
-      const Task task = tasks[t];
-      auto row = computeTuneRow(o, in, o.cells[task.cell], task.fold);
-      if (!row.ok()) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!row.error().isCancelled() && !firstError)
-          firstError = row.error();
-        continue;
-      }
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        rows.push_back(row.value());
-        writeTuneCsv(csv, rows);
-      }
-      if (onRow)
-        onRow(row.value());
-      const std::size_t n = ++finished;
-      reportProgress(progress, 0.2 + 0.7 * double(n) / double(tasks.size()),
-                     std::string("Grid ") + std::to_string(n) + "/" + std::to_string(tasks.size()));
+      const Group& group = groups[g];
+      const FoldSplit split = foldSplit(o, in, group.fold);
+      std::vector<TrainOptions> fits;
+      for (const Task& t : group.tasks)
+        fits.push_back(trainOptionsFor(o.cells[t.cell], o));
+      trainModelsAlongC(
+          split.fit, o.features, o.preprocess, fits, shared,
+          [&](std::size_t k, Result<Model> model) {
+            const TuneCell& cell = o.cells[group.tasks[k].cell];
+            auto row = tuneRowOf(o, in, cell, group.fold, split, model);
+            if (!row.ok()) {
+              std::lock_guard<std::mutex> lock(mutex);
+              if (!row.error().isCancelled() && !firstError)
+                firstError = row.error();
+              return;
+            }
+            {
+              std::lock_guard<std::mutex> lock(mutex);
+              rows.push_back(row.value());
+              writeTuneCsv(csv, rows);
+            }
+            if (onRow)
+              onRow(row.value());
+            const std::size_t n = ++finished;
+            reportProgress(
+                progress, 0.2 + 0.7 * double(n) / double(tasks.size()),
+                std::string("Grid ") + std::to_string(n) + "/" + std::to_string(tasks.size()));
+          },
+          progress);
     }
   };
-  const int threads = o.threads > 0
-                          ? o.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
+  for (int t = 0; t < side; ++t)
     pool.emplace_back(worker);
   for (auto& t : pool)
     t.join();

@@ -285,3 +285,50 @@ TEST_F(Tuning, BadOptionsAreInvalidAndAMissingCloudIsIo) {
 }
 
 }  // namespace
+
+TEST_F(Tuning, SweepRowsAndBestCellAreThoseOfTheCellsOneAfterAnother) {
+  // The sweep shares a kernel matrix between the cells that differ only in C; each row must be
+  // the one a cell fitted on its own (computeTuneRow, libsvm computing its kernel) gives.
+  options.cells = core::customGrid({core::Kernel::Linear, core::Kernel::Rbf, core::Kernel::Poly},
+                                   {0.001, 0.01, 0.1}, {1, 10, 100}, {});
+  options.folds = 3;
+  options.maxSamples = 900;
+  auto swept = core::runTune(options);
+  ASSERT_TRUE(swept.ok()) << swept.error().message();
+  auto in = core::prepareTuneInputs(options);
+  ASSERT_TRUE(in.ok());
+  std::vector<core::TuneRow> alone;
+  for (const auto& cell : options.cells)
+    for (int f = 0; f < in.value().folds; ++f) {
+      auto row = core::computeTuneRow(options, in.value(), cell, f);
+      ASSERT_TRUE(row.ok()) << row.error().message();
+      alone.push_back(row.value());
+    }
+  ASSERT_EQ(swept.value().rows.size(), alone.size());
+  std::set<double> distinct;
+  for (std::size_t k = 0; k < alone.size(); ++k) {
+    const auto& a = swept.value().rows[k];
+    const auto& b = alone[k];
+    EXPECT_TRUE(a.cell == b.cell);
+    EXPECT_EQ(a.fold, b.fold);
+    EXPECT_EQ(a.aucPr, b.aucPr) << core::kernelName(b.cell.kernel) << " " << b.cell.gamma << " "
+                                << b.cell.C << " fold " << b.fold;
+    EXPECT_EQ(a.averagePrecision, b.averagePrecision);
+    EXPECT_EQ(a.supportVectors, b.supportVectors);
+    distinct.insert(b.aucPr);
+  }
+  EXPECT_GT(distinct.size(), alone.size() / 4);  // the cells really differ
+  const auto means = core::meanAucPerCell(options.cells, alone);
+  const auto best = core::bestMeanIndex(means);
+  ASSERT_GE(best, 0);
+  EXPECT_TRUE(swept.value().best == options.cells[static_cast<std::size_t>(best)]);
+  EXPECT_EQ(swept.value().bestMeanAucPr, means[static_cast<std::size_t>(best)]);
+
+  // With no room for a matrix every cell fits alone: the same table again.
+  options.kernelMemory = 1;
+  options.outDir = dir.file("tune-alone");
+  auto unshared = core::runTune(options);
+  ASSERT_TRUE(unshared.ok());
+  for (std::size_t k = 0; k < alone.size(); ++k)
+    EXPECT_EQ(unshared.value().rows[k].aucPr, alone[k].aucPr);
+}

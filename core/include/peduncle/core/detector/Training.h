@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -56,5 +57,31 @@ struct TrainingSet {
 Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
                          const PreprocessConfig& preprocess, const TrainOptions& options,
                          Progress* progress = nullptr);
+
+/// How fits that share one kernel matrix run: the threads they use and the most memory the
+/// matrix may take (bytes; past it each fit computes its kernel itself, as trainModel does).
+struct SharedKernelOptions {
+  int threads = 1;
+  std::size_t memory = 0;
+};
+
+/// The bytes a shared kernel matrix of `samples` points takes (libsvm's precomputed layout).
+std::size_t kernelMatrixBytes(std::size_t samples);
+/// How many rows of `set` a fit with `options` uses (the stratified sample's size).
+std::size_t trainingSampleCount(const TrainingSet& set, const TrainOptions& options);
+
+/// Fits of one training set that differ only in C and class weights (the same kernel, gamma,
+/// degree, sample and scaling): the kernel matrix of the sample is computed once, with libsvm's
+/// own arithmetic, and every fit's solver reads it (libsvm's precomputed kernel), so each model
+/// is the one trainModel fits with that option: the same support vectors, coefficients and
+/// offset, bit for bit. Options that differ in more than C, a single option, or a matrix larger
+/// than `shared.memory` fit one by one with trainModel. `fitted(k, model)` receives the model of
+/// options[k] as soon as it is fitted, on the thread that fitted it (fits run on
+/// `shared.threads` threads); `progress` is only asked about cancel, between fits.
+using FittedCallback = std::function<void(std::size_t index, Result<Model> model)>;
+void trainModelsAlongC(const TrainingSet& set, const FeatureConfig& features,
+                       const PreprocessConfig& preprocess, const std::vector<TrainOptions>& options,
+                       const SharedKernelOptions& shared, const FittedCallback& fitted,
+                       Progress* progress = nullptr);
 
 }  // namespace peduncle::core

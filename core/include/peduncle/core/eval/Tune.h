@@ -57,7 +57,11 @@ struct TuneOptions {
   std::map<uint32_t, std::string> labelNames;
   /// The schema the clouds' ids are checked against (null: the paper's).
   std::shared_ptr<const LabelSchema> schema;
-  int threads = 0;     ///< grid cells in parallel (0 = all cores)
+  int threads = 0;  ///< grid cells in parallel (0 = all cores)
+  /// Bytes the sweep may hold in kernel matrices shared by the cells that differ only in C
+  /// (0: a third of the physical memory, at most 8 GiB); a fit whose matrix does not fit
+  /// computes its kernel itself. Either way the rows are the same.
+  std::size_t kernelMemory = 0;
   std::string outDir;  ///< tune.csv, heatmap.png, best.model, cache/
   /// Feature cache folder; empty = outDir/cache (featureCacheDir). Lets runs in different
   /// output folders (the app's, one per run) share one cache.
@@ -109,6 +113,9 @@ struct TuneInputs {
   int folds = 1;
   std::size_t featuresComputed = 0;  ///< clouds whose features were computed (not cached)
 };
+/// The bytes of kernel matrices runTune may hold at once (TuneOptions::kernelMemory or its
+/// default).
+std::size_t tuneKernelMemory(const TuneOptions& options);
 /// Checks the options, creates outDir and the cache, reads or computes every cloud's features.
 Result<TuneInputs> prepareTuneInputs(const TuneOptions& options, Progress* progress = nullptr);
 /// Fits `cell` on every fold but `fold` (all training clouds with a validation set) and scores
