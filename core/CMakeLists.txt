@@ -21,6 +21,7 @@ add_library(peduncle_core
   src/cloud/LabeledCloud.cpp
   # detector
   src/detector/BatchPredictor.cpp
+  src/detector/ClassProposer.cpp
   src/detector/Detector.cpp
   src/detector/LibsvmSupport.cpp
   src/detector/LibsvmSupport.h
@@ -73,6 +74,7 @@ add_library(peduncle_core
   src/io/TextFormat.cpp
   src/io/TruthFile.cpp
   # label
+  src/label/OneClick.cpp
   src/label/RegionGrow.cpp
   src/label/ScreenSelector.cpp
   # pose

@@ -24,6 +24,7 @@ add_executable(peduncle_core_tests
   features/PreprocessTest.cpp
   features/UnitsCheckTest.cpp
   detector/BatchPredictorTest.cpp
+  detector/ClassProposerTest.cpp
   detector/DetectorTest.cpp
   detector/LiveTrainerTest.cpp
   detector/ModelTest.cpp
@@ -35,6 +36,7 @@ add_executable(peduncle_core_tests
   eval/ReviewTest.cpp
   eval/SweepPlanTest.cpp
   eval/TuneTest.cpp
+  label/OneClickTest.cpp
   label/RegionGrowTest.cpp
   pose/CutPoseTest.cpp
   pose/PointClustersTest.cpp

@@ -18,6 +18,10 @@ int libsvmKernel(Kernel kernel);
 /// is not thread-safe; parallel training (the tuning grid) must not call them concurrently.
 std::mutex& libsvmFileMutex();
 
+/// Routes libsvm's output away from stdout (to the Progress of a trainModel running on the
+/// thread, else nowhere). Call before any svm_train.
+void installLibsvmPrintHook();
+
 /// A temporary file removed at scope exit.
 class TempFile {
  public:

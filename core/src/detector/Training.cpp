@@ -39,12 +39,12 @@ void libsvmPrint(const char* text) {
   t_progress->report(fraction, "libsvm: " + std::to_string(t_dots * 1000) + " iterations");
 }
 
-void installPrintHook() {
+}  // namespace
+
+void detail::installLibsvmPrintHook() {
   static std::once_flag once;
   std::call_once(once, [] { svm_set_print_string_function(&libsvmPrint); });
 }
-
-}  // namespace
 
 void TrainingSet::append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
                          const std::string& cloudName, uint32_t positive) {
@@ -169,7 +169,7 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   if (const char* why = svm_check_parameter(&problem, &param))
     return Error{"", std::string("libsvm rejects the parameters: ") + why, ErrorKind::Invalid};
 
-  installPrintHook();
+  detail::installLibsvmPrintHook();
   reportProgress(progress, 0.05,
                  "Training " + std::string(kernelName(options.svm.kernel)) + " SVM on " +
                      std::to_string(n) + " points");

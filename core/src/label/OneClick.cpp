@@ -1,0 +1,120 @@
+#include "peduncle/core/label/OneClick.h"
+
+#include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "features/FeatureBlocks.h"
+#include "peduncle/core/features/ContextFeatures.h"
+
+namespace peduncle::core {
+
+namespace {
+
+float colourDistance(const Rgb& a, const Rgb& b) {
+  const float dr = float(a[0]) - float(b[0]), dg = float(a[1]) - float(b[1]),
+              db = float(a[2]) - float(b[2]);
+  return std::sqrt(dr * dr + dg * dg + db * db);
+}
+
+/// Breadth-first from `seed` through neighbours within `radius` that `accept` takes.
+template <typename Accept>
+std::vector<uint32_t> connected(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, std::size_t size,
+                                uint32_t seed, float radius, Accept&& accept) {
+  std::vector<char> seen(size, 0);
+  std::vector<uint32_t> out{seed}, queue{seed};
+  seen[seed] = 1;
+  pcl::Indices near;
+  std::vector<float> dist2;
+  while (!queue.empty()) {
+    const uint32_t i = queue.back();
+    queue.pop_back();
+    tree.radiusSearch(pcl::index_t(i), radius, near, dist2);
+    for (auto j : near) {
+      const auto k = static_cast<uint32_t>(j);
+      if (seen[k] || !accept(k))
+        continue;
+      seen[k] = 1;
+      out.push_back(k);
+      queue.push_back(k);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+FruitPick pickFruit(const LabeledCloud& cloud, uint32_t seed, const FruitPickParams& params) {
+  FruitPick pick;
+  if (seed >= cloud.size())
+    return pick;
+  const auto& pos = cloud.positions();
+  const auto& rgb = cloud.colours();
+  const Rgb clicked = rgb[seed];
+  // The surface near the click that has the clicked colour: what the sphere is fitted to.
+  LabeledCloud near;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if ((pos[i] - pos[seed]).norm() <= params.searchRadius &&
+        colourDistance(rgb[i], clicked) <= params.colourDistance)
+      near.addPoint(pos[i], rgb[i]);
+  if (!fitFruitSphere(near, pick.centre, pick.radius))
+    return pick;
+  pick.found = true;
+  const float reach = params.reach * pick.radius, top = params.topCut * pick.radius;
+  auto xyz = detail::toPcl(cloud);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(xyz);
+  pick.points = connected(tree, cloud.size(), seed, params.linkRadius, [&](uint32_t k) {
+    const Eigen::Vector3f d = pos[k] - pick.centre;
+    return d.norm() <= reach && d.dot(params.up) <= top &&
+           colourDistance(rgb[k], clicked) <= params.colourDistance;
+  });
+  return pick;
+}
+
+std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
+                                const StalkPickParams& params) {
+  if (seed >= cloud.size())
+    return {};
+  const auto& pos = cloud.positions();
+  const auto& rgb = cloud.colours();
+  auto xyz = detail::toPcl(cloud);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(xyz);
+  // The shape test, computed for the points growth reaches (-1 = not yet).
+  std::vector<float> linearity(cloud.size(), -1.0f);
+  pcl::Indices near;
+  std::vector<float> dist2;
+  auto linear = [&](uint32_t k) {
+    if (linearity[k] < 0) {
+      tree.radiusSearch(pcl::index_t(k), params.shapeRadius, near, dist2);
+      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+      for (auto j : near)
+        mean += pos[std::size_t(j)];
+      mean /= float(std::max<std::size_t>(1, near.size()));
+      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+      for (auto j : near) {
+        const Eigen::Vector3f d = pos[std::size_t(j)] - mean;
+        cov += d * d.transpose();
+      }
+      const Eigen::Vector3f ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(cov).eigenvalues();
+      const float total = ev.sum();
+      linearity[k] = near.size() < 4 || total <= 0 ? 0.0f : ev[2] / total;
+    }
+    return linearity[k] >= params.minLinearity;
+  };
+  const Rgb clicked = rgb[seed];
+  if (!linear(seed))
+    return {seed};
+  return connected(tree, cloud.size(), seed, params.neighbourRadius, [&](uint32_t k) {
+    return (pos[k] - pos[seed]).norm() <= params.maxLength &&
+           colourDistance(rgb[k], clicked) <= params.colourDistance && linear(k);
+  });
+}
+
+}  // namespace peduncle::core
