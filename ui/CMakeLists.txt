@@ -21,6 +21,8 @@ add_library(peduncle_ui
   include/peduncle/ui/DetectorController.h
   include/peduncle/ui/RegionGrowController.h
   include/peduncle/ui/LiveController.h
+  include/peduncle/ui/AssistController.h
+  include/peduncle/ui/AssistPanel.h
   include/peduncle/ui/TuningController.h
   include/peduncle/ui/TrainPanel.h
   include/peduncle/ui/ReviewPanel.h
@@ -42,6 +44,9 @@ add_library(peduncle_ui
   src/DetectorController.cpp
   src/RegionGrowController.cpp
   src/LiveController.cpp
+  src/AssistController.cpp
+  src/AssistPanel.cpp
+  src/MainWindowAssist.cpp
   src/TuningController.cpp
   src/TrainPanel.cpp
   src/ReviewPanel.cpp

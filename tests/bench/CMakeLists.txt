@@ -45,3 +45,13 @@ add_executable(peduncle_bench_cutpose CutPoseBench.cpp)
 target_link_libraries(peduncle_bench_cutpose PRIVATE peduncle_core peduncle_bench_support
                                                      peduncle_warnings)
 target_compile_definitions(peduncle_bench_cutpose PRIVATE PEDUNCLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The scripted annotator (issue 12); needs a display (xvfb-run). Its engine, peduncle_annotator,
+# is defined with the ui tests (tests/ui), which run it as ui.Annotate.
+add_executable(peduncle_bench_annotate AnnotateBench.cpp)
+target_link_libraries(peduncle_bench_annotate PRIVATE peduncle_annotator peduncle_test_support
+                                                      peduncle_warnings nlohmann_json::nlohmann_json)
+
+add_executable(peduncle_bench_assist AssistBench.cpp)
+target_link_libraries(peduncle_bench_assist PRIVATE peduncle_core peduncle_bench_support
+                                                    peduncle_warnings)

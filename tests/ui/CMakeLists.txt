@@ -36,3 +36,18 @@ target_link_libraries(peduncle_ui_job_runner_tests PRIVATE peduncle_ui peduncle_
 target_include_directories(peduncle_ui_job_runner_tests PRIVATE "${PROJECT_SOURCE_DIR}/ui/src")
 add_test(NAME ui.JobRunner COMMAND peduncle_ui_job_runner_tests)
 set_tests_properties(ui.JobRunner PROPERTIES LABELS ui TIMEOUT 120)
+
+# The scripted annotator's engine (tests/bench/Annotator.cpp): used by peduncle_bench_annotate
+# and by ui.Annotate (one cloud per policy: targets reached within the cap, counts repeat).
+add_library(peduncle_annotator STATIC "${PROJECT_SOURCE_DIR}/tests/bench/Annotator.cpp")
+target_include_directories(peduncle_annotator PUBLIC "${PROJECT_SOURCE_DIR}/tests/bench")
+target_link_libraries(peduncle_annotator PUBLIC peduncle_ui peduncle_core Qt5::Test
+                                         PRIVATE peduncle_warnings)
+add_executable(peduncle_ui_annotate_tests AnnotateTest.cpp)
+target_link_libraries(peduncle_ui_annotate_tests PRIVATE peduncle_annotator peduncle_test_support
+                                                         peduncle_warnings Qt5::Test)
+foreach(policy brush tools assist)
+  add_test(NAME ui.Annotate.${policy} COMMAND peduncle_ui_annotate_tests --policy ${policy})
+  set_tests_properties(ui.Annotate.${policy} PROPERTIES LABELS ui TIMEOUT 1800
+                       ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+endforeach()

@@ -31,6 +31,7 @@
 #include "peduncle/core/features/UnitsCheck.h"
 #include "peduncle/core/io/Dataset.h"
 #include "peduncle/core/io/LabelSidecar.h"
+#include "peduncle/ui/AssistController.h"
 #include "peduncle/ui/CloudListPanel.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/CutPoseController.h"
@@ -89,6 +90,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   buildCutPoseDock();
   buildLiveMode();
   buildMenus();
+  buildAssist();
   buildStatusBar();
 
   m_autosaveTimer = new QTimer(this);
@@ -513,6 +515,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
     return;
   }
   cancelRegion();
+  m_assist->setDocument(nullptr);  // what this cloud taught stays for the next
   delete m_doc;
   applySchema(path, loaded->cloud);
   m_doc = new LabelDocument(path, loaded, this);
@@ -520,6 +523,7 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   m_doc->setRejectedSidecar(sidecar.kind == SidecarOutcome::Refused);
   connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
+  m_assist->setDocument(m_doc);
   m_view->setCloud(m_doc->sharedCloud());
   // Units: a cloud in millimetres or centimetres defeats every radius (which are metres).
   {
@@ -597,6 +601,7 @@ void MainWindow::onStroke(const std::vector<uint32_t>& indices) {
 
 void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
   m_view->refreshColours(indices);
+  m_assist->labelsChanged();
   updateStatus();
   updateEditActions();
   m_cloudList->liveLabelsChanged();  // annotation progress follows the strokes
@@ -609,6 +614,7 @@ void MainWindow::onLabelsChanged(const std::vector<uint32_t>& indices) {
 }
 
 void MainWindow::onHover(int64_t index) {
+  m_hovered = index;
   if (!m_doc || index < 0 || static_cast<std::size_t>(index) >= m_doc->cloud().size()) {
     m_hoverLabel->clear();
     return;

@@ -26,6 +26,8 @@ struct ScoredCloud;
 
 namespace peduncle::ui {
 
+class AssistController;
+class AssistPanel;
 class CloudListPanel;
 class CloudView;
 class CutPoseController;
@@ -113,6 +115,9 @@ class MainWindow : public QMainWindow {
   /// The open dataset (null when none).
   const core::Dataset* dataset() const { return m_dataset.get(); }
 
+  // Assisted annotation (MainWindowAssist.cpp).
+  AssistController* assist() const { return m_assist; }
+
   // Cut poses and their ground truth (MainWindowCutPose.cpp).
   CutPoseController* cutPoses() const { return m_cutPoses; }
   CutPosePanel* cutPosePanel() const { return m_cutPanel; }
@@ -197,6 +202,7 @@ class MainWindow : public QMainWindow {
   void exportScored();
   void exportPrCsv();
   void exportChartPng();
+  void buildAssist();
   void buildCutPoseDock();
   void onCutsFound();
   void onCutPointPicked(uint32_t index);
@@ -212,6 +218,9 @@ class MainWindow : public QMainWindow {
   DetectorController* m_detector = nullptr;
   LiveController* m_live = nullptr;
   CutPoseController* m_cutPoses = nullptr;
+  AssistController* m_assist = nullptr;
+  AssistPanel* m_assistPanel = nullptr;
+  int64_t m_hovered = -1;  ///< the point under the pointer (one-click assist)
   std::shared_ptr<const core::LabelSchema> m_schema = core::LabelSchema::paperShared();
   core::ClassRoles m_roles;
   QMap<QString, QString> m_pendingRecovery;  ///< cloud path -> recovery file to apply on open
