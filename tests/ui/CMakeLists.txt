@@ -48,6 +48,8 @@ target_link_libraries(peduncle_ui_annotate_tests PRIVATE peduncle_annotator pedu
                                                          peduncle_warnings Qt5::Test)
 foreach(policy brush tools assist)
   add_test(NAME ui.Annotate.${policy} COMMAND peduncle_ui_annotate_tests --policy ${policy})
-  set_tests_properties(ui.Annotate.${policy} PROPERTIES LABELS ui TIMEOUT 1800
+  # Alone: another window on the same display takes the keyboard focus and the policy's keys
+  # (tool, class) would go nowhere.
+  set_tests_properties(ui.Annotate.${policy} PROPERTIES LABELS ui TIMEOUT 1800 RUN_SERIAL TRUE
                        ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
 endforeach()
