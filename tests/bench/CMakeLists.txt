@@ -49,3 +49,13 @@ target_compile_definitions(peduncle_bench_cutpose PRIVATE PEDUNCLE_SOURCE_DIR="$
 add_executable(peduncle_bench_tune TuneBench.cpp)
 target_link_libraries(peduncle_bench_tune PRIVATE peduncle_core peduncle_test_support
                                                   peduncle_warnings)
+
+# The scripted annotator (issue 12); needs a display (xvfb-run). Its engine, peduncle_annotator,
+# is defined with the ui tests (tests/ui), which run it as ui.Annotate.
+add_executable(peduncle_bench_annotate AnnotateBench.cpp)
+target_link_libraries(peduncle_bench_annotate PRIVATE peduncle_annotator peduncle_test_support
+                                                      peduncle_warnings nlohmann_json::nlohmann_json)
+
+add_executable(peduncle_bench_assist AssistBench.cpp)
+target_link_libraries(peduncle_bench_assist PRIVATE peduncle_core peduncle_bench_support
+                                                    peduncle_warnings)

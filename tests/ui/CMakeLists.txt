@@ -51,3 +51,27 @@ if(PEDUNCLE_BUILD_BENCHMARKS)
   target_compile_definitions(peduncle_bench_soak PRIVATE PEDUNCLE_SOAK_DEFAULT_SECONDS=1800
     PEDUNCLE_SAMPLE_DIR="${PROJECT_SOURCE_DIR}/datasets/sample")
 endif()
+
+# The scripted annotator's engine (tests/bench/Annotator.cpp): used by peduncle_bench_annotate
+# and by ui.Annotate (one cloud per policy: targets reached within the cap, counts repeat).
+add_library(peduncle_annotator STATIC "${PROJECT_SOURCE_DIR}/tests/bench/Annotator.cpp")
+target_include_directories(peduncle_annotator PUBLIC "${PROJECT_SOURCE_DIR}/tests/bench")
+target_link_libraries(peduncle_annotator PUBLIC peduncle_ui peduncle_core Qt5::Test
+                                         PRIVATE peduncle_warnings)
+add_executable(peduncle_ui_annotate_tests AnnotateTest.cpp)
+target_link_libraries(peduncle_ui_annotate_tests PRIVATE peduncle_annotator peduncle_test_support
+                                                         peduncle_warnings Qt5::Test)
+# The brush and tools runs take 3-10 minutes each, alone on the display: by default only the
+# assist policy's run is a test; -DPEDUNCLE_ANNOTATE_TESTS=ON adds the other two.
+option(PEDUNCLE_ANNOTATE_TESTS "ui.Annotate for the brush and tools policies too (slow)" OFF)
+set(annotate_policies assist)
+if(PEDUNCLE_ANNOTATE_TESTS)
+  list(APPEND annotate_policies brush tools)
+endif()
+foreach(policy ${annotate_policies})
+  add_test(NAME ui.Annotate.${policy} COMMAND peduncle_ui_annotate_tests --policy ${policy})
+  # Alone: another window on the same display takes the keyboard focus and the policy's keys
+  # (tool, class) would go nowhere.
+  set_tests_properties(ui.Annotate.${policy} PROPERTIES LABELS ui TIMEOUT 1800 RUN_SERIAL TRUE
+                       ENVIRONMENT "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
+endforeach()
