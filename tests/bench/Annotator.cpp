@@ -11,6 +11,7 @@
 #include <memory>
 #include <numeric>
 
+#include "UiTestSupport.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/label/OneClick.h"
@@ -183,10 +184,7 @@ struct Annotator::Impl {
     count("key", a.m_costs.key);
   }
   void drag(Qt::MouseButton button, const std::vector<QPoint>& path) {
-    QTest::mousePress(view, button, {}, path.front());
-    for (std::size_t i = 1; i < path.size(); ++i)
-      QTest::mouseMove(view, path[i]);
-    QTest::mouseRelease(view, button, {}, path.back());
+    test::drag(view, button, path);
   }
   void useTool(ui::Tool tool) {
     if (view->tool() == tool)
@@ -628,7 +626,7 @@ struct Annotator::Impl {
       case Kind::Stalk: {
         // Point at it (hover) and press the one-click key: aimed like a click.
         QSignalSpy picked(w.assist(), &ui::AssistController::picked);
-        QTest::mouseMove(view, c.at);
+        test::moveMouse(view, c.at);
         pressKey(c.kind == Kind::Fruit ? Qt::Key_U : Qt::Key_J);
         count("click", a.m_costs.click);
         if (picked.count() == 0)

@@ -55,7 +55,8 @@ endif()
 # The scripted annotator's engine (tests/bench/Annotator.cpp): used by peduncle_bench_annotate
 # and by ui.Annotate (one cloud per policy: targets reached within the cap, counts repeat).
 add_library(peduncle_annotator STATIC "${PROJECT_SOURCE_DIR}/tests/bench/Annotator.cpp")
-target_include_directories(peduncle_annotator PUBLIC "${PROJECT_SOURCE_DIR}/tests/bench")
+target_include_directories(peduncle_annotator PUBLIC "${PROJECT_SOURCE_DIR}/tests/bench"
+                                              PRIVATE "${PROJECT_SOURCE_DIR}/tests/ui")
 target_link_libraries(peduncle_annotator PUBLIC peduncle_ui peduncle_core Qt5::Test
                                          PRIVATE peduncle_warnings)
 add_executable(peduncle_ui_annotate_tests AnnotateTest.cpp)

@@ -172,10 +172,10 @@ class MainWindowTest : public QObject {
     QVERIFY2(atSensorView(), qPrintable(describeCamera(*view)));
     // Orbit away with the mouse (left drag rotates), then press R.
     const QPoint c(view->width() / 2, view->height() / 2);
-    QTest::mousePress(view, Qt::LeftButton, {}, c);
-    for (int dx = 0; dx < 150; dx += 15)
-      QTest::mouseMove(view, c + QPoint(dx, -30));
-    QTest::mouseRelease(view, Qt::LeftButton, {}, c + QPoint(150, -30));
+    std::vector<QPoint> orbit{c};
+    for (int dx = 0; dx <= 150; dx += 15)
+      orbit.push_back(c + QPoint(dx, -30));
+    test::stroke(view, orbit);
     const QImage rotated = grab(w);
     QVERIFY2((view->cameraDirection() - Eigen::Vector3d(0, 0, 1)).norm() > 1e-3,
              qPrintable(describeCamera(*view)));

@@ -18,12 +18,26 @@ inline void resetAppState() {
   QDir(ui::LabelDocument::recoveryFolder()).removeRecursively();
 }
 
-/// A left-button drag through `points` with real mouse events.
-inline void stroke(QWidget* view, const std::vector<QPoint>& points) {
-  QTest::mousePress(view, Qt::LeftButton, {}, points.front());
+/// Moves the mouse over `widget` to `pos` with `held` buttons down, delivered before this
+/// returns. QTest::mouseMove moves the X cursor instead: under load its motion events can
+/// arrive after a release that QTest sends at once, and a stroke then ends early.
+inline void moveMouse(QWidget* widget, QPoint pos, Qt::MouseButtons held = Qt::NoButton) {
+  QMouseEvent move(QEvent::MouseMove, pos, widget->mapToGlobal(pos), Qt::NoButton, held,
+                   Qt::NoModifier);
+  QApplication::sendEvent(widget, &move);
+}
+
+/// A drag with `button` through `points` with real mouse events, each delivered in order.
+inline void drag(QWidget* view, Qt::MouseButton button, const std::vector<QPoint>& points) {
+  QTest::mousePress(view, button, {}, points.front());
   for (std::size_t i = 1; i < points.size(); ++i)
-    QTest::mouseMove(view, points[i]);
-  QTest::mouseRelease(view, Qt::LeftButton, {}, points.back());
+    moveMouse(view, points[i], button);
+  QTest::mouseRelease(view, button, {}, points.back());
+}
+
+/// A left-button drag through `points`.
+inline void stroke(QWidget* view, const std::vector<QPoint>& points) {
+  drag(view, Qt::LeftButton, points);
 }
 
 }  // namespace peduncle::test
