@@ -8,7 +8,6 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <numeric>
 #include <optional>
 #include <queue>
@@ -53,16 +52,21 @@ Fruit fitFruit(const std::vector<Vec3>& all, std::vector<uint32_t> points, const
   for (uint32_t i : points)
     centroid += all[i].cast<double>();
   centroid /= static_cast<double>(n);
-  Eigen::MatrixXd A(n, 4);
-  Eigen::VectorXd b(n);
-  double extent = 0;
+  // The least-squares solution of 2 p.c + d = |p|^2 over the points, through its normal
+  // equations (4 x 4): the points are centred, so these are well conditioned, and they cost
+  // one pass over the points where a QR of the n x 4 system cost several.
+  Eigen::Matrix4d AtA = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d Atb = Eigen::Vector4d::Zero();
+  double extent2 = 0;
   for (Eigen::Index k = 0; k < n; ++k) {
     const Eigen::Vector3d p = all[points[static_cast<std::size_t>(k)]].cast<double>() - centroid;
-    A.row(k) << 2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0;
-    b[k] = p.squaredNorm();
-    extent = std::max(extent, p.norm());
+    const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0);
+    AtA.noalias() += row * row.transpose();
+    Atb += row * p.squaredNorm();
+    extent2 = std::max(extent2, p.squaredNorm());
   }
-  const Eigen::Vector4d s = A.colPivHouseholderQr().solve(b);
+  const double extent = std::sqrt(extent2);
+  const Eigen::Vector4d s = AtA.ldlt().solve(Atb);
   const Eigen::Vector3d c = s.head<3>();
   const double r2 = s[3] + c.squaredNorm();
   const Eigen::Vector3d view = (centroid - sensor.cast<double>()).normalized();
@@ -187,17 +191,19 @@ class SightLines {
         isFruit_(isFruit),
         origin_(sensor.origin),
         toSensor_(sensor.orientation.conjugate()) {
+    // Each point's image-plane direction (NaN for those checked one by one), then its cell by
+    // counting: one division per point, the rest products.
+    const Eigen::Matrix3f rotate = toSensor_.toRotationMatrix();
     std::vector<Eigen::Vector2f> uv(all.size());
-    std::vector<uint8_t> inGrid(all.size(), 0);
     Eigen::Vector2f lo(1e30f, 1e30f), hi(-1e30f, -1e30f);
     for (std::size_t i = 0; i < all.size(); ++i) {
-      const Vec3 d = toSensor_ * (all[i] - origin_);
+      const Vec3 d = rotate * (all[i] - origin_);
       if (!(d.z() >= kNear) || !d.allFinite()) {
         near_.push_back(static_cast<uint32_t>(i));
+        uv[i].setConstant(std::numeric_limits<float>::quiet_NaN());
         continue;
       }
-      uv[i] = d.head<2>() / d.z();
-      inGrid[i] = 1;
+      uv[i] = d.head<2>() * (1.0f / d.z());
       lo = lo.cwiseMin(uv[i]);
       hi = hi.cwiseMax(uv[i]);
     }
@@ -206,12 +212,13 @@ class SightLines {
     lo_ = lo;
     const Eigen::Vector2f extent = hi - lo;
     cell_ = std::max({0.01f, extent.x() / 1024.0f, extent.y() / 1024.0f});  // <= 1025^2 cells
-    nu_ = static_cast<int>(extent.x() / cell_) + 1;
-    nv_ = static_cast<int>(extent.y() / cell_) + 1;
+    inverseCell_ = 1.0f / cell_;
+    nu_ = static_cast<int>(extent.x() * inverseCell_) + 1;
+    nv_ = static_cast<int>(extent.y() * inverseCell_) + 1;
     start_.assign(static_cast<std::size_t>(nu_) * nv_ + 1, 0);
     std::vector<uint32_t> cellOf(all.size());
     for (std::size_t i = 0; i < all.size(); ++i)
-      if (inGrid[i]) {
+      if (!std::isnan(uv[i].x())) {
         cellOf[i] = cellIndex(cellU(uv[i].x()), cellV(uv[i].y()));
         ++start_[cellOf[i] + 1];
       }
@@ -220,7 +227,7 @@ class SightLines {
     members_.resize(start_.back());
     std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < all.size(); ++i)
-      if (inGrid[i])
+      if (!std::isnan(uv[i].x()))
         members_[fill[cellOf[i]]++] = static_cast<uint32_t>(i);
   }
 
@@ -269,10 +276,10 @@ class SightLines {
     return (d - t * dir).squaredNorm() < kRadius * kRadius && !(isFruit_[i] && t > length - 0.03f);
   }
   int cellU(float u) const {
-    return std::clamp(static_cast<int>((u - lo_.x()) / cell_), 0, std::max(0, nu_ - 1));
+    return std::clamp(static_cast<int>((u - lo_.x()) * inverseCell_), 0, std::max(0, nu_ - 1));
   }
   int cellV(float v) const {
-    return std::clamp(static_cast<int>((v - lo_.y()) / cell_), 0, std::max(0, nv_ - 1));
+    return std::clamp(static_cast<int>((v - lo_.y()) * inverseCell_), 0, std::max(0, nv_ - 1));
   }
   uint32_t cellIndex(int u, int v) const { return static_cast<uint32_t>(u * nv_ + v); }
 
@@ -282,7 +289,7 @@ class SightLines {
   Eigen::Quaternionf toSensor_;
   std::vector<uint32_t> near_, start_, members_;
   Eigen::Vector2f lo_ = Eigen::Vector2f::Zero();
-  float cell_ = 0.01f;
+  float cell_ = 0.01f, inverseCell_ = 100.0f;
   int nu_ = 0, nv_ = 0;
 };
 
@@ -309,6 +316,8 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
 
   std::vector<uint8_t> isFruit(n, 0);
   std::vector<uint32_t> fruitIdx, detections;
+  fruitIdx.reserve(n);
+  detections.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (i < input.isPepper.size() && input.isPepper[i]) {
       isFruit[i] = 1;
@@ -407,9 +416,8 @@ std::vector<PepperPose> estimateCutPoses(const CutPoseInput& input, const CutPos
     }
     // Connected groups of candidates at the cluster tolerance (in the order of their first
     // point), each with its distance from the fruit's top.
-    auto groups = euclideanClusters(all, candidates, tolerance, 1);
-    std::sort(groups.begin(), groups.end(),
-              [](const auto& a, const auto& b) { return a.front() < b.front(); });
+    const auto groups =
+        euclideanClusters(all, candidates, tolerance, 1, ClusterOrder::ByFirstPoint);
     std::vector<float> groupGap;
     for (const auto& g : groups) {
       float gap = 1e9f;

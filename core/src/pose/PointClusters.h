@@ -13,18 +13,24 @@
 
 namespace peduncle::core {
 
+/// How euclideanClusters orders its clusters.
+enum class ClusterOrder {
+  LargestFirst,  ///< by size, descending (ties: lowest first index)
+  ByFirstPoint,  ///< by their lowest index
+};
+
 /// The Euclidean clusters of the points `all[indices[i]]`: two points are in one cluster when a
 /// chain of points links them with steps no longer than `tolerance` (what PCL's
 /// EuclideanClusterExtraction finds). Clusters of fewer than `minSize` points are dropped; the
-/// rest come largest first (ties: lowest first index), each as ascending indices into `all`.
+/// rest come in `order`, each as ascending indices into `all`.
 ///
 /// Union-find over the linked pairs, found on a grid of cells one tolerance wide (a point is
-/// only compared with the points of its own and its 13 forward neighbour cells; the cells in an
-/// open-addressing table, their points contiguous). Falls back to region growing over a kd-tree
-/// when the points span too many cells for the grid's 21-bit cell coordinates.
-std::vector<std::vector<uint32_t>> euclideanClusters(const std::vector<Eigen::Vector3f>& all,
-                                                     const std::vector<uint32_t>& indices,
-                                                     float tolerance, std::size_t minSize);
+/// only compared with the points of its own and its 13 forward neighbour cells; the cells
+/// sorted by their coordinates, their points contiguous). Falls back to region growing over a
+/// kd-tree when the points span more than 2^20 cells along an axis.
+std::vector<std::vector<uint32_t>> euclideanClusters(
+    const std::vector<Eigen::Vector3f>& all, const std::vector<uint32_t>& indices, float tolerance,
+    std::size_t minSize, ClusterOrder order = ClusterOrder::LargestFirst);
 
 /// The same clusters by region growing over a PCL kd-tree (one radius search per point): the
 /// reference the grid version is tested and benchmarked against.

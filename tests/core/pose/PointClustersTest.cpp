@@ -91,6 +91,31 @@ TEST(PointClusters, EqualRegionGrowingOverAKdTree) {
   }
 }
 
+TEST(PointClusters, ByFirstPointOrderHoldsTheSameClustersInTheOrderOfTheirLowestIndex) {
+  const auto pts = mixedPoints(9, Vec3::Zero());
+  std::vector<uint32_t> all(pts.size());
+  for (uint32_t i = 0; i < pts.size(); ++i)
+    all[i] = i;
+  auto expected = core::euclideanClustersKdTree(pts, all, 0.006f, 3);
+  ASSERT_GT(expected.size(), 5u);
+  std::sort(expected.begin(), expected.end(),
+            [](const auto& a, const auto& b) { return a.front() < b.front(); });
+  EXPECT_EQ(core::euclideanClusters(pts, all, 0.006f, 3, core::ClusterOrder::ByFirstPoint),
+            expected);
+  // Indices in any order: the same.
+  std::vector<uint32_t> reversed(all.rbegin(), all.rend());
+  EXPECT_EQ(core::euclideanClusters(pts, reversed, 0.006f, 3, core::ClusterOrder::ByFirstPoint),
+            expected);
+  // Past the grid's range (the kd-tree fallback): in that order too.
+  auto wide = pts;
+  wide.push_back(Vec3(20000, 0, 0));
+  std::vector<uint32_t> wideAll(wide.size());
+  for (uint32_t i = 0; i < wide.size(); ++i)
+    wideAll[i] = i;
+  EXPECT_EQ(core::euclideanClusters(wide, wideAll, 0.006f, 3, core::ClusterOrder::ByFirstPoint),
+            expected);
+}
+
 TEST(PointClusters, ChainsJustUnderTheToleranceStayWholeAndJustOverFallApart) {
   std::vector<Vec3> pts;
   for (int i = 0; i < 50; ++i)  // 5.9 mm steps along a diagonal: one cluster at 6 mm
