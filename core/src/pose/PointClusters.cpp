@@ -437,13 +437,18 @@ constexpr int kNearSplit = 2;
 
 struct PointsNear::Grid {
   CellGrid cells;
+  /// When the points span too many cells: a kd-tree over them (the grid's own fallback).
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
 };
 
 PointsNear::PointsNear(const std::vector<Vec3>& all, const std::vector<uint32_t>& indices,
                        float radius)
     : all_(&all), indices_(&indices), radius_(radius) {
-  if (!indices.empty() && radius > 0)
-    grid_ = std::make_unique<Grid>(Grid{CellGrid(all, indices, radius / kNearSplit)});
+  if (indices.empty() || !(radius > 0))
+    return;
+  grid_ = std::make_unique<Grid>(Grid{CellGrid(all, indices, radius / kNearSplit), {}});
+  if (!grid_->cells.ok())
+    grid_->tree.setInputCloud(toPcl(all, indices));
 }
 
 PointsNear::~PointsNear() = default;
@@ -464,9 +469,16 @@ std::vector<uint32_t> PointsNear::within(const Vec3& q) const {
     std::sort(out.begin(), out.end());
     return out;
   }
-  for (std::size_t k = 0; k < indices_->size(); ++k)  // too wide for the grid: every point
-    if (((*all_)[(*indices_)[k]] - q).squaredNorm() < r2)
+  if (!q.allFinite())
+    return out;
+  // Too wide for the grid: the kd-tree, searched a little wider and held to the same test.
+  std::vector<int> found;
+  std::vector<float> d2;
+  grid_->tree.radiusSearch(pcl::PointXYZ(q.x(), q.y(), q.z()), 1.001 * radius_, found, d2);
+  for (int k : found)
+    if (((*all_)[(*indices_)[static_cast<std::size_t>(k)]] - q).squaredNorm() < r2)
       out.push_back(static_cast<uint32_t>(k));
+  std::sort(out.begin(), out.end());
   return out;
 }
 

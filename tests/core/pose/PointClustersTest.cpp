@@ -207,15 +207,9 @@ TEST(PointClusters, NeighbourGraphHoldsEveryPairWithinTheToleranceAndNoOther) {
   EXPECT_TRUE(core::neighbourGraph(pts, {0, 1}, 0.0f).next.empty());
 }
 
-TEST(PointClusters, PointsWithinARadiusAreThoseOfBruteForce) {
-  auto pts = mixedPoints(7, Vec3::Zero());
-  const auto subset = everyOther(pts.size());
-  // Queries among the points, between them, and far outside the grid on every side.
-  std::vector<Vec3> queries;
-  for (std::size_t i = 0; i < pts.size(); i += 97)
-    queries.push_back(pts[i] + Vec3(0.003f, -0.002f, 0.001f));
-  for (const Vec3& far : {Vec3(5, 0, 0), Vec3(-5, 0, 0), Vec3(0, 0, -3), Vec3(0.1f, 0.1f, 2.0f)})
-    queries.push_back(far);
+/// Checks PointsNear over `subset` of `pts` against brute force for each query and radius.
+void expectWithinEqualsBruteForce(const std::vector<Vec3>& pts, const std::vector<uint32_t>& subset,
+                                  const std::vector<Vec3>& queries) {
   for (float radius : {0.004f, 0.03f, 0.09f}) {
     SCOPED_TRACE(testing::Message() << "radius " << radius);
     const core::PointsNear near(pts, subset, radius);
@@ -240,6 +234,28 @@ TEST(PointClusters, PointsWithinARadiusAreThoseOfBruteForce) {
       found += got[q].size();
     }
     EXPECT_GT(found, queries.size());
+  }
+}
+
+TEST(PointClusters, PointsWithinARadiusAreThoseOfBruteForce) {
+  auto pts = mixedPoints(7, Vec3::Zero());
+  const auto subset = everyOther(pts.size());
+  // Queries among the points, between them, and far outside the grid on every side.
+  std::vector<Vec3> queries;
+  for (std::size_t i = 0; i < pts.size(); i += 97)
+    queries.push_back(pts[i] + Vec3(0.003f, -0.002f, 0.001f));
+  for (const Vec3& far : {Vec3(5, 0, 0), Vec3(-5, 0, 0), Vec3(0, 0, -3), Vec3(0.1f, 0.1f, 2.0f)})
+    queries.push_back(far);
+  expectWithinEqualsBruteForce(pts, subset, queries);
+  // Kilometres apart (past the grid's cell range): the kd-tree fallback, same answers.
+  {
+    SCOPED_TRACE("kd-tree fallback");
+    auto wide = pts;
+    const auto far = mixedPoints(8, Vec3(20000, 0, 0));
+    wide.insert(wide.end(), far.begin(), far.end());
+    auto farQueries = queries;
+    farQueries.push_back(far[3] + Vec3(0.002f, 0, 0));
+    expectWithinEqualsBruteForce(wide, everyOther(wide.size()), farQueries);
   }
   const std::vector<uint32_t> none;
   EXPECT_TRUE(core::PointsNear(pts, none, 0.01f).within(queries[0]).empty());
