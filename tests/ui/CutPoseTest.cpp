@@ -216,6 +216,101 @@ class CutPoseTest : public QObject {
     QVERIFY(p.cutAxis.y() < 0);  // up the stalk, away from the fruit
   }
 
+  void draggingATruthDiscMovesTheCutAlongItsCentreline() {
+    // A truth file with a bent centreline along the toy stalk: lowest stalk point -> middle ->
+    // highest, its cut placed at the cut distance along it.
+    test::TempDir dir;
+    const core::LabeledCloud cloud = test::toyPepper(6);
+    const std::string path = dir.file("traced.ply");
+    QVERIFY(core::writeCloud(path, cloud).ok());
+    std::vector<Eigen::Vector3f> stalk;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud.labels()[i] == core::kPeduncle)
+        stalk.push_back(cloud.positions()[i]);
+    QVERIFY(stalk.size() > 20);
+    std::sort(stalk.begin(), stalk.end(), [](auto& a, auto& b) { return a.y() > b.y(); });
+    const Eigen::Vector3f low = stalk.front(), mid = stalk[stalk.size() / 2], high = stalk.back();
+    QVERIFY((high - mid).normalized().dot((mid - low).normalized()) < 0.9999f);
+    core::CloudTruth truth;
+    core::PepperTruth pepper;
+    pepper.id = 1;
+    pepper.fruitRadius = 0.03f;
+    pepper.fruitCentre = low + Eigen::Vector3f(0, 0.03f, 0);
+    pepper.stalkRadius = 0.003f;
+    pepper.centreline = {low, mid, high};
+    truth.peppers.push_back(pepper);
+    core::placeTruthCuts(truth, truth.cutDistance);
+    QVERIFY(core::writeTruth(core::truthPathFor(path), truth).ok());
+    const auto reread = core::readTruth(core::truthPathFor(path));
+    QVERIFY2(reread.ok(), reread.ok() ? "" : reread.error().message().c_str());
+
+    Session s;
+    QVERIFY(s.open(path));
+    s.view()->renderNow();
+    auto* controller = s.window.cutPoses();
+    QVERIFY(controller->hasTruth());
+    const auto placed = controller->placedTruth();
+    QVERIFY(placed && placed->peppers.size() == 1);
+    const Eigen::Vector3f drawn = placed->peppers.front().cutPoint;
+    const QPoint from = s.view()->projectPoint(drawn);
+    QVERIFY(from.x() >= 0);
+    QCOMPARE(s.view()->truthCutAt(from), 1);
+    QCOMPARE(s.view()->truthCutAt(from + QPoint(200, 200)), 0);
+    // The target: a visible stalk point well up the second segment.
+    QPoint to(-1, -1);
+    int64_t target = -1;
+    for (std::size_t k = stalk.size() * 7 / 10; k < stalk.size() && target < 0; ++k) {
+      const QPoint q = s.view()->projectPoint(stalk[k]);
+      const int64_t at = q.x() >= 0 ? s.view()->pointAt(q) : -1;
+      if (at >= 0 && (cloud.positions()[static_cast<std::size_t>(at)] - drawn).norm() > 0.008f) {
+        to = q;
+        target = at;
+      }
+    }
+    QVERIFY(target >= 0);
+    const Eigen::Vector3f landing = cloud.positions()[static_cast<std::size_t>(target)];
+
+    QTest::mouseClick(s.window.findChild<QPushButton*>("annotateCutButton"), Qt::LeftButton);
+    QCOMPARE(s.view()->tool(), ui::Tool::AnnotateCut);
+    QSignalSpy dragged(s.view(), &ui::CloudView::truthCutDragged);
+    std::vector<QPoint> path3{from};
+    for (int k = 1; k <= 6; ++k)
+      path3.push_back(from + (to - from) * k / 6);
+    test::stroke(s.view(), path3);
+    QCOMPARE(dragged.count(), 1);
+    QVERIFY(!s.view()->hasAnnotationMarker());  // a drag is not a first click
+    QVERIFY(controller->isTruthDirty());
+    const auto& moved = controller->truth()->peppers.front();
+    QVERIFY2((moved.cutPoint - landing).norm() < 1e-6f,
+             qPrintable(QString::number((moved.cutPoint - landing).norm())));
+    // The axis along the centreline's segment where it landed; by hand now (no centreline).
+    QVERIFY(moved.cutAxis.dot((high - mid).normalized()) > 0.9999f);
+    QVERIFY(moved.centreline.empty());
+    QCOMPARE(s.view()->truthCutAt(s.view()->projectPoint(landing)), 1);
+
+    // Ctrl+Z puts it back where the centreline placed it; the file is not touched until saved.
+    auto* undo = s.window.findChild<QAction*>("actionUndo");
+    QVERIFY(undo->isEnabled());
+    undo->trigger();
+    QVERIFY(!controller->isTruthDirty());
+    QVERIFY((controller->placedTruth()->peppers.front().cutPoint - drawn).norm() < 1e-6f);
+    QCOMPARE(controller->truth()->peppers.front().centreline.size(), std::size_t(3));
+    // A click on the disc without moving it is a first click of a placement, not a move.
+    QTest::mouseClick(s.view(), Qt::LeftButton, {}, from);
+    QVERIFY(s.view()->hasAnnotationMarker());
+    QCOMPARE(dragged.count(), 1);
+    undo->trigger();
+    QVERIFY(!s.view()->hasAnnotationMarker());
+
+    // Dragged again and saved: the file holds the moved cut.
+    test::stroke(s.view(), path3);
+    s.window.findChild<QAction*>("actionSave")->trigger();
+    QVERIFY(!controller->isTruthDirty());
+    auto saved = core::readTruth(core::truthPathFor(path));
+    QVERIFY(saved.ok());
+    QVERIFY((saved.value().peppers.front().cutPoint - landing).norm() < 1e-6f);
+  }
+
  private:
   std::shared_ptr<const core::Model> m_model;
 };

@@ -563,6 +563,37 @@ void CloudView::setCutPoses(const std::vector<core::PepperPose>& poses) {
 }
 
 void CloudView::setTruthCuts(const std::vector<core::PepperTruth>& truth) {
+  m_truthCuts = truth;
+  m_cutDrag = 0;
+  m_cutDragPoint = -1;
+  rebuildTruthActors();
+}
+
+int CloudView::truthCutAt(const QPoint& pos) const {
+  int best = 0;
+  double bestDistance = std::numeric_limits<double>::max();
+  for (const auto& t : m_truthCuts) {
+    if (t.cutAxis.norm() < 1e-6f)
+      continue;
+    const QPoint centre = projectPoint(t.cutPoint);
+    if (centre.x() < 0)
+      continue;
+    // The disc's radius on screen, seen from here (at least a few pixels to aim at).
+    const QPoint rim =
+        projectPoint(t.cutPoint + kDiscRadius * t.cutAxis.normalized().unitOrthogonal());
+    const double radius =
+        rim.x() < 0 ? 0.0 : std::hypot(double(rim.x() - centre.x()), double(rim.y() - centre.y()));
+    const double d = std::hypot(double(pos.x() - centre.x()), double(pos.y() - centre.y()));
+    if (d <= std::max(10.0, radius) && d < bestDistance) {
+      bestDistance = d;
+      best = t.id;
+    }
+  }
+  return best;
+}
+
+void CloudView::rebuildTruthActors() {
+  const auto& truth = m_truthCuts;
   auto& actors = m_impl->cutActors;
   for (auto it = actors.begin(); it != actors.end();) {
     if (it->truth) {
@@ -1094,6 +1125,13 @@ void CloudView::toolPress(QMouseEvent* event) {
   if (event->button() != Qt::LeftButton || !toolUsesLeftButton())
     return;
   m_lastPos = event->pos();
+  if (m_tool == Tool::AnnotateCut && m_cloud && !m_cloud->empty()) {
+    // On a true cut's disc: drag it (a click without moving still picks the point under it).
+    m_cutDrag = truthCutAt(event->pos());
+    m_cutDragPoint = -1;
+    if (m_cutDrag != 0)
+      return;
+  }
   if (m_tool == Tool::RegionGrow || m_tool == Tool::AnnotateCut) {
     const int64_t picked = pointAt(event->pos());
     if (picked >= 0 && m_tool == Tool::RegionGrow)
@@ -1115,6 +1153,21 @@ void CloudView::toolPress(QMouseEvent* event) {
 
 void CloudView::toolMove(QMouseEvent* event) {
   const QPoint pos = event->pos();
+  if (m_cutDrag != 0 && (event->buttons() & Qt::LeftButton)) {
+    // The disc follows the cloud's surface under the cursor (over empty space it waits).
+    if ((pos - m_pressPos).manhattanLength() > 3 || m_cutDragPoint >= 0) {
+      const int64_t at = pointAt(pos);
+      if (at >= 0 && at != m_cutDragPoint) {
+        m_cutDragPoint = at;
+        for (auto& t : m_truthCuts)
+          if (t.id == m_cutDrag)
+            t.cutPoint = m_cloud->positions()[static_cast<std::size_t>(at)];
+        rebuildTruthActors();
+      }
+    }
+    m_lastPos = pos;
+    return;
+  }
   if (m_stroking && m_tool == Tool::Brush) {
     brushAlong(m_lastPos, pos);
   } else if (m_stroking && m_tool == Tool::Lasso) {
@@ -1141,6 +1194,18 @@ void CloudView::toolRelease(QMouseEvent* event) {
     if ((event->pos() - m_pressPos).manhattanLength() <= 3)
       if (const int id = pepperAt(event->pos()); id != 0)
         emit pepperClicked(id);
+    return;
+  }
+  if (event->button() == Qt::LeftButton && m_cutDrag != 0) {
+    const int id = m_cutDrag;
+    const int64_t moved = m_cutDragPoint;
+    m_cutDrag = 0;
+    m_cutDragPoint = -1;
+    if (moved >= 0) {
+      emit truthCutDragged(id, static_cast<uint32_t>(moved));
+    } else if (const int64_t picked = pointAt(event->pos()); picked >= 0) {
+      emit cutPointPicked(static_cast<uint32_t>(picked));  // a click on the disc
+    }
     return;
   }
   if (event->button() != Qt::LeftButton || !m_stroking)

@@ -1,6 +1,7 @@
 #include "peduncle/ui/CutPoseController.h"
 
 #include <QFileInfo>
+#include <algorithm>
 #include <limits>
 
 #include "JobRunner.h"
@@ -133,9 +134,7 @@ bool CutPoseController::addAnnotationPoint(const Eigen::Vector3f& point) {
     return false;  // the same spot twice: still waiting for a point along the stalk
   m_pending.reset();
   const Eigen::Vector3f axis = along.normalized();
-  if (m_undo.size() < m_savedDepth)
-    m_savedDepth = kNotReachable;
-  m_undo.push_back(m_truth);
+  pushUndo();
   if (!m_truth) {
     m_truth = core::CloudTruth{};
     m_truth->cutDistance = m_params.cutDistance;
@@ -189,6 +188,56 @@ bool CutPoseController::addAnnotationPoint(const Eigen::Vector3f& point) {
   setDirty(true);
   emit truthChanged();
   return true;
+}
+
+bool CutPoseController::moveCut(int truthId, const Eigen::Vector3f& point) {
+  const auto placed = placedTruth();
+  if (!placed)
+    return false;
+  const auto find = [truthId](auto& peppers) {
+    auto it = std::find_if(peppers.begin(), peppers.end(),
+                           [truthId](const auto& p) { return p.id == truthId; });
+    return it == peppers.end() ? nullptr : &*it;
+  };
+  const core::PepperTruth* drawn = find(placed->peppers);
+  if (!drawn || drawn->cutAxis.norm() < 1e-6f)
+    return false;
+  // The axis where the disc lands: along a traced centreline, the direction of its segment
+  // nearest the new point; else the disc's own.
+  Eigen::Vector3f axis = drawn->cutAxis.normalized();
+  float nearest = std::numeric_limits<float>::max();
+  const auto& line = drawn->centreline;
+  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+    const Eigen::Vector3f seg = line[k + 1] - line[k];
+    if (seg.norm() < 1e-6f)
+      continue;
+    const float t = std::clamp((point - line[k]).dot(seg) / seg.squaredNorm(), 0.0f, 1.0f);
+    const float d = (line[k] + t * seg - point).norm();
+    if (d < nearest) {
+      nearest = d;
+      axis = seg.normalized();
+    }
+  }
+  m_pending.reset();
+  pushUndo();
+  core::PepperTruth* target = find(m_truth->peppers);
+  // Placed by hand now: a traced centreline would overrule it.
+  target->centreline.clear();
+  target->cutPoint = point;
+  target->cutAxis = axis;
+  if (target->stalkRadius <= 0)
+    target->stalkRadius = kAnnotatedStalkRadius;
+  target->peduncleVisible = -1;
+  m_lastPlaced = target->id;
+  setDirty(true);
+  emit truthChanged();
+  return true;
+}
+
+void CutPoseController::pushUndo() {
+  if (m_undo.size() < m_savedDepth)
+    m_savedDepth = kNotReachable;
+  m_undo.push_back(m_truth);
 }
 
 void CutPoseController::cancelAnnotation() {

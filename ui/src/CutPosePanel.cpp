@@ -97,7 +97,8 @@ CutPosePanel::CutPosePanel(QWidget* parent) : QWidget(parent) {
   m_annotate->setCheckable(true);
   m_annotate->setToolTip(
       "Click on the stalk twice: first the cut point, then a point further along the stalk "
-      "(the axis). Esc cancels a first click.");
+      "(the axis). Esc cancels a first click. Drag a green disc to move a cut along the "
+      "cloud; Ctrl+Z undoes a placement or a move.");
   m_undo = new QPushButton("Undo placement");
   m_undo->setObjectName("undoCutButton");
   m_undo->setEnabled(false);

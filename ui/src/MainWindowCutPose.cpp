@@ -44,6 +44,7 @@ void MainWindow::buildCutPoseDock() {
   });
   connect(m_cutPanel, &CutPosePanel::saveTruthRequested, this, [this] { saveTruth(); });
   connect(m_view, &CloudView::cutPointPicked, this, &MainWindow::onCutPointPicked);
+  connect(m_view, &CloudView::truthCutDragged, this, &MainWindow::onTruthCutDragged);
 
   connect(m_cutPoses, &CutPoseController::progress, m_cutPanel, &CutPosePanel::setProgress);
   connect(m_cutPoses, &CutPoseController::cutsFound, this, [this] {
@@ -216,18 +217,31 @@ void MainWindow::onCutPointPicked(uint32_t index) {
   const Eigen::Vector3f point = m_doc->cloud().positions()[index];
   if (m_cutPoses->addAnnotationPoint(point)) {
     m_view->setAnnotationMarker(std::nullopt);
-    statusBar()->showMessage(QString("Cut of true pepper %1 placed; Ctrl+S or Save truth writes %2")
-                                 .arg(m_cutPoses->lastPlacedId())
-                                 .arg(QFileInfo(m_cutPoses->truthPath()).fileName()),
-                             6000);
-    m_cutPanel->setPoses(
-        m_cutPoses->cuts() ? m_cutPoses->cuts()->peppers : std::vector<core::PepperPose>{},
-        m_cutPoses->evaluation());
+    cutPlaced("placed");
   } else {
     m_view->setAnnotationMarker(m_cutPoses->pendingPoint());
     statusBar()->showMessage("Cut point set: now click a point further along the stalk", 6000);
   }
   showTruth();
+}
+
+void MainWindow::onTruthCutDragged(int truthId, uint32_t index) {
+  if (m_doc && index < m_doc->cloud().size() &&
+      m_cutPoses->moveCut(truthId, m_doc->cloud().positions()[index])) {
+    m_view->setAnnotationMarker(std::nullopt);
+    cutPlaced("moved");
+  }
+  showTruth();  // where the truth is (the drawn disc, if the move did not take)
+}
+
+void MainWindow::cutPlaced(const QString& how) {
+  statusBar()->showMessage(QString("Cut of true pepper %1 %2; Ctrl+S or Save truth writes %3")
+                               .arg(m_cutPoses->lastPlacedId())
+                               .arg(how, QFileInfo(m_cutPoses->truthPath()).fileName()),
+                           6000);
+  m_cutPanel->setPoses(
+      m_cutPoses->cuts() ? m_cutPoses->cuts()->peppers : std::vector<core::PepperPose>{},
+      m_cutPoses->evaluation());
 }
 
 bool MainWindow::saveTruth() {

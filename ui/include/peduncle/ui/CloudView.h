@@ -110,8 +110,12 @@ class CloudView : public QWidget {
   /// traced centreline; other peppers a small marker at the fruit centre. Empty clears; a new
   /// cloud clears them too.
   void setCutPoses(const std::vector<core::PepperPose>& poses);
-  /// The true cuts beside the prediction (centreline and cut disc, in their own colour).
+  /// The true cuts beside the prediction (centreline and cut disc, in their own colour). With
+  /// Annotate cut, a disc can be dragged along the cloud's points (truthCutDragged).
   void setTruthCuts(const std::vector<core::PepperTruth>& truth);
+  /// The true pepper whose cut disc is under widget position `pos` (its centre within a few
+  /// pixels, or inside the disc as drawn), or 0.
+  int truthCutAt(const QPoint& pos) const;
   /// Draws the selected pepper's shapes thicker and brighter (0 = none).
   void setSelectedPepper(int id);
   int selectedPepper() const { return m_selectedPepper; }
@@ -197,6 +201,8 @@ class CloudView : public QWidget {
   void pepperClicked(int id);
   /// Annotate cut: the user clicked on point `index`.
   void cutPointPicked(uint32_t index);
+  /// Annotate cut: the user dragged the cut disc of true pepper `truthId` onto point `index`.
+  void truthCutDragged(int truthId, uint32_t index);
 
  protected:
   void mousePressEvent(QMouseEvent* event) override;
@@ -226,6 +232,7 @@ class CloudView : public QWidget {
   bool toolUsesLeftButton() const;
   Eigen::Matrix4f viewProjection() const;
   void restyleCutActors();
+  void rebuildTruthActors();
 
   std::unique_ptr<Impl> m_impl;  ///< the VTK side: widget, renderer, actor, geometry
   std::shared_ptr<const core::LabeledCloud> m_cloud;
@@ -266,6 +273,9 @@ class CloudView : public QWidget {
   };
   std::vector<PepperAnchor> m_anchors;
   int m_selectedPepper = 0;
+  std::vector<core::PepperTruth> m_truthCuts;  ///< as drawn (a dragged disc where it is now)
+  int m_cutDrag = 0;                           ///< the true pepper whose disc is being dragged
+  int64_t m_cutDragPoint = -1;                 ///< the point it is on, once it moved
 
   void startSurfaceSpacing();
   void takeSurfaceSpacing();

@@ -60,6 +60,10 @@ class CutPoseController : public QObject {
   /// Takes one clicked point; returns true when it completed a cut (a placement).
   bool addAnnotationPoint(const Eigen::Vector3f& point);
   std::optional<Eigen::Vector3f> pendingPoint() const { return m_pending; }
+  /// Moves the cut of true pepper `truthId` to `point` (a dragged disc), its axis along the
+  /// traced centreline there if it has one, else as it was: one undoable placement. False if
+  /// there is no such cut.
+  bool moveCut(int truthId, const Eigen::Vector3f& point);
   void cancelAnnotation();
   bool canUndoPlacement() const { return !m_undo.empty(); }
   void undoPlacement();
@@ -83,6 +87,7 @@ class CutPoseController : public QObject {
 
  private:
   void setDirty(bool dirty);
+  void pushUndo();  ///< the truth as it is, before a placement changes it
   std::shared_ptr<const core::Model> m_pepperModel;
   std::shared_ptr<const core::CloudCuts> m_cuts;
   core::CutPoseParams m_params;

@@ -207,6 +207,8 @@ class MainWindow : public QMainWindow {
   void buildCutPoseDock();
   void onCutsFound();
   void onCutPointPicked(uint32_t index);
+  void onTruthCutDragged(int truthId, uint32_t index);
+  void cutPlaced(const QString& how);  ///< status and list after a placement or a move
   void showTruth();
   void loadPepperModel();
 
