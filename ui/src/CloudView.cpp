@@ -1154,9 +1154,10 @@ void CloudView::toolPress(QMouseEvent* event) {
 void CloudView::toolMove(QMouseEvent* event) {
   const QPoint pos = event->pos();
   if (m_cutDrag != 0 && (event->buttons() & Qt::LeftButton)) {
-    // The disc follows the cloud's surface under the cursor (over empty space it waits).
+    // The disc follows the visible point nearest the cursor (within 16 px, so it glides along
+    // a sparse stalk seen close up; over empty space it waits).
     if ((pos - m_pressPos).manhattanLength() > 3 || m_cutDragPoint >= 0) {
-      const int64_t at = pointAt(pos);
+      const int64_t at = selector().pick(float(pos.x()) + 0.5f, float(pos.y()) + 0.5f, 16.0f);
       if (at >= 0 && at != m_cutDragPoint) {
         m_cutDragPoint = at;
         for (auto& t : m_truthCuts)
