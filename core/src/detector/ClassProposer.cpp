@@ -49,10 +49,7 @@ LabelledRows sampleLabelledRows(const FeatureMatrix& features, const std::vector
 /// libsvm's model with the nodes its support vectors point into, and the same model as dense
 /// matrices for block scoring.
 struct ClassProposer::Svm {
-  std::vector<svm_node> nodes;
-  std::vector<svm_node*> x;
-  std::vector<double> y;
-  svm_problem problem{};
+  detail::SparseRows rows;  ///< the model's support vectors point into these
   svm_parameter param{};
   svm_model* model = nullptr;
   RowMatrix sv;            ///< support vectors (standardised), one per row
@@ -109,26 +106,18 @@ Result<ClassProposer> ClassProposer::train(const std::vector<const LabelledRows*
   }
 
   auto svm = std::make_shared<Svm>();
-  svm->nodes.reserve(std::size_t(n * (d + 1)));
-  std::vector<std::size_t> start;
+  svm->rows.reserve(std::size_t(n), std::size_t(d));
   for (const LabelledRows* s : sets)
     if (s)
-      for (Eigen::Index r = 0; r < Eigen::Index(s->rows()); ++r) {
-        start.push_back(svm->nodes.size());
-        for (Eigen::Index k = 0; k < d; ++k) {
-          const double v =
-              (double(s->values(r, k)) - p.m_mean[std::size_t(k)]) / p.m_scale[std::size_t(k)];
-          if (v != 0.0)
-            svm->nodes.push_back({int(k) + 1, v});
-        }
-        svm->nodes.push_back({-1, 0.0});
-        svm->y.push_back(double(s->labels[std::size_t(r)]));
-      }
-  for (std::size_t s : start)
-    svm->x.push_back(svm->nodes.data() + s);
-  svm->problem.l = int(n);
-  svm->problem.y = svm->y.data();
-  svm->problem.x = svm->x.data();
+      for (Eigen::Index r = 0; r < Eigen::Index(s->rows()); ++r)
+        svm->rows.add(
+            int(d),
+            [&](int k) {
+              return (double(s->values(r, k)) - p.m_mean[std::size_t(k)]) /
+                     p.m_scale[std::size_t(k)];
+            },
+            double(s->labels[std::size_t(r)]));
+  svm->rows.finish();
   svm->param.svm_type = C_SVC;
   svm->param.kernel_type = RBF;
   svm->param.gamma = options.gamma;
@@ -136,14 +125,13 @@ Result<ClassProposer> ClassProposer::train(const std::vector<const LabelledRows*
   svm->param.cache_size = 100;
   svm->param.eps = 1e-3;
   svm->param.shrinking = 1;
-  if (const char* why = svm_check_parameter(&svm->problem, &svm->param))
-    return Error{"", std::string("libsvm refused the parameters: ") + why, ErrorKind::Invalid};
-  detail::installLibsvmPrintHook();
-  svm->model = svm_train(&svm->problem, &svm->param);
-  if (!svm->model)
-    return Error{"", "libsvm did not train", ErrorKind::Internal};
-  if (progress && progress->cancelled())
-    return Error::cancelled();
+  auto trained = detail::runSvmTrain(
+      svm->rows.problem(), svm->param,
+      std::to_string(perClass.size()) + "-class assist SVM on " + std::to_string(n) + " points",
+      progress);
+  if (!trained.ok())
+    return trained.error();
+  svm->model = trained.value();
 
   // The same model, dense: support vectors and, per class pair (i < j), the coefficient of
   // every support vector of class i or j in that pair's decision value.

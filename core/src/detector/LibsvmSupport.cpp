@@ -10,6 +10,59 @@
 
 namespace peduncle::core::detail {
 
+namespace {
+
+// libsvm talks through one global print function; route it to the Progress of the training
+// running on this thread, and use it to honour cancel (libsvm prints '.' every 1000 solver
+// iterations, so cancel lands within 1000 iterations).
+struct TrainingCancelled {};
+thread_local Progress* t_progress = nullptr;
+thread_local std::size_t t_dots = 0;
+
+void libsvmPrint(const char* text) {
+  if (!t_progress)
+    return;
+  for (const char* p = text; *p; ++p)
+    if (*p == '.')
+      ++t_dots;
+  if (t_progress->cancelled())
+    throw TrainingCancelled{};
+  const double fraction = 0.1 + 0.8 * (1.0 - 1.0 / (1.0 + double(t_dots) / 50.0));
+  t_progress->report(fraction, "libsvm: " + std::to_string(t_dots * 1000) + " iterations");
+}
+
+}  // namespace
+
+void installLibsvmPrintHook() {
+  static std::once_flag once;
+  std::call_once(once, [] { svm_set_print_string_function(&libsvmPrint); });
+}
+
+Result<svm_model*> runSvmTrain(const svm_problem& problem, const svm_parameter& param,
+                               const std::string& what, Progress* progress) {
+  if (const char* why = svm_check_parameter(&problem, &param))
+    return Error{"", std::string("libsvm rejects the parameters: ") + why, ErrorKind::Invalid};
+  installLibsvmPrintHook();
+  reportProgress(progress, 0.05, "Training " + what);
+  t_progress = progress;
+  t_dots = 0;
+  svm_model* trained = nullptr;
+  try {
+    trained = svm_train(&problem, &param);
+  } catch (const TrainingCancelled&) {
+    t_progress = nullptr;
+    return Error::cancelled();
+  }
+  t_progress = nullptr;
+  if (isCancelled(progress)) {
+    svm_free_and_destroy_model(&trained);
+    return Error::cancelled();
+  }
+  if (!trained)
+    return Error{"", "libsvm did not train", ErrorKind::Internal};
+  return trained;
+}
+
 int libsvmKernel(Kernel kernel) {
   switch (kernel) {
     case Kernel::Linear:

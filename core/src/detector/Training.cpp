@@ -21,34 +21,6 @@ using detail::libsvmFileMutex;
 using detail::libsvmKernel;
 using detail::TempFile;
 
-namespace {
-
-// libsvm talks through one global print function; route it to the Progress of the training
-// running on this thread, and use it to honour cancel (libsvm prints '.' every 1000 solver
-// iterations, so cancel lands within 1000 iterations).
-struct TrainingCancelled {};
-thread_local Progress* t_progress = nullptr;
-thread_local std::size_t t_dots = 0;
-
-void libsvmPrint(const char* text) {
-  if (!t_progress)
-    return;
-  for (const char* p = text; *p; ++p)
-    if (*p == '.')
-      ++t_dots;
-  if (t_progress->cancelled())
-    throw TrainingCancelled{};
-  const double fraction = 0.1 + 0.8 * (1.0 - 1.0 / (1.0 + double(t_dots) / 50.0));
-  t_progress->report(fraction, "libsvm: " + std::to_string(t_dots * 1000) + " iterations");
-}
-
-}  // namespace
-
-void detail::installLibsvmPrintHook() {
-  static std::once_flag once;
-  std::call_once(once, [] { svm_set_print_string_function(&libsvmPrint); });
-}
-
 void TrainingSet::append(const FeatureMatrix& features, const std::vector<uint32_t>& labels,
                          const std::string& cloudName, uint32_t positive) {
   append(features, labels, cloudName, ClassRoles::paper(positive));
@@ -77,10 +49,8 @@ namespace {
 struct LibsvmProblem {
   std::vector<std::size_t> chosen;
   Scaling scaling;
-  std::vector<svm_node> nodes;
-  std::vector<svm_node*> x;
-  std::vector<double> y;
-  svm_problem problem{};
+  detail::SparseRows rows;
+  const svm_problem& problem() const { return rows.problem(); }
 };
 
 Result<LibsvmProblem> buildProblem(const TrainingSet& set, const FeatureConfig& features,
@@ -126,29 +96,26 @@ Result<LibsvmProblem> buildProblem(const TrainingSet& set, const FeatureConfig& 
           var > 1e-12 ? static_cast<float>(std::sqrt(var)) : 1.0f;
     }
   }
-  std::vector<std::size_t> rowStart(n);
-  p.y.resize(n);
-  p.nodes.reserve(n * (static_cast<std::size_t>(d) + 1));
-  for (std::size_t r = 0; r < n; ++r) {
-    const std::size_t i = p.chosen[r];
-    rowStart[r] = p.nodes.size();
-    for (int k = 0; k < d; ++k) {
-      double v = set.values[i * static_cast<std::size_t>(d) + static_cast<std::size_t>(k)];
-      if (p.scaling.enabled())
-        v = (v - p.scaling.mean[k]) / p.scaling.scale[k];
-      if (v != 0.0)
-        p.nodes.push_back({k + 1, v});
-    }
-    p.nodes.push_back({-1, 0.0});
-    p.y[r] = set.y[i];
+  p.rows.reserve(n, static_cast<std::size_t>(d));
+  for (std::size_t i : p.chosen) {
+    const float* row = &set.values[i * static_cast<std::size_t>(d)];
+    p.rows.add(
+        d,
+        [&](int k) {
+          double v = row[k];
+          if (p.scaling.enabled())
+            v = (v - p.scaling.mean[k]) / p.scaling.scale[k];
+          return v;
+        },
+        set.y[i]);
   }
-  p.x.resize(n);
-  for (std::size_t r = 0; r < n; ++r)
-    p.x[r] = p.nodes.data() + rowStart[r];
-  p.problem.l = static_cast<int>(n);
-  p.problem.y = p.y.data();
-  p.problem.x = p.x.data();
+  p.rows.finish();
   return p;
+}
+
+/// "rbf SVM on N points" for the progress.
+std::string svmDescription(const SvmParams& svm, std::size_t n) {
+  return std::string(kernelName(svm.kernel)) + " SVM on " + std::to_string(n) + " points";
 }
 
 /// libsvm's parameters for `svm` (class weights, when asked, point into `weights`).
@@ -179,33 +146,6 @@ svm_parameter libsvmParameter(const SvmParams& svm, const std::vector<double>& y
     param.weight = weights.data();
   }
   return param;
-}
-
-/// svm_train with the progress hook and cancel.
-Result<svm_model*> runSvmTrain(const svm_problem& problem, const svm_parameter& param,
-                               const SvmParams& svm, std::size_t n, Progress* progress) {
-  if (const char* why = svm_check_parameter(&problem, &param))
-    return Error{"", std::string("libsvm rejects the parameters: ") + why, ErrorKind::Invalid};
-
-  detail::installLibsvmPrintHook();
-  reportProgress(progress, 0.05,
-                 "Training " + std::string(kernelName(svm.kernel)) + " SVM on " +
-                     std::to_string(n) + " points");
-  t_progress = progress;
-  t_dots = 0;
-  svm_model* trained = nullptr;
-  try {
-    trained = svm_train(&problem, &param);
-  } catch (const TrainingCancelled&) {
-    t_progress = nullptr;
-    return Error::cancelled();
-  }
-  t_progress = nullptr;
-  if (isCancelled(progress)) {
-    svm_free_and_destroy_model(&trained);
-    return Error::cancelled();
-  }
-  return trained;
 }
 
 /// The trained libsvm model as a Model: round-trips through libsvm's text format so that the
@@ -260,8 +200,9 @@ Result<Model> trainModel(const TrainingSet& set, const FeatureConfig& features,
   const LibsvmProblem& p = built.value();
   std::array<int, 2> weightLabels{};
   std::array<double, 2> weights{};
-  const svm_parameter param = libsvmParameter(options.svm, p.y, weightLabels, weights);
-  auto trained = runSvmTrain(p.problem, param, options.svm, p.chosen.size(), progress);
+  const svm_parameter param = libsvmParameter(options.svm, p.rows.y(), weightLabels, weights);
+  auto trained = detail::runSvmTrain(p.problem(), param,
+                                     svmDescription(options.svm, p.chosen.size()), progress);
   if (!trained.ok())
     return trained.error();
   auto model = adoptTrained(trained.value(), p, set, features, preprocess, options, start);
@@ -312,14 +253,14 @@ struct KernelMatrix {
 
 void buildKernelMatrix(const LibsvmProblem& p, int d, const SvmParams& svm, int threads,
                        KernelMatrix& out) {
-  const std::size_t n = p.x.size();
+  const std::size_t n = p.rows.rows();
   const std::size_t dim = static_cast<std::size_t>(d);
   const std::size_t stride = n + 2;
   // Dense rows and their transpose (zeros where libsvm's sparse rows omit a value: adding a
   // zero product does not change a sum in index order).
   std::vector<double> dense(n * dim, 0.0), columns(dim * n, 0.0);
   for (std::size_t r = 0; r < n; ++r)
-    for (const svm_node* e = p.x[r]; e->index != -1; ++e) {
+    for (const svm_node* e = p.rows.x()[r]; e->index != -1; ++e) {
       const std::size_t k = static_cast<std::size_t>(e->index - 1);
       dense[r * dim + k] = e->value;
       columns[k * n + r] = e->value;
@@ -436,7 +377,7 @@ void trainModelsAlongC(const TrainingSet& set, const FeatureConfig& features,
   buildKernelMatrix(p, set.dimension, options.front().svm, threads, matrix);
   const double matrixSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  svm_problem precomputed = p.problem;
+  svm_problem precomputed = p.problem();
   precomputed.x = matrix.x.data();
 
   inParallel(threads, options.size(), [&](std::size_t k) {
@@ -445,17 +386,18 @@ void trainModelsAlongC(const TrainingSet& set, const FeatureConfig& features,
     const auto fitStart = std::chrono::steady_clock::now();
     std::array<int, 2> weightLabels{};
     std::array<double, 2> weights{};
-    const svm_parameter param = libsvmParameter(options[k].svm, p.y, weightLabels, weights);
+    const svm_parameter param = libsvmParameter(options[k].svm, p.rows.y(), weightLabels, weights);
     svm_parameter lookup = param;
     lookup.kernel_type = PRECOMPUTED;
-    auto trained = runSvmTrain(precomputed, lookup, options[k].svm, n, nullptr);
+    auto trained =
+        detail::runSvmTrain(precomputed, lookup, svmDescription(options[k].svm, n), nullptr);
     if (!trained.ok())
       return fitted(k, trained.error());
     // The same model as a fit on the features: the support vectors are the problem's own
     // rows (libsvm records which), the parameters the kernel's.
     svm_model* m = trained.value();
     for (int s = 0; s < m->l; ++s)
-      m->SV[s] = p.x[static_cast<std::size_t>(m->sv_indices[s] - 1)];
+      m->SV[s] = p.rows.x()[static_cast<std::size_t>(m->sv_indices[s] - 1)];
     m->param = param;
     auto model = adoptTrained(m, p, set, features, preprocess, options[k], fitStart);
     if (model.ok())

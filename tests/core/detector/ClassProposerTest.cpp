@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/ClassProposer.h"
@@ -57,6 +59,31 @@ TEST(ClassProposer, LearnsThreeClassesAndProposesThemOnAnotherCloud) {
   }
   EXPECT_GT(double(hit[core::kPepper].first) / hit[core::kPepper].second, 0.9);
   EXPECT_GT(double(hit[core::kOtherPlant].first) / hit[core::kOtherPlant].second, 0.9);
+}
+
+TEST(ClassProposer, ReportsTheFitAndStopsInsideItWhenCancelled) {
+  // A hard fit (a large C over many rows): libsvm reports as it goes (a dot every 1000
+  // iterations), and a cancel at its first report ends the fit at the next one.
+  const Featured a = featured(1003);
+  const auto rows = core::sampleLabelledRows(a.features, a.cloud.labels(), kThree, 1500);
+  core::ProposerOptions options;
+  options.C = 1e5;
+  std::vector<std::string> messages;
+  core::Progress* self = nullptr;
+  core::Progress progress([&](double, const std::string& m) {
+    messages.push_back(m);
+    if (m.rfind("libsvm:", 0) == 0)
+      self->cancel();
+  });
+  self = &progress;
+  auto proposer = core::ClassProposer::train({&rows}, options, &progress);
+  ASSERT_FALSE(messages.empty());
+  EXPECT_EQ(messages.front().rfind("Training 3-class assist SVM on ", 0), 0u) << messages.front();
+  ASSERT_GE(messages.size(), 2u) << "no report from inside the fit";
+  EXPECT_EQ(messages[1].rfind("libsvm: ", 0), 0u) << messages[1];
+  ASSERT_FALSE(proposer.ok());
+  EXPECT_TRUE(proposer.error().isCancelled()) << proposer.error().message();
+  EXPECT_EQ(messages.size(), 2u) << "the fit went on after the cancel";
 }
 
 TEST(ClassProposer, BlockScoringVotesAsLibsvmDoes) {
