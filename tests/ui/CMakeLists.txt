@@ -27,6 +27,7 @@ peduncle_ui_test(ui.PrChart peduncle_ui_chart_tests PrChartViewTest.cpp 300)
 peduncle_ui_test(ui.TrainReview peduncle_ui_train_review_tests TrainReviewTest.cpp 900)
 peduncle_ui_test(ui.Tuning peduncle_ui_tuning_tests TuningPanelTest.cpp 600)
 peduncle_ui_test(ui.CutPose peduncle_ui_cutpose_tests CutPoseTest.cpp 300)
+peduncle_ui_test(ui.Assist peduncle_ui_assist_tests AssistTest.cpp 600)
 peduncle_ui_test(ui.HostileFiles peduncle_ui_hostile_tests HostileFilesTest.cpp 300)
 peduncle_ui_test(ui.KillApp peduncle_ui_kill_tests KillAppTest.cpp 600)
 

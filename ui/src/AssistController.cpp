@@ -264,6 +264,24 @@ std::size_t AssistController::acceptAll() {
   return m_document->applyEach(indices, labels);
 }
 
+std::size_t AssistController::acceptCluster(uint32_t seed) {
+  if (!m_document || seed >= m_proposal.size() || m_proposal[seed] == 0)
+    return 0;
+  const auto& cloud = m_document->cloud();
+  const auto cluster = core::proposalCluster(cloud.positions(), m_proposal, seed);
+  std::vector<uint32_t> indices, labels;
+  std::vector<uint32_t> rest = m_proposal;
+  for (uint32_t i : cluster) {
+    if (cloud.labels()[i] == core::kUnlabelled) {
+      indices.push_back(i);
+      labels.push_back(m_proposal[i]);
+    }
+    rest[i] = 0;
+  }
+  setProposal(std::move(rest));  // the rest of the proposal stays on display
+  return m_document->applyEach(indices, labels);
+}
+
 void AssistController::reject() {
   m_debounce->stop();
   m_fit->abandon();

@@ -45,7 +45,7 @@ AssistPanel::AssistPanel(QWidget* parent) : QWidget(parent) {
   layout->addLayout(busy);
   auto* keys = new QLabel(
       "One click: point at a pepper and press U to label its fruit; at a stalk and press J to "
-      "label the peduncle.");
+      "label the peduncle. Shift+A accepts the proposed cluster under the pointer.");
   keys->setWordWrap(true);
   layout->addWidget(keys);
   layout->addStretch(1);

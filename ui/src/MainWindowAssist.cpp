@@ -72,6 +72,12 @@ void MainWindow::buildAssist() {
   QAction* accept =
       menu->addAction("&Accept all proposals", m_assist, &AssistController::acceptAll);
   accept->setShortcut(QKeySequence("A"));
+  QAction* acceptOne = menu->addAction("Accept the &cluster under the pointer", this, [this] {
+    if (m_doc && m_hovered >= 0 && m_assist->acceptCluster(uint32_t(m_hovered)) == 0)
+      statusBar()->showMessage("No proposal under the pointer to accept", 4000);
+  });
+  acceptOne->setShortcut(QKeySequence("Shift+A"));
+  acceptOne->setObjectName("actionAssistAcceptCluster");
   QAction* reject = menu->addAction("&Reject proposals", m_assist, &AssistController::reject);
   reject->setShortcut(QKeySequence("N"));
   menu->addSeparator();

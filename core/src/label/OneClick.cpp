@@ -10,6 +10,7 @@
 
 #include "features/FeatureBlocks.h"
 #include "peduncle/core/features/ContextFeatures.h"
+#include "pose/PointClusters.h"
 
 namespace peduncle::core {
 
@@ -115,6 +116,47 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
     return (pos[k] - pos[seed]).norm() <= params.maxLength &&
            colourDistance(rgb[k], clicked) <= params.colourDistance && linear(k);
   });
+}
+
+std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,
+                                      const std::vector<uint32_t>& proposal, uint32_t seed,
+                                      float tolerance) {
+  if (seed >= positions.size() || seed >= proposal.size() || proposal[seed] == 0)
+    return {};
+  const uint32_t cls = proposal[seed];
+  std::vector<uint32_t> same;
+  const std::size_t n = std::min(positions.size(), proposal.size());
+  for (std::size_t i = 0; i < n; ++i)
+    if (proposal[i] == cls && positions[i].allFinite())
+      same.push_back(static_cast<uint32_t>(i));
+  if (!(tolerance > 0)) {
+    // Three times the median distance to the nearest other point of the class (on up to 2,000
+    // of them; coincident points, as fused views make, do not count): a gap of several
+    // spacings separates two clusters, the sampling does not.
+    const auto cloud = toPcl(positions, same);
+    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+    tree.setInputCloud(cloud);
+    std::vector<float> nearest;
+    std::vector<int> k;
+    std::vector<float> d2;
+    const std::size_t step = std::max<std::size_t>(1, same.size() / 2000);
+    for (std::size_t s = 0; s < same.size(); s += step) {
+      const int found = tree.nearestKSearch((*cloud)[s], 8, k, d2);
+      for (int j = 1; j < found; ++j)
+        if (d2[static_cast<std::size_t>(j)] > 1e-12f) {
+          nearest.push_back(std::sqrt(d2[static_cast<std::size_t>(j)]));
+          break;
+        }
+    }
+    if (nearest.empty())
+      return {seed};
+    std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+    tolerance = std::max(1e-4f, 3.0f * nearest[nearest.size() / 2]);
+  }
+  for (auto& cluster : euclideanClusters(positions, same, tolerance, 1))
+    if (std::binary_search(cluster.begin(), cluster.end(), seed))
+      return cluster;
+  return {seed};
 }
 
 }  // namespace peduncle::core

@@ -79,3 +79,36 @@ TEST(OneClick, OutOfRangeSeedsPickNothing) {
   EXPECT_FALSE(core::pickFruit(cloud, uint32_t(cloud.size())).found);
   EXPECT_TRUE(core::pickStalk(cloud, uint32_t(cloud.size())).empty());
 }
+
+TEST(OneClick, AcceptOneClusterTakesTheLinkedPointsOfTheSeedsClassOnly) {
+  // Two grids of proposed peduncle points 2 mm apart, 5 cm from each other, a proposed pepper
+  // grid touching the first, and an unproposed point among them.
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<uint32_t> proposal;
+  auto grid = [&](const Eigen::Vector3f& at, uint32_t cls) {
+    for (int x = 0; x < 10; ++x)
+      for (int y = 0; y < 10; ++y) {
+        positions.push_back(at + Eigen::Vector3f(0.002f * x, 0.002f * y, 0));
+        proposal.push_back(cls);
+      }
+  };
+  grid({0, 0, 1}, core::kPeduncle);          // 0..99
+  grid({0.05f, 0, 1}, core::kPeduncle);      // 100..199: a gap of 3 cm
+  grid({0.02f, 0, 1}, core::kPepper);        // 200..299: beside the first, 2 mm on
+  positions.push_back({0.001f, 0.001f, 1});  // 300: no proposal, inside the first
+  proposal.push_back(0);
+  const auto first = core::proposalCluster(positions, proposal, 55);
+  ASSERT_EQ(first.size(), 100u);
+  EXPECT_EQ(first.front(), 0u);
+  EXPECT_EQ(first.back(), 99u);
+  const auto second = core::proposalCluster(positions, proposal, 150);
+  ASSERT_EQ(second.size(), 100u);
+  EXPECT_EQ(second.front(), 100u);
+  const auto fruit = core::proposalCluster(positions, proposal, 250);
+  ASSERT_EQ(fruit.size(), 100u);
+  EXPECT_EQ(fruit.front(), 200u);
+  EXPECT_TRUE(core::proposalCluster(positions, proposal, 300).empty());
+  EXPECT_TRUE(core::proposalCluster(positions, proposal, 301).empty());
+  // A tolerance past the gap joins the two stalk grids.
+  EXPECT_EQ(core::proposalCluster(positions, proposal, 55, 0.04f).size(), 200u);
+}

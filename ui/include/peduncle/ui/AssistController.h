@@ -22,7 +22,8 @@ class LabelDocument;
 ///   the open cloud's labelled points and a sample of every cloud labelled earlier in the
 ///   session, proposing a class for each unlabelled point. Features are computed once per
 ///   cloud; after the labels change (debounced) the model is refitted and the unlabelled
-///   points re-proposed, on a worker. acceptAll() labels the proposed points, one undo step;
+///   points re-proposed, on a worker. acceptAll() labels the proposed points, one undo step
+///   (acceptCluster() one connected cluster of one class);
 ///   a painted label is never overwritten (only points still unlabelled take a proposal).
 ///   reject() drops the proposal until the labels change again.
 /// - a new cloud (PageDown) is pre-proposed with the model of everything labelled so far as
@@ -50,6 +51,10 @@ class AssistController : public QObject {
   /// Labels every proposed point that is still unlabelled with its proposal; one undo step.
   /// Returns the points labelled.
   std::size_t acceptAll();
+  /// Labels one cluster of the proposal: the points proposed the class of `seed` that are
+  /// linked to it (core::proposalCluster), the rest of the proposal staying; one undo step.
+  /// Returns the points labelled (0 when `seed` has no proposal).
+  std::size_t acceptCluster(uint32_t seed);
   /// Clears the proposal (until the labels change again).
   void reject();
   /// One-click fruit / peduncle at point `seed` (on a worker; picked() when applied).

@@ -49,4 +49,12 @@ struct StalkPickParams {
 std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
                                 const StalkPickParams& params = {});
 
+/// Accept one cluster of a proposal: the points proposed the same class as `seed` that a chain
+/// of such points links to it, with steps no longer than `tolerance` metres (0: three times
+/// the median spacing of those points, measured on a sample). Sorted; empty when `seed` has no
+/// proposal (`proposal[seed]` is 0).
+std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,
+                                      const std::vector<uint32_t>& proposal, uint32_t seed,
+                                      float tolerance = 0.0f);
+
 }  // namespace peduncle::core
