@@ -36,14 +36,9 @@ struct Run {
 Run annotate(const bench::AnnotationCloud& cloud, int cap) {
   test::resetAppState();
   ui::MainWindow window;
-  window.resize(1280, 860);
-  window.show();
   Run run;
-  if (!QTest::qWaitForWindowExposed(&window))
-    return run;
-  QSignalSpy loaded(&window, &ui::MainWindow::cloudLoaded);
-  window.openFile(QString::fromStdString(cloud.path));
-  if (loaded.count() == 0 && !loaded.wait(60000))
+  if (!test::showWindow(window, {1280, 860}) ||
+      !test::openCloud(window, QString::fromStdString(cloud.path)))
     return run;
   window.view()->renderNow();
   bench::Annotator annotator(window, g_policy, cap);

@@ -42,12 +42,8 @@ class AssistTest : public QObject {
     QVERIFY(core::writeCloud(path, cloud).ok());
 
     ui::MainWindow window;
-    window.resize(1400, 900);
-    window.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&window));
-    QSignalSpy loaded(&window, &ui::MainWindow::cloudLoaded);
-    window.openFile(QString::fromStdString(path));
-    QVERIFY(loaded.count() > 0 || loaded.wait(30000));
+    QVERIFY(test::showWindow(window, {1400, 900}));
+    QVERIFY(test::openCloud(window, QString::fromStdString(path)));
     window.view()->renderNow();
     auto* assist = window.assist();
     window.findChild<QAction*>("actionAssistPropose")->setChecked(true);

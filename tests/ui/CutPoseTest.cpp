@@ -46,9 +46,7 @@ struct Session {
   QSignalSpy cuts{&window, &ui::MainWindow::cutsShown};
 
   bool open(const std::string& path) {
-    window.resize(1400, 900);
-    window.show();
-    if (!QTest::qWaitForWindowExposed(&window))
+    if (!test::showWindow(window, {1400, 900}))
       return false;
     window.openFile(QString::fromStdString(path));
     return loaded.count() > 0 || loaded.wait(30000);

@@ -68,9 +68,7 @@ class HostileFilesTest : public QObject {
     const std::string good = dir.file("good.pcd");
     QVERIFY(core::writeCloud(good, test::makeCloud(2000, false)).ok());
     ui::MainWindow w;
-    w.resize(900, 700);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(test::showWindow(w, {900, 700}));
     QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
     QSignalSpy failed(&w, &ui::MainWindow::loadFailed);
     w.openFile(QString::fromStdString(good));
@@ -110,9 +108,7 @@ class HostileFilesTest : public QObject {
     QVERIFY(core::writeCloud(other, test::makeCloud(500, false, 9)).ok());
     const auto onDisk = core::readCloud(good).value().cloud.labels();
     ui::MainWindow w;
-    w.resize(900, 700);
-    w.show();
-    QVERIFY(QTest::qWaitForWindowExposed(&w));
+    QVERIFY(test::showWindow(w, {900, 700}));
     QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
     QSignalSpy failed(&w, &ui::MainWindow::loadFailed);
     w.openFile(QString::fromStdString(good));

@@ -55,13 +55,9 @@ std::vector<uint32_t> paintedLabels(std::size_t n) {
 int runChild(const QString& path) {
   QStandardPaths::setTestModeEnabled(true);
   ui::MainWindow w;
-  w.resize(640, 480);
-  w.show();
-  if (!QTest::qWaitForWindowExposed(&w))
+  if (!test::showWindow(w, {640, 480}))
     return 2;
-  QSignalSpy loaded(&w, &ui::MainWindow::cloudLoaded);
-  w.openFile(path);
-  if (!(loaded.count() > 0 || loaded.wait(120000)))
+  if (!test::openCloud(w, path, 120000))
     return 3;
   std::vector<uint32_t> indices(w.document()->cloud().size());
   std::iota(indices.begin(), indices.end(), 0u);
@@ -184,9 +180,7 @@ class KillAppTest : public QObject {
         continue;
       // The old file: the next start offers the recovery file, and Restore brings the strokes.
       ui::MainWindow next;
-      next.resize(640, 480);
-      next.show();
-      QVERIFY(QTest::qWaitForWindowExposed(&next));
+      QVERIFY(test::showWindow(next, {640, 480}));
       QSignalSpy loaded(&next, &ui::MainWindow::cloudLoaded);
       next.checkRecovery();
       auto* box = next.findChild<QMessageBox*>("recoveryDialog");

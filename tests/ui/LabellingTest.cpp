@@ -88,10 +88,7 @@ struct Fixture {
 
   /// Opens `path` in the window at `size` (an invalid size: the window's own first-start size).
   bool open(const std::string& path, QSize size = QSize(1100, 760)) {
-    if (size.isValid())
-      window.resize(size);
-    window.show();
-    if (!QTest::qWaitForWindowExposed(&window))
+    if (!test::showWindow(window, size))
       return false;
     const int before = loaded.count();
     window.openFile(QString::fromStdString(path));

@@ -5,10 +5,12 @@
 #include <QApplication>
 #include <QDir>
 #include <QSettings>
+#include <QSignalSpy>
 #include <QtTest/QtTest>
 #include <vector>
 
 #include "peduncle/ui/LabelDocument.h"
+#include "peduncle/ui/MainWindow.h"
 
 namespace peduncle::test {
 
@@ -16,6 +18,21 @@ namespace peduncle::test {
 inline void resetAppState() {
   QSettings().clear();
   QDir(ui::LabelDocument::recoveryFolder()).removeRecursively();
+}
+
+/// Shows `window` (at `size`, when valid) and waits until it is on screen.
+inline bool showWindow(QWidget& window, QSize size) {
+  if (size.isValid())
+    window.resize(size);
+  window.show();
+  return QTest::qWaitForWindowExposed(&window);
+}
+
+/// Opens `path` in `window` and waits up to `ms` for it to be loaded.
+inline bool openCloud(ui::MainWindow& window, const QString& path, int ms = 60000) {
+  QSignalSpy loaded(&window, &ui::MainWindow::cloudLoaded);
+  window.openFile(path);
+  return loaded.count() > 0 || loaded.wait(ms);
 }
 
 /// Moves the mouse over `widget` to `pos` with `held` buttons down, delivered before this

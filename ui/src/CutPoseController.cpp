@@ -177,17 +177,22 @@ bool CutPoseController::addAnnotationPoint(const Eigen::Vector3f& point) {
     peppers.push_back(fresh);
     target = &peppers.back();
   }
+  place(*target, cut, axis);
+  return true;
+}
+
+void CutPoseController::place(core::PepperTruth& target, const Eigen::Vector3f& cut,
+                              const Eigen::Vector3f& axis) {
   // A hand-placed cut is the truth of this pepper: a traced centreline would overrule it.
-  target->centreline.clear();
-  target->cutPoint = cut;
-  target->cutAxis = axis;
-  if (target->stalkRadius <= 0)
-    target->stalkRadius = kAnnotatedStalkRadius;
-  target->peduncleVisible = -1;
-  m_lastPlaced = target->id;
+  target.centreline.clear();
+  target.cutPoint = cut;
+  target.cutAxis = axis;
+  if (target.stalkRadius <= 0)
+    target.stalkRadius = kAnnotatedStalkRadius;
+  target.peduncleVisible = -1;
+  m_lastPlaced = target.id;
   setDirty(true);
   emit truthChanged();
-  return true;
 }
 
 bool CutPoseController::moveCut(int truthId, const Eigen::Vector3f& point) {
@@ -220,17 +225,7 @@ bool CutPoseController::moveCut(int truthId, const Eigen::Vector3f& point) {
   }
   m_pending.reset();
   pushUndo();
-  core::PepperTruth* target = find(m_truth->peppers);
-  // Placed by hand now: a traced centreline would overrule it.
-  target->centreline.clear();
-  target->cutPoint = point;
-  target->cutAxis = axis;
-  if (target->stalkRadius <= 0)
-    target->stalkRadius = kAnnotatedStalkRadius;
-  target->peduncleVisible = -1;
-  m_lastPlaced = target->id;
-  setDirty(true);
-  emit truthChanged();
+  place(*find(m_truth->peppers), point, axis);
   return true;
 }
 

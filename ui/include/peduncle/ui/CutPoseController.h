@@ -88,6 +88,8 @@ class CutPoseController : public QObject {
  private:
   void setDirty(bool dirty);
   void pushUndo();  ///< the truth as it is, before a placement changes it
+  /// Places `target`'s cut by hand (its centreline dropped), marks the truth edited.
+  void place(core::PepperTruth& target, const Eigen::Vector3f& cut, const Eigen::Vector3f& axis);
   std::shared_ptr<const core::Model> m_pepperModel;
   std::shared_ptr<const core::CloudCuts> m_cuts;
   core::CutPoseParams m_params;
