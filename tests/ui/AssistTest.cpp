@@ -1,12 +1,14 @@
-// GUI test of Assist on a synthetic pepper with a few labelled points: proposals appear for the
-// unlabelled points, Shift+A over a proposed point labels its cluster only (painted labels
+// GUI tests of Assist. On a synthetic pepper with a few labelled points: proposals appear for
+// the unlabelled points, Shift+A over a proposed point labels its cluster only (painted labels
 // kept, the rest of the proposal still shown), Ctrl+Z takes it back, and A accepts the rest.
+// With a dataset open: an unlabelled cloud gets proposals learnt from the unopened ones.
 
 #include <QAction>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
 #include <QtTest/QtTest>
+#include <filesystem>
 
 #include "TestSupport.h"
 #include "UiTestSupport.h"
@@ -101,6 +103,46 @@ class AssistTest : public QObject {
     for (uint32_t l : window.document()->cloud().labels())
       unlabelled += l == core::kUnlabelled;
     QVERIFY2(unlabelled < cloud.size() / 10, qPrintable(QString::number(unlabelled)));
+  }
+
+  void aDatasetsLabelledCloudsProposeForAnUnlabelledOne() {
+    // The sample dataset with its second cloud unlabelled: opened with the dataset, it gets
+    // proposals learnt from the other, unopened clouds alone.
+    test::TempDir dir;
+    for (const auto& e : std::filesystem::directory_iterator(PEDUNCLE_SAMPLE_DIR))
+      std::filesystem::copy_file(e.path(), dir.file(e.path().filename().string()));
+    const std::string path = dir.file("sample_02_red.ply");
+    const core::LabeledCloud truth = core::readCloud(path).value().cloud;
+    core::LabeledCloud blank = truth;
+    std::fill(blank.labels().begin(), blank.labels().end(), core::kUnlabelled);
+    QVERIFY(core::writeCloud(path, blank).ok());
+
+    ui::MainWindow window;
+    QVERIFY(test::showWindow(window, {1400, 900}));
+    QVERIFY(window.openDataset(QString::fromStdString(dir.file("manifest.json"))));
+    QVERIFY(test::openCloud(window, QString::fromStdString(path)));
+    auto* assist = window.assist();
+    window.findChild<QAction*>("actionAssistPropose")->setChecked(true);
+    QTRY_VERIFY_WITH_TIMEOUT(assist->isIdle() && assist->proposedPoints() > 0, 180000);
+    QCOMPARE(assist->datasetCloudsLearnt(), std::size_t(5));
+    QVERIFY2(assist->summary().contains("5 cloud(s) of the dataset"),
+             qPrintable(assist->summary()));
+    // Every point unlabelled, every point proposed; the fruit and the rest mostly right.
+    QCOMPARE(assist->proposedPoints(), truth.size());
+    std::size_t pepper = 0, pepperRight = 0, other = 0, otherRight = 0;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      if (truth.labels()[i] == core::kPepper) {
+        ++pepper;
+        pepperRight += assist->proposal()[i] == core::kPepper;
+      } else if (truth.labels()[i] == core::kOtherPlant) {
+        ++other;
+        otherRight += assist->proposal()[i] == core::kOtherPlant;
+      }
+    }
+    QVERIFY2(pepperRight > pepper * 8 / 10,
+             qPrintable(QString("%1 of %2").arg(pepperRight).arg(pepper)));
+    QVERIFY2(otherRight > other * 8 / 10,
+             qPrintable(QString("%1 of %2").arg(otherRight).arg(other)));
   }
 };
 

@@ -1,10 +1,12 @@
 #include "peduncle/ui/AssistController.h"
 
+#include <QFileInfo>
 #include <QTimer>
 #include <chrono>
 
 #include "JobRunner.h"
 #include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/label/OneClick.h"
 #include "peduncle/ui/LabelDocument.h"
 
@@ -62,22 +64,25 @@ AssistController::AssistController(QObject* parent)
       m_debounce(new QTimer(this)),
       m_build(new JobRunner(this)),
       m_fit(new JobRunner(this)),
-      m_pick(new JobRunner(this)) {
+      m_pick(new JobRunner(this)),
+      m_dataset(new JobRunner(this)) {
   m_debounce->setSingleShot(true);
   m_debounce->setInterval(150);
   connect(m_debounce, &QTimer::timeout, this, &AssistController::propose);
-  for (JobRunner* r : {m_build, m_fit})
+  for (JobRunner* r : {m_build, m_fit, m_dataset})
     connect(r, &JobRunner::progress, this, &AssistController::progress);
 }
 
 AssistController::~AssistController() {
+  m_dataset->shutdown();
   m_pick->shutdown();
   m_fit->shutdown();
   m_build->shutdown();
 }
 
 bool AssistController::isBusy() const {
-  return m_build->isRunning() || m_fit->isRunning() || m_pick->isRunning();
+  return m_build->isRunning() || m_fit->isRunning() || m_pick->isRunning() ||
+         m_dataset->isRunning();
 }
 
 bool AssistController::isIdle() const {
@@ -91,10 +96,12 @@ void AssistController::setEnabled(bool on) {
   if (!on) {
     m_debounce->stop();
     m_fit->abandon();
+    m_dataset->abandon();
     setProposal({});
     emit busyChanged(isBusy());
     return;
   }
+  learnDataset();
   if (!m_features)
     buildFeatures();
   else
@@ -114,6 +121,67 @@ void AssistController::setDocument(LabelDocument* document) {
   m_path = document ? document->path() : QString();
   if (m_enabled && document)
     buildFeatures();
+}
+
+void AssistController::setDatasetClouds(std::vector<QString> paths) {
+  m_dataset->abandon();
+  m_datasetPaths = std::move(paths);
+  if (m_enabled)
+    learnDataset();
+}
+
+void AssistController::learnDataset() {
+  std::vector<QString> todo;
+  for (const QString& p : m_datasetPaths)
+    if (!m_datasetRead.count(p) && !m_session.count(p) && p != m_path)
+      todo.push_back(p);
+  if (todo.empty() || m_dataset->isRunning())
+    return;
+  using Learnt = std::vector<std::pair<QString, std::shared_ptr<const core::LabelledRows>>>;
+  m_dataset->start(
+      [todo](JobRunner::Context& job) {
+        Learnt out;
+        for (std::size_t k = 0; k < todo.size() && !job.cancelled(); ++k) {
+          core::reportProgress(
+              job.progress(), double(k) / double(todo.size()),
+              "Assist: learning from " + QFileInfo(todo[k]).fileName().toStdString());
+          std::shared_ptr<const core::LabelledRows> rows;
+          auto loaded = core::readCloud(todo[k].toStdString());
+          if (loaded.ok()) {
+            const auto& cloud = loaded.value().cloud;
+            const auto counts = cloud.labelCounts();
+            int present = 0;
+            for (uint32_t c : kClasses)
+              present += counts.count(c) && counts.at(c) > 0;
+            // A cloud with one class or none teaches the model nothing it can use.
+            if (present >= 2) {
+              auto f = core::computeFeatures(cloud, core::ProposerOptions::features());
+              if (f.ok())
+                rows = std::make_shared<const core::LabelledRows>(
+                    core::sampleLabelledRows(f.value(), cloud.labels(), kClasses, kOpenPerClass));
+            }
+          }
+          out.emplace_back(todo[k], std::move(rows));  // unreadable: not tried again either
+        }
+        return out;
+      },
+      [this](Learnt learnt) {
+        bool added = false;
+        for (auto& [path, rows] : learnt) {
+          m_datasetRead.insert(path);
+          // Opened meanwhile: the session's rows (as the user left it) win.
+          if (rows && rows->rows() > 0 && !m_session.count(path) && path != m_path) {
+            m_session[path] = std::move(rows);
+            ++m_datasetLearnt;
+            added = true;
+          }
+        }
+        if (added && m_enabled && m_features)
+          propose();
+        emit busyChanged(isBusy());
+        learnDataset();  // paths added while this ran
+      });
+  emit busyChanged(isBusy());
 }
 
 void AssistController::rememberOpenCloud() {
@@ -220,6 +288,8 @@ void AssistController::propose() {
                             .arg(result.trainRows)
                             .arg(result.supportVectors)
                             .arg(int(result.seconds * 1000));
+            if (m_datasetLearnt > 0)
+              m_summary += QString("; learnt from %1 cloud(s) of the dataset").arg(m_datasetLearnt);
             setProposal(std::move(result.proposal));
           } else {
             m_summary = result.error;

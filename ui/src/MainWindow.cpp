@@ -543,6 +543,10 @@ bool MainWindow::openDataset(const QString& manifestPath) {
                        QString::fromStdString(c.colour)});
   m_cloudList->clear();
   m_cloudList->addEntries(entries);
+  std::vector<QString> paths;
+  for (const auto& e : entries)
+    paths.push_back(e.path);
+  m_assist->setDatasetClouds(std::move(paths));
   m_dataset = std::make_shared<core::Dataset>(std::move(dataset).value());
   QStringList splits;
   for (const auto& name : m_dataset->splitNames())

@@ -27,7 +27,7 @@ class LabelDocument;
 ///   a painted label is never overwritten (only points still unlabelled take a proposal).
 ///   reject() drops the proposal until the labels change again.
 /// - a new cloud (PageDown) is pre-proposed with the model of everything labelled so far as
-///   soon as its features are ready.
+///   soon as its features are ready; with a dataset open, its labelled clouds count too.
 /// - one-click fruit and one-click peduncle (core::pickFruit, core::pickStalk) on a worker;
 ///   their points are labelled as one undo step (locked classes kept).
 class AssistController : public QObject {
@@ -42,6 +42,13 @@ class AssistController : public QObject {
   bool isEnabled() const { return m_enabled; }
   /// The open cloud (null: none). What the previous cloud taught stays for the next.
   void setDocument(LabelDocument* document);
+  /// The clouds of the open dataset: while proposals are on, the labelled ones not opened yet
+  /// are read, their features computed and a sample of their labels learnt from, on a
+  /// worker, once per cloud (a cloud opened and labelled in the session counts as the user
+  /// left it instead).
+  void setDatasetClouds(std::vector<QString> paths);
+  /// Dataset clouds learnt from so far (not opened in the session).
+  std::size_t datasetCloudsLearnt() const { return m_datasetLearnt; }
   /// The labels changed: re-propose after a short pause.
   void labelsChanged();
 
@@ -86,6 +93,7 @@ class AssistController : public QObject {
   void rememberOpenCloud();
   std::vector<std::shared_ptr<const core::LabelledRows>> sessionRows() const;
   void startPick(uint32_t seed, bool fruit, const std::set<uint32_t>& locked);
+  void learnDataset();
 
   bool m_enabled = false;
   QPointer<LabelDocument> m_document;
@@ -101,6 +109,10 @@ class AssistController : public QObject {
   JobRunner* m_build = nullptr;
   JobRunner* m_fit = nullptr;
   JobRunner* m_pick = nullptr;
+  JobRunner* m_dataset = nullptr;
+  std::vector<QString> m_datasetPaths;
+  std::set<QString> m_datasetRead;  ///< dataset clouds read (learnt from or without labels)
+  std::size_t m_datasetLearnt = 0;
 };
 
 }  // namespace peduncle::ui
