@@ -24,7 +24,9 @@ int main(int argc, char** argv) {
       "Peduncle Studio: label, train and review peduncle detection in fused RGB-D clouds.");
   parser.addHelpOption();
   parser.addVersionOption();
-  parser.addPositionalArgument("CLOUD", "Clouds to open (PLY, PCD, .xyz/.txt)", "[CLOUD...]");
+  parser.addPositionalArgument(
+      "CLOUD", "Clouds to open (PLY, PCD, .xyz/.txt); a manifest.json opens its dataset",
+      "[CLOUD...]");
   QCommandLineOption contactSheet(
       "contact-sheet",
       "Render the clouds (or the --dataset's clouds) offscreen into a PNG grid and exit.",
@@ -64,9 +66,17 @@ int main(int argc, char** argv) {
 
   peduncle::ui::MainWindow window;
   window.show();
-  const QStringList clouds = parser.positionalArguments();
-  if (parser.isSet(dataset))
-    window.openDataset(parser.value(dataset));  // a bad manifest gets a dialog
+  // A .json among the files is a dataset manifest (no cloud format is JSON), as --dataset.
+  QStringList clouds;
+  QString manifest = parser.isSet(dataset) ? parser.value(dataset) : QString();
+  for (const QString& arg : parser.positionalArguments()) {
+    if (arg.endsWith(".json", Qt::CaseInsensitive) && manifest.isEmpty())
+      manifest = arg;
+    else
+      clouds << arg;
+  }
+  if (!manifest.isEmpty())
+    window.openDataset(manifest);  // a bad manifest gets a dialog
   if (!clouds.isEmpty())
     window.openFiles(clouds);
   if (parser.isSet(model))
