@@ -79,6 +79,9 @@ int runInfo(const InfoOptions& o) {
         units.suggestedScale > 0 ? nlohmann::ordered_json(units.suggestedScale) : nullptr;
   }
 
+  j["precision_warning"] = units.precision.empty() ? nlohmann::ordered_json(nullptr)
+                                                   : nlohmann::ordered_json(units.precision);
+
   if (o.json) {
     std::cout << j.dump() << "\n";
     return kExitOk;
@@ -108,6 +111,8 @@ int runInfo(const InfoOptions& o) {
   if (info.scale != 1.0)
     std::cout << "  scale     " << info.scale << " (coordinates multiplied on reading)\n";
   std::cout << "  spacing   " << units.medianSpacing << " (median to the nearest neighbour)\n";
+  if (!units.precision.empty())
+    std::cout << "  warning   " << units.precision << "\n";
   if (!units.ok())
     std::cout << "  warning   " << units.warning << "\n";
   std::cout << "  labels    "

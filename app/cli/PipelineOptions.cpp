@@ -43,6 +43,8 @@ CLI::Validator finiteNumber() {
 
 bool warnAboutUnits(const std::string& path, const core::LabeledCloud& cloud, double radius) {
   const auto units = core::checkUnits(cloud, radius);
+  if (!units.precision.empty())
+    std::cerr << "peduncle: warning: " << path << ": " << units.precision << "\n";
   if (units.ok())
     return false;
   std::cerr << "peduncle: warning: " << path << ": " << units.warning << "\n";

@@ -587,6 +587,9 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   {
     const auto units = core::checkUnits(loaded->cloud);
     m_unitsWarning = QString::fromStdString(units.warning);
+    if (!units.precision.empty())
+      statusBar()->showMessage(
+          QFileInfo(path).fileName() + ": " + QString::fromStdString(units.precision), 15000);
     m_unitsShort = QString("looks like %1 (scale %2)")
                        .arg(QString::fromStdString(units.units))
                        .arg(units.suggestedScale);

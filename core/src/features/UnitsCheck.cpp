@@ -16,6 +16,7 @@ constexpr std::size_t kMaxTreePoints = 300000;
 constexpr std::size_t kQueries = 2000;
 constexpr double kTypicalSpacing = 0.002;  // metres between points of a close-range scan
 constexpr double kSmallestObject = 0.05;   // metres: a bounding box smaller is no plant scan
+constexpr float kFarFromOrigin = 1000.0f;  // metres: beyond, float steps reach 0.06 mm and more
 
 std::string number(double v) {
   char buf[48];
@@ -30,7 +31,18 @@ UnitsCheck checkUnits(const LabeledCloud& cloud, double radius) {
   out.radius = radius;
   if (cloud.size() < 3)
     return out;
-  out.diagonal = double(cloud.bounds().diagonal().norm());
+  const auto box = cloud.bounds();
+  out.diagonal = double(box.diagonal().norm());
+  // How far the coordinates reach from the origin, and the float step there.
+  const float reach = std::max(box.min().cwiseAbs().maxCoeff(), box.max().cwiseAbs().maxCoeff());
+  if (std::isfinite(reach) && reach > kFarFromOrigin) {
+    const double step = double(std::nextafter(reach, INFINITY) - reach);
+    out.precision =
+        "the points lie up to " + number(reach / 1000.0) +
+        " km from the origin, where 32-bit coordinates step by " + number(step * 1000.0) +
+        " mm: shift the cloud near the origin (as CloudCompare's global shift does) for full "
+        "precision";
+  }
 
   const std::size_t n = cloud.size();
   const std::size_t stride = (n + kMaxTreePoints - 1) / kMaxTreePoints;

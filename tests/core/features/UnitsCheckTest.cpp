@@ -64,3 +64,22 @@ TEST(UnitsCheck, ReadingWithTheSuggestedScaleFixesIt) {
   ASSERT_TRUE(fixed.ok());
   EXPECT_TRUE(core::checkUnits(fixed.value().cloud).ok());
 }
+
+TEST(UnitsCheck, AScanKilometresFromTheOriginIsToldItsPrecision) {
+  auto loaded =
+      core::readCloud(std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/sample_01_red.ply");
+  ASSERT_TRUE(loaded.ok());
+  core::LabeledCloud cloud = loaded.value().cloud;
+  EXPECT_TRUE(core::checkUnits(cloud).precision.empty());
+  // 500 m away: still fine (float steps of 0.06 mm); 5.3 km, as a georeferenced export
+  // without its shift: told, with the step there.
+  for (auto& p : cloud.positions())
+    p += Eigen::Vector3f(0, 500, 0);
+  EXPECT_TRUE(core::checkUnits(cloud).precision.empty());
+  for (auto& p : cloud.positions())
+    p += Eigen::Vector3f(412, 4810, 37);
+  const auto far = core::checkUnits(cloud);
+  EXPECT_NE(far.precision.find("5.31 km from the origin"), std::string::npos) << far.precision;
+  EXPECT_NE(far.precision.find("step by 0.4883 mm"), std::string::npos) << far.precision;
+  EXPECT_TRUE(far.ok()) << "the units are still metres: " << far.warning;
+}

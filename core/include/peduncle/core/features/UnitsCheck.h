@@ -21,6 +21,10 @@ struct UnitsCheck {
   std::string units;    ///< "millimetres", "centimetres" or "" (no guess)
   std::string warning;  ///< empty when the units look like metres
   bool ok() const { return warning.empty(); }
+  /// Non-empty when the points lie so far from the origin (over 1 km) that 32-bit float
+  /// coordinates step by a share of a millimetre or more there (a georeferenced scan without
+  /// its shift): features and poses lose precision. Independent of `warning`.
+  std::string precision;
 };
 
 /// Looks at up to 2,000 points spread over the cloud (their nearest neighbours among all
