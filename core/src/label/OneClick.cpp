@@ -10,7 +10,6 @@
 
 #include "features/FeatureBlocks.h"
 #include "peduncle/core/features/ContextFeatures.h"
-#include "pose/PointClusters.h"
 
 namespace peduncle::core {
 
@@ -121,28 +120,32 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
 std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,
                                       const std::vector<uint32_t>& proposal, uint32_t seed,
                                       float tolerance) {
-  if (seed >= positions.size() || seed >= proposal.size() || proposal[seed] == 0)
+  if (seed >= positions.size() || seed >= proposal.size() || proposal[seed] == 0 ||
+      !positions[seed].allFinite())
     return {};
   const uint32_t cls = proposal[seed];
-  std::vector<uint32_t> same;
+  std::vector<uint32_t> same;  // the class's points; the kd-tree's index k is same[k]
   const std::size_t n = std::min(positions.size(), proposal.size());
   for (std::size_t i = 0; i < n; ++i)
     if (proposal[i] == cls && positions[i].allFinite())
       same.push_back(static_cast<uint32_t>(i));
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+  cloud->reserve(same.size());
+  for (uint32_t i : same)
+    cloud->push_back(pcl::PointXYZ(positions[i].x(), positions[i].y(), positions[i].z()));
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(cloud);
+  std::vector<int> found;
+  std::vector<float> d2;
   if (!(tolerance > 0)) {
     // Three times the median distance to the nearest other point of the class (on up to 2,000
     // of them; coincident points, as fused views make, do not count): a gap of several
     // spacings separates two clusters, the sampling does not.
-    const auto cloud = toPcl(positions, same);
-    pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-    tree.setInputCloud(cloud);
     std::vector<float> nearest;
-    std::vector<int> k;
-    std::vector<float> d2;
     const std::size_t step = std::max<std::size_t>(1, same.size() / 2000);
     for (std::size_t s = 0; s < same.size(); s += step) {
-      const int found = tree.nearestKSearch((*cloud)[s], 8, k, d2);
-      for (int j = 1; j < found; ++j)
+      const int k = tree.nearestKSearch((*cloud)[s], 8, found, d2);
+      for (int j = 1; j < k; ++j)
         if (d2[static_cast<std::size_t>(j)] > 1e-12f) {
           nearest.push_back(std::sqrt(d2[static_cast<std::size_t>(j)]));
           break;
@@ -153,10 +156,26 @@ std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positi
     std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
     tolerance = std::max(1e-4f, 3.0f * nearest[nearest.size() / 2]);
   }
-  for (auto& cluster : euclideanClusters(positions, same, tolerance, 1))
-    if (std::binary_search(cluster.begin(), cluster.end(), seed))
-      return cluster;
-  return {seed};
+  // Only the seed's cluster is wanted: grow it from the seed, one radius search per point.
+  const auto start =
+      static_cast<std::size_t>(std::lower_bound(same.begin(), same.end(), seed) - same.begin());
+  std::vector<uint8_t> taken(same.size(), 0);
+  std::vector<std::size_t> stack{start};
+  taken[start] = 1;
+  std::vector<uint32_t> out;
+  while (!stack.empty()) {
+    const std::size_t at = stack.back();
+    stack.pop_back();
+    out.push_back(same[at]);
+    tree.radiusSearch((*cloud)[at], tolerance, found, d2);
+    for (int k : found)
+      if (!taken[static_cast<std::size_t>(k)]) {
+        taken[static_cast<std::size_t>(k)] = 1;
+        stack.push_back(static_cast<std::size_t>(k));
+      }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace peduncle::core
