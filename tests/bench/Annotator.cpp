@@ -99,7 +99,7 @@ constexpr int kRegionsPerClass = 2;  ///< the largest wrong regions of each clas
 /// see gainOf) or a camera move is tried first; the annotator stops when no view offers one.
 constexpr double kMinGain = 1e-4;
 
-enum class Kind { Brush, Lasso, Grow, Fill, AcceptAll, Fruit, Stalk };
+enum class Kind { Brush, Lasso, Grow, Fill, AcceptAll, AcceptCluster, Fruit, Stalk };
 
 /// One action the policy may take now, with the points it would fix (its gain).
 struct Candidate {
@@ -542,6 +542,44 @@ struct Annotator::Impl {
     list.push_back(std::move(c));
   }
 
+  /// Accept one cluster (Shift+A over a proposed point): the proposal's clusters under a few
+  /// visible proposed points of each class, each as it would be accepted from there.
+  void acceptClusterCandidates(const std::vector<uint32_t>& visible, std::vector<Candidate>& list) {
+    const auto& proposal = w.assist()->proposal();
+    if (proposal.empty())
+      return;
+    const auto& cloud = w.document()->cloud();
+    const auto& l = labels();
+    std::vector<uint8_t> done(proposal.size(), 0);
+    std::map<uint32_t, int> tried;
+    for (std::size_t k = 0; k < visible.size(); k += 7) {
+      const uint32_t i = visible[k];
+      if (i >= proposal.size() || !proposal[i] || l[i] != core::kUnlabelled || done[i] ||
+          tried[proposal[i]] >= 6)
+        continue;
+      const QPoint at = view->projectPoint(cloud.positions()[i]);
+      const int64_t under = at.x() >= 0 ? view->pointAt(at) : -1;
+      if (under < 0 || !proposal[std::size_t(under)])
+        continue;
+      ++tried[proposal[i]];
+      const auto cluster = core::proposalCluster(cloud.positions(), proposal, uint32_t(under));
+      std::vector<uint32_t> points;
+      for (uint32_t m : cluster) {
+        done[m] = 1;
+        if (l[m] == core::kUnlabelled)
+          points.push_back(m);
+      }
+      if (points.empty())
+        continue;
+      Candidate c;
+      c.kind = Kind::AcceptCluster;
+      c.cls = w.labelPanel()->currentClass();  // needs no class key
+      c.at = at;
+      c.gain = gainOfEach(points, [&](std::size_t j) { return proposal[points[j]]; });
+      list.push_back(std::move(c));
+    }
+  }
+
   void waitForAssist() {
     for (int k = 0; k < 3000 && !w.assist()->isIdle(); ++k)
       QTest::qWait(10);
@@ -556,6 +594,7 @@ struct Annotator::Impl {
     if (assist) {
       waitForAssist();
       acceptCandidate(all);
+      acceptClusterCandidates(visible, all);
     }
     for (uint32_t cls : kClasses) {
       const auto regions = wrongRegions(visible, cls);
@@ -575,7 +614,8 @@ struct Annotator::Impl {
 
   /// Setup actions (tool, class, radius keys) a candidate needs before its own action.
   int setupCost(const Candidate& c) const {
-    if (c.kind == Kind::AcceptAll || c.kind == Kind::Fruit || c.kind == Kind::Stalk)
+    if (c.kind == Kind::AcceptAll || c.kind == Kind::AcceptCluster || c.kind == Kind::Fruit ||
+        c.kind == Kind::Stalk)
       return 0;
     int n = 0;
     if (w.labelPanel()->currentClass() != c.cls)
@@ -620,6 +660,13 @@ struct Annotator::Impl {
       }
       case Kind::AcceptAll:
         key(Qt::Key_A);
+        waitForAssist();
+        break;
+      case Kind::AcceptCluster:
+        // Point at it (hover) and press Shift+A: aimed like a click.
+        test::moveMouse(view, c.at);
+        pressKey(Qt::Key_A, Qt::ShiftModifier);
+        count("click", a.m_costs.click);
         waitForAssist();
         break;
       case Kind::Fruit:

@@ -65,7 +65,7 @@ target_link_libraries(peduncle_ui_annotate_tests PRIVATE peduncle_annotator pedu
                                                          peduncle_warnings Qt5::Test)
 # Off by default: the brush and tools runs take 3-10 minutes each, alone on the display, and
 # since the brush treats sampled surfaces as opaque the assist run stalls at peduncle IoU 0.85
-# (83 actions, no action left that helps from its views) where it reached 0.90 in 37 before:
+# (61 actions, at its cap) where it reached 0.90 in 37 before:
 # issue 12 is open on this. -DPEDUNCLE_ANNOTATE_TESTS=ON registers all three.
 option(PEDUNCLE_ANNOTATE_TESTS "ui.Annotate: the scripted annotator's three policies (slow)" OFF)
 set(annotate_policies)
