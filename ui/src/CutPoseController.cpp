@@ -210,19 +210,11 @@ bool CutPoseController::moveCut(int truthId, const Eigen::Vector3f& point) {
   // The axis where the disc lands: along a traced centreline, the direction of its segment
   // nearest the new point; else the disc's own.
   Eigen::Vector3f axis = drawn->cutAxis.normalized();
-  float nearest = std::numeric_limits<float>::max();
-  const auto& line = drawn->centreline;
-  for (std::size_t k = 0; k + 1 < line.size(); ++k) {
-    const Eigen::Vector3f seg = line[k + 1] - line[k];
-    if (seg.norm() < 1e-6f)
-      continue;
-    const float t = std::clamp((point - line[k]).dot(seg) / seg.squaredNorm(), 0.0f, 1.0f);
-    const float d = (line[k] + t * seg - point).norm();
-    if (d < nearest) {
-      nearest = d;
-      axis = seg.normalized();
-    }
-  }
+  double distance = 0, along = 0;
+  Eigen::Vector3f tangent;
+  core::nearestOnLine(drawn->centreline, point, distance, along, tangent);
+  if (tangent.norm() > 0.5f)
+    axis = tangent;
   m_pending.reset();
   pushUndo();
   place(*find(m_truth->peppers), point, axis);

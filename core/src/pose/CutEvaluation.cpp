@@ -17,31 +17,6 @@ double median(std::vector<double> v) {
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
-/// Distance from `p` to the polyline, the arc length of the nearest point, and the tangent
-/// there.
-void nearestOnLine(const std::vector<Eigen::Vector3f>& line, const Eigen::Vector3f& p,
-                   double& distance, double& along, Eigen::Vector3f& tangent) {
-  distance = 1e30;
-  along = 0;
-  tangent = Eigen::Vector3f::Zero();
-  double walked = 0;
-  for (std::size_t i = 1; i < line.size(); ++i) {
-    const Eigen::Vector3f d = line[i] - line[i - 1];
-    const double len = d.norm();
-    if (len <= 0)
-      continue;
-    const double t =
-        std::clamp(static_cast<double>((p - line[i - 1]).dot(d)) / (len * len), 0.0, 1.0);
-    const double dist = (line[i - 1] + static_cast<float>(t) * d - p).norm();
-    if (dist < distance) {
-      distance = dist;
-      along = walked + t * len;
-      tangent = d / static_cast<float>(len);
-    }
-    walked += len;
-  }
-}
-
 }  // namespace
 
 std::string occlusionClass(float peduncleVisible) {

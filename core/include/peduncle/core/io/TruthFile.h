@@ -47,6 +47,10 @@ std::string truthPathFor(const std::string& cloudPath);
 
 /// Length of a polyline.
 double polylineLength(const std::vector<Eigen::Vector3f>& line);
+/// The polyline's point nearest `p`: its distance from `p`, its arc length from the first
+/// point, and the unit tangent of its segment (zero for a line of no length).
+void nearestOnLine(const std::vector<Eigen::Vector3f>& line, const Eigen::Vector3f& p,
+                   double& distance, double& along, Eigen::Vector3f& tangent);
 /// The point `distance` along the polyline from its first point (clamped to its ends) and the
 /// unit tangent there.
 void pointAlong(const std::vector<Eigen::Vector3f>& line, double distance, Eigen::Vector3f& point,
