@@ -56,6 +56,8 @@ add_library(peduncle_core
   src/features/FeatureCache.cpp
   src/features/Features.cpp
   src/features/GeometryFeatures.cpp
+  src/features/NeighbourDistances.cpp
+  src/features/NeighbourDistances.h
   src/features/PreparedCloud.cpp
   src/features/Preprocess.cpp
   src/features/UnitsCheck.cpp

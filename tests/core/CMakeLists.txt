@@ -20,6 +20,7 @@ add_executable(peduncle_core_tests
   features/FeatureCacheTest.cpp
   features/FeaturesTest.cpp
   features/GeometryFeaturesTest.cpp
+  features/NeighbourDistancesTest.cpp
   features/PreparedCloudTest.cpp
   features/PreprocessTest.cpp
   features/UnitsCheckTest.cpp
@@ -45,8 +46,10 @@ add_executable(peduncle_core_tests
   label/ScreenSelectorTest.cpp
   synth/SynthTest.cpp
 )
-# The pose module's private clustering is tested against PCL's kd-tree directly.
-target_include_directories(peduncle_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src/pose)
+# The private clustering (pose) and neighbour distances (features) are tested against PCL's
+# kd-tree directly.
+target_include_directories(peduncle_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src/pose
+                           ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
   peduncle_warnings peduncle::pcl_io VTK::IOImage libsvm::svm nlohmann_json::nlohmann_json GTest::gtest_main)
 gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60

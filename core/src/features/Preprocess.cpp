@@ -1,15 +1,12 @@
 #include "peduncle/core/features/Preprocess.h"
 
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/search/kdtree.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
 
+#include "features/NeighbourDistances.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 
 namespace peduncle::core {
@@ -88,39 +85,15 @@ PreprocessResult subset(const LabeledCloud& cloud, const std::vector<int>& keep)
   return r;
 }
 
-/// The points pcl::StatisticalOutlierRemoval keeps (PCL 1.13's applyFilterIndices, the same
-/// k-d tree, searches and arithmetic in the same order, so the same points), with the k nearest
-/// neighbour searches, nearly all of its time, spread over the cores.
+/// The points pcl::StatisticalOutlierRemoval keeps (PCL 1.13's applyFilterIndices: the same
+/// mean distances to the k nearest neighbours, to the bit, and the same arithmetic in the same
+/// order after them, so the same points). The neighbour searches, nearly all of its time, run
+/// on a k-d tree of our own (NeighbourDistances.h), spread over the cores.
 std::vector<int> statisticalOutlierInliers(const LabeledCloud& cloud, int meanK, double stddevMul) {
-  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
-  xyz->resize(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    const auto& p = cloud.positions()[i];
-    (*xyz)[i] = pcl::PointXYZ(p.x(), p.y(), p.z());
-  }
-  pcl::search::KdTree<pcl::PointXYZ> tree(false);
-  tree.setInputCloud(xyz);
-  const int n = static_cast<int>(xyz->size());
-  const int searchK = meanK + 1;  // the query point is among the results
-  std::vector<float> distances(static_cast<std::size_t>(n), 0.0f);
-  std::vector<uint8_t> valid(static_cast<std::size_t>(n), 0);
-#pragma omp parallel
-  {
-    pcl::Indices indices(static_cast<std::size_t>(searchK));
-    std::vector<float> squared(static_cast<std::size_t>(searchK));
-#pragma omp for schedule(dynamic, 1024)
-    for (int i = 0; i < n; ++i) {
-      const auto& p = (*xyz)[static_cast<std::size_t>(i)];
-      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) ||
-          tree.nearestKSearch(i, searchK, indices, squared) == 0)
-        continue;
-      double sum = 0.0;
-      for (int k = 1; k < searchK; ++k)
-        sum += std::sqrt(double(squared[static_cast<std::size_t>(k)]));  // PCL: double sqrt
-      distances[static_cast<std::size_t>(i)] = static_cast<float>(sum / meanK);
-      valid[static_cast<std::size_t>(i)] = 1;
-    }
-  }
+  std::vector<uint8_t> valid;
+  const std::vector<float> distances =
+      detail::meanNeighbourDistances(cloud.positions(), meanK, valid);
+  const int n = static_cast<int>(distances.size());
   int validCount = 0;
   double sum = 0, squaredSum = 0;
   for (std::size_t i = 0; i < distances.size(); ++i) {

@@ -1,0 +1,30 @@
+#pragma once
+
+// Exact k-nearest-neighbour distances for the statistical outlier filter (Preprocess.cpp).
+// Private to the features module.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+namespace peduncle::core::detail {
+
+/// For every point, the mean distance to its `k` nearest other points, as
+/// pcl::StatisticalOutlierRemoval computes it (PCL 1.13): the squared distances in float,
+/// x, y, z summed in that order (FLANN's L2_Simple); their square roots in double, summed in
+/// ascending order; the mean rounded to float. The set of the k nearest is exact, so the
+/// means equal those over PCL's k-d tree to the bit (a tie at the k-th distance changes which
+/// point is taken, not the distance).
+///
+/// A bucket k-d tree of our own (median splits along the widest side of each node's tight
+/// box, 32 points a leaf, the coordinates stored leaf by leaf) searched depth first, nearer
+/// child first, with the k + 1 best squared distances in a max-heap; queries run leaf by
+/// leaf, in parallel. About 4x faster than FLANN's search on a 640x480 capture, where a
+/// sorted-array result set and a generic traversal took most of the time.
+///
+/// `valid[i]` is 0, and the mean 0, for a point that is not finite or that has fewer than k
+/// finite other points.
+std::vector<float> meanNeighbourDistances(const std::vector<Eigen::Vector3f>& points, int k,
+                                          std::vector<uint8_t>& valid);
+
+}  // namespace peduncle::core::detail
