@@ -1,9 +1,10 @@
 #include "peduncle/core/features/GeometryFeatures.h"
 
-#include <pcl/features/fpfh_omp.h>
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/features/pfh.h>
+#include <pcl/features/pfh_tools.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <string>
@@ -64,6 +65,17 @@ class SharedRadiusSearch : public pcl::search::KdTree<pcl::PointXYZ> {
     m_radius = radius;
   }
 
+  /// Whether the searches of `cloud`'s points at `radius` are held: then neighboursOf answers.
+  bool holds(const PointCloud& cloud, double radius) const {
+    return &cloud == m_cloud && radius == m_radius;
+  }
+  const pcl::Indices& indicesOf(std::size_t i) const {
+    return m_indices[i];
+  }
+  const std::vector<float>& squaredOf(std::size_t i) const {
+    return m_squared[i];
+  }
+
   int radiusSearch(const PointCloud& cloud, pcl::index_t index, double radius,
                    pcl::Indices& indices, std::vector<float>& squared,
                    unsigned int maxNeighbours = 0) const override {
@@ -111,11 +123,12 @@ pcl::PointCloud<pcl::Normal>::Ptr normalsFor(const pcl::PointCloud<pcl::PointXYZ
   return normals;
 }
 
-/// Copies one histogram per point into fm from `col`; a non-finite or empty one becomes zeros.
-template <typename Histograms>
-void copyHistograms(const Histograms& hist, int bins, FeatureMatrix& fm, int& col) {
+/// Copies one histogram per point (`row(i)`, `bins` floats) into fm from `col`; a non-finite or
+/// empty one becomes zeros.
+template <typename Row>
+void copyHistograms(const Row& row, int bins, FeatureMatrix& fm, int& col) {
   for (Eigen::Index i = 0; i < fm.rows(); ++i) {
-    const float* h = hist[static_cast<std::size_t>(i)].histogram;
+    const float* h = row(static_cast<std::size_t>(i));
     bool finite = true;
     float sum = 0;
     for (int b = 0; b < bins; ++b) {
@@ -144,9 +157,97 @@ void writeHistograms(const PclNeighbourhood& c, double radius, FeatureMatrix& fm
   estimator.setRadiusSearch(radius);
   typename Estimator::PointCloudOut hist;
   estimator.compute(hist);
-  copyHistograms(hist, Estimator::PointCloudOut::PointType::descriptorSize(), fm, col);
+  copyHistograms([&](std::size_t i) { return hist[i].histogram; },
+                 Estimator::PointCloudOut::PointType::descriptorSize(), fm, col);
 }
-using FpfhEstimator = pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>;
+
+/// FPFH-33 at `radius` as PCL 1.13's FPFHEstimationOMP computes it over the same search: the
+/// same pair features (pcl::computePairFeatures), binned, weighted by the inverse squared
+/// distance and normalised in the same float and double arithmetic in the same order, so the
+/// same histograms to the bit (GeometryFeaturesTest compares them with PCL's). What differs is
+/// where things are kept: PCL stores each of the three SPFH histograms in a column-major matrix,
+/// so its weighting pass read every bin of every neighbour from another cache line, and it
+/// copies each neighbour list out of the search twice; here a point's 33 SPFH bins are
+/// contiguous and a shared search's lists are read where they are.
+void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& col) {
+  constexpr int kBins = 11, kRow = 3 * kBins;
+  const auto& xyz = *c.xyz;
+  const auto& normals = *c.normals;
+  const auto n = static_cast<std::ptrdiff_t>(xyz.size());
+  const auto* shared = dynamic_cast<const SharedRadiusSearch*>(c.tree.get());
+  if (shared && !shared->holds(xyz, radius))
+    shared = nullptr;
+  std::vector<float> spfh(xyz.size() * kRow, 0.0f), fpfh(xyz.size() * kRow, 0.0f);
+  const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));  // PCL's d_pi_
+#pragma omp parallel
+  {
+    pcl::Indices found;
+    std::vector<float> squared;
+    // The neighbours of point i (itself included) and their squared distances.
+    const auto neighbours =
+        [&](std::ptrdiff_t i) -> std::pair<const pcl::Indices*, const std::vector<float>*> {
+      if (shared)
+        return {&shared->indicesOf(static_cast<std::size_t>(i)),
+                &shared->squaredOf(static_cast<std::size_t>(i))};
+      c.tree->radiusSearch(xyz, static_cast<pcl::index_t>(i), radius, found, squared, 0);
+      return {&found, &squared};
+    };
+    const auto bin = [](double position, int bins) {
+      return std::clamp(static_cast<int>(std::floor(bins * position)), 0, bins - 1);
+    };
+    // The simplified point feature histograms (PCL's computePointSPFHSignature).
+#pragma omp for schedule(dynamic, 256)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const auto [indices, distances] = neighbours(i);
+      if (indices->empty())
+        continue;
+      const Eigen::Vector4f p = xyz[static_cast<std::size_t>(i)].getVector4fMap();
+      const Eigen::Vector4f np = normals[static_cast<std::size_t>(i)].getNormalVector4fMap();
+      const float increment = 100.0f / static_cast<float>(indices->size() - 1);
+      float* row = spfh.data() + static_cast<std::size_t>(i) * kRow;
+      for (const pcl::index_t q : *indices) {
+        if (q == i)
+          continue;
+        float f1, f2, f3, f4;
+        // Its verdict is ignored, as PCL's FPFH ignores it: a degenerate pair counts as zeros.
+        pcl::computePairFeatures(p, np, xyz[static_cast<std::size_t>(q)].getVector4fMap(),
+                                 normals[static_cast<std::size_t>(q)].getNormalVector4fMap(), f1,
+                                 f2, f3, f4);
+        row[bin((f1 + M_PI) * dPi, kBins)] += increment;
+        row[kBins + bin((f2 + 1.0) * 0.5, kBins)] += increment;
+        row[2 * kBins + bin((f3 + 1.0) * 0.5, kBins)] += increment;
+      }
+    }
+    // Their weighted sums (PCL's weightPointSPFHSignature).
+#pragma omp for schedule(dynamic, 256)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const auto [indices, distances] = neighbours(i);
+      if (indices->empty())
+        continue;
+      float* h = fpfh.data() + static_cast<std::size_t>(i) * kRow;
+      double sum[3] = {0.0, 0.0, 0.0};
+      for (std::size_t k = 0; k < indices->size(); ++k) {
+        if ((*distances)[k] == 0)
+          continue;
+        const float weight = 1.0f / (*distances)[k];
+        const float* row = spfh.data() + static_cast<std::size_t>((*indices)[k]) * kRow;
+        for (int f = 0; f < 3; ++f)
+          for (int b = f * kBins; b < (f + 1) * kBins; ++b) {
+            const float value = row[b] * weight;
+            sum[f] += value;
+            h[b] += value;
+          }
+      }
+      for (int f = 0; f < 3; ++f) {
+        const double factor = sum[f] != 0 ? 100.0 / sum[f] : 0.0;
+        for (int b = f * kBins; b < (f + 1) * kBins; ++b)
+          h[b] = static_cast<float>(h[b] * factor);
+      }
+    }
+  }
+  copyHistograms([&](std::size_t i) { return fpfh.data() + i * kRow; }, kRow, fm, col);
+}
+
 using PfhEstimator = pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>;
 
 }  // namespace
@@ -169,12 +270,12 @@ Status writeGeometryColumns(GeometryFeature geometry, const PclNeighbourhood& cl
   switch (geometry) {
     case GeometryFeature::Fpfh33:
       reportProgress(progress, 0.35, "FPFH-33");
-      writeHistograms<FpfhEstimator>(cloud, featureRadius, fm, col);
+      writeFpfh(cloud, featureRadius, fm, col);
       break;
     case GeometryFeature::FpfhMultiScale:
       for (double scale : {1.0, 1.5, 2.0}) {
         reportProgress(progress, 0.2 + 0.2 * scale, "FPFH-33 at " + std::to_string(scale) + " r_I");
-        writeHistograms<FpfhEstimator>(cloud, scale * featureRadius, fm, col);
+        writeFpfh(cloud, scale * featureRadius, fm, col);
         if (isCancelled(progress))
           return Error::cancelled();
       }
