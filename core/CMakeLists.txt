@@ -58,6 +58,7 @@ add_library(peduncle_core
   src/features/GeometryFeatures.cpp
   src/features/NeighbourDistances.cpp
   src/features/NeighbourDistances.h
+  src/features/PointTree.h
   src/features/PreparedCloud.cpp
   src/features/Preprocess.cpp
   src/features/UnitsCheck.cpp

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "features/FeatureBlocks.h"
+#include "features/PointTree.h"
 
 namespace peduncle::core {
 
@@ -41,20 +42,52 @@ class SharedRadiusSearch : public pcl::search::KdTree<pcl::PointXYZ> {
   /// searches are not shared.
   static constexpr std::size_t kMaxShared = std::size_t{1} << 26;
 
+  /// Runs the search at `radius` for every point. It runs on a k-d tree of our own
+  /// (PointTree.h): the same float distances and the same strict radius test as FLANN's, and
+  /// this tree's results are sorted (by distance, then index), so every list is the one
+  /// PCL's tree returns, found in about half the time.
   void share(double radius) {
     const auto& cloud = *getInputCloud();
-    const auto n = static_cast<std::ptrdiff_t>(cloud.size());
     m_indices.assign(cloud.size(), {});
     m_squared.assign(cloud.size(), {});
+    if (!getSortedResults())
+      return;  // the order of unsorted results is FLANN's own: not shared
+    std::vector<Eigen::Vector3f> points(cloud.size());
+    std::vector<uint32_t> finite;
+    finite.reserve(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      points[i] = cloud[i].getVector3fMap();
+      if (points[i].allFinite())
+        finite.push_back(static_cast<uint32_t>(i));
+    }
+    const PointTree tree(points, std::move(finite));
+    const std::vector<uint32_t> leaves = tree.leaves();
+    const auto leafCount = static_cast<std::ptrdiff_t>(leaves.size());
+    const auto squaredRadius = static_cast<float>(radius * radius);  // as PCL passes it
     std::atomic<std::size_t> total{0};
-#pragma omp parallel for schedule(dynamic, 256)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      if (total.load(std::memory_order_relaxed) > kMaxShared)
-        continue;
-      const auto k = static_cast<std::size_t>(i);
-      Base::radiusSearch(cloud, static_cast<pcl::index_t>(i), radius, m_indices[k], m_squared[k],
-                         0);
-      total.fetch_add(m_indices[k].size(), std::memory_order_relaxed);
+#pragma omp parallel
+    {
+      std::vector<std::pair<float, uint32_t>> found;
+      std::vector<std::pair<uint32_t, float>> stack;
+#pragma omp for schedule(dynamic, 16)
+      for (std::ptrdiff_t l = 0; l < leafCount; ++l) {
+        if (total.load(std::memory_order_relaxed) > kMaxShared)
+          continue;
+        const PointTree::Node& leaf = tree.node(leaves[static_cast<std::size_t>(l)]);
+        for (uint32_t q = leaf.begin; q < leaf.end; ++q) {
+          tree.within(tree.x(q), tree.y(q), tree.z(q), squaredRadius, found, stack);
+          const uint32_t i = tree.pointAt(q);
+          auto& indices = m_indices[i];
+          auto& squared = m_squared[i];
+          indices.resize(found.size());
+          squared.resize(found.size());
+          for (std::size_t k = 0; k < found.size(); ++k) {
+            squared[k] = found[k].first;
+            indices[k] = static_cast<pcl::index_t>(found[k].second);
+          }
+          total.fetch_add(found.size(), std::memory_order_relaxed);
+        }
+      }
     }
     if (total.load() > kMaxShared) {
       m_indices = {};

@@ -19,8 +19,11 @@ namespace peduncle::core::detail {
 /// A bucket k-d tree of our own (median splits along the widest side of each node's tight
 /// box, 32 points a leaf, the coordinates stored leaf by leaf) searched depth first, nearer
 /// child first, with the k + 1 best squared distances in a max-heap; queries run leaf by
-/// leaf, in parallel. About 4x faster than FLANN's search on a 640x480 capture, where a
-/// sorted-array result set and a generic traversal took most of the time.
+/// leaf, in parallel. Each query's search is bounded by the previous query's k-th distance
+/// plus the step between them, the distances within the bound are collected without a branch,
+/// and the k smallest are found by counting. On the 640x480 capture (241,407 points, k 50)
+/// one thread takes about half the time of the same searches on FLANN, where the sorted-array
+/// result set's insertions took a third of it.
 ///
 /// `valid[i]` is 0, and the mean 0, for a point that is not finite or that has fewer than k
 /// finite other points.
