@@ -39,6 +39,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(ZLIB REQUIRED)
+find_package(PNG REQUIRED)
 # PCL through wrapper targets peduncle::pcl_<component> (see core/PclTargets.cmake).
 include(core/PclTargets.cmake)
 

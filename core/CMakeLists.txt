@@ -102,8 +102,8 @@ target_link_libraries(peduncle_core
   PRIVATE $<BUILD_INTERFACE:peduncle_warnings> nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
           peduncle::pcl_filters peduncle::pcl_search peduncle::pcl_kdtree
           peduncle::pcl_sample_consensus
-          VTK::IOImage  # vtkPNGReader for RGB-D frames (I/O only, no rendering)
-          ZLIB::ZLIB    # checks a PNG's image stream before VTK reads it
+          PNG::PNG      # the RGB-D frames' PNGs
+          ZLIB::ZLIB    # checks a PNG's image stream before libpng decodes it
           libsvm::svm
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)

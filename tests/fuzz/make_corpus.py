@@ -263,14 +263,20 @@ if len(sys.argv) > 1:
 import zlib  # noqa: E402
 
 
-def png(width, height, bit_depth, colour_type, rows=None, idat=None, crc_ok=True, iend=True):
-    """A PNG of the given IHDR; `rows` (bytes, filter byte included) deflated unless `idat`."""
-    def chunk(kind, body, good=True):
-        crc = zlib.crc32(kind + body) & 0xFFFFFFFF
-        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", crc if good else crc ^ 1)
+def chunk(kind, body, good=True):
+    crc = zlib.crc32(kind + body) & 0xFFFFFFFF
+    return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", crc if good else crc ^ 1)
+
+
+def png(width, height, bit_depth, colour_type, rows=None, idat=None, crc_ok=True, iend=True,
+        before=(), after=()):
+    """A PNG of the given IHDR; `rows` (bytes, filter byte included) deflated unless `idat`;
+    `before` and `after` are (type, body) chunks around the IDAT, each with a good CRC."""
     out = b"\x89PNG\r\n\x1a\n"
     out += chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, bit_depth, colour_type, 0, 0, 0))
+    out += b"".join(chunk(k, b) for k, b in before)
     out += chunk(b"IDAT", idat if idat is not None else zlib.compress(rows), crc_ok)
+    out += b"".join(chunk(k, b) for k, b in after)
     if iend:
         out += chunk(b"IEND", b"")
     return out
@@ -300,6 +306,17 @@ hostile("rgbd", "colour_type_5.png", png(2, 2, 8, 5, b"\0\0\0\0\0\0"))
 hostile("rgbd", "chunk_length_2_to_31.png",
         b"\x89PNG\r\n\x1a\n" + struct.pack(">I", 0x7FFFFFFF) + b"IHDR" + b"\0" * 13)
 hostile("rgbd", "not_a_png.png", "P6\n2 2\n255\n" + "\0" * 12)
+# Chunks whose CRCs are right but that libpng refuses (VTK's reader crashed on each of its
+# errors; found by the campaign: a chunk named FF FF FF FF, whose empty body's CRC is FFFFFFFF).
+RGB_2X2 = b"\0" + bytes(range(6)) + b"\0" + bytes(range(6))
+PAL_2X2 = b"\0\0\1\0\1\0"
+hostile("rgbd", "chunk_type_not_letters.png", png(2, 2, 8, 2, RGB_2X2, after=[(b"\xff" * 4, b"")]))
+hostile("rgbd", "unknown_critical_chunk.png", png(2, 2, 8, 2, RGB_2X2, before=[(b"QRST", b"x")]))
+hostile("rgbd", "palette_without_plte.png", png(2, 2, 8, 3, PAL_2X2))
+hostile("rgbd", "plte_length_4.png", png(2, 2, 8, 3, PAL_2X2, before=[(b"PLTE", b"\0\1\2\3")]))
+hostile("rgbd", "plte_after_idat.png", png(2, 2, 8, 3, PAL_2X2, after=[(b"PLTE", b"\0" * 6)]))
+hostile("rgbd", "plte_twice.png",
+        png(2, 2, 8, 3, PAL_2X2, before=[(b"PLTE", b"\0" * 6), (b"PLTE", b"\0" * 6)]))
 
 seed("intrinsics", "pinhole.json", json.dumps(
     {"fx": 615.0, "fy": 615.5, "cx": 320.0, "cy": 240.0, "width": 640, "height": 480}))

@@ -1,16 +1,14 @@
 // One RGB-D frame (colour PNG, 16-bit depth PNG, pinhole intrinsics) to an organized cloud.
-// PNGs are read with VTK's image I/O (no rendering module).
+// PNGs are read with libpng, its errors caught (a refusal, never a crash).
 
 #include "peduncle/core/io/RgbdFrame.h"
 
-#include <vtkImageData.h>
-#include <vtkObject.h>
-#include <vtkPNGReader.h>
-#include <vtkSmartPointer.h>
-#include <vtkType.h>
+#include <png.h>
 #include <zlib.h>
 
 #include <cmath>
+#include <csetjmp>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -131,19 +129,89 @@ std::string checkPng(const std::string& bytes, const char* what, ErrorKind& kind
   return {};
 }
 
-/// VTK reports a damaged PNG through its warning display; the caller gets our message instead.
-class QuietVtk {
- public:
-  QuietVtk() : m_was(vtkObject::GetGlobalWarningDisplay()) { vtkObject::GlobalWarningDisplayOff(); }
-  ~QuietVtk() { vtkObject::SetGlobalWarningDisplay(m_was); }
-  QuietVtk(const QuietVtk&) = delete;
-  QuietVtk& operator=(const QuietVtk&) = delete;
-
- private:
-  int m_was;
+/// What libpng's callbacks share with decodePng: the bytes and, on an error, its message.
+struct PngSource {
+  const unsigned char* data = nullptr;
+  std::size_t size = 0, pos = 0;
+  char message[160] = {};
+  std::jmp_buf jump;
 };
 
-Result<Png> readPng(const std::string& path, const char* what) {
+extern "C" void pngError(png_structp png, png_const_charp message) {
+  auto* source = static_cast<PngSource*>(png_get_error_ptr(png));
+  std::snprintf(source->message, sizeof(source->message), "%s", message ? message : "");
+  std::longjmp(source->jump, 1);
+}
+extern "C" void pngWarning(png_structp, png_const_charp) {}
+extern "C" void pngRead(png_structp png, png_bytep out, png_size_t count) {
+  auto* source = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (count > source->size - source->pos)
+    png_error(png, "the file ends inside a chunk");
+  std::memcpy(out, source->data + source->pos, count);
+  source->pos += count;
+}
+
+/// Decodes a PNG that checkPng passed into 8- or 16-bit values, top row first. An image gets
+/// the transforms VTK's PNG reader applied (a palette to RGB, grey under 8 bits scaled to 8
+/// bits, transparency to an alpha channel); a label mask (`ids`) keeps its values: a palette
+/// index or a grey value under 8 bits is the class id, unscaled. libpng reports an error by a long
+/// jump back here, so this function holds no object with a destructor between setjmp and libpng's
+/// calls (only the two buffers, which live in the caller); VTK's reader crashed on the same errors.
+/// Returns an empty string or libpng's message.
+std::string decodePng(const std::string& bytes, bool ids, int& width, int& height, int& channels,
+                      int& depth, std::vector<unsigned char>& pixels,
+                      std::vector<png_bytep>& rows) {
+  PngSource source;
+  source.data = reinterpret_cast<const unsigned char*>(bytes.data());
+  source.size = bytes.size();
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &source, pngError, pngWarning);
+  if (!png)
+    return "libpng could not start";
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return "libpng could not start";
+  }
+  if (setjmp(source.jump)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return source.message[0] ? source.message : "libpng refused it";
+  }
+  png_set_read_fn(png, &source, pngRead);
+  png_set_user_limits(png, kMaxSide, kMaxSide);
+  png_read_info(png, info);
+  const int colourType = png_get_color_type(png, info);
+  const int bits = png_get_bit_depth(png, info);
+  if (ids) {
+    if (bits < 8)
+      png_set_packing(png);  // one byte per value, not scaled
+  } else {
+    if (colourType == PNG_COLOR_TYPE_PALETTE)
+      png_set_palette_to_rgb(png);
+    if (colourType == PNG_COLOR_TYPE_GRAY && bits < 8)
+      png_set_expand_gray_1_2_4_to_8(png);
+    if (png_get_valid(png, info, PNG_INFO_tRNS))
+      png_set_tRNS_to_alpha(png);
+  }
+  if (bits > 8)
+    png_set_swap(png);  // 16-bit values in this machine's byte order
+  png_read_update_info(png, info);
+  width = static_cast<int>(png_get_image_width(png, info));
+  height = static_cast<int>(png_get_image_height(png, info));
+  channels = png_get_channels(png, info);
+  depth = png_get_bit_depth(png, info);
+  const std::size_t rowBytes = png_get_rowbytes(png, info);
+  pixels.resize(rowBytes * static_cast<std::size_t>(height));
+  rows.resize(static_cast<std::size_t>(height));
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    rows[r] = pixels.data() + r * rowBytes;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return {};
+}
+
+/// A colour or depth image (`ids` false) or a label mask of class ids (true).
+Result<Png> readPng(const std::string& path, const char* what, bool ids = false) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(path, ec))
@@ -156,64 +224,31 @@ Result<Png> readPng(const std::string& path, const char* what) {
     return Error{path, std::string("the ") + what + " image is larger than 1 GB",
                  ErrorKind::Unsupported};
   ErrorKind kind = ErrorKind::Format;
-  if (auto reason = checkPng(detail::readFileBytes(path), what, kind); !reason.empty())
+  const std::string file = detail::readFileBytes(path);
+  if (auto reason = checkPng(file, what, kind); !reason.empty())
     return Error{path, reason, kind};
-  QuietVtk quiet;
-  auto reader = vtkSmartPointer<vtkPNGReader>::New();
-  if (!reader->CanReadFile(path.c_str()))
-    return Error{path, std::string("not a PNG image (the ") + what + " image must be a PNG)",
+  int width = 0, height = 0, channels = 0, depth = 0;
+  std::vector<unsigned char> pixels;
+  std::vector<png_bytep> rows;
+  if (auto reason = decodePng(file, ids, width, height, channels, depth, pixels, rows);
+      !reason.empty())
+    return Error{path, std::string("the ") + what + " PNG is damaged: " + reason,
                  ErrorKind::Format};
-  reader->SetFileName(path.c_str());
-  reader->UpdateInformation();
-  int ext[6];
-  reader->GetDataExtent(ext);
-  const long long w = static_cast<long long>(ext[1]) - ext[0] + 1;
-  const long long h = static_cast<long long>(ext[3]) - ext[2] + 1;
-  if (w <= 0 || h <= 0)
-    return Error{path, std::string("the ") + what + " PNG has no pixels or a damaged header",
-                 ErrorKind::Format};
-  if (w > kMaxSide || h > kMaxSide || std::size_t(w) * std::size_t(h) > kMaxPixels)
-    return Error{path,
-                 std::string("the ") + what + " PNG is " + std::to_string(w) + "x" +
-                     std::to_string(h) + " pixels, more than the " + std::to_string(kMaxSide) +
-                     " per side and 64 megapixels a frame may have",
-                 ErrorKind::Unsupported};
-  Png png;
-  png.width = static_cast<int>(w);
-  png.height = static_cast<int>(h);
-  png.components = reader->GetNumberOfScalarComponents();
-  const int type = reader->GetDataScalarType();
-  if (type != VTK_UNSIGNED_CHAR && type != VTK_UNSIGNED_SHORT)
-    return Error{path, std::string("the ") + what + " PNG has an unsupported pixel type",
-                 ErrorKind::Unsupported};
-  png.sixteenBit = type == VTK_UNSIGNED_SHORT;
-  if (png.components < 1 || png.components > 4)
+  if (channels < 1 || channels > 4 || (depth != 8 && depth != 16))
     return Error{path, std::string("the ") + what + " PNG has an unsupported channel layout",
                  ErrorKind::Unsupported};
-  reader->Update();
-  vtkImageData* image = reader->GetOutput();
-  int dims[3] = {0, 0, 0};
-  if (image)
-    image->GetDimensions(dims);
-  if (!image || dims[0] != png.width || dims[1] != png.height || !image->GetScalarPointer() ||
-      image->GetNumberOfScalarComponents() != png.components || image->GetScalarType() != type)
-    return Error{path, std::string("the ") + what + " PNG is damaged or truncated",
-                 ErrorKind::Format};
-  const std::size_t rowValues = std::size_t(png.width) * std::size_t(png.components);
-  png.values.resize(rowValues * std::size_t(png.height));
-  for (int r = 0; r < png.height; ++r) {
-    // VTK's rows run bottom to top.
-    const int v = png.height - 1 - r;
-    uint16_t* out = png.values.data() + std::size_t(v) * rowValues;
-    if (png.sixteenBit) {
-      const auto* in = static_cast<const uint16_t*>(image->GetScalarPointer(0, r, 0));
-      std::memcpy(out, in, rowValues * sizeof(uint16_t));
-    } else {
-      const auto* in = static_cast<const uint8_t*>(image->GetScalarPointer(0, r, 0));
-      for (std::size_t i = 0; i < rowValues; ++i)
-        out[i] = in[i];
-    }
-  }
+  Png png;
+  png.width = width;
+  png.height = height;
+  png.components = channels;
+  png.sixteenBit = depth == 16;
+  const std::size_t values = std::size_t(width) * std::size_t(height) * std::size_t(channels);
+  png.values.resize(values);
+  if (png.sixteenBit)
+    std::memcpy(png.values.data(), pixels.data(), values * sizeof(uint16_t));
+  else
+    for (std::size_t i = 0; i < values; ++i)
+      png.values[i] = pixels[i];
   return png;
 }
 
@@ -331,7 +366,7 @@ Result<RgbdFrame> readRgbdFrame(const std::string& colourPng, const std::string&
                  ErrorKind::Invalid};
   Result<Png> mask = Error{};
   if (!options.labelsPath.empty()) {
-    mask = readPng(options.labelsPath, "label mask");
+    mask = readPng(options.labelsPath, "label mask", true);
     if (!mask.ok())
       return mask.error();
     const Png& m = mask.value();

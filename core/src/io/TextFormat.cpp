@@ -121,7 +121,7 @@ struct WalkOptions {
 template <typename OnRow>
 Status walkTextRows(const std::string& path, const char* data, std::size_t size, Progress* progress,
                     Columns& cols, OnRow&& onRow, const WalkOptions& walk = {}) {
-  if (std::memchr(data, '\0', std::min<std::size_t>(size, 1 << 16)))
+  if (size > 0 && std::memchr(data, '\0', std::min<std::size_t>(size, 1 << 16)))
     return Error{path, "holds binary data; not a text cloud (X Y Z R G B [class [instance]])",
                  ErrorKind::Format};
   std::vector<std::pair<const char*, const char*>> tokens;

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+#include <zlib.h>
+
 #include <cmath>
 
 #include "TestPng.h"
@@ -50,6 +52,31 @@ Pair writePair(const test::TempDir& dir) {
   test::writeBytes(p.intrinsics,
                    R"({"fx": 60, "fy": 62, "cx": 31.5, "cy": 23, "width": 64, "height": 48})");
   return p;
+}
+
+/// A PNG built byte by byte (the writers make only RGB and grey): IHDR of the given depth and
+/// colour type, the `chunks` before IDAT, the filtered rows deflated, IEND.
+std::string pngBytes(int w, int h, int depth, int colourType, const std::string& rows,
+                     const std::vector<std::pair<std::string, std::string>>& chunks) {
+  auto u32 = [](uint32_t v) {
+    return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+  };
+  auto chunk = [&](const std::string& type, const std::string& body) {
+    const std::string typed = type + body;
+    const auto crc = crc32(0, reinterpret_cast<const Bytef*>(typed.data()), uInt(typed.size()));
+    return u32(uint32_t(body.size())) + typed + u32(uint32_t(crc));
+  };
+  std::string ihdr = u32(uint32_t(w)) + u32(uint32_t(h));
+  ihdr += {char(depth), char(colourType), 0, 0, 0};
+  std::string out = "\x89PNG\r\n\x1a\n" + chunk("IHDR", ihdr);
+  for (const auto& [type, body] : chunks)
+    out += chunk(type, body);
+  uLongf size = compressBound(uLong(rows.size()));
+  std::string packed(size, '\0');
+  compress(reinterpret_cast<Bytef*>(packed.data()), &size,
+           reinterpret_cast<const Bytef*>(rows.data()), uLong(rows.size()));
+  packed.resize(size);
+  return out + chunk("IDAT", packed) + chunk("IEND", "");
 }
 
 }  // namespace
@@ -118,6 +145,44 @@ TEST(RgbdFrame, AMaskBecomesLabels) {
   EXPECT_EQ(cloud.size(), std::size_t(kW * kH - 12));
   EXPECT_TRUE(cloud.sensorPose().present);
   EXPECT_GT(cloud.labelCounts().at(1), 1000u);
+}
+
+// A palette colour image gives its palette's colours (VTK's reader expanded them so before
+// libpng decoded the frames directly); a 4-bit grey mask and a palette mask give their values
+// as class ids, unscaled.
+TEST(RgbdFrame, PaletteColourAndFourBitMaskAreExpanded) {
+  test::TempDir dir;
+  const Pair p = writePair(dir);
+  std::string indices, nibbles;
+  for (int v = 0; v < kH; ++v) {
+    indices += '\0';
+    nibbles += '\0';
+    for (int u = 0; u < kW; ++u)
+      indices += char((u + v) % 2);
+    for (int u = 0; u < kW; u += 2)
+      nibbles += char(((u < 32 ? 1 : 2) << 4) | (u + 1 < 32 ? 1 : 2));
+  }
+  const std::string palette = dir.file("palette.png"), mask = dir.file("mask4.png");
+  test::writeBytes(palette, pngBytes(kW, kH, 8, 3, indices,
+                                     {{"PLTE", std::string("\x0a\x14\x1e\xc8\x64\x32", 6)}}));
+  test::writeBytes(mask, pngBytes(kW, kH, 4, 0, nibbles, {}));
+  core::RgbdOptions o;
+  o.labelsPath = mask;
+  auto frame = core::readRgbdFrame(palette, p.depth, kCamera, o);
+  ASSERT_TRUE(frame.ok()) << frame.error().message();
+  const auto& f = frame.value();
+  EXPECT_EQ(f.colours[5 * kW + 3], (core::Rgb{10, 20, 30}));    // index (3 + 5) % 2 = 0
+  EXPECT_EQ(f.colours[5 * kW + 4], (core::Rgb{200, 100, 50}));  // index 1
+  EXPECT_EQ(f.labels[5 * kW + 3], 1u);
+  EXPECT_EQ(f.labels[5 * kW + 40], 2u);
+  const std::string paletteMask = dir.file("mask_palette.png");  // as VOC-style masks are
+  test::writeBytes(paletteMask,
+                   pngBytes(kW, kH, 8, 3, indices, {{"PLTE", std::string("\0\0\0\x80\0\0", 6)}}));
+  o.labelsPath = paletteMask;
+  auto voc = core::readRgbdFrame(p.colour, p.depth, kCamera, o);
+  ASSERT_TRUE(voc.ok()) << voc.error().message();
+  EXPECT_EQ(voc.value().labels[5 * kW + 3], 0u);
+  EXPECT_EQ(voc.value().labels[5 * kW + 4], 1u);
 }
 
 TEST(RgbdFrame, BadInputsAreRefusedWithTheFileAndTheReason) {
