@@ -194,6 +194,49 @@ void writeHistograms(const PclNeighbourhood& c, double radius, FeatureMatrix& fm
                  Estimator::PointCloudOut::PointType::descriptorSize(), fm, col);
 }
 
+/// pcl::computePairFeatures (PCL 1.13, features/src/pfh.cpp) restated operation for operation on
+/// the same Eigen types, so that it compiles to the same SSE arithmetic as libpcl_features
+/// (which has no FMA: GeometryFeaturesTest compares the histograms bit for bit), inlined where
+/// the library's call cost a third of the FPFH time. Its verdict is not returned: FPFH ignores
+/// it, a degenerate pair counting as zeros.
+inline void pairFeatures(const Eigen::Vector4f& p1, const Eigen::Vector4f& n1,
+                         const Eigen::Vector4f& p2, const Eigen::Vector4f& n2, float& f1, float& f2,
+                         float& f3) {
+  Eigen::Vector4f dp2p1 = p2 - p1;
+  dp2p1[3] = 0.0f;
+  const float f4 = dp2p1.norm();
+  if (f4 == 0.0f) {
+    f1 = f2 = f3 = 0.0f;
+    return;
+  }
+  Eigen::Vector4f n1Copy = n1, n2Copy = n2;
+  n1Copy[3] = n2Copy[3] = 0.0f;
+  const float angle1 = n1Copy.dot(dp2p1) / f4;
+  const float angle2 = n2Copy.dot(dp2p1) / f4;
+  if (std::acos(std::fabs(angle1)) > std::acos(std::fabs(angle2))) {
+    n1Copy = n2;
+    n2Copy = n1;
+    n1Copy[3] = n2Copy[3] = 0.0f;
+    dp2p1 *= (-1);
+    f3 = -angle2;
+  } else {
+    f3 = angle1;
+  }
+  Eigen::Vector4f v = dp2p1.cross3(n1Copy);
+  v[3] = 0.0f;
+  const float vNorm = v.norm();
+  if (vNorm == 0.0f) {
+    f1 = f2 = f3 = 0.0f;
+    return;
+  }
+  v /= vNorm;
+  Eigen::Vector4f w = n1Copy.cross3(v);
+  v[3] = 0.0f;
+  f2 = v.dot(n2Copy);
+  w[3] = 0.0f;
+  f1 = std::atan2(w.dot(n2Copy), n1Copy.dot(n2Copy));
+}
+
 /// FPFH-33 at `radius` as PCL 1.13's FPFHEstimationOMP computes it over the same search: the
 /// same pair features (pcl::computePairFeatures), binned, weighted by the inverse squared
 /// distance and normalised in the same float and double arithmetic in the same order, so the
@@ -241,11 +284,9 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
       for (const pcl::index_t q : *indices) {
         if (q == i)
           continue;
-        float f1, f2, f3, f4;
-        // Its verdict is ignored, as PCL's FPFH ignores it: a degenerate pair counts as zeros.
-        pcl::computePairFeatures(p, np, xyz[static_cast<std::size_t>(q)].getVector4fMap(),
-                                 normals[static_cast<std::size_t>(q)].getNormalVector4fMap(), f1,
-                                 f2, f3, f4);
+        float f1, f2, f3;
+        pairFeatures(p, np, xyz[static_cast<std::size_t>(q)].getVector4fMap(),
+                     normals[static_cast<std::size_t>(q)].getNormalVector4fMap(), f1, f2, f3);
         row[bin((f1 + M_PI) * dPi, kBins)] += increment;
         row[kBins + bin((f2 + 1.0) * 0.5, kBins)] += increment;
         row[2 * kBins + bin((f3 + 1.0) * 0.5, kBins)] += increment;
