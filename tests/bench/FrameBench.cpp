@@ -4,7 +4,8 @@
 // before they were sped up, in the same run: PCL's one-threaded StatisticalOutlierRemoval,
 // separate radius searches for the normals and FPFH's two passes (NormalEstimationOMP via
 // estimateNormals, FPFHEstimationOMP), and the double AVX2 scoring kernel. Each stage is
-// timed on its own too, with its own reference. Goal: the frame <= 1 s on 2 cores.
+// timed on its own too, with its own reference. Goal: the frame <= 1 s on 2 cores (README,
+// "Where a whole frame's time went").
 //
 //   ./build/tests/bench/peduncle_bench_frame
 //

@@ -2,7 +2,6 @@
 
 #include <pcl/features/normal_3d_omp.h>
 #include <pcl/features/pfh.h>
-#include <pcl/features/pfh_tools.h>
 
 #include <algorithm>
 #include <atomic>
