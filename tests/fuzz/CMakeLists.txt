@@ -15,4 +15,7 @@ if(PEDUNCLE_FUZZ)
       VTK::IOImage)
     target_link_options(peduncle_fuzz_${reader} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  # PNG-aware mutations (CRCs and the image stream kept valid): FuzzReader.cpp.
+  target_compile_definitions(peduncle_fuzz_rgbd PRIVATE PEDUNCLE_FUZZ_PNG_MUTATOR=1)
+  target_link_libraries(peduncle_fuzz_rgbd PRIVATE ZLIB::ZLIB)
 endif()
