@@ -58,6 +58,7 @@ add_library(peduncle_core
   src/features/GeometryFeatures.cpp
   src/features/NeighbourDistances.cpp
   src/features/NeighbourDistances.h
+  src/features/PointTree.cpp
   src/features/PointTree.h
   src/features/PreparedCloud.cpp
   src/features/Preprocess.cpp
@@ -112,3 +113,7 @@ set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 set_source_files_properties(src/detector/RbfKernelAvx2.cpp src/detector/RbfKernelAvx2F32.cpp
                             PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
 set_source_files_properties(src/detector/RbfKernelGeneric.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+# These restate PCL's and FLANN's float arithmetic to give their results to the bit: no fused
+# multiply-adds there, whatever flags a build adds (GCC contracts by default when FMA is on).
+set_source_files_properties(src/features/NeighbourDistances.cpp src/features/GeometryFeatures.cpp
+                            PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -47,6 +47,8 @@ class SharedRadiusSearch : public pcl::search::KdTree<pcl::PointXYZ> {
   /// PCL's tree returns, found in about half the time.
   void share(double radius) {
     const auto& cloud = *getInputCloud();
+    m_cloud = nullptr;  // nothing is held until this search is
+    m_radius = 0;
     m_indices.assign(cloud.size(), {});
     m_squared.assign(cloud.size(), {});
     if (!getSortedResults())
@@ -264,7 +266,10 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
       if (shared)
         return {&shared->indicesOf(static_cast<std::size_t>(i)),
                 &shared->squaredOf(static_cast<std::size_t>(i))};
-      c.tree->radiusSearch(xyz, static_cast<pcl::index_t>(i), radius, found, squared, 0);
+      found.clear();
+      squared.clear();
+      if (pcl::isFinite(xyz[static_cast<std::size_t>(i)]))  // PCL skips the others
+        c.tree->radiusSearch(xyz, static_cast<pcl::index_t>(i), radius, found, squared, 0);
       return {&found, &squared};
     };
     const auto bin = [](double position, int bins) {

@@ -72,7 +72,9 @@ std::vector<float> meanNeighbourDistances(const std::vector<Eigen::Vector3f>& po
         float limit = std::numeric_limits<float>::infinity();
         if (havePrevious) {
           const double r = reach + (here - previous).norm();
-          limit = static_cast<float>(r * r * (1 + 1e-5) + 1e-30);
+          const double squared = r * r * (1 + 1e-5) + 1e-30;
+          if (squared < double(std::numeric_limits<float>::max()))
+            limit = static_cast<float>(squared);
         }
         const float largest = tree.nearest(q, count, limit, best, stack);
         const uint32_t i = tree.pointAt(q);

@@ -33,39 +33,12 @@ class PointTree {
   /// The tree over `points[order[k]]` (finite points only). The nodes are laid out in
   /// pre-order (a subtree's nodes follow its root, its left subtree's first), so their places
   /// are known before they are built, and the subtrees of many points are built in parallel.
-  PointTree(const std::vector<Eigen::Vector3f>& points, std::vector<uint32_t> order)
-      : order_(std::move(order)), points_(&points) {
-    const auto n = static_cast<uint32_t>(order_.size());
-    nodes_.resize(nodeCount(n));
-#pragma omp parallel
-#pragma omp single
-    build(0, 0, n);
-    x_.resize(n);
-    y_.resize(n);
-    z_.resize(n);
-#pragma omp parallel for schedule(static)
-    for (std::ptrdiff_t i = 0; i < static_cast<std::ptrdiff_t>(n); ++i) {
-      const Eigen::Vector3f& p = points[order_[static_cast<std::size_t>(i)]];
-      x_[static_cast<std::size_t>(i)] = p.x();
-      y_[static_cast<std::size_t>(i)] = p.y();
-      z_[static_cast<std::size_t>(i)] = p.z();
-    }
-    points_ = nullptr;
-  }
+  PointTree(const std::vector<Eigen::Vector3f>& points, std::vector<uint32_t> order);
 
-  std::vector<uint32_t> leaves() const {
-    std::vector<uint32_t> out;
-    for (uint32_t n = 0; n < nodes_.size(); ++n)
-      if (nodes_[n].left == 0)
-        out.push_back(n);
-    return out;
-  }
-  const Node& node(uint32_t n) const {
-    return nodes_[n];
-  }
-  uint32_t pointAt(uint32_t i) const {
-    return order_[i];
-  }
+  /// The leaves, left to right.
+  std::vector<uint32_t> leaves() const;
+  const Node& node(uint32_t n) const { return nodes_[n]; }
+  uint32_t pointAt(uint32_t i) const { return order_[i]; }
 
   /// The `count` smallest squared distances from the tree's point at leaf position `q` to the
   /// tree's points (itself included), in no particular order, into `best` (its size is how many
@@ -127,6 +100,8 @@ class PointTree {
               std::vector<std::pair<float, uint32_t>>& found,
               std::vector<std::pair<uint32_t, float>>& stack) const {
     found.clear();
+    if (!std::isfinite(qx) || !std::isfinite(qy) || !std::isfinite(qz))
+      return;  // as FLANN: nothing is near a point that is not finite
     stack.clear();
     stack.emplace_back(0u, 0.0f);
     std::size_t kept = 0;
@@ -152,60 +127,14 @@ class PointTree {
     found.resize(kept);
     std::sort(found.begin(), found.end());  // (distance, index): FLANN's DistanceIndex order
   }
-  float x(uint32_t i) const {
-    return x_[i];
-  }
-  float y(uint32_t i) const {
-    return y_[i];
-  }
-  float z(uint32_t i) const {
-    return z_[i];
-  }
+  float x(uint32_t i) const { return x_[i]; }
+  float y(uint32_t i) const { return y_[i]; }
+  float z(uint32_t i) const { return z_[i]; }
 
  private:
-  static uint32_t nodeCount(uint32_t size) {
-    return size <= kLeafSize ? 1 : 1 + nodeCount(size / 2) + nodeCount(size - size / 2);
-  }
+  static uint32_t nodeCount(uint32_t size);
   /// Builds the subtree of node `index` over order_[begin, end).
-  void build(uint32_t index, uint32_t begin, uint32_t end) {
-    const std::vector<Eigen::Vector3f>& points = *points_;
-    Node& node = nodes_[index];
-    node.begin = begin;
-    node.end = end;
-    for (int d = 0; d < 3; ++d) {
-      node.lo[d] = std::numeric_limits<float>::infinity();
-      node.hi[d] = -std::numeric_limits<float>::infinity();
-    }
-    for (uint32_t i = begin; i < end; ++i)
-      for (int d = 0; d < 3; ++d) {
-        node.lo[d] = std::min(node.lo[d], points[order_[i]][d]);
-        node.hi[d] = std::max(node.hi[d], points[order_[i]][d]);
-      }
-    if (end - begin <= kLeafSize)
-      return;
-    int axis = 0;
-    for (int d = 1; d < 3; ++d)
-      if (node.hi[d] - node.lo[d] > node.hi[axis] - node.lo[axis])
-        axis = d;
-    const uint32_t mid = begin + (end - begin) / 2;
-    std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                     [&](uint32_t a, uint32_t b) {
-                       const float pa = points[a][axis], pb = points[b][axis];
-                       return pa < pb || (pa == pb && a < b);
-                     });
-    node.left = index + 1;
-    node.right = index + 1 + nodeCount(mid - begin);
-    const uint32_t left = node.left, right = node.right;
-    if (end - begin > 16384) {
-#pragma omp task
-      build(left, begin, mid);
-#pragma omp task
-      build(right, mid, end);
-    } else {
-      build(left, begin, mid);
-      build(right, mid, end);
-    }
-  }
+  void build(uint32_t index, uint32_t begin, uint32_t end);
 
   /// Moves the `count` smallest of the `size` non-negative values `v` to its front and returns
   /// the largest of them. The bits of a non-negative float order as the float does, so a

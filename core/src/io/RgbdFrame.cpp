@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <new>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -41,7 +42,8 @@ uint32_t bigEndian32(const unsigned char* p) {
   return (uint32_t(p[0]) << 24) | (uint32_t(p[1]) << 16) | (uint32_t(p[2]) << 8) | uint32_t(p[3]);
 }
 
-/// Checks a whole PNG before VTK sees it: VTK's reader crashes on a truncated or damaged file
+/// Checks a whole PNG before libpng decodes it, for messages that say what is wrong (VTK's reader,
+/// used before, crashed on a truncated or damaged file
 /// (libpng's error has nowhere to return to). Signature, every chunk's length and CRC, an IHDR
 /// libpng accepts, IEND, and an image stream that inflates to exactly the rows IHDR declares,
 /// each with a valid filter byte. Returns an empty string or the reason.
@@ -157,13 +159,11 @@ extern "C" void pngRead(png_structp png, png_bytep out, png_size_t count) {
 /// index or a grey value under 8 bits is the class id, unscaled. libpng reports an error by a long
 /// jump back here, so this function holds no object with a destructor between setjmp and libpng's
 /// calls (only the two buffers, which live in the caller); VTK's reader crashed on the same errors.
-/// Returns an empty string or libpng's message.
-std::string decodePng(const std::string& bytes, bool ids, int& width, int& height, int& channels,
+/// `source` lives in the caller too: what the callbacks write into it before a long jump is
+/// read after it. Returns an empty string or libpng's message.
+std::string decodePng(PngSource& source, bool ids, int& width, int& height, int& channels,
                       int& depth, std::vector<unsigned char>& pixels,
                       std::vector<png_bytep>& rows) {
-  PngSource source;
-  source.data = reinterpret_cast<const unsigned char*>(bytes.data());
-  source.size = bytes.size();
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &source, pngError, pngWarning);
   if (!png)
     return "libpng could not start";
@@ -192,16 +192,28 @@ std::string decodePng(const std::string& bytes, bool ids, int& width, int& heigh
     if (png_get_valid(png, info, PNG_INFO_tRNS))
       png_set_tRNS_to_alpha(png);
   }
+#if __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
   if (bits > 8)
-    png_set_swap(png);  // 16-bit values in this machine's byte order
+    png_set_swap(png);  // PNG's 16-bit values are big-endian
+#endif
   png_read_update_info(png, info);
   width = static_cast<int>(png_get_image_width(png, info));
   height = static_cast<int>(png_get_image_height(png, info));
   channels = png_get_channels(png, info);
   depth = png_get_bit_depth(png, info);
   const std::size_t rowBytes = png_get_rowbytes(png, info);
-  pixels.resize(rowBytes * static_cast<std::size_t>(height));
-  rows.resize(static_cast<std::size_t>(height));
+  if ((depth != 8 && depth != 16) ||
+      rowBytes != std::size_t(width) * std::size_t(channels) * std::size_t(depth / 8)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return "an unsupported pixel layout";
+  }
+  try {
+    pixels.resize(rowBytes * static_cast<std::size_t>(height));
+    rows.resize(static_cast<std::size_t>(height));
+  } catch (const std::bad_alloc&) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return "too large for the memory there is";
+  }
   for (std::size_t r = 0; r < rows.size(); ++r)
     rows[r] = pixels.data() + r * rowBytes;
   png_read_image(png, rows.data());
@@ -230,7 +242,10 @@ Result<Png> readPng(const std::string& path, const char* what, bool ids = false)
   int width = 0, height = 0, channels = 0, depth = 0;
   std::vector<unsigned char> pixels;
   std::vector<png_bytep> rows;
-  if (auto reason = decodePng(file, ids, width, height, channels, depth, pixels, rows);
+  PngSource source;
+  source.data = reinterpret_cast<const unsigned char*>(file.data());
+  source.size = file.size();
+  if (auto reason = decodePng(source, ids, width, height, channels, depth, pixels, rows);
       !reason.empty())
     return Error{path, std::string("the ") + what + " PNG is damaged: " + reason,
                  ErrorKind::Format};

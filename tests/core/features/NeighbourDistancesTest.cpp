@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numeric>
 #include <random>
 
 #include "TestSupport.h"
 #include "features/NeighbourDistances.h"
+#include "features/PointTree.h"
 #include "peduncle/core/io/CloudIO.h"
 
 using namespace peduncle;
@@ -93,6 +95,51 @@ TEST(NeighbourDistances, EqualPclsWithTiesCoincidentPointsAndNaNs) {
   std::shuffle(points.begin(), points.end(), rng);
   for (int k : {50, 10, 2})
     EXPECT_EQ(bitDifferences(points, k), 0u) << "k " << k;
+}
+
+// The radius search the features share: the same lists as PCL's sorted k-d tree search, in the
+// same (distance, index) order, on a lattice whose radii are exactly lattice distances (points
+// on the sphere's surface and on every split plane) and on the real capture.
+TEST(PointTree, RadiusSearchGivesPclsSortedLists) {
+  std::vector<Eigen::Vector3f> lattice;
+  for (int x = 0; x < 24; ++x)
+    for (int y = 0; y < 24; ++y)
+      for (int z = 0; z < 4; ++z)
+        lattice.emplace_back(0.005f * x, 0.005f * y, 0.005f * z);
+  auto loaded = core::readCloud(test::dataFile("milk_cartoon_all_small_clorox.pcd"));
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  std::vector<Eigen::Vector3f> capture;
+  for (std::size_t i = 0; i < loaded.value().cloud.size(); i += 7)
+    capture.push_back(loaded.value().cloud.positions()[i]);
+  for (const auto& [points, radius] :
+       {std::pair{&lattice, 0.01}, std::pair{&lattice, 0.015}, std::pair{&capture, 0.01}}) {
+    std::vector<uint32_t> all(points->size());
+    std::iota(all.begin(), all.end(), 0u);
+    const core::detail::PointTree tree(*points, all);
+    auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    for (const auto& p : *points)
+      xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    pcl::search::KdTree<pcl::PointXYZ> pclTree(true);
+    pclTree.setInputCloud(xyz);
+    std::vector<std::pair<float, uint32_t>> found;
+    std::vector<std::pair<uint32_t, float>> stack;
+    pcl::Indices indices;
+    std::vector<float> squared;
+    std::size_t different = 0, total = 0;
+    for (std::size_t i = 0; i < points->size(); ++i) {
+      const auto& p = (*points)[i];
+      tree.within(p.x(), p.y(), p.z(), static_cast<float>(radius * radius), found, stack);
+      pclTree.radiusSearch(static_cast<pcl::index_t>(i), radius, indices, squared);
+      bool same = found.size() == indices.size();
+      for (std::size_t k = 0; same && k < found.size(); ++k)
+        same = found[k].second == uint32_t(indices[k]) &&
+               std::memcmp(&found[k].first, &squared[k], sizeof(float)) == 0;
+      different += !same;
+      total += found.size();
+    }
+    EXPECT_EQ(different, 0u) << points->size() << " points, radius " << radius;
+    EXPECT_GT(total, points->size() * 5) << "the radius should hold neighbours";
+  }
 }
 
 TEST(NeighbourDistances, NoMeansWhenFewerThanKOtherPoints) {
