@@ -13,7 +13,10 @@ function(peduncle_ui_test name target source timeout)
   add_test(NAME ${name} COMMAND ${target})
   set(environment "QT_QPA_PLATFORM=xcb;LIBGL_ALWAYS_SOFTWARE=1")
   if(PEDUNCLE_SANITIZE)
-    list(APPEND environment "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+    # LP_NUM_THREADS=0: LeakSanitizer's exit check crashes in its tracer (SIGSEGV) while
+    # llvmpipe's render threads are alive; without them it runs and reports.
+    list(APPEND environment "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp"
+         "LP_NUM_THREADS=0")
   endif()
   set_tests_properties(${name} PROPERTIES LABELS ui TIMEOUT ${timeout}
                        ENVIRONMENT "${environment}")
