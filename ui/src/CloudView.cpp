@@ -976,8 +976,11 @@ void CloudView::startSurfaceSpacing() {
   }
   std::shared_ptr<const core::LabeledCloud> cloud = m_cloud;
   m_impl->spacingRunner->start(
-      [cloud, slot](JobRunner::Context&) {
-        auto values = core::ScreenSelector::surfaceSpacing(cloud->positions());
+      [cloud, slot](JobRunner::Context& context) {
+        auto values =
+            core::ScreenSelector::surfaceSpacing(cloud->positions(), 4, 8.0f, context.progress());
+        if (context.cancelled())
+          return false;
         const std::lock_guard<std::mutex> lock(slot->mutex);
         slot->values = std::move(values);
         slot->ready = true;

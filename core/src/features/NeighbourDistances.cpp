@@ -69,13 +69,8 @@ std::vector<float> meanNeighbourDistances(const std::vector<Eigen::Vector3f>& po
       const PointTree::Node& leaf = tree.node(leaves[static_cast<std::size_t>(l)]);
       for (uint32_t q = leaf.begin; q < leaf.end; ++q) {
         const Eigen::Vector3d here(tree.x(q), tree.y(q), tree.z(q));
-        float limit = std::numeric_limits<float>::infinity();
-        if (havePrevious) {
-          const double r = reach + (here - previous).norm();
-          const double squared = r * r * (1 + 1e-5) + 1e-30;
-          if (squared < double(std::numeric_limits<float>::max()))
-            limit = static_cast<float>(squared);
-        }
+        const float limit = havePrevious ? PointTree::limitAfter(previous, reach, here)
+                                         : std::numeric_limits<float>::infinity();
         const float largest = tree.nearest(q, count, limit, best, stack);
         const uint32_t i = tree.pointAt(q);
         means[i] = meanOfSquareRoots(best, k);

@@ -35,6 +35,18 @@ class PointTree {
   /// are known before they are built, and the subtrees of many points are built in parallel.
   PointTree(const std::vector<Eigen::Vector3f>& points, std::vector<uint32_t> order);
 
+  /// A squared distance that at least k points lie within from `here`, when the k nearest of
+  /// `previous` lie within `reach` of it: (reach + |here - previous|)^2 by the triangle
+  /// inequality, widened for rounding; infinity when that does not fit a float.
+  static float limitAfter(const Eigen::Vector3d& previous, double reach,
+                          const Eigen::Vector3d& here) {
+    const double r = reach + (here - previous).norm();
+    const double squared = r * r * (1 + 1e-5) + 1e-30;
+    return squared < double(std::numeric_limits<float>::max())
+               ? static_cast<float>(squared)
+               : std::numeric_limits<float>::infinity();
+  }
+
   /// The leaves, left to right.
   std::vector<uint32_t> leaves() const;
   const Node& node(uint32_t n) const { return nodes_[n]; }

@@ -2,6 +2,7 @@
 // checked point by point against the camera's own projection, and the depth tolerance on a
 // slanted surface and on layers 1-2 cm apart (hidden), as well as 10 cm.
 #include <gtest/gtest.h>
+#include <pcl/kdtree/kdtree_flann.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -11,6 +12,8 @@
 #include <utility>
 
 #include "SensorCamera.h"
+#include "TestSupport.h"
+#include "peduncle/core/io/CloudIO.h"
 #include "peduncle/core/label/ScreenSelector.h"
 
 using namespace peduncle;
@@ -296,4 +299,39 @@ TEST(ScreenSelector, SurfaceSpacingOfTinyClouds) {
   std::vector<uint8_t> isFront(points.size(), 0);
   std::fill(isFront.begin(), isFront.begin() + static_cast<std::ptrdiff_t>(front), 1);
   expectBrushTakes(points, s.selectCircle(400, 300, 30), isFront, vp, 400, 300, 30);
+}
+
+// The surface spacing (each point's 4th-nearest distance, capped) runs on the features' k-d
+// tree: it must equal the same distances from PCL's k-d tree, bit for bit, on the real capture,
+// and a cancelled pass returns nothing.
+TEST(ScreenSelector, SurfaceSpacingEqualsPclsNeighboursAndCancels) {
+  auto loaded = core::readCloud(test::dataFile("milk_cartoon_all_small_clorox.pcd"));
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+  const auto& points = loaded.value().cloud.positions();
+  const auto ours = core::ScreenSelector::surfaceSpacing(points);
+  ASSERT_EQ(ours.size(), points.size());
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : points)
+    xyz->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(xyz);
+  std::vector<float> theirs(points.size());
+  std::vector<int> index;
+  std::vector<float> squared;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    tree.nearestKSearch((*xyz)[i], 5, index, squared);
+    theirs[i] = std::sqrt(squared[4]);
+  }
+  std::vector<float> sorted = theirs;
+  std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(sorted.size() / 2),
+                   sorted.end());
+  const float cap = 8.0f * sorted[sorted.size() / 2];
+  std::size_t different = 0;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    different += ours[i] != std::min(theirs[i], cap);
+  EXPECT_EQ(different, 0u);
+
+  core::Progress progress;
+  progress.cancel();
+  EXPECT_TRUE(core::ScreenSelector::surfaceSpacing(points, 4, 8.0f, &progress).empty());
 }

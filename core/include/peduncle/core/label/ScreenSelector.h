@@ -5,6 +5,8 @@
 #include <utility>
 #include <vector>
 
+#include "peduncle/core/base/Progress.h"
+
 namespace peduncle::core {
 
 /// Screen-space selection of cloud points for the labelling tools: the points under a brush
@@ -22,9 +24,11 @@ class ScreenSelector {
  public:
   /// Per-point spacing of the surface a point samples: the distance to its `neighbours`-th
   /// nearest neighbour (world units), capped at `capFactor` times the cloud's median so that an
-  /// isolated point does not hide a wide area. Empty for fewer than neighbours + 1 points.
+  /// isolated point does not hide a wide area. Empty for fewer than neighbours + 1 points, or
+  /// when `progress` is cancelled (it reports and is checked as the search goes).
   static std::vector<float> surfaceSpacing(const std::vector<Eigen::Vector3f>& positions,
-                                           int neighbours = 4, float capFactor = 8.0f);
+                                           int neighbours = 4, float capFactor = 8.0f,
+                                           Progress* progress = nullptr);
 
   /// Spacing per point (world units, as surfaceSpacing() gives) used by the next setView()
   /// calls; empty (or a size that is not the cloud's) splats by `splatRadius` only.
