@@ -42,45 +42,13 @@ std::vector<float> meanNeighbourDistances(const std::vector<Eigen::Vector3f>& po
                                           std::vector<uint8_t>& valid) {
   std::vector<float> means(points.size(), 0.0f);
   valid.assign(points.size(), 0);
-  std::vector<uint32_t> finite;
-  finite.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    if (points[i].allFinite())
-      finite.push_back(static_cast<uint32_t>(i));
-  if (k < 1 || finite.size() <= static_cast<std::size_t>(k))
+  if (k < 1)
     return means;
-  const PointTree tree(points, std::move(finite));
-  const std::vector<uint32_t> leaves = tree.leaves();
-  const auto count = static_cast<uint32_t>(k) + 1;  // the point itself comes first, at 0
-  const auto leafCount = static_cast<std::ptrdiff_t>(leaves.size());
-#pragma omp parallel
-  {
-    std::vector<float> best;
-    std::vector<std::pair<uint32_t, float>> stack;
-    best.reserve(8 * std::size_t{count});
-    // The previous query of this thread: the `count` points within `reach` of it lie within
-    // reach + |q - previous| of the next query q (the triangle inequality), which bounds q's
-    // search; the factor covers the rounding of that sum.
-    bool havePrevious = false;
-    Eigen::Vector3d previous;
-    double reach = 0;
-#pragma omp for schedule(dynamic, 16)
-    for (std::ptrdiff_t l = 0; l < leafCount; ++l) {
-      const PointTree::Node& leaf = tree.node(leaves[static_cast<std::size_t>(l)]);
-      for (uint32_t q = leaf.begin; q < leaf.end; ++q) {
-        const Eigen::Vector3d here(tree.x(q), tree.y(q), tree.z(q));
-        const float limit = havePrevious ? PointTree::limitAfter(previous, reach, here)
-                                         : std::numeric_limits<float>::infinity();
-        const float largest = tree.nearest(q, count, limit, best, stack);
-        const uint32_t i = tree.pointAt(q);
-        means[i] = meanOfSquareRoots(best, k);
-        valid[i] = 1;
-        previous = here;
-        reach = std::sqrt(double(largest));
-        havePrevious = true;
-      }
-    }
-  }
+  PointTree::nearestOfEach(points, static_cast<uint32_t>(k) + 1,  // the point itself first, at 0
+                           [&](uint32_t i, std::vector<float>& best, float) {
+                             means[i] = meanOfSquareRoots(best, k);
+                             valid[i] = 1;
+                           });
   return means;
 }
 

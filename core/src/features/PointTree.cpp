@@ -1,5 +1,9 @@
 #include "features/PointTree.h"
 
+#include <omp.h>
+
+#include <atomic>
+
 // The tree's construction, in a translation unit of its own: it runs OpenMP, which the header
 // must not (a file that includes it without -fopenmp would see another class).
 
@@ -31,6 +35,57 @@ std::vector<uint32_t> PointTree::leaves() const {
     if (nodes_[n].left == 0)
       out.push_back(n);
   return out;
+}
+
+bool PointTree::nearestOfEach(const std::vector<Eigen::Vector3f>& points, uint32_t count,
+                              const std::function<void(uint32_t, std::vector<float>&, float)>& take,
+                              Progress* progress, const char* what) {
+  std::vector<uint32_t> finite;
+  finite.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (points[i].allFinite())
+      finite.push_back(static_cast<uint32_t>(i));
+  if (count == 0 || finite.size() < count)
+    return false;
+  const PointTree tree(points, std::move(finite));
+  const std::vector<uint32_t> leaves = tree.leaves();
+  const auto leafCount = static_cast<std::ptrdiff_t>(leaves.size());
+  std::atomic<bool> stop{false};
+  std::atomic<std::size_t> done{0};
+#pragma omp parallel
+  {
+    std::vector<float> best;
+    std::vector<std::pair<uint32_t, float>> stack;
+    best.reserve(8 * std::size_t{count});
+    // The previous query of this thread: the `count` points within `reach` of it bound the
+    // next query's search (limitAfter).
+    bool havePrevious = false;
+    Eigen::Vector3d previous;
+    double reach = 0;
+    std::size_t mine = 0;
+#pragma omp for schedule(dynamic, 16)
+    for (std::ptrdiff_t l = 0; l < leafCount; ++l) {
+      if (stop.load(std::memory_order_relaxed))
+        continue;
+      const Node& leaf = tree.node(leaves[static_cast<std::size_t>(l)]);
+      for (uint32_t q = leaf.begin; q < leaf.end; ++q) {
+        const Eigen::Vector3d here(tree.x(q), tree.y(q), tree.z(q));
+        const float limit = havePrevious ? limitAfter(previous, reach, here)
+                                         : std::numeric_limits<float>::infinity();
+        const float largest = tree.nearest(q, count, limit, best, stack);
+        take(tree.pointAt(q), best, largest);
+        previous = here;
+        reach = std::sqrt(double(largest));
+        havePrevious = true;
+      }
+      const std::size_t finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
+      if (isCancelled(progress))
+        stop = true;
+      else if (progress && omp_get_thread_num() == 0 && ++mine % 256 == 0)
+        reportProgress(progress, double(finished) / double(leaves.size()), what);
+    }
+  }
+  return !stop.load() && !isCancelled(progress);
 }
 
 uint32_t PointTree::nodeCount(uint32_t size) {

@@ -8,9 +8,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <utility>
 #include <vector>
+
+#include "peduncle/core/base/Progress.h"
 
 namespace peduncle::core::detail {
 
@@ -34,6 +37,16 @@ class PointTree {
   /// pre-order (a subtree's nodes follow its root, its left subtree's first), so their places
   /// are known before they are built, and the subtrees of many points are built in parallel.
   PointTree(const std::vector<Eigen::Vector3f>& points, std::vector<uint32_t> order);
+
+  /// For every finite point i of `points`: its `count` smallest squared distances to the finite
+  /// points (itself included, in no particular order) and the largest of them, passed to
+  /// take(i, best, largest) from the worker threads. The points are queried leaf by leaf, in
+  /// parallel, each search bounded by the same thread's previous query (limitAfter). Returns
+  /// false without calling `take` when there are fewer than `count` finite points, and false
+  /// when `progress` was cancelled (checked between leaves; some points then went untaken).
+  static bool nearestOfEach(const std::vector<Eigen::Vector3f>& points, uint32_t count,
+                            const std::function<void(uint32_t, std::vector<float>&, float)>& take,
+                            Progress* progress = nullptr, const char* what = "");
 
   /// A squared distance that at least k points lie within from `here`, when the k nearest of
   /// `previous` lie within `reach` of it: (reach + |here - previous|)^2 by the triangle

@@ -1,10 +1,7 @@
 #include "peduncle/core/label/ScreenSelector.h"
 
-#include <omp.h>
-
 #include <Eigen/Geometry>
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -29,53 +26,14 @@ std::vector<float> ScreenSelector::surfaceSpacing(const std::vector<Eigen::Vecto
   neighbours = std::max(1, neighbours);
   if (n < static_cast<std::size_t>(neighbours) + 1)
     return {};
-  std::vector<uint32_t> finite;
-  finite.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (positions[i].allFinite())
-      finite.push_back(static_cast<uint32_t>(i));
-  if (finite.size() < static_cast<std::size_t>(neighbours) + 1)
-    return {};
   // The k-d tree the outlier filter uses: exact k nearest, FLANN's distances.
-  const detail::PointTree tree(positions, std::move(finite));
-  const std::vector<uint32_t> leaves = tree.leaves();
-  const auto count = static_cast<uint32_t>(neighbours) + 1;  // the point itself comes first
   std::vector<float> spacing(n, 0.0f);
-  std::atomic<bool> stop{false};
-  std::atomic<std::size_t> done{0};
-  const auto leafCount = static_cast<std::ptrdiff_t>(leaves.size());
-#pragma omp parallel
-  {
-    std::vector<float> best;
-    std::vector<std::pair<uint32_t, float>> stack;
-    bool havePrevious = false;
-    Eigen::Vector3d previous;
-    double reach = 0;
-#pragma omp for schedule(dynamic, 64)
-    for (std::ptrdiff_t l = 0; l < leafCount; ++l) {
-      if (stop.load(std::memory_order_relaxed))
-        continue;
-      const detail::PointTree::Node& leaf = tree.node(leaves[static_cast<std::size_t>(l)]);
-      for (uint32_t q = leaf.begin; q < leaf.end; ++q) {
-        const Eigen::Vector3d here(tree.x(q), tree.y(q), tree.z(q));
-        const float limit = havePrevious ? detail::PointTree::limitAfter(previous, reach, here)
-                                         : std::numeric_limits<float>::infinity();
-
-        const float largest = tree.nearest(q, count, limit, best, stack);
-        spacing[tree.pointAt(q)] = best.size() > 1 ? std::sqrt(largest) : 0.0f;
-        previous = here;
-        reach = std::sqrt(double(largest));
-        havePrevious = true;
-      }
-      const std::size_t finished = done.fetch_add(1, std::memory_order_relaxed) + 1;
-      if (finished % 256 == 0 && omp_get_thread_num() == 0) {
-        reportProgress(progress, double(finished) / double(leaves.size()), "Surface spacing");
-        if (isCancelled(progress))
-          stop = true;
-      }
-    }
-  }
-  if (stop.load() || isCancelled(progress))
+  if (!detail::PointTree::nearestOfEach(
+          positions, static_cast<uint32_t>(neighbours) + 1,  // the point itself comes first
+          [&](uint32_t i, std::vector<float>& best, float largest) {
+            spacing[i] = best.size() > 1 ? std::sqrt(largest) : 0.0f;
+          },
+          progress, "Surface spacing"))
     return {};
   std::vector<float> sorted = spacing;
   std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2),
