@@ -364,6 +364,16 @@ hostile("patch", "compressed_empty_block.pcd",
 hostile("patch", "vertex_count_beyond_body.ply", ply_header("ascii", 10**15) +
         "0 0 0.4 255 0 0 1\n")
 hostile("patch", "ragged.xyz", "0 0 0 1 2 3 1\n0 0\n")
+# An element without properties and 2^64 - 1 rows before the vertices, whose rows the body then
+# cannot hold: the reader refuses it; the label writer, handed it by the app anyway, counted
+# through the empty rows one at a time (found by the campaign, in binary; the ascii sibling
+# looped the same way).
+for enc, body in (("binary_little_endian", struct.pack("<fffI", 0, 0, 0.4, 1)),
+                  ("ascii", b"0 0 0.4 1\n")):
+    hostile("patch", "empty_rows_2e64_before_vertex_%s.ply" % enc.split("_")[0],
+            ("ply\nformat %s 1.0\nelement camera 18446744073709551615\nelement vertex 2\n"
+             "property float x\nproperty float y\nproperty float z\nproperty uint label\n"
+             "end_header\n" % enc).encode() + body)
 hostile("patch", "list_count_1e30_ascii.ply",
         ply_header("ascii", 1, "element face 1\nproperty list uchar int vertex_indices\n") +
         "0 0 0.4 255 0 0 1\n1e30 0 1 2\n")

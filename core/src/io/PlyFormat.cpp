@@ -778,8 +778,12 @@ Status patchPlyLabels(const std::string& path, const char* data, std::size_t siz
     char* outBody = out.data() + header.bodyOffset;
     std::size_t pos = 0;
     std::vector<std::size_t> offsets;
+    // A row of an element without properties is no bytes, however many the header claims
+    // (2^64 - 1 of them spun here); every other row takes at least a byte, so the loops below
+    // end with the body.
     for (std::size_t ei = 0; ei < vi; ++ei)
-      for (std::size_t i = 0; i < header.elements[ei].count; ++i)
+      for (std::size_t i = 0;
+           i < header.elements[ei].count && !header.elements[ei].properties.empty(); ++i)
         if (!binaryRowOffsets(header.elements[ei], body, bodySize, pos, swap, offsets))
           return truncated;
     auto get = [&](int k) {
@@ -810,7 +814,8 @@ Status patchPlyLabels(const std::string& path, const char* data, std::size_t siz
   TokenCursor cursor(body, body + bodySize);
   std::vector<std::string_view> tokens;
   for (std::size_t ei = 0; ei < vi; ++ei)
-    for (std::size_t i = 0; i < header.elements[ei].count; ++i)
+    for (std::size_t i = 0;
+         i < header.elements[ei].count && !header.elements[ei].properties.empty(); ++i)
       if (!asciiRowTokens(header.elements[ei], cursor, tokens))
         return truncated;
   for (std::size_t i = 0; i < vertex.count; ++i) {
