@@ -2,6 +2,8 @@
 // the unlabelled points, Shift+A over a proposed point labels its cluster only (painted labels
 // kept, the rest of the proposal still shown), Ctrl+Z takes it back, and A accepts the rest.
 // With a dataset open: an unlabelled cloud gets proposals learnt from the unopened ones.
+// One click: U over a green pepper labels its fruit, J over its stalk the peduncle (what core's
+// pickStalk gives, never the labelled fruit), each one undo step.
 
 #include <QAction>
 #include <QSignalSpy>
@@ -103,6 +105,102 @@ class AssistTest : public QObject {
     for (uint32_t l : window.document()->cloud().labels())
       unlabelled += l == core::kUnlabelled;
     QVERIFY2(unlabelled < cloud.size() / 10, qPrintable(QString::number(unlabelled)));
+  }
+
+  void oneClickFruitThenPeduncleLabelAGreenPepper() {
+    // A green pepper in heavy clutter, unlabelled: the fruit, stalk, stem, leaves and a
+    // neighbouring fruit all green. U over the fruit, then J over the peduncle, as a user does.
+    core::SynthParams params;
+    params.seed = 41;
+    params.colour = core::PepperColour::Green;
+    params.clutter = core::Clutter::High;
+    core::LabeledCloud cloud = core::generatePepperCloud(params);
+    const std::vector<uint32_t> truth = cloud.labels();
+    std::fill(cloud.labels().begin(), cloud.labels().end(), core::kUnlabelled);
+    test::TempDir dir;
+    const std::string path = dir.file("green.ply");
+    QVERIFY(core::writeCloud(path, cloud).ok());
+
+    ui::MainWindow window;
+    QVERIFY(test::showWindow(window, {1400, 900}));
+    QVERIFY(test::openCloud(window, QString::fromStdString(path)));
+    window.view()->renderNow();
+    auto* assist = window.assist();
+    // The visible point of class `cls` nearest the middle of that class's visible points.
+    auto visibleOf = [&](uint32_t cls) {
+      std::vector<std::pair<QPoint, uint32_t>> seen;
+      QPointF mean(0, 0);
+      for (uint32_t i = 0; i < truth.size(); ++i) {
+        if (truth[i] != cls)
+          continue;
+        const QPoint q = window.view()->projectPoint(cloud.positions()[i]);
+        if (q.x() >= 0 && window.view()->pointAt(q) == int64_t(i)) {
+          seen.emplace_back(q, i);
+          mean += QPointF(q);
+        }
+      }
+      QPoint best(-1, -1);
+      if (seen.empty())
+        return best;
+      mean /= double(seen.size());
+      double bestD = 1e18;
+      for (const auto& [q, i] : seen) {
+        const double d = QLineF(QPointF(q), mean).length();
+        if (d < bestD) {
+          bestD = d;
+          best = q;
+        }
+      }
+      return best;
+    };
+    auto iou = [&](uint32_t cls) {
+      std::size_t both = 0, either = 0;
+      const auto& l = window.document()->cloud().labels();
+      for (std::size_t i = 0; i < l.size(); ++i) {
+        both += l[i] == cls && truth[i] == cls;
+        either += l[i] == cls || truth[i] == cls;
+      }
+      return either ? double(both) / double(either) : 0.0;
+    };
+    const QPoint fruitAt = visibleOf(core::kPepper);
+    QVERIFY(fruitAt.x() >= 0);
+    test::moveMouse(window.view(), fruitAt);
+    window.findChild<QAction*>("actionAssistFruit")->trigger();
+    QTRY_VERIFY_WITH_TIMEOUT(!assist->isBusy(), 30000);
+    QVERIFY2(iou(core::kPepper) >= 0.95, qPrintable(QString::number(iou(core::kPepper))));
+    QCOMPARE(iou(core::kPeduncle), 0.0);
+
+    // J labels exactly what core's pickStalk gives for the hovered point and the labels now:
+    // all of the peduncle and none of the labelled fruit. (Here it also runs into the main
+    // stem, whose hue is the stalk's: the limit the README states.)
+    const QPoint stalkAt = visibleOf(core::kPeduncle);
+    QVERIFY(stalkAt.x() >= 0);
+    test::moveMouse(window.view(), stalkAt);
+    const core::LabeledCloud withFruit = window.document()->cloud();
+    const auto expected = core::pickStalk(withFruit, uint32_t(window.view()->pointAt(stalkAt)));
+    window.findChild<QAction*>("actionAssistStalk")->trigger();
+    QTRY_VERIFY_WITH_TIMEOUT(!assist->isBusy(), 30000);
+    std::vector<uint32_t> changed;
+    std::size_t peduncleTaken = 0, peduncleAll = 0;
+    for (uint32_t i = 0; i < truth.size(); ++i) {
+      const uint32_t now = window.document()->cloud().labels()[i];
+      if (now != withFruit.labels()[i]) {
+        changed.push_back(i);
+        QCOMPARE(now, core::kPeduncle);
+        QVERIFY(withFruit.labels()[i] != core::kPepper);
+      }
+      peduncleAll += truth[i] == core::kPeduncle;
+      peduncleTaken += truth[i] == core::kPeduncle && now == core::kPeduncle;
+    }
+    QVERIFY(changed == expected);
+    QVERIFY2(peduncleTaken >= 0.9 * double(peduncleAll),
+             qPrintable(QString("%1 of %2").arg(peduncleTaken).arg(peduncleAll)));
+    QVERIFY(iou(core::kPepper) >= 0.95);
+
+    // Each click is one undo step.
+    window.findChild<QAction*>("actionUndo")->trigger();
+    QVERIFY(window.document()->cloud().labels() == withFruit.labels());
+    QVERIFY(iou(core::kPepper) >= 0.95);
   }
 
   void aDatasetsLabelledCloudsProposeForAnUnlabelledOne() {

@@ -66,14 +66,12 @@ target_link_libraries(peduncle_annotator PUBLIC peduncle_ui peduncle_core Qt5::T
 add_executable(peduncle_ui_annotate_tests AnnotateTest.cpp)
 target_link_libraries(peduncle_ui_annotate_tests PRIVATE peduncle_annotator peduncle_test_support
                                                          peduncle_warnings Qt5::Test)
-# Off by default: the brush and tools runs take 3-10 minutes each, alone on the display, and
-# since the brush treats sampled surfaces as opaque the assist run stalls at peduncle IoU 0.85
-# (61 actions, at its cap) where it reached 0.90 in 37 before:
-# issue 12 is open on this. -DPEDUNCLE_ANNOTATE_TESTS=ON registers all three.
-option(PEDUNCLE_ANNOTATE_TESTS "ui.Annotate: the scripted annotator's three policies (slow)" OFF)
-set(annotate_policies)
+# The assist run (about a minute) always; the brush and tools runs take 3-10 minutes each,
+# alone on the display: -DPEDUNCLE_ANNOTATE_TESTS=ON registers them too.
+option(PEDUNCLE_ANNOTATE_TESTS "ui.Annotate: the scripted annotator's brush and tools policies too (slow)" OFF)
+set(annotate_policies assist)
 if(PEDUNCLE_ANNOTATE_TESTS)
-  set(annotate_policies brush tools assist)
+  list(APPEND annotate_policies brush tools)
 endif()
 foreach(policy ${annotate_policies})
   add_test(NAME ui.Annotate.${policy} COMMAND peduncle_ui_annotate_tests --policy ${policy})

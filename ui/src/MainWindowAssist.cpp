@@ -87,11 +87,13 @@ void MainWindow::buildAssist() {
       m_assist->pickFruit(uint32_t(m_hovered), m_labelPanel->lockedClasses());
   });
   fruit->setShortcut(QKeySequence("U"));
+  fruit->setObjectName("actionAssistFruit");
   QAction* stalk = menu->addAction("One-click &peduncle under the pointer", this, [this] {
     if (m_doc && m_hovered >= 0)
       m_assist->pickStalk(uint32_t(m_hovered), m_labelPanel->lockedClasses());
   });
   stalk->setShortcut(QKeySequence("J"));
+  stalk->setObjectName("actionAssistStalk");
 }
 
 }  // namespace peduncle::ui

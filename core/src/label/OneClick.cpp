@@ -4,11 +4,12 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
 #include "features/FeatureBlocks.h"
+#include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/features/ColourFeatures.h"
 #include "peduncle/core/features/ContextFeatures.h"
 
 namespace peduncle::core {
@@ -20,6 +21,56 @@ float colourDistance(const Rgb& a, const Rgb& b) {
               db = float(a[2]) - float(b[2]);
   return std::sqrt(dr * dr + dg * dg + db * db);
 }
+
+float hueDistance(float a, float b) {
+  const float d = std::fabs(a - b);
+  return std::min(d, 360.0f - d);
+}
+
+/// The clicked colour: the mean hue of the click's neighbours within 1 cm whose hue is near its
+/// own (one odd point does not set it), or RGB when the click is grey.
+class ColourTest {
+ public:
+  ColourTest(const LabeledCloud& cloud, const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, uint32_t seed,
+             const ClickColour& params)
+      : m_rgb(cloud.colours()), m_params(params), m_clicked(cloud.colours()[seed]) {
+    m_hsv.reserve(cloud.size());
+    for (const Rgb& c : m_rgb)
+      m_hsv.push_back(rgbToHsv(c));
+    const Eigen::Vector3f& own = m_hsv[seed];
+    m_grey = own[1] < params.minSaturation;
+    if (m_grey)
+      return;
+    pcl::Indices near;
+    std::vector<float> dist2;
+    tree.radiusSearch(pcl::index_t(seed), 0.01, near, dist2);
+    double x = 0, y = 0;
+    for (auto j : near) {
+      const Eigen::Vector3f& c = m_hsv[std::size_t(j)];
+      if (c[1] >= params.minSaturation && hueDistance(c[0], own[0]) <= 1.5f * params.hueTolerance) {
+        x += std::cos(double(c[0]) * detail::kPi / 180.0);
+        y += std::sin(double(c[0]) * detail::kPi / 180.0);
+      }
+    }
+    m_hue = x == 0 && y == 0 ? own[0] : float(std::atan2(y, x) * 180.0 / detail::kPi);
+    if (m_hue < 0)
+      m_hue += 360.0f;
+  }
+  bool operator()(uint32_t k) const {
+    if (m_grey)
+      return colourDistance(m_rgb[k], m_clicked) <= m_params.rgbDistance;
+    return m_hsv[k][1] >= m_params.minSaturation &&
+           hueDistance(m_hsv[k][0], m_hue) <= m_params.hueTolerance;
+  }
+
+ private:
+  const std::vector<Rgb>& m_rgb;
+  ClickColour m_params;
+  Rgb m_clicked;
+  std::vector<Eigen::Vector3f> m_hsv;
+  bool m_grey = false;
+  float m_hue = 0;
+};
 
 /// Breadth-first from `seed` through neighbours within `radius` that `accept` takes.
 template <typename Accept>
@@ -47,6 +98,14 @@ std::vector<uint32_t> connected(const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, std
   return out;
 }
 
+/// What a one-click tool may take: any point but those labelled `barrier`, the class the
+/// other tool labels (the fruit stops the stalk, the stalk the fruit), unless the click itself
+/// is on such a point: the user says that label is wrong. Other plant may be relabelled:
+/// accepted proposals put it on fruit and stalk points.
+bool free(const LabeledCloud& cloud, uint32_t seed, uint32_t k, uint32_t barrier) {
+  return cloud.labels()[k] != barrier || cloud.labels()[seed] == barrier;
+}
+
 }  // namespace
 
 FruitPick pickFruit(const LabeledCloud& cloud, uint32_t seed, const FruitPickParams& params) {
@@ -54,25 +113,23 @@ FruitPick pickFruit(const LabeledCloud& cloud, uint32_t seed, const FruitPickPar
   if (seed >= cloud.size())
     return pick;
   const auto& pos = cloud.positions();
-  const auto& rgb = cloud.colours();
-  const Rgb clicked = rgb[seed];
+  auto xyz = detail::toPcl(cloud);
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  tree.setInputCloud(xyz);
+  const ColourTest colour(cloud, tree, seed, params.colour);
+  auto fruitColour = [&](uint32_t k) { return colour(k) && free(cloud, seed, k, kPeduncle); };
   // The surface near the click that has the clicked colour: what the sphere is fitted to.
   LabeledCloud near;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if ((pos[i] - pos[seed]).norm() <= params.searchRadius &&
-        colourDistance(rgb[i], clicked) <= params.colourDistance)
-      near.addPoint(pos[i], rgb[i]);
+  for (uint32_t i = 0; i < cloud.size(); ++i)
+    if ((pos[i] - pos[seed]).norm() <= params.searchRadius && fruitColour(i))
+      near.addPoint(pos[i], cloud.colours()[i]);
   if (!fitFruitSphere(near, pick.centre, pick.radius))
     return pick;
   pick.found = true;
   const float reach = params.reach * pick.radius, top = params.topCut * pick.radius;
-  auto xyz = detail::toPcl(cloud);
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(xyz);
   pick.points = connected(tree, cloud.size(), seed, params.linkRadius, [&](uint32_t k) {
     const Eigen::Vector3f d = pos[k] - pick.centre;
-    return d.norm() <= reach && d.dot(params.up) <= top &&
-           colourDistance(rgb[k], clicked) <= params.colourDistance;
+    return d.norm() <= reach && d.dot(params.up) <= top && fruitColour(k);
   });
   return pick;
 }
@@ -82,38 +139,13 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
   if (seed >= cloud.size())
     return {};
   const auto& pos = cloud.positions();
-  const auto& rgb = cloud.colours();
   auto xyz = detail::toPcl(cloud);
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(xyz);
-  // The shape test, computed for the points growth reaches (-1 = not yet).
-  std::vector<float> linearity(cloud.size(), -1.0f);
-  pcl::Indices near;
-  std::vector<float> dist2;
-  auto linear = [&](uint32_t k) {
-    if (linearity[k] < 0) {
-      tree.radiusSearch(pcl::index_t(k), params.shapeRadius, near, dist2);
-      Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-      for (auto j : near)
-        mean += pos[std::size_t(j)];
-      mean /= float(std::max<std::size_t>(1, near.size()));
-      Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
-      for (auto j : near) {
-        const Eigen::Vector3f d = pos[std::size_t(j)] - mean;
-        cov += d * d.transpose();
-      }
-      const Eigen::Vector3f ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f>(cov).eigenvalues();
-      const float total = ev.sum();
-      linearity[k] = near.size() < 4 || total <= 0 ? 0.0f : ev[2] / total;
-    }
-    return linearity[k] >= params.minLinearity;
-  };
-  const Rgb clicked = rgb[seed];
-  if (!linear(seed))
-    return {seed};
+  const ColourTest colour(cloud, tree, seed, params.colour);
   return connected(tree, cloud.size(), seed, params.neighbourRadius, [&](uint32_t k) {
-    return (pos[k] - pos[seed]).norm() <= params.maxLength &&
-           colourDistance(rgb[k], clicked) <= params.colourDistance && linear(k);
+    return (pos[k] - pos[seed]).norm() <= params.maxLength && free(cloud, seed, k, kPepper) &&
+           colour(k);
   });
 }
 

@@ -3,79 +3,164 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <iostream>
 
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/label/OneClick.h"
 #include "peduncle/core/synth/Synth.h"
+#include "peduncle/core/synth/SynthDataset.h"
 
 using namespace peduncle;
 
 namespace {
 
 struct Score {
-  double precision = 0, recall = 0;
+  double precision = 0, recall = 0, iou = 0;
 };
 
-Score score(const core::LabeledCloud& cloud, const std::vector<uint32_t>& picked, uint32_t cls) {
+Score score(const std::vector<uint32_t>& truth, const std::vector<uint32_t>& picked, uint32_t cls) {
   std::size_t right = 0, total = 0;
   for (uint32_t i : picked)
-    right += cloud.labels()[i] == cls;
-  for (uint32_t l : cloud.labels())
+    right += truth[i] == cls;
+  for (uint32_t l : truth)
     total += l == cls;
+  const std::size_t either = total + picked.size() - right;
   return {picked.empty() ? 0.0 : double(right) / double(picked.size()),
-          total ? double(right) / double(total) : 0.0};
+          total ? double(right) / double(total) : 0.0,
+          either ? double(right) / double(either) : 0.0};
 }
 
 /// The point of class `cls` nearest `p`.
-uint32_t nearestOf(const core::LabeledCloud& cloud, const Eigen::Vector3f& p, uint32_t cls) {
+uint32_t nearestOf(const std::vector<Eigen::Vector3f>& positions,
+                   const std::vector<uint32_t>& truth, const Eigen::Vector3f& p, uint32_t cls) {
   uint32_t best = 0;
   float bestD = 1e9f;
-  for (uint32_t i = 0; i < cloud.size(); ++i)
-    if (cloud.labels()[i] == cls && (cloud.positions()[i] - p).norm() < bestD) {
-      bestD = (cloud.positions()[i] - p).norm();
+  for (uint32_t i = 0; i < positions.size(); ++i)
+    if (truth[i] == cls && (positions[i] - p).norm() < bestD) {
+      bestD = (positions[i] - p).norm();
       best = i;
     }
   return best;
 }
 
-core::LabeledCloud pepper(uint64_t seed, core::SynthTruth& truth) {
+/// A synthetic pepper with its labels taken away (what the user opens); `truth` keeps them.
+core::LabeledCloud unlabelledPepper(const core::SynthParams& p, std::vector<uint32_t>& truth,
+                                    core::SynthTruth* geometry = nullptr) {
+  core::LabeledCloud cloud =
+      geometry ? core::generatePepperCloud(p, geometry) : core::generateCloud(p);
+  truth = cloud.labels();
+  std::fill(cloud.labels().begin(), cloud.labels().end(), core::kUnlabelled);
+  return cloud;
+}
+
+/// Labels the points of class `cls` in `truth` as the user's strokes would.
+void paint(core::LabeledCloud& cloud, const std::vector<uint32_t>& truth, uint32_t cls) {
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if (truth[i] == cls)
+      cloud.labels()[i] = cls;
+}
+
+core::SynthParams pepperParams(uint64_t seed) {
   core::SynthParams p;
   p.seed = seed;
-  return core::generatePepperCloud(p, &truth);
+  return p;
 }
 
 }  // namespace
 
 TEST(OneClick, FruitClickLabelsTheVisibleFruitSurface) {
   for (uint64_t seed : {1001u, 1005u, 1009u}) {
-    core::SynthTruth truth;
-    const auto cloud = pepper(seed, truth);
+    core::SynthTruth geometry;
+    std::vector<uint32_t> truth;
+    const auto cloud = unlabelledPepper(pepperParams(seed), truth, &geometry);
     // Click where the camera sees the fruit: the fruit point nearest the sensor-facing side.
-    const Eigen::Vector3f facing = truth.fruitCentre - Eigen::Vector3f(0, 0, truth.fruitWidth / 2);
-    const auto pick = core::pickFruit(cloud, nearestOf(cloud, facing, core::kPepper));
+    const Eigen::Vector3f facing =
+        geometry.fruitCentre - Eigen::Vector3f(0, 0, geometry.fruitWidth / 2);
+    const auto pick =
+        core::pickFruit(cloud, nearestOf(cloud.positions(), truth, facing, core::kPepper));
     ASSERT_TRUE(pick.found) << "seed " << seed;
-    const Score s = score(cloud, pick.points, core::kPepper);
-    EXPECT_GT(s.precision, 0.95) << "seed " << seed;
-    EXPECT_GT(s.recall, 0.7) << "seed " << seed;
+    const Score s = score(truth, pick.points, core::kPepper);
+    EXPECT_GT(s.precision, 0.98) << "seed " << seed;
+    EXPECT_GT(s.recall, 0.9) << "seed " << seed;
   }
 }
 
-TEST(OneClick, StalkClickGrowsAlongThePeduncleOnly) {
+TEST(OneClick, StalkClickTakesThePeduncleDownToTheLabelledFruit) {
   for (uint64_t seed : {1001u, 1005u, 1009u}) {
-    core::SynthTruth truth;
-    const auto cloud = pepper(seed, truth);
-    ASSERT_GE(truth.stalk.size(), 2u);
-    const Eigen::Vector3f middle = truth.stalk[truth.stalk.size() / 2];
-    const auto picked = core::pickStalk(cloud, nearestOf(cloud, middle, core::kPeduncle));
-    const Score s = score(cloud, picked, core::kPeduncle);
-    EXPECT_GT(s.precision, 0.9) << "seed " << seed;
-    EXPECT_GT(s.recall, 0.3) << "seed " << seed;
+    core::SynthTruth geometry;
+    std::vector<uint32_t> truth;
+    auto cloud = unlabelledPepper(pepperParams(seed), truth, &geometry);
+    ASSERT_GE(geometry.stalk.size(), 2u);
+    const Eigen::Vector3f middle = geometry.stalk[geometry.stalk.size() / 2];
+    const uint32_t click = nearestOf(cloud.positions(), truth, middle, core::kPeduncle);
+    // Before the fruit is labelled: the stalk's hue only, none of the red fruit.
+    const Score before = score(truth, core::pickStalk(cloud, click), core::kPeduncle);
+    EXPECT_GT(before.precision, 0.9) << "seed " << seed;
+    EXPECT_GT(before.recall, 0.8) << "seed " << seed;
+    // After: labelled points of another class stop the growth and are never taken.
+    paint(cloud, truth, core::kPepper);
+    const auto picked = core::pickStalk(cloud, click);
+    for (uint32_t i : picked)
+      ASSERT_NE(cloud.labels()[i], core::kPepper) << "seed " << seed;
+    const Score after = score(truth, picked, core::kPeduncle);
+    EXPECT_GT(after.recall, 0.8) << "seed " << seed;
+    // A click on a stalk labelled pepper (an accepted proposal gone wrong) says that label is
+    // wrong: the barrier does not hold it.
+    auto wrong = cloud;
+    paint(wrong, truth, core::kPeduncle);
+    for (auto& l : wrong.labels())
+      if (l == core::kPeduncle)
+        l = core::kPepper;
+    EXPECT_GT(score(truth, core::pickStalk(wrong, click), core::kPeduncle).recall, 0.8)
+        << "seed " << seed;
   }
+}
+
+// The paper preset's first 12 test clouds (red, green and mixed fruit, both trips): a click
+// in the middle of the fruit's visible points and one on the middle of the stalk, after the
+// fruit is labelled, as the scripted annotator does. Medians against the IoU targets
+// for one action each; the fruit picks of the old RGB-distance test reached 0.57-0.90 here.
+TEST(OneClick, OneClickReachesTheTargetsOnMostPaperPresetClouds) {
+  const auto spec = core::paperPreset();
+  const auto& test = spec.splits.at("50-50").test;
+  std::vector<double> fruitIou, stalkIou;
+  for (std::size_t t = 0; t < test.size() && fruitIou.size() < 12; t += 3) {
+    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
+                                 [&](const auto& c) { return c.id == test[t]; });
+    ASSERT_NE(it, spec.clouds.end());
+    std::vector<uint32_t> truth;
+    auto cloud = unlabelledPepper(it->params, truth);
+    const auto& pos = cloud.positions();
+    auto centreOf = [&](uint32_t cls) {
+      Eigen::Vector3f c = Eigen::Vector3f::Zero();
+      int n = 0;
+      for (std::size_t i = 0; i < truth.size(); ++i)
+        if (truth[i] == cls) {
+          c += pos[i];
+          ++n;
+        }
+      return Eigen::Vector3f(c / float(std::max(1, n)));
+    };
+    const auto fruit =
+        core::pickFruit(cloud, nearestOf(pos, truth, centreOf(core::kPepper), core::kPepper));
+    fruitIou.push_back(score(truth, fruit.points, core::kPepper).iou);
+    paint(cloud, truth, core::kPepper);
+    const auto stalk =
+        core::pickStalk(cloud, nearestOf(pos, truth, centreOf(core::kPeduncle), core::kPeduncle));
+    stalkIou.push_back(score(truth, stalk, core::kPeduncle).iou);
+  }
+  ASSERT_EQ(fruitIou.size(), 12u);
+  std::sort(fruitIou.begin(), fruitIou.end());
+  std::sort(stalkIou.begin(), stalkIou.end());
+  std::cout << "one-click IoU, fruit: median " << fruitIou[6] << ", lowest " << fruitIou[0]
+            << "; peduncle: median " << stalkIou[6] << ", lowest " << stalkIou[0] << "\n";
+  EXPECT_GE(fruitIou[6], 0.95);
+  EXPECT_GE(fruitIou[3], 0.90);
+  EXPECT_GE(stalkIou[6], 0.90);
 }
 
 TEST(OneClick, OutOfRangeSeedsPickNothing) {
-  core::SynthParams p;
-  const auto cloud = core::generatePepperCloud(p);
+  const auto cloud = core::generatePepperCloud(pepperParams(1));
   EXPECT_FALSE(core::pickFruit(cloud, uint32_t(cloud.size())).found);
   EXPECT_TRUE(core::pickStalk(cloud, uint32_t(cloud.size())).empty());
 }

@@ -8,13 +8,23 @@
 
 namespace peduncle::core {
 
+/// What the one-click tools take as "the clicked colour": hue, which shading barely changes
+/// (a pepper's lit and shadowed sides differ by 100 in RGB but a few degrees in hue).
+struct ClickColour {
+  float hueTolerance = 10.0f;  ///< degrees from the hue around the click
+  /// Below this saturation hue means little: a grey click compares RGB distance instead, and a
+  /// grey point is not taken by a saturated click.
+  float minSaturation = 0.15f;
+  float rgbDistance = 70.0f;  ///< RGB distance (0..441) for a grey click
+};
+
 /// One-click fruit: what a click on a pepper labels.
 struct FruitPickParams {
-  float searchRadius = 0.08f;    ///< metres around the click the fruit is fitted in
-  float colourDistance = 70.0f;  ///< RGB distance (0..441) from the clicked colour
-  float reach = 1.3f;            ///< points up to this many fitted radii from the centre
-  float topCut = 0.75f;          ///< ...and below this many radii above it (the calyx sits there)
-  float linkRadius = 0.006f;     ///< metres between neighbours of the labelled surface
+  float searchRadius = 0.08f;  ///< metres around the click the fruit is fitted in
+  ClickColour colour;
+  float reach = 1.3f;         ///< points up to this many fitted radii from the centre
+  float topCut = 1.3f;        ///< ...and at most this many radii above it
+  float linkRadius = 0.010f;  ///< metres between neighbours of the labelled surface
   Eigen::Vector3f up = Eigen::Vector3f(0, -1, 0);  ///< against gravity (the sensor's -y)
 };
 
@@ -26,26 +36,26 @@ struct FruitPick {
 };
 
 /// Fits the fruit body under `seed` (RANSAC sphere, core fitFruitSphere, on the points near
-/// the click whose colour is close to the clicked one) and returns its visible surface: the
-/// points of that colour within `reach` radii of the centre and below the calyx cut, connected
-/// to the click through neighbours `linkRadius` apart. Not found: empty.
+/// the click of the clicked hue) and returns its visible surface: the points of that hue
+/// within `reach` radii of the centre, connected to the click through neighbours `linkRadius`
+/// apart (a leaf across the fruit narrower than that does not cut it in two). Points labelled
+/// peduncle stop the growth unless the click is on one (the user says that label is wrong);
+/// unlabelled, pepper and other-plant points may be taken (an accepted proposal puts other
+/// plant on fruit). Not found: empty.
 FruitPick pickFruit(const LabeledCloud& cloud, uint32_t seed, const FruitPickParams& params = {});
 
 /// One-click peduncle: a click on the stalk grows along it.
 struct StalkPickParams {
   float neighbourRadius = 0.005f;  ///< metres between consecutive stalk points
-  float shapeRadius = 0.008f;      ///< neighbourhood of a point's shape test
-  /// A point continues the stalk when its neighbourhood is elongated: the largest eigenvalue
-  /// of its covariance is at least this share of the three (a calyx, a fruit surface or a
-  /// thick stem are flatter and stop the growth).
-  float minLinearity = 0.6f;
-  float colourDistance = 60.0f;  ///< RGB distance from the clicked colour
-  float maxLength = 0.08f;       ///< metres from the click at most
+  ClickColour colour;
+  float maxLength = 0.08f;  ///< metres from the click at most
 };
 
-/// Grows from `seed` along the stalk: neighbours of similar colour whose neighbourhood is
-/// elongated, up to `maxLength` from the click; stops where the shape widens (the calyx, the
-/// main stem). Returns the points, sorted; the seed alone when it is not on a stalk.
+/// Grows from `seed` through neighbours of the clicked hue, up to `maxLength` from the click.
+/// Points labelled pepper stop the growth unless the click is on one, so once the fruit is
+/// labelled a click on the stalk takes the stalk and the calyx down to the fruit. It does not tell the
+/// main stem from the stalk when their hues are within the tolerance. Returns the points,
+/// sorted; the seed alone when no neighbour matches; empty for a seed out of range.
 std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
                                 const StalkPickParams& params = {});
 
