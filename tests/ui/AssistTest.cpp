@@ -25,6 +25,21 @@
 
 using namespace peduncle;
 
+namespace {
+
+/// Writes `cloud` as `name` in `dir` and opens it in a shown, rendered window.
+bool openWritten(ui::MainWindow& window, const test::TempDir& dir, const std::string& name,
+                 const core::LabeledCloud& cloud) {
+  const std::string path = dir.file(name);
+  if (!core::writeCloud(path, cloud).ok() || !test::showWindow(window, {1400, 900}) ||
+      !test::openCloud(window, QString::fromStdString(path)))
+    return false;
+  window.view()->renderNow();
+  return true;
+}
+
+}  // namespace
+
 class AssistTest : public QObject {
   Q_OBJECT
  private slots:
@@ -42,13 +57,8 @@ class AssistTest : public QObject {
       labels[i] = truth.labels()[i];
     cloud.labels() = labels;
     test::TempDir dir;
-    const std::string path = dir.file("few-labels.ply");
-    QVERIFY(core::writeCloud(path, cloud).ok());
-
     ui::MainWindow window;
-    QVERIFY(test::showWindow(window, {1400, 900}));
-    QVERIFY(test::openCloud(window, QString::fromStdString(path)));
-    window.view()->renderNow();
+    QVERIFY(openWritten(window, dir, "few-labels.ply", cloud));
     auto* assist = window.assist();
     window.findChild<QAction*>("actionAssistPropose")->setChecked(true);
     QTRY_VERIFY_WITH_TIMEOUT(assist->proposedPoints() > 0 && assist->isIdle(), 120000);
@@ -118,13 +128,8 @@ class AssistTest : public QObject {
     const std::vector<uint32_t> truth = cloud.labels();
     std::fill(cloud.labels().begin(), cloud.labels().end(), core::kUnlabelled);
     test::TempDir dir;
-    const std::string path = dir.file("green.ply");
-    QVERIFY(core::writeCloud(path, cloud).ok());
-
     ui::MainWindow window;
-    QVERIFY(test::showWindow(window, {1400, 900}));
-    QVERIFY(test::openCloud(window, QString::fromStdString(path)));
-    window.view()->renderNow();
+    QVERIFY(openWritten(window, dir, "green.ply", cloud));
     auto* assist = window.assist();
     // The visible point of class `cls` nearest the middle of that class's visible points.
     auto visibleOf = [&](uint32_t cls) {
