@@ -334,6 +334,20 @@ SensorPose poseFromCamera(const PlyElement& camera, const std::vector<double>& r
   return pose;
 }
 
+/// Ascii rows the body cannot hold, refused before any is read (a value needs at least a byte,
+/// an empty row its line end): the reason, or empty. This also ends the loop over a huge count
+/// of property-less rows; binary rows are checked against the bytes left as they are read.
+std::string asciiRowsBeyondBody(const PlyHeader& header, std::size_t bodySize) {
+  for (const PlyElement& e : header.elements) {
+    std::size_t claimed = 0;
+    if (!checkedMul(e.count, std::max<std::size_t>(1, e.properties.size()), claimed) ||
+        claimed > bodySize)
+      return "the header declares " + withCommas(e.count) + " " + e.name.substr(0, 24) +
+             " rows, more than the " + withCommas(bodySize) + " bytes of its body can hold";
+  }
+  return {};
+}
+
 }  // namespace
 
 bool looksLikePly(const char* data, std::size_t size) {
@@ -390,20 +404,9 @@ Result<LoadedCloud> readPly(const std::string& path, const char* data, std::size
   // Every element is read (or, binary without lists, skipped by its stride) and checked, the
   // ones after the vertices too: a file whose faces lie is refused, not half read.
   const std::size_t lastNeeded = header.elements.size() - 1;
-  // Ascii rows the body cannot hold are refused before any is read: a value needs at least a
-  // byte. (This also ends the loop over a huge count of property-less rows; binary rows are
-  // checked against the bytes left as they are read.)
-  for (std::size_t ei = 0; ei <= lastNeeded && !binary; ++ei) {
-    const PlyElement& e = header.elements[ei];
-    std::size_t claimed = 0;
-    if (!checkedMul(e.count, std::max<std::size_t>(1, e.properties.size()), claimed) ||
-        claimed > bodySize)
-      return Error{path,
-                   "the header declares " + withCommas(e.count) + " " + e.name.substr(0, 24) +
-                       " rows, more than the " + withCommas(bodySize) +
-                       " bytes of its body can hold",
-                   ErrorKind::Format};
-  }
+  if (!binary)
+    if (std::string reason = asciiRowsBeyondBody(header, bodySize); !reason.empty())
+      return Error{path, reason, ErrorKind::Format};
   std::vector<double> row;
   std::size_t pos = 0;
   AsciiCursor cursor(body, body + bodySize, 1);  // body lines count from 1, as in PCD
@@ -810,6 +813,8 @@ Status patchPlyLabels(const std::string& path, const char* data, std::size_t siz
 
   // Ascii: only the label tokens change; every other byte (spacing, number text, comments,
   // the other elements) is copied.
+  if (std::string reason = asciiRowsBeyondBody(header, bodySize); !reason.empty())
+    return Error{path, reason, ErrorKind::Format};
   TokenSplice splice(data, size);
   TokenCursor cursor(body, body + bodySize);
   std::vector<std::string_view> tokens;

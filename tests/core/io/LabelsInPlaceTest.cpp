@@ -291,6 +291,52 @@ TEST(LabelsInPlace, BigEndianPlyKeepsItsByteOrder) {
   EXPECT_EQ(core::readCloud(path).value().cloud.labels(), (std::vector<uint32_t>{1, 3, 1}));
 }
 
+// An element without properties holds no bytes however many rows it claims: the writer steps
+// over it at once (it counted through 2^64 - 1 of them, a hang found by the fuzzing campaign);
+// in ascii, where a row is at least its line end, it refuses the claim as the reader does.
+TEST(LabelsInPlace, AnElementWithoutPropertiesBeforeTheVerticesIsNoBytes) {
+  for (const std::string encoding : {"binary_little_endian", "ascii"}) {
+    SCOPED_TRACE(encoding);
+    TempDir dir;
+    const std::string path = dir.file("empty-element.ply");
+    std::string bytes = "ply\nformat " + encoding +
+                        " 1.0\nelement camera 18446744073709551615\nelement vertex 2\n"
+                        "property float x\nproperty float y\nproperty float z\n"
+                        "property uint label\nend_header\n";
+    if (encoding == "ascii") {
+      bytes += "0 0 0.4 1\n0.01 0 0.4 2\n";
+    } else {
+      for (int i = 0; i < 2; ++i) {
+        const float xyz[3] = {0.01f * float(i), 0.0f, 0.4f};
+        const uint32_t label = uint32_t(i + 1);
+        bytes.append(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+        bytes.append(reinterpret_cast<const char*>(&label), sizeof(label));
+      }
+    }
+    test::writeBytes(path, bytes);
+    auto loaded = core::readCloud(path);
+    if (encoding == "ascii") {
+      // An ascii row is at least its line end: the reader refuses the claim, and so does the
+      // writer (it used to count through the rows), leaving the file as it was.
+      ASSERT_FALSE(loaded.ok());
+      core::LabeledCloud two;
+      two.addPoint({0, 0, 0.4f}, {1, 2, 3}, core::kOtherPlant);
+      two.addPoint({0.01f, 0, 0.4f}, {1, 2, 3}, core::kPepper);
+      const auto st = core::writeLabelsInPlace(path, two);
+      ASSERT_FALSE(st.ok());
+      EXPECT_EQ(st.error().message(), loaded.error().message());
+      EXPECT_EQ(test::readBytes(path), bytes);
+      continue;
+    }
+    ASSERT_TRUE(loaded.ok()) << loaded.error().message();
+    core::LabeledCloud cloud = loaded.value().cloud;
+    cloud.labels() = {core::kOtherPlant, core::kPepper};
+    ASSERT_TRUE(core::writeLabelsInPlace(path, cloud).ok());
+    EXPECT_EQ(core::readCloud(path).value().cloud.labels(),
+              (std::vector<uint32_t>{core::kOtherPlant, core::kPepper}));
+  }
+}
+
 TEST(LabelsInPlace, RefusesWhatTheFileCannotHoldAndChangesNothing) {
   TempDir dir;
   // A uchar label field cannot hold 300.
