@@ -196,6 +196,11 @@ class SoakTest : public QObject {
 };
 
 int main(int argc, char** argv) {
+  // QtTest ends a test function after 5 minutes unless told otherwise: the 30-minute run was
+  // cut at 300 s. The session's length plus 10 minutes for the setup and the last training.
+  if (!qEnvironmentVariableIsSet("QTEST_FUNCTION_TIMEOUT"))
+    qputenv("QTEST_FUNCTION_TIMEOUT",
+            QByteArray::number(static_cast<qint64>((soakSeconds() + 600) * 1000)));
   QSurfaceFormat::setDefaultFormat(peduncle::ui::CloudView::defaultSurfaceFormat());
   QApplication app(argc, argv);
   QApplication::setOrganizationName("PeduncleStudioSoakTests");
