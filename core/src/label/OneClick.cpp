@@ -9,7 +9,6 @@
 
 #include "features/FeatureBlocks.h"
 #include "peduncle/core/cloud/LabelSchema.h"
-#include "peduncle/core/features/ColourFeatures.h"
 #include "peduncle/core/features/ContextFeatures.h"
 
 namespace peduncle::core {
@@ -33,10 +32,10 @@ class ColourTest {
  public:
   ColourTest(const LabeledCloud& cloud, const pcl::KdTreeFLANN<pcl::PointXYZ>& tree, uint32_t seed,
              const ClickColour& params)
-      : m_rgb(cloud.colours()), m_params(params), m_clicked(cloud.colours()[seed]) {
-    m_hsv.reserve(cloud.size());
-    for (const Rgb& c : m_rgb)
-      m_hsv.push_back(rgbToHsv(c));
+      : m_rgb(cloud.colours()),
+        m_params(params),
+        m_clicked(cloud.colours()[seed]),
+        m_hsv(detail::pointHsv(cloud)) {
     const Eigen::Vector3f& own = m_hsv[seed];
     m_grey = own[1] < params.minSaturation;
     if (m_grey)
