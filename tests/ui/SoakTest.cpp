@@ -21,6 +21,8 @@
 #include <fstream>
 #include <random>
 
+#include <malloc.h>
+
 #include "TestSupport.h"
 #include "UiTestSupport.h"
 #include "peduncle/ui/CloudView.h"
@@ -43,6 +45,14 @@ long residentKiB() {
   long size = 0, resident = 0;
   statm >> size >> resident;
   return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+/// Bytes malloc has handed out and not had back (arenas and mmapped blocks), in KiB. Against the
+/// resident set it tells a leak (both grow) from fragmentation or memory outside malloc (only the
+/// resident set grows).
+long heapInUseKiB() {
+  const struct mallinfo2 info = mallinfo2();
+  return static_cast<long>((info.uordblks + info.hblkhd) / 1024);
 }
 
 double soakSeconds() {
@@ -107,7 +117,8 @@ class SoakTest : public QObject {
     int done[Kinds] = {};
     QElapsedTimer clock;
     clock.start();
-    long afterWarmUp = 0, peakAfter = 0;
+    long afterWarmUp = 0, peakAfter = 0, heapAfterWarmUp = 0;
+    qint64 nextTrace = 0;
     while (clock.elapsed() < seconds * 1000) {
       QApplication::setActiveWindow(&w);
       ui::CloudView* view = w.view();
@@ -167,9 +178,17 @@ class SoakTest : public QObject {
       QTest::qWait(uniform(40));
       if (clock.elapsed() >= seconds * 250) {
         const long rss = residentKiB();
-        if (afterWarmUp == 0)
+        if (afterWarmUp == 0) {
           afterWarmUp = rss;
+          heapAfterWarmUp = heapInUseKiB();
+        }
         peakAfter = std::max(peakAfter, rss);
+      }
+      // A line a minute: where the memory goes over a long run.
+      if (clock.elapsed() >= nextTrace) {
+        qInfo("%5.0f s: resident %ld KiB, malloc in use %ld KiB, %d strokes, %d switches",
+              clock.elapsed() / 1000.0, residentKiB(), heapInUseKiB(), done[Stroke], done[Switch]);
+        nextTrace += 60000;
       }
     }
     live->setChecked(false);
@@ -178,14 +197,15 @@ class SoakTest : public QObject {
     w.detector()->waitForJobs();
     QTRY_VERIFY_WITH_TIMEOUT(!w.isLoading(), 60000);
     QTest::qWait(200);
-    const long end = residentKiB();
+    const long end = residentKiB(), heapEnd = heapInUseKiB();
     QString summary;
     for (int k = 0; k < Kinds; ++k)
       summary += QString("%1 %2, ").arg(done[k]).arg(names[k]);
     qInfo(
         "%.0f s: %s%d dialogs; resident %ld KiB after the warm-up, at most %ld KiB after it, "
-        "%ld KiB at the end",
-        seconds, qPrintable(summary), dialogs, afterWarmUp, peakAfter, end);
+        "%ld KiB at the end; malloc in use %ld KiB after the warm-up, %ld KiB at the end",
+        seconds, qPrintable(summary), dialogs, afterWarmUp, peakAfter, end, heapAfterWarmUp,
+        heapEnd);
     QVERIFY(done[Stroke] > 0 && done[Switch] > 0 && done[Train] > 0 && done[Live] > 0);
     // Flat: a leak of one cloud's worth of memory per switch or training would exceed this.
     QVERIFY2(
