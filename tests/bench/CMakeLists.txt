@@ -59,3 +59,9 @@ target_link_libraries(peduncle_bench_annotate PRIVATE peduncle_annotator peduncl
 add_executable(peduncle_bench_assist AssistBench.cpp)
 target_link_libraries(peduncle_bench_assist PRIVATE peduncle_core peduncle_bench_support
                                                     peduncle_warnings)
+
+# Needs a display (xvfb-run): a 20M-point cloud in the app (issue 14).
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+add_executable(peduncle_bench_bigcloud BigCloudBench.cpp)
+target_link_libraries(peduncle_bench_bigcloud PRIVATE peduncle_ui peduncle_warnings
+                                                      peduncle::pcl_io Qt5::Test)

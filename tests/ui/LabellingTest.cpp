@@ -255,6 +255,21 @@ class LabellingTest : public QObject {
     for (std::size_t i = front; i < f.labels().size(); ++i)
       otherBack += f.labels()[i] == core::kOtherPlant;
     QVERIFY2(otherBack > 10, qPrintable(QString::number(otherBack)));
+
+    // The counts the status bar and Label panel show follow every kind of change without a
+    // count of the whole cloud, and equal one.
+    ui::LabelDocument* doc = f.window.document();
+    auto countsAgree = [&] { return doc->labelCounts() == doc->cloud().labelCounts(); };
+    QVERIFY(countsAgree());
+    QVERIFY(doc->applyEach({30, 2, 2, 17}, {1, 3, 2, 1}) > 0);  // unsorted, a point twice
+    QVERIFY(countsAgree());
+    QVERIFY(doc->apply({1, 2, 3, 4, 5}, core::kPepper, {core::kOtherPlant}) > 0);
+    QVERIFY(countsAgree());
+    QVERIFY(doc->undo());
+    QVERIFY(countsAgree());
+    QVERIFY(doc->redo());
+    QVERIFY(doc->apply({2, 9}, core::kUnlabelled) > 0);
+    QVERIFY(countsAgree());
   }
 
   void brushStopsAtASparseSurfaceAtAnyZoom() {
@@ -375,6 +390,66 @@ class LabellingTest : public QObject {
     QCOMPARE(f.window.document()->cloud().labelCounts().count(core::kUnlabelled), std::size_t(0));
     f.key(Qt::Key_Z, Qt::ControlModifier);
     QVERIFY(f.window.document()->cloud().labelCounts().at(core::kUnlabelled) > 0);
+  }
+
+  // Issue 14's big clouds, at a small size (the limits lowered): a sample while the camera
+  // moves, and once it stops a frame of the visible points alone that looks like the whole
+  // cloud; the brush takes what it takes on the cloud drawn whole.
+  void aBigCloudDrawsASampleWhileMovingAndWhatIsVisibleWhenStill() {
+    test::TempDir dir;
+    std::size_t front = 0;
+    const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
+    Fixture whole, big;
+    big.view()->setDrawLimits(5000, 2000);
+    QVERIFY(whole.open(path));
+    QVERIFY(big.open(path));
+    const std::size_t n = big.labels().size();
+    QCOMPARE(whole.view()->drawnPoints(), n);
+    QVERIFY(whole.view()->showsVisiblePoints());
+    const QImage full = whole.view()->grabFramebuffer();
+
+    QVERIFY(!big.view()->showsVisiblePoints());
+    QCOMPARE(big.view()->drawnPoints(), std::size_t(2000));
+    const QImage sample = big.view()->grabFramebuffer();
+    // Found on a worker once the camera stood still for kSettleMs.
+    QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
+    big.view()->renderNow();
+    const std::size_t drawn = big.view()->drawnPoints();
+    QVERIFY2(drawn > 1000 && drawn < n, qPrintable(QString::number(drawn)));
+    const QImage still = big.view()->grabFramebuffer();
+    const double sampleOff = imageDifference(full, sample).second;
+    const double stillOff = imageDifference(full, still).second;
+    qInfo(
+        "%zu of %zu points drawn when still; pixels that differ from the whole cloud's frame: "
+        "%.4f (the moving sample: %.4f)",
+        drawn, n, stillOff, sampleOff);
+    QVERIFY2(stillOff < 0.01 && sampleOff > 0.05, qPrintable(QString::number(stillOff)));
+
+    // The same stroke with real mouse events labels the same points.
+    for (Fixture* f : {&whole, &big}) {
+      f->key(Qt::Key_B);
+      f->key(Qt::Key_2);
+      f->stroke({f->centre(), f->centre() + QPoint(8, 0), f->centre() + QPoint(16, 4)});
+    }
+    QVERIFY(std::count(big.labels().begin(), big.labels().end(), core::kPeduncle) > 200);
+    QVERIFY(big.labels() == whole.labels());
+    QVERIFY(std::count(big.labels().begin() + std::ptrdiff_t(front), big.labels().end(),
+                       core::kPeduncle) == 0);
+
+    // The camera moves: the sample again, until it stands.
+    big.view()->orbit(20);
+    big.view()->renderNow();
+    QVERIFY(!big.view()->showsVisiblePoints());
+    QCOMPARE(big.view()->drawnPoints(), std::size_t(2000));
+    QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
+    // The painted points keep their colour in every frame: labels over RGB shows them.
+    big.view()->setColourMode(ui::ColourMode::Labels);
+    whole.view()->setColourMode(ui::ColourMode::Labels);
+    whole.view()->orbit(20);
+    for (Fixture* f : {&whole, &big})
+      f->view()->renderNow();
+    QVERIFY(imageDifference(whole.view()->grabFramebuffer(), big.view()->grabFramebuffer()).second <
+            0.01);
   }
 
   void hiddenClassesAreNeitherDrawnNorPaintedAndDepthShadingDarkens() {

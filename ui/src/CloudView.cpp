@@ -200,6 +200,17 @@ struct CloudView::Impl {
   };
   std::shared_ptr<Spacing> spacing;
   std::unique_ptr<JobRunner> spacingRunner = std::make_unique<JobRunner>();
+  /// A big cloud's visible points of one pose and the brush's projection that found them.
+  struct Visible {
+    std::mutex mutex;
+    bool ready = false;
+    std::array<double, 15> pose{};
+    uint64_t generation = 0;
+    core::ScreenSelector selector;
+    std::vector<uint32_t> points;
+  };
+  std::shared_ptr<Visible> visible;
+  std::unique_ptr<JobRunner> visibleRunner = std::make_unique<JobRunner>();
   vtkRenderWindow* renderWindow() const { return widget->renderWindow(); }
 };
 
@@ -238,6 +249,16 @@ CloudView::CloudView(QWidget* parent) : QWidget(parent), m_impl(std::make_unique
   setMouseTracking(true);
   m_overlay = new BrushOverlay(m_impl->widget);
   m_overlay->resize(m_impl->widget->size());
+  m_settle = new QTimer(this);
+  m_settle->setSingleShot(true);
+  m_settle->setInterval(kSettleMs);
+  connect(m_settle, &QTimer::timeout, this, &CloudView::startVisiblePoints);
+  auto renderStart = vtkSmartPointer<vtkCallbackCommand>::New();
+  renderStart->SetClientData(this);
+  renderStart->SetCallback([](vtkObject*, unsigned long, void* view, void*) {
+    static_cast<CloudView*>(view)->onRenderStart();
+  });
+  m_impl->renderer->AddObserver(vtkCommand::StartEvent, renderStart);
 }
 
 CloudView::~CloudView() = default;
@@ -246,7 +267,30 @@ void CloudView::setCloud(std::shared_ptr<const core::LabeledCloud> cloud) {
   cancelStroke();
   m_cloud = std::move(cloud);
   const vtkIdType n = m_cloud ? static_cast<vtkIdType>(m_cloud->size()) : 0;
-  m_impl->colours = detail::setPointGeometry(m_impl->polyData, m_cloud.get());
+  m_impl->visibleRunner->abandon();
+  m_impl->visible.reset();
+  m_settle->stop();
+  ++m_viewGeneration;
+  m_display.clear();
+  m_slot.clear();
+  m_movingSample.clear();
+  m_displayStill = false;
+  if (isBig()) {
+    // A uniform sample that does not follow the file's order: point i is taken when its
+    // place in a multiplicative permutation of 0..n-1 falls in the first m_movingPoints.
+    const auto total = static_cast<uint64_t>(n);
+    m_movingSample.reserve(m_movingPoints);
+    for (uint64_t i = 0; i < total; ++i)
+      if ((i * 2654435761ull) % total < m_movingPoints)
+        m_movingSample.push_back(static_cast<uint32_t>(i));
+    m_slot.assign(static_cast<std::size_t>(n), -1);
+    m_display = m_movingSample;
+    for (std::size_t k = 0; k < m_display.size(); ++k)
+      m_slot[m_display[k]] = static_cast<int32_t>(k);
+    m_impl->colours = detail::setPointGeometry(m_impl->polyData, m_cloud.get(), &m_display);
+  } else {
+    m_impl->colours = detail::setPointGeometry(m_impl->polyData, m_cloud.get());
+  }
   m_impl->allVerts = m_impl->polyData->GetVerts();
   m_impl->actor->SetVisibility(n > 0);
   m_hovered = -1;
@@ -295,6 +339,7 @@ void CloudView::setClassVisible(uint32_t label, bool visible) {
 
 void CloudView::rebuildVisibility() {
   m_selectorDirty = true;
+  ++m_viewGeneration;
   if (!m_cloud || m_hidden.empty()) {
     m_shown.clear();
     if (m_impl->allVerts && m_impl->polyData->GetVerts() != m_impl->allVerts) {
@@ -306,11 +351,14 @@ void CloudView::rebuildVisibility() {
   const auto& labels = m_cloud->labels();
   const std::size_t n = labels.size();
   m_shown.assign(n, 1);
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0; i < n; ++i)
     m_shown[i] = m_hidden.count(labels[i]) == 0;
-    count += m_shown[i];
-  }
+  // Vertex cells over the points drawn (all, or a big cloud's m_display).
+  const std::size_t drawn = m_display.empty() ? n : m_display.size();
+  auto pointOf = [&](std::size_t k) { return m_display.empty() ? k : m_display[k]; };
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < drawn; ++k)
+    count += m_shown[pointOf(k)];
   auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
   offsets->SetNumberOfValues(static_cast<vtkIdType>(count + 1));
   auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
@@ -318,10 +366,10 @@ void CloudView::rebuildVisibility() {
   vtkIdType* off = offsets->GetPointer(0);
   vtkIdType* con = connectivity->GetPointer(0);
   vtkIdType k = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (m_shown[i]) {
+  for (std::size_t slot = 0; slot < drawn; ++slot)
+    if (m_shown[pointOf(slot)]) {
       off[k] = k;
-      con[k++] = static_cast<vtkIdType>(i);
+      con[k++] = static_cast<vtkIdType>(slot);
     }
   off[k] = k;
   auto verts = vtkSmartPointer<vtkCellArray>::New();
@@ -762,7 +810,17 @@ core::Rgb CloudView::colourFor(std::size_t i, uint32_t label) const {
 }
 
 void CloudView::writeColour(std::size_t i, const core::Rgb& c) {
-  unsigned char* out = m_impl->colours->GetPointer(0) + 3 * i;
+  if (!m_slot.empty()) {
+    const int32_t k = m_slot[i];  // a big cloud: only the points drawn have a colour
+    if (k >= 0)
+      writeSlot(static_cast<std::size_t>(k), c);
+    return;
+  }
+  writeSlot(i, c);
+}
+
+void CloudView::writeSlot(std::size_t k, const core::Rgb& c) {
+  unsigned char* out = m_impl->colours->GetPointer(0) + 3 * k;
   out[0] = c[0];
   out[1] = c[1];
   out[2] = c[2];
@@ -774,7 +832,11 @@ void CloudView::refreshColours() {
     return;
   }
   const std::size_t n = m_cloud->size();
-  if (m_mode == ColourMode::Rgb) {
+  if (!m_display.empty()) {
+    const auto& labels = m_cloud->labels();
+    for (std::size_t k = 0; k < m_display.size(); ++k)
+      writeSlot(k, colourFor(m_display[k], labels[m_display[k]]));
+  } else if (m_mode == ColourMode::Rgb) {
     std::memcpy(m_impl->colours->GetPointer(0), m_cloud->colours().data(), 3 * n);
   } else {
     const auto& labels = m_cloud->labels();
@@ -803,6 +865,7 @@ void CloudView::refreshColours(const std::vector<uint32_t>& indices) {
 void CloudView::setHighlight(std::vector<uint32_t> indices, const core::Rgb& colour) {
   refreshColours(m_highlight);
   m_highlight = std::move(indices);
+  m_highlightColour = colour;
   if (!m_highlight.empty())
     showPreview(m_highlight, colour);
 }
@@ -822,6 +885,7 @@ void CloudView::setPointSize(float size) {
   m_pointSize = std::clamp(size, 1.0f, 20.0f);
   m_impl->actor->GetProperty()->SetPointSize(m_pointSize);
   m_selectorDirty = true;
+  ++m_viewGeneration;
   scheduleRender();
 }
 
@@ -967,7 +1031,7 @@ Eigen::Matrix4f CloudView::viewProjection() const {
 }
 
 void CloudView::startSurfaceSpacing() {
-  m_selector.setSpacing({});
+  m_selector.setSpacing(std::shared_ptr<const std::vector<float>>{});
   auto slot = std::make_shared<Impl::Spacing>();
   m_impl->spacing = slot;
   if (!m_cloud || m_cloud->empty()) {
@@ -999,6 +1063,9 @@ void CloudView::takeSurfaceSpacing() {
   m_selector.setSpacing(std::move(slot->values));
   m_impl->spacing.reset();
   m_selectorDirty = true;
+  ++m_viewGeneration;  // a big cloud's visible points are found again, with the spacing
+  if (isBig())
+    m_settle->start();
 }
 
 const core::ScreenSelector& CloudView::selector() {
@@ -1006,12 +1073,26 @@ const core::ScreenSelector& CloudView::selector() {
 }
 
 const core::ScreenSelector& CloudView::updatedSelector(bool waitForSpacing) {
-  if (m_impl->spacing && waitForSpacing) {
+  if (m_impl->spacing && waitForSpacing && !isBig()) {
     // A brush must not reach through a surface's gaps: wait for the spacing (once per cloud).
+    // Not on a big cloud, whose spacing takes long enough (13-27 s at 20M points on 2 cores) to
+    // look like a hang: its tools splat by the point size until it arrives.
     m_impl->spacingRunner->wait();
   }
   takeSurfaceSpacing();
   vtkCamera* camera = m_impl->renderer->GetActiveCamera();
+  if (isBig()) {
+    // A big cloud's projection comes with its visible points: wait for the one on its way.
+    const auto pose = poseKey();
+    if (m_impl->visible && m_impl->visible->pose == pose &&
+        m_impl->visible->generation == m_viewGeneration) {
+      m_impl->visibleRunner->wait();
+      takeVisiblePoints();
+    }
+    if (!m_selectorDirty && m_selectorPose == pose)
+      return m_selector;
+    m_selectorPose = pose;
+  }
   if (m_selectorDirty || camera->GetMTime() != m_impl->selectorCameraTime ||
       size() != m_selectorSize) {
     static const std::vector<Eigen::Vector3f> kNone;
@@ -1034,6 +1115,9 @@ const core::ScreenSelector& CloudView::updatedSelector(bool waitForSpacing) {
 int64_t CloudView::pointAt(const QPoint& pos) {
   if (!m_cloud || m_cloud->empty())
     return -1;
+  // Hovering on a big cloud does not wait for its projection: it comes when the camera stops.
+  if (isBig() && m_tool == Tool::Navigate && (m_selectorDirty || m_selectorPose != poseKey()))
+    return -1;
   // Hovering in navigation does not wait for the surface spacing; the tools do.
   return updatedSelector(m_tool != Tool::Navigate)
       .pick(float(pos.x()) + 0.5f, float(pos.y()) + 0.5f, 4.0f);
@@ -1046,9 +1130,21 @@ std::vector<uint32_t> CloudView::brushSelection(const QPoint& pos) {
                                  m_paintThrough);
 }
 
+core::Rgb CloudView::strokeColour(std::size_t i) const {
+  const auto* cls = m_schema->find(m_paintLabel);
+  if (m_mode == ColourMode::Rgb && cls && m_paintLabel != core::kUnlabelled) {
+    // Plain RGB shows no labels: preview the stroke half blended so it can be seen.
+    const core::Rgb& rgb = m_cloud->colours()[i];
+    core::Rgb c;
+    for (int k = 0; k < 3; ++k)
+      c[k] = static_cast<uint8_t>((rgb[k] + cls->colour[k]) / 2);
+    return c;
+  }
+  return colourFor(i, m_paintLabel);
+}
+
 void CloudView::takeIntoStroke(const std::vector<uint32_t>& indices) {
   const auto& labels = m_cloud->labels();
-  const auto* cls = m_schema->find(m_paintLabel);
   bool any = false;
   for (uint32_t i : indices) {
     if (m_strokeMark[i] || m_locked.count(labels[i]))
@@ -1056,16 +1152,7 @@ void CloudView::takeIntoStroke(const std::vector<uint32_t>& indices) {
     m_strokeMark[i] = 1;
     m_strokeIndices.push_back(i);
     any = true;
-    if (m_mode == ColourMode::Rgb && cls && m_paintLabel != core::kUnlabelled) {
-      // Plain RGB shows no labels: preview the stroke half blended so it can be seen.
-      const core::Rgb& rgb = m_cloud->colours()[i];
-      core::Rgb c;
-      for (int k = 0; k < 3; ++k)
-        c[k] = static_cast<uint8_t>((rgb[k] + cls->colour[k]) / 2);
-      writeColour(i, c);
-    } else {
-      writeColour(i, colourFor(i, m_paintLabel));
-    }
+    writeColour(i, strokeColour(i));
   }
   if (any) {
     m_impl->colours->Modified();
@@ -1303,6 +1390,148 @@ void CloudView::orbit(double degrees) {
 
 QImage CloudView::grabFramebuffer() {
   return m_impl->widget->grabFramebuffer();
+}
+
+bool CloudView::isBig() const {
+  return m_cloud && m_cloud->size() > m_fullDrawLimit;
+}
+
+std::size_t CloudView::drawnPoints() const {
+  return m_impl->polyData->GetNumberOfVerts();
+}
+
+bool CloudView::showsVisiblePoints() const {
+  return !isBig() || (m_displayStill && m_displayPose == poseKey());
+}
+
+std::array<double, 15> CloudView::poseKey() const {
+  vtkCamera* c = m_impl->renderer->GetActiveCamera();
+  std::array<double, 15> key{};
+  c->GetPosition(&key[0]);
+  c->GetFocalPoint(&key[3]);
+  c->GetViewUp(&key[6]);
+  key[9] = c->GetViewAngle();
+  key[10] = c->GetParallelProjection() ? c->GetParallelScale() : 0.0;
+  key[11] = width();
+  key[12] = height();
+  key[13] = m_pointSize;
+  key[14] = devicePixelRatioF();
+  return key;
+}
+
+void CloudView::setDisplay(std::vector<uint32_t> indices, bool still) {
+  for (uint32_t i : m_display)
+    m_slot[i] = -1;
+  m_display = std::move(indices);
+  for (std::size_t k = 0; k < m_display.size(); ++k)
+    m_slot[m_display[k]] = static_cast<int32_t>(k);
+  m_displayStill = still;
+  m_impl->colours = detail::setPointGeometry(m_impl->polyData, m_cloud.get(), &m_display);
+  m_impl->allVerts = m_impl->polyData->GetVerts();
+  const bool selectorDirty = m_selectorDirty;
+  const uint64_t generation = m_viewGeneration;
+  rebuildVisibility();              // the hidden classes' cells over the new points
+  m_selectorDirty = selectorDirty;  // the cloud's visibility did not change, only what is drawn
+  m_viewGeneration = generation;
+  refreshColours();
+  if (!m_highlight.empty())
+    showPreview(m_highlight, m_highlightColour);
+  for (uint32_t i : m_strokeIndices)
+    writeColour(i, strokeColour(i));
+}
+
+void CloudView::onRenderStart() {
+  if (!isBig())
+    return;
+  const auto pose = poseKey();
+  if (m_displayStill && pose == m_displayPose)
+    return;
+  // The camera moved: the sample until it stops.
+  if (m_displayStill)
+    setDisplay(m_movingSample, false);
+  if (!(m_impl->visible && m_impl->visible->pose == pose &&
+        m_impl->visible->generation == m_viewGeneration))
+    m_settle->start();
+}
+
+void CloudView::startVisiblePoints() {
+  if (!isBig())
+    return;
+  const auto pose = poseKey();
+  if (m_displayStill && pose == m_displayPose)
+    return;
+  if (m_impl->visible && m_impl->visible->pose == pose &&
+      m_impl->visible->generation == m_viewGeneration)
+    return;  // on its way
+  takeSurfaceSpacing();
+  auto slot = std::make_shared<Impl::Visible>();
+  slot->pose = pose;
+  slot->generation = m_viewGeneration;
+  m_impl->visible = slot;
+  std::shared_ptr<const core::LabeledCloud> cloud = m_cloud;
+  auto shown = std::make_shared<const std::vector<uint8_t>>(m_shown);
+  auto spacing = m_selector.sharedSpacing();
+  const Eigen::Matrix4f vp = viewProjection();
+  const int w = width(), h = height();
+  // As updatedSelector() does, in widget pixels; a cell is a drawn point's square.
+  const double ratio = devicePixelRatioF();
+  const int splat = std::max(1, static_cast<int>(std::lround(m_pointSize / ratio / 2.0)));
+  const int cell = std::max(1, static_cast<int>(std::lround(m_pointSize / ratio)));
+  const float tolerance = static_cast<float>(
+      std::max(0.001, 0.006 * m_impl->renderer->GetActiveCamera()->GetDistance()));
+  m_impl->visibleRunner->start(
+      [=](JobRunner::Context& context) {
+        core::ScreenSelector selector;
+        selector.setSpacing(spacing);
+        selector.setView(cloud->positions(), vp, w, h, splat, tolerance,
+                         shown->empty() ? nullptr : shown.get(), context.progress());
+        if (context.cancelled())
+          return false;
+        auto points = selector.visiblePoints(cell);
+        const std::lock_guard<std::mutex> lock(slot->mutex);
+        slot->selector = std::move(selector);
+        slot->points = std::move(points);
+        slot->ready = true;
+        return true;
+      },
+      [this](bool) { takeVisiblePoints(); });
+}
+
+void CloudView::takeVisiblePoints() {
+  const auto slot = m_impl->visible;
+  if (!slot)
+    return;
+  const std::lock_guard<std::mutex> lock(slot->mutex);
+  if (!slot->ready)
+    return;
+  m_impl->visible.reset();
+  if (!isBig() || slot->pose != poseKey() || slot->generation != m_viewGeneration) {
+    if (isBig())
+      m_settle->start();  // a newer pose or visibility: found again once it stands
+    return;
+  }
+  m_selector = std::move(slot->selector);
+  m_selectorPose = slot->pose;
+  m_selectorSize = size();
+  m_selectorDirty = false;
+  m_impl->selectorCameraTime = m_impl->renderer->GetActiveCamera()->GetMTime();
+  m_displayPose = slot->pose;
+  setDisplay(std::move(slot->points), true);
+  scheduleRender();
+}
+
+void CloudView::waitForSurfaceSpacing() {
+  if (m_impl->spacing)
+    m_impl->spacingRunner->wait();
+  takeSurfaceSpacing();
+}
+
+void CloudView::settleNow() {
+  m_settle->stop();
+  startVisiblePoints();
+  m_impl->visibleRunner->wait();
+  takeVisiblePoints();
+  renderNow();
 }
 
 }  // namespace peduncle::ui

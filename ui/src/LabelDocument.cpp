@@ -1,5 +1,7 @@
 #include "peduncle/ui/LabelDocument.h"
 
+#include <algorithm>
+
 #include <QCryptographicHash>
 #include <QDir>
 #include <QFile>
@@ -59,7 +61,12 @@ std::size_t LabelDocument::apply(const std::vector<uint32_t>& indices, uint32_t 
   for (uint32_t i : indices)
     if (i < labels.size() && labels[i] != label && !locked.count(labels[i]))
       changed.push_back(i);
+  std::vector<uint32_t> before;
+  before.reserve(changed.size());
+  for (uint32_t i : changed)
+    before.push_back(labels[i]);
   const std::size_t n = m_history.apply(labels, changed, label);
+  recount(changed, before);
   if (n) {
     pushStep();
     notify(changed);
@@ -69,7 +76,13 @@ std::size_t LabelDocument::apply(const std::vector<uint32_t>& indices, uint32_t 
 
 std::size_t LabelDocument::applyEach(const std::vector<uint32_t>& indices,
                                      const std::vector<uint32_t>& labels) {
-  const std::size_t n = m_history.applyEach(m_cloud->cloud.labels(), indices, labels);
+  auto& now = m_cloud->cloud.labels();
+  std::vector<uint32_t> before;
+  before.reserve(indices.size());
+  for (uint32_t i : indices)
+    before.push_back(i < now.size() ? now[i] : 0);
+  const std::size_t n = m_history.applyEach(now, indices, labels);
+  recount(indices, before);
   if (n) {
     pushStep();
     notify(indices);
@@ -86,7 +99,38 @@ std::size_t LabelDocument::fillUnlabelled(uint32_t label) {
   return apply(indices, label);
 }
 
+const std::map<uint32_t, std::size_t>& LabelDocument::labelCounts() const {
+  if (!m_countsValid) {
+    m_counts = m_cloud->cloud.labelCounts();
+    m_countsValid = true;
+  }
+  return m_counts;
+}
+
+void LabelDocument::recount(const std::vector<uint32_t>& indices,
+                            const std::vector<uint32_t>& before) {
+  if (!m_countsValid)
+    return;
+  // A point listed twice would be counted out twice: count again when asked.
+  if (!std::is_sorted(indices.begin(), indices.end()) ||
+      std::adjacent_find(indices.begin(), indices.end()) != indices.end()) {
+    m_countsValid = false;
+    return;
+  }
+  const auto& labels = m_cloud->cloud.labels();
+  for (std::size_t k = 0; k < indices.size(); ++k) {
+    const uint32_t i = indices[k];
+    if (i >= labels.size() || labels[i] == before[k])
+      continue;
+    auto old = m_counts.find(before[k]);
+    if (old != m_counts.end() && --old->second == 0)
+      m_counts.erase(old);
+    ++m_counts[labels[i]];
+  }
+}
+
 bool LabelDocument::undo() {
+  m_countsValid = false;  // counted again when asked
   auto touched = m_history.undo(m_cloud->cloud.labels());
   if (touched.empty() && m_undoIds.empty())
     return false;
@@ -100,6 +144,7 @@ bool LabelDocument::undo() {
 }
 
 bool LabelDocument::redo() {
+  m_countsValid = false;
   auto touched = m_history.redo(m_cloud->cloud.labels());
   if (touched.empty() && m_redoIds.empty())
     return false;

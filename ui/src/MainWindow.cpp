@@ -965,7 +965,7 @@ void MainWindow::updateStatus() {
       QString("%1   %2 points").arg(QFileInfo(m_doc->path()).fileName()).arg(cloud.size());
   if (info.dropped)
     text += QString(" (%1 NaN dropped)").arg(info.dropped);
-  const auto counts = cloud.labelCounts();
+  const auto& counts = m_doc->labelCounts();
   m_labelPanel->setCounts(counts);
   for (const auto& c : schema.classes()) {
     auto it = counts.find(c.id);

@@ -14,6 +14,7 @@
 
 #include <cstring>
 #include <numeric>
+#include <vector>
 
 #include "peduncle/core/cloud/LabeledCloud.h"
 
@@ -21,15 +22,28 @@ namespace peduncle::ui::detail {
 
 /// Fills `poly` with the cloud's points, one vertex cell per point (built directly as offsets +
 /// connectivity), and an RGB colour array (uninitialised) set as the point scalars, returned.
-inline vtkSmartPointer<vtkUnsignedCharArray> setPointGeometry(vtkPolyData* poly,
-                                                              const core::LabeledCloud* cloud) {
-  const vtkIdType n = cloud ? static_cast<vtkIdType>(cloud->size()) : 0;
+/// With `subset`, only those points, in its order (point k of `poly` is cloud point subset[k]).
+inline vtkSmartPointer<vtkUnsignedCharArray> setPointGeometry(
+    vtkPolyData* poly, const core::LabeledCloud* cloud,
+    const std::vector<uint32_t>* subset = nullptr) {
+  const vtkIdType n = !cloud   ? 0
+                      : subset ? static_cast<vtkIdType>(subset->size())
+                               : static_cast<vtkIdType>(cloud->size());
   auto coords = vtkSmartPointer<vtkFloatArray>::New();
   coords->SetNumberOfComponents(3);
   coords->SetNumberOfTuples(n);
-  if (n)
+  if (n && subset) {
+    float* out = coords->GetPointer(0);
+    for (uint32_t i : *subset) {
+      const Eigen::Vector3f& p = cloud->positions()[i];
+      *out++ = p.x();
+      *out++ = p.y();
+      *out++ = p.z();
+    }
+  } else if (n) {
     std::memcpy(coords->GetPointer(0), cloud->positions().front().data(),
                 sizeof(float) * 3 * static_cast<std::size_t>(n));
+  }
   auto points = vtkSmartPointer<vtkPoints>::New();
   points->SetData(coords);
   auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();

@@ -1,7 +1,10 @@
 #include "peduncle/core/label/ScreenSelector.h"
 
+#include <omp.h>
+
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -47,54 +50,89 @@ std::vector<float> ScreenSelector::surfaceSpacing(const std::vector<Eigen::Vecto
 void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
                              const Eigen::Matrix4f& viewProjection, int width, int height,
                              int splatRadius, float depthTolerance,
-                             const std::vector<uint8_t>* shown) {
+                             const std::vector<uint8_t>* shown, Progress* progress) {
   m_width = std::max(1, width);
   m_height = std::max(1, height);
   m_tolerance = depthTolerance;
   const std::size_t n = positions.size();
   const std::size_t pixels = static_cast<std::size_t>(m_width) * static_cast<std::size_t>(m_height);
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  m_pointDepth.assign(n, nan);
+  const float far = std::numeric_limits<float>::infinity();
+  m_pointDepth.resize(n);
   m_pixel.resize(n);
-  m_depth.assign(pixels, std::numeric_limits<float>::infinity());
-  std::vector<uint32_t> pixelOf(n, UINT32_MAX);
-  std::vector<uint32_t> counts(pixels + 1, 0);
+  m_depth.assign(pixels, far);
+  std::vector<uint32_t> pixelOf(n);
   const bool masked = shown && shown->size() == n;
-  const bool spaced = m_spacing.size() == n;
+  const bool spaced = m_spacing && m_spacing->size() == n;
   // Pixels per world unit at clip depth w = 1, along x and y of the screen.
   const float scaleX = 0.5f * static_cast<float>(m_width) * viewProjection.row(0).head<3>().norm();
   const float scaleY = 0.5f * static_cast<float>(m_height) * viewProjection.row(1).head<3>().norm();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (masked && !(*shown)[i])
-      continue;
-    const Eigen::Vector4f c = viewProjection * positions[i].homogeneous();
-    if (c.w() <= 1e-9f)
-      continue;  // behind the camera
-    const float x = (c.x() / c.w() * 0.5f + 0.5f) * static_cast<float>(m_width);
-    const float y = (0.5f - c.y() / c.w() * 0.5f) * static_cast<float>(m_height);
-    const int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
-    if (px < 0 || py < 0 || px >= m_width || py >= m_height)
-      continue;
-    m_pixel[i] = Eigen::Vector2f(x, y);
-    m_pointDepth[i] = c.w();  // view-space distance along the optical axis
-    const auto pixel = static_cast<uint32_t>(py * m_width + px);
-    pixelOf[i] = pixel;
-    ++counts[pixel + 1];
-    int rx = splatRadius, ry = splatRadius;
-    if (spaced) {
-      // The point's share of its surface, in pixels at its depth.
-      const float share = kSpacingShare * m_spacing[i] / c.w();
-      rx = std::max(rx, std::min(kMaxSplat, static_cast<int>(std::ceil(share * scaleX))));
-      ry = std::max(ry, std::min(kMaxSplat, static_cast<int>(std::ceil(share * scaleY))));
+  // Each thread projects a share of the points into its own z-buffer (the first thread's is
+  // m_depth); the buffers are then merged by their minimum. Big clouds (tens of millions of
+  // points) are why: the projection is most of a camera pose's cost.
+  const int threads = n >= (std::size_t{1} << 18) ? std::max(1, omp_get_max_threads()) : 1;
+  std::vector<std::vector<float>> others(static_cast<std::size_t>(threads - 1));
+  std::atomic<bool> stop{false};
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    float* depth = m_depth.data();
+    if (t > 0) {
+      others[static_cast<std::size_t>(t - 1)].assign(pixels, far);
+      depth = others[static_cast<std::size_t>(t - 1)].data();
     }
-    const int sx0 = std::max(0, px - rx), sx1 = std::min(m_width - 1, px + rx);
-    const int sy0 = std::max(0, py - ry), sy1 = std::min(m_height - 1, py + ry);
-    for (int sy = sy0; sy <= sy1; ++sy) {
-      float* row = m_depth.data() + static_cast<std::size_t>(sy) * m_width;
-      for (int sx = sx0; sx <= sx1; ++sx)
-        row[sx] = std::min(row[sx], c.w());
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t s = 0; s < static_cast<std::ptrdiff_t>(n); ++s) {
+      const auto i = static_cast<std::size_t>(s);
+      pixelOf[i] = UINT32_MAX;
+      m_pointDepth[i] = nan;
+      if ((i & 0xFFFFF) == 0xFFFFF && progress && progress->cancelled())
+        stop.store(true, std::memory_order_relaxed);
+      if (stop.load(std::memory_order_relaxed) || (masked && !(*shown)[i]))
+        continue;
+      const Eigen::Vector4f c = viewProjection * positions[i].homogeneous();
+      if (c.w() <= 1e-9f)
+        continue;  // behind the camera
+      const float x = (c.x() / c.w() * 0.5f + 0.5f) * static_cast<float>(m_width);
+      const float y = (0.5f - c.y() / c.w() * 0.5f) * static_cast<float>(m_height);
+      if (!(x >= 0.0f && y >= 0.0f && x < static_cast<float>(m_width) &&
+            y < static_cast<float>(m_height)))
+        continue;
+      const int px = std::min(m_width - 1, static_cast<int>(x));
+      const int py = std::min(m_height - 1, static_cast<int>(y));
+      m_pixel[i] = Eigen::Vector2f(x, y);
+      m_pointDepth[i] = c.w();  // view-space distance along the optical axis
+      pixelOf[i] = static_cast<uint32_t>(py * m_width + px);
+      int rx = splatRadius, ry = splatRadius;
+      if (spaced) {
+        // The point's share of its surface, in pixels at its depth.
+        const float share = kSpacingShare * (*m_spacing)[i] / c.w();
+        rx = std::max(rx, std::min(kMaxSplat, static_cast<int>(std::ceil(share * scaleX))));
+        ry = std::max(ry, std::min(kMaxSplat, static_cast<int>(std::ceil(share * scaleY))));
+      }
+      const int sx0 = std::max(0, px - rx), sx1 = std::min(m_width - 1, px + rx);
+      const int sy0 = std::max(0, py - ry), sy1 = std::min(m_height - 1, py + ry);
+      for (int sy = sy0; sy <= sy1; ++sy) {
+        float* row = depth + static_cast<std::size_t>(sy) * m_width;
+        for (int sx = sx0; sx <= sx1; ++sx)
+          row[sx] = std::min(row[sx], c.w());
+      }
     }
   }
+  if (stop.load()) {
+    m_depth.clear();  // selects nothing
+    m_pixelStart.assign(1, 0);
+    m_pixelPoints.clear();
+    return;
+  }
+  for (const auto& other : others)
+    for (std::size_t p = 0; p < pixels; ++p)
+      m_depth[p] = std::min(m_depth[p], other[p]);
+  others.clear();
+  std::vector<uint32_t> counts(pixels + 1, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (pixelOf[i] != UINT32_MAX)
+      ++counts[pixelOf[i] + 1];
   for (std::size_t p = 0; p < pixels; ++p)
     counts[p + 1] += counts[p];
   m_pixelStart = counts;
@@ -165,6 +203,34 @@ std::vector<uint32_t> ScreenSelector::selectPolygon(const std::vector<Eigen::Vec
                   }
                   return in;
                 });
+}
+
+std::vector<uint32_t> ScreenSelector::visiblePoints(int cell) const {
+  std::vector<uint32_t> out;
+  if (m_depth.empty())
+    return out;
+  cell = std::max(1, cell);
+  for (int y0 = 0; y0 < m_height; y0 += cell)
+    for (int x0 = 0; x0 < m_width; x0 += cell) {
+      uint32_t best = UINT32_MAX;
+      float bestDepth = std::numeric_limits<float>::infinity();
+      for (int y = y0; y < std::min(m_height, y0 + cell); ++y)
+        for (int x = x0; x < std::min(m_width, x0 + cell); ++x) {
+          const std::size_t p = static_cast<std::size_t>(y) * m_width + x;
+          for (uint32_t k = m_pixelStart[p]; k < m_pixelStart[p + 1]; ++k) {
+            const uint32_t i = m_pixelPoints[k];
+            const float d = m_pointDepth[i];
+            if (d <= m_depth[p] + m_tolerance && d < bestDepth) {
+              bestDepth = d;
+              best = i;
+            }
+          }
+        }
+      if (best != UINT32_MAX)
+        out.push_back(best);
+    }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 int64_t ScreenSelector::pick(float cx, float cy, float radius) const {

@@ -335,3 +335,42 @@ TEST(ScreenSelector, SurfaceSpacingEqualsPclsNeighboursAndCancels) {
   progress.cancel();
   EXPECT_TRUE(core::ScreenSelector::surfaceSpacing(points, 4, 8.0f, &progress).empty());
 }
+
+// What the view draws of a big cloud when the camera stops: one visible point per cell of the
+// point size, never one of the hidden layer, and every cell the front covers has its point.
+TEST(ScreenSelector, VisiblePointsAreOnePerCoveredCellOfTheFrontSurface) {
+  std::vector<Eigen::Vector3f> points;
+  std::size_t front = 0;
+  for (float z : {0.4f, 0.5f}) {
+    for (float x = -0.05f; x <= 0.05f; x += 0.0005f)
+      for (float y = -0.05f; y <= 0.05f; y += 0.0005f)
+        points.emplace_back(x, y, z);
+    if (z == 0.4f)
+      front = points.size();
+  }
+  const Eigen::Matrix4f vp = test::sensorViewProjection(800, 600);
+  core::ScreenSelector s;
+  s.setView(points, vp, 800, 600, 1, 0.005f);
+  for (int cell : {1, 2, 3}) {
+    SCOPED_TRACE("cell " + std::to_string(cell));
+    const auto shown = s.visiblePoints(cell);
+    ASSERT_TRUE(std::is_sorted(shown.begin(), shown.end()));
+    std::vector<uint8_t> covered(static_cast<std::size_t>(800 / cell + 1) * (600 / cell + 1), 0);
+    auto cellOf = [&](uint32_t i) {
+      const Eigen::Vector2f q = project(vp, points[i]);
+      return static_cast<std::size_t>(std::floor(q.y())) / cell * (800 / cell + 1) +
+             static_cast<std::size_t>(std::floor(q.x())) / cell;
+    };
+    for (uint32_t i = 0; i < front; ++i)
+      covered[cellOf(i)] = 1;
+    std::vector<uint8_t> taken(covered.size(), 0);
+    for (uint32_t i : shown) {
+      EXPECT_LT(i, front) << "a point of the hidden layer is drawn";
+      EXPECT_EQ(taken[cellOf(i)]++, 0) << "two points in one cell";
+    }
+    const auto cells = static_cast<std::size_t>(std::count(covered.begin(), covered.end(), 1));
+    EXPECT_EQ(shown.size(), cells);
+    // Far fewer than the cloud: the front alone is 40,401 points.
+    EXPECT_LT(shown.size(), front / (cell == 1 ? 1 : 3));
+  }
+}

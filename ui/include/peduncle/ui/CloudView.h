@@ -6,6 +6,8 @@
 #include <QSurfaceFormat>
 #include <QVector>
 #include <QWidget>
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -184,6 +186,31 @@ class CloudView : public QWidget {
   void orbit(double degrees);
   /// Renders now (tests and benchmarks); normally renders are coalesced on the event loop.
   void renderNow();
+
+  /// Big clouds. Up to kFullDrawLimit points every point is drawn. Above it a frame draws at
+  /// most kMovingPoints of them (a fixed uniform sample) while the camera moves, and, once it
+  /// has stood still for kSettleMs, the points the whole cloud would show (one visible point
+  /// per point-sized cell of the screen, ScreenSelector::visiblePoints), found on a worker with
+  /// the brush's projection of that pose, so the tools are ready when it arrives.
+  static constexpr std::size_t kFullDrawLimit = 2'000'000;
+  static constexpr std::size_t kMovingPoints = 250'000;
+  static constexpr int kSettleMs = 200;
+  /// Other limits than kFullDrawLimit and kMovingPoints (tests); applies from the next setCloud.
+  void setDrawLimits(std::size_t fullDraw, std::size_t moving) {
+    m_fullDrawLimit = fullDraw;
+    m_movingPoints = std::max<std::size_t>(1, moving);
+  }
+  /// Points in the frame now.
+  std::size_t drawnPoints() const;
+  /// True when the frame shows the visible points of the camera's pose (always true for a
+  /// cloud drawn whole).
+  bool showsVisiblePoints() const;
+  /// Benchmarks and tests: starts the visible points of this pose now (not after kSettleMs),
+  /// waits for them and shows them; renders.
+  void settleNow();
+  /// Benchmarks and tests: blocks until the surface spacing of the open cloud (computed on a
+  /// worker from setCloud on) is there and in use.
+  void waitForSurfaceSpacing();
   /// The last rendered frame.
   QImage grabFramebuffer();
 
@@ -233,6 +260,16 @@ class CloudView : public QWidget {
   Eigen::Matrix4f viewProjection() const;
   void restyleCutActors();
   void rebuildTruthActors();
+  bool isBig() const;
+  /// What a frame's picture depends on besides the cloud: camera, viewport, point size.
+  std::array<double, 15> poseKey() const;
+  /// Draws only `indices` (ascending) of a big cloud; `still`: the visible points of the pose.
+  void setDisplay(std::vector<uint32_t> indices, bool still);
+  core::Rgb strokeColour(std::size_t i) const;
+  void writeSlot(std::size_t k, const core::Rgb& c);
+  void onRenderStart();
+  void startVisiblePoints();
+  void takeVisiblePoints();
 
   std::unique_ptr<Impl> m_impl;  ///< the VTK side: widget, renderer, actor, geometry
   std::shared_ptr<const core::LabeledCloud> m_cloud;
@@ -244,6 +281,7 @@ class CloudView : public QWidget {
   std::vector<float> m_scoreOverlay;
   std::vector<uint8_t> m_outcomes;
   std::vector<uint32_t> m_highlight;
+  core::Rgb m_highlightColour{};
   bool m_outcomeShown[8] = {true, true, true, true, true, true, true, true};
   std::set<uint32_t> m_hidden;
   std::shared_ptr<const core::LabelSchema> m_schema = core::LabelSchema::paperShared();
@@ -284,6 +322,17 @@ class CloudView : public QWidget {
   core::ScreenSelector m_selector;
   QSize m_selectorSize;
   bool m_selectorDirty = true;
+
+  // Big clouds (isBig()): what is drawn, and for which pose.
+  std::size_t m_fullDrawLimit = kFullDrawLimit, m_movingPoints = kMovingPoints;
+  std::vector<uint32_t> m_display;       ///< cloud points drawn (ascending); empty: all of them
+  std::vector<int32_t> m_slot;           ///< per cloud point its place in m_display, or -1
+  std::vector<uint32_t> m_movingSample;  ///< what a moving camera draws
+  bool m_displayStill = false;           ///< m_display is the visible points of m_displayPose
+  std::array<double, 15> m_displayPose{};
+  std::array<double, 15> m_selectorPose{};  ///< the pose m_selector projected
+  uint64_t m_viewGeneration = 0;            ///< bumped by what changes visibility besides the pose
+  QTimer* m_settle = nullptr;
   BrushOverlay* m_overlay = nullptr;
 };
 

@@ -2,6 +2,7 @@
 
 #include <QObject>
 #include <QString>
+#include <map>
 #include <memory>
 #include <set>
 #include <vector>
@@ -40,6 +41,9 @@ class LabelDocument : public QObject {
   std::size_t fillUnlabelled(uint32_t label);
   bool undo();
   bool redo();
+  /// Points per label id, as LabeledCloud::labelCounts(), kept up to date by strokes without a
+  /// pass over the cloud (a stroke on 20M points must not count them all).
+  const std::map<uint32_t, std::size_t>& labelCounts() const;
   bool canUndo() const { return m_history.canUndo(); }
   bool canRedo() const { return m_history.canRedo(); }
   const core::LabelHistory& history() const { return m_history; }
@@ -88,6 +92,10 @@ class LabelDocument : public QObject {
   void pushStep();
   void markSaved();
   void notify(const std::vector<uint32_t>& indices);
+  /// `indices` move from `before` (their labels then) to their labels now.
+  void recount(const std::vector<uint32_t>& indices, const std::vector<uint32_t>& before);
+  mutable std::map<uint32_t, std::size_t> m_counts;
+  mutable bool m_countsValid = false;
 
   QString m_path;
   std::shared_ptr<core::LoadedCloud> m_cloud;

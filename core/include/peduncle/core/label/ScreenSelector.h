@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <utility>
 #include <vector>
 
@@ -32,15 +33,22 @@ class ScreenSelector {
 
   /// Spacing per point (world units, as surfaceSpacing() gives) used by the next setView()
   /// calls; empty (or a size that is not the cloud's) splats by `splatRadius` only.
-  void setSpacing(std::vector<float> spacing) { m_spacing = std::move(spacing); }
-  const std::vector<float>& spacing() const { return m_spacing; }
+  void setSpacing(std::vector<float> spacing) {
+    m_spacing = std::make_shared<const std::vector<float>>(std::move(spacing));
+  }
+  /// The same, shared (a copy of the selector then costs no copy of the spacing).
+  void setSpacing(std::shared_ptr<const std::vector<float>> spacing) {
+    m_spacing = std::move(spacing);
+  }
+  const std::shared_ptr<const std::vector<float>>& sharedSpacing() const { return m_spacing; }
 
   /// `viewProjection` maps world points to clip space (OpenGL convention); pixel (0, 0) is the
   /// top-left corner of a `width` x `height` viewport. With `shown`, points whose entry is 0
-  /// (hidden classes in the view) are neither selected nor occlude others.
+  /// (hidden classes in the view) are neither selected nor occlude others. A cancelled
+  /// `progress` (checked as the projection goes) leaves an empty view that selects nothing.
   void setView(const std::vector<Eigen::Vector3f>& positions, const Eigen::Matrix4f& viewProjection,
                int width, int height, int splatRadius = 1, float depthTolerance = 0.01f,
-               const std::vector<uint8_t>* shown = nullptr);
+               const std::vector<uint8_t>* shown = nullptr, Progress* progress = nullptr);
 
   /// Points within `radius` pixels of (cx, cy); with `throughSurface` hidden points too.
   std::vector<uint32_t> selectCircle(float cx, float cy, float radius,
@@ -50,6 +58,11 @@ class ScreenSelector {
                                       bool throughSurface = false) const;
   /// The visible point nearest to (cx, cy) within `radius` pixels, or -1.
   int64_t pick(float cx, float cy, float radius = 4.0f) const;
+  /// What a frame of this view shows when every point is drawn as a square of `cell` pixels:
+  /// per cell of `cell` x `cell` pixels, the visible point nearest the camera among those whose
+  /// centre falls in it. At most one point per cell, ascending; drawing them alone gives the
+  /// picture of the whole cloud at a cost bound by the viewport's size, not the cloud's.
+  std::vector<uint32_t> visiblePoints(int cell) const;
 
   int width() const { return m_width; }
   int height() const { return m_height; }
@@ -60,7 +73,7 @@ class ScreenSelector {
 
   int m_width = 0, m_height = 0;
   float m_tolerance = 0.01f;
-  std::vector<float> m_spacing;        ///< per point, world units (empty: none)
+  std::shared_ptr<const std::vector<float>> m_spacing;  ///< per point, world units (or none)
   std::vector<float> m_depth;          ///< z-buffer, view depth per pixel (splatted)
   std::vector<uint32_t> m_pixelStart;  ///< CSR over pixels: points whose centre falls in it
   std::vector<uint32_t> m_pixelPoints;
