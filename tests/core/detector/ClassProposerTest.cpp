@@ -63,7 +63,8 @@ TEST(ClassProposer, LearnsThreeClassesAndProposesThemOnAnotherCloud) {
 
 TEST(ClassProposer, ReportsTheFitAndStopsInsideItWhenCancelled) {
   // A hard fit (a large C over many rows): libsvm reports as it goes (a dot every 1000
-  // iterations), and a cancel at its first report ends the fit at the next one.
+  // iterations); after a cancel at its first report nothing more is reported and the fit is
+  // dropped as cancelled (at this size it runs to its end inside libsvm, which leaks nothing).
   const Featured a = featured(1003);
   const auto rows = core::sampleLabelledRows(a.features, a.cloud.labels(), kThree, 1500);
   core::ProposerOptions options;

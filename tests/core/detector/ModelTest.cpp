@@ -3,6 +3,7 @@
 // and Platt probabilities that are lost between training, saving and loading.
 #include <gtest/gtest.h>
 #include <libsvm/svm.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -160,6 +161,36 @@ TEST(Model, CancelStopsTrainingAndLibsvmStaysOffStdout) {
   for (const auto& m : sink)
     sawLibsvm = sawLibsvm || m.rfind("libsvm", 0) == 0;
   EXPECT_TRUE(sawLibsvm);
+}
+
+// A cancelled training must not leave libsvm's working arrays behind: libsvm frees them by hand,
+// so throwing out of svm_train leaked some 420 KB per cancelled 5,000-point live retrain (the
+// soak's growth). Trainings of up to 5,000 points now run to their end when cancelled.
+TEST(Model, ACancelledTrainingLeavesNoMemoryBehind) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "malloc's statistics are ASan's own here";
+#else
+  const auto set = trainingSet(1500, 4);
+  auto inUse = [] {
+    const struct mallinfo2 info = mallinfo2();
+    return static_cast<long>(info.uordblks + info.hblkhd);
+  };
+  auto cancelled = [&] {
+    core::Progress* self = nullptr;
+    core::Progress progress([&](double, const std::string&) { self->cancel(); });
+    self = &progress;
+    auto r = core::trainModel(set, core::FeatureConfig{}, core::PreprocessConfig{}, {}, &progress);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().kind, core::ErrorKind::Cancelled);
+  };
+  cancelled();  // first-use allocations (libsvm's print hook, thread-locals) out of the count
+  const long before = inUse();
+  for (int k = 0; k < 5; ++k)
+    cancelled();
+  const long grown = inUse() - before;
+  // Leaking the solver's arrays would be about 5 x 125 KB at 1,500 points.
+  EXPECT_LT(grown, 100 * 1024) << grown << " bytes still in use after 5 cancelled trainings";
+#endif
 }
 
 class ModelFile : public ::testing::Test {
