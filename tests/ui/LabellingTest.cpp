@@ -436,11 +436,12 @@ class LabellingTest : public QObject {
     QVERIFY(std::count(big.labels().begin() + std::ptrdiff_t(front), big.labels().end(),
                        core::kPeduncle) == 0);
 
-    // The camera moves: the sample again, until it stands.
+    // The camera moves: the sample and the last still frame's points, until it stands.
     big.view()->orbit(20);
     big.view()->renderNow();
     QVERIFY(!big.view()->showsVisiblePoints());
-    QCOMPARE(big.view()->drawnPoints(), std::size_t(2000));
+    const std::size_t moving = big.view()->drawnPoints();
+    QVERIFY2(moving > drawn && moving < drawn + 2000, qPrintable(QString::number(moving)));
     QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
     // The painted points keep their colour in every frame: labels over RGB shows them.
     big.view()->setColourMode(ui::ColourMode::Labels);

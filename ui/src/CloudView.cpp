@@ -26,6 +26,7 @@
 #include <QVBoxLayout>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <mutex>
 
@@ -1446,9 +1447,15 @@ void CloudView::onRenderStart() {
   const auto pose = poseKey();
   if (m_displayStill && pose == m_displayPose)
     return;
-  // The camera moved: the sample until it stops.
-  if (m_displayStill)
-    setDisplay(m_movingSample, false);
+  // The camera moved: until it stops, the sample and what the last still frame showed (real
+  // points, so a zoomed-in view keeps its detail as it turns; the sample fills in the rest).
+  if (m_displayStill) {
+    std::vector<uint32_t> moving;
+    moving.reserve(m_display.size() + m_movingSample.size());
+    std::set_union(m_display.begin(), m_display.end(), m_movingSample.begin(), m_movingSample.end(),
+                   std::back_inserter(moving));
+    setDisplay(std::move(moving), false);
+  }
   if (!(m_impl->visible && m_impl->visible->pose == pose &&
         m_impl->visible->generation == m_viewGeneration))
     m_settle->start();

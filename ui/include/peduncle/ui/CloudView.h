@@ -187,8 +187,9 @@ class CloudView : public QWidget {
   /// Renders now (tests and benchmarks); normally renders are coalesced on the event loop.
   void renderNow();
 
-  /// Big clouds. Up to kFullDrawLimit points every point is drawn. Above it a frame draws at
-  /// most kMovingPoints of them (a fixed uniform sample) while the camera moves, and, once it
+  /// Big clouds. Up to kFullDrawLimit points every point is drawn. Above it a frame draws
+  /// kMovingPoints of them (a fixed uniform sample) and the last still frame's points while the
+  /// camera moves, and, once it
   /// has stood still for kSettleMs, the points the whole cloud would show (one visible point
   /// per point-sized cell of the screen, ScreenSelector::visiblePoints), found on a worker with
   /// the brush's projection of that pose, so the tools are ready when it arrives.
