@@ -172,27 +172,23 @@ int main(int argc, char** argv) {
   std::printf("  first frame draws %zu points\n", view->drawnPoints());
 
   // The camera stands: the visible points of the pose (and the brush's projection).
-  Timing settle, firstTool, settleSpaced, still, moving;
-  for (int r = 0; r < repeats; ++r) {
-    view->orbit(3);
-    view->renderNow();
-    QElapsedTimer t;
-    t.start();
-    view->settleNow();
-    settle.add(double(t.nsecsElapsed()) / 1e6);
-  }
+  Timing settle, spacingReady, settleSpaced, still, moving;
+  auto settleAfterTurns = [&](Timing& out) {
+    for (int r = 0; r < repeats; ++r) {
+      view->orbit(3);
+      view->renderNow();
+      QElapsedTimer t;
+      t.start();
+      view->settleNow();
+      out.add(double(t.nsecsElapsed()) / 1e6);
+    }
+  };
+  settleAfterTurns(settle);
   // The surface spacing (once per cloud, on a worker from the first frame on; the tools splat
   // by the point size until it is there).
   view->waitForSurfaceSpacing();
-  firstTool.add(double(sinceOpen.nsecsElapsed()) / 1e6);
-  for (int r = 0; r < repeats; ++r) {
-    view->orbit(3);
-    view->renderNow();
-    QElapsedTimer t;
-    t.start();
-    view->settleNow();
-    settleSpaced.add(double(t.nsecsElapsed()) / 1e6);
-  }
+  spacingReady.add(double(sinceOpen.nsecsElapsed()) / 1e6);
+  settleAfterTurns(settleSpaced);
   const std::size_t stillPoints = view->drawnPoints();
   for (int r = 0; r < repeats; ++r) {
     QElapsedTimer t;
@@ -270,7 +266,7 @@ int main(int argc, char** argv) {
   std::printf("\n%zu points:\n", points);
   report("open to first frame (MainWindow::openFile)", open);
   report("camera stops -> visible points drawn (settleNow)", settle);
-  report("surface spacing ready, after the last open's frame", firstTool);
+  report("surface spacing ready, after the last open's frame", spacingReady);
   report("camera stops -> visible points, with the spacing", settleSpaced);
   std::printf("  %-52s %zu points\n", "still frame draws", stillPoints);
   report("still frame", still);
