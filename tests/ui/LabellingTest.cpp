@@ -750,7 +750,16 @@ class LabellingTest : public QObject {
     QVERIFY(QFileInfo::exists(sidecar));  // kept on disk
   }
 
+  void autosaveWritesRecoveryAndTheNextStartOffersIt_data() {
+    QTest::addColumn<bool>("onAWorker");
+    QTest::newRow("on the GUI thread") << false;
+    // As a big cloud's (more than LabelDocument::kAsyncRecoveryAbove points): a snapshot of the
+    // labels written on a worker; a save while it runs must not be followed by the file.
+    QTest::newRow("on a worker") << true;
+  }
+
   void autosaveWritesRecoveryAndTheNextStartOffersIt() {
+    QFETCH(bool, onAWorker);
     test::TempDir dir;
     std::size_t front = 0;
     const std::string path = writeTemp(dir, "layers.ply", twoLayers(&front));
@@ -760,10 +769,13 @@ class LabellingTest : public QObject {
     {
       auto* f = new Fixture;
       QVERIFY(f->open(path));
+      if (onAWorker)
+        f->window.document()->setAsyncRecoveryAbove(100);
       f->key(Qt::Key_B);
       f->key(Qt::Key_2);
       f->stroke({f->centre(), f->centre() + QPoint(20, 20)});
       painted = f->labels();
+      f->window.document()->waitForRecovery();
       QVERIFY(QFileInfo::exists(recovery));
       auto saved = core::readSidecar(recovery.toStdString());
       QVERIFY(saved.ok());
@@ -787,7 +799,18 @@ class LabellingTest : public QObject {
     QVERIFY(g.loaded.count() > 0 || g.loaded.wait(60000));
     QVERIFY(g.labels() == painted);
     QVERIFY(g.window.isWindowModified());  // restored, not yet saved
+    if (onAWorker) {
+      // A stroke starts a write of the recovery file; the save right after it removes the file
+      // once that write has ended, so it does not come back.
+      g.window.document()->setAsyncRecoveryAbove(100);
+      g.key(Qt::Key_B);
+      g.key(Qt::Key_3);
+      g.stroke({g.centre() - QPoint(20, 0), g.centre() - QPoint(20, 20)});
+      QVERIFY(g.labels() != painted);
+    }
     QVERIFY(g.window.saveLabels());
+    QVERIFY(!QFileInfo::exists(recovery));
+    g.window.document()->waitForRecovery();
     QVERIFY(!QFileInfo::exists(recovery));
   }
 

@@ -8,6 +8,7 @@
 #include <QFileInfo>
 #include <QStandardPaths>
 
+#include "JobRunner.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/LabelSidecar.h"
 #include "peduncle/core/io/LabelsInPlace.h"
@@ -30,7 +31,14 @@ void supersedeSidecar(const QString& cloudPath) {
 
 LabelDocument::LabelDocument(const QString& path, std::shared_ptr<core::LoadedCloud> cloud,
                              QObject* parent)
-    : QObject(parent), m_path(path), m_cloud(std::move(cloud)) {}
+    : QObject(parent),
+      m_path(path),
+      m_cloud(std::move(cloud)),
+      m_recoveryRunner(std::make_unique<JobRunner>()) {}
+
+LabelDocument::~LabelDocument() {
+  m_recoveryRunner->shutdown();  // a recovery write on its way ends whole (it is atomic)
+}
 
 void LabelDocument::notify(const std::vector<uint32_t>& indices) {
   emit labelsChanged(indices);
@@ -291,9 +299,36 @@ bool LabelDocument::writeRecovery(QString* error) {
     return true;
   }
   QDir().mkpath(recoveryFolder());
-  const core::Status status =
-      core::writeSidecar(recoveryPathFor(m_path).toStdString(), m_cloud->cloud,
-                         QFileInfo(m_path).absoluteFilePath().toStdString());
+  const std::string path = recoveryPathFor(m_path).toStdString();
+  const std::string source = QFileInfo(m_path).absoluteFilePath().toStdString();
+  if (m_cloud->cloud.size() > m_asyncRecoveryAbove) {
+    // One write at a time, so that an older snapshot never lands after a newer one.
+    m_recoveryRunner->wait();
+    core::SidecarContents contents;
+    contents.points = m_cloud->cloud.size();
+    contents.source = source;
+    contents.labels = m_cloud->cloud.labels();
+    // The positions never change: their checksum is taken once, on the worker (0.25 s at 20M).
+    std::shared_ptr<const core::LoadedCloud> cloud = m_cloud;
+    const std::optional<uint64_t> known = m_checksum;
+    struct Written {
+      core::Status status;
+      uint64_t checksum = 0;
+    };
+    m_recoveryRunner->start(
+        [path, cloud, known, contents = std::move(contents)](JobRunner::Context&) mutable {
+          contents.checksum = known ? *known : core::positionsChecksum(cloud->cloud);
+          return Written{core::writeSidecar(path, contents), contents.checksum};
+        },
+        [this](const Written& written) {
+          m_checksum = written.checksum;
+          if (!written.status.ok())
+            emit recoveryFailed(QString::fromStdString(written.status.error().message()));
+        });
+    m_sinceRecovery = 0;
+    return true;
+  }
+  const core::Status status = core::writeSidecar(path, m_cloud->cloud, source);
   if (!status.ok()) {
     if (error)
       *error = QString::fromStdString(status.error().message());
@@ -304,7 +339,12 @@ bool LabelDocument::writeRecovery(QString* error) {
 }
 
 void LabelDocument::removeRecovery() const {
+  waitForRecovery();  // else a write on its way would bring the file back
   QFile::remove(recoveryPathFor(m_path));
+}
+
+void LabelDocument::waitForRecovery() const {
+  m_recoveryRunner->wait();
 }
 
 }  // namespace peduncle::ui

@@ -581,6 +581,9 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   m_doc->setRejectedSidecar(sidecar.kind == SidecarOutcome::Refused);
   connect(m_doc, &LabelDocument::labelsChanged, this, &MainWindow::onLabelsChanged);
   connect(m_doc, &LabelDocument::dirtyChanged, this, &MainWindow::updateTitle);
+  connect(m_doc, &LabelDocument::recoveryFailed, this, [this](const QString& error) {
+    statusBar()->showMessage("Autosave failed: " + error, 8000);
+  });
   m_assist->setDocument(m_doc);
   m_view->setCloud(m_doc->sharedCloud());
   // Units: a cloud in millimetres or centimetres defeats every radius (which are metres).

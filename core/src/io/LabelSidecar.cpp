@@ -120,12 +120,19 @@ std::string sidecarPath(const std::string& cloudPath) {
   return cloudPath + ".labels";
 }
 
-Status writeSidecar(const std::string& path, const LabeledCloud& cloud, const std::string& source) {
+namespace {
+
+Status writeSidecarText(const std::string& path, std::size_t points, uint64_t checksum,
+                        const std::string& source, const std::vector<uint32_t>& labels) {
   if (source.find_first_of("\r\n") != std::string::npos)
     return Error{path, "cannot write labels: the source path contains a line break",
                  ErrorKind::Invalid};
+  if (labels.size() != points)
+    return Error{path,
+                 "cannot write labels: " + std::to_string(labels.size()) + " labels for " +
+                     std::to_string(points) + " points",
+                 ErrorKind::Invalid};
   const auto allowed = allowedLabels();
-  const auto& labels = cloud.labels();
   for (std::size_t i = 0; i < labels.size(); ++i)
     if (labels[i] >= allowed.size() || !allowed[labels[i]])
       return Error{path,
@@ -138,8 +145,8 @@ Status writeSidecar(const std::string& path, const LabeledCloud& cloud, const st
   text.reserve(128 + source.size() + 2 * labels.size());
   text += kMagic;
   text += ' ' + std::to_string(kVersion) + '\n';
-  text += "points " + std::to_string(cloud.size()) + '\n';
-  text += "checksum " + hex64(positionsChecksum(cloud)) + '\n';
+  text += "points " + std::to_string(points) + '\n';
+  text += "checksum " + hex64(checksum) + '\n';
   text += "source " + source + '\n';
   text += "labels\n";
   char buf[16];
@@ -150,6 +157,21 @@ Status writeSidecar(const std::string& path, const LabeledCloud& cloud, const st
     text += '\n';
   }
   return writeFileAtomically(path, text);
+}
+
+}  // namespace
+
+Status writeSidecar(const std::string& path, const LabeledCloud& cloud, const std::string& source) {
+  // The source is checked before the checksum costs a pass over the positions.
+  if (source.find_first_of("\r\n") != std::string::npos)
+    return Error{path, "cannot write labels: the source path contains a line break",
+                 ErrorKind::Invalid};
+  return writeSidecarText(path, cloud.size(), positionsChecksum(cloud), source, cloud.labels());
+}
+
+Status writeSidecar(const std::string& path, const SidecarContents& contents) {
+  return writeSidecarText(path, contents.points, contents.checksum, contents.source,
+                          contents.labels);
 }
 
 Result<SidecarContents> readSidecar(const std::string& path) {

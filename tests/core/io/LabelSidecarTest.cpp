@@ -92,6 +92,18 @@ TEST(LabelSidecar, RoundTripKeepsEveryLabel) {
   auto labels = core::readSidecarFor(path, cloud);
   ASSERT_TRUE(labels) << labels.error().message();
   EXPECT_EQ(labels.value(), cloud.labels());
+
+  // Written again from what was read (the app's recovery of a big cloud, from a snapshot): the
+  // same bytes. Contents that do not add up are refused.
+  const std::string again = dir.file("again.labels");
+  ASSERT_TRUE(core::writeSidecar(again, contents.value()));
+  EXPECT_EQ(test::readBytes(again), text);
+  auto wrong = contents.value();
+  wrong.labels.pop_back();
+  const auto refused = core::writeSidecar(dir.file("wrong.labels"), wrong);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message().find("labels for"), std::string::npos)
+      << refused.error().message();
 }
 
 TEST(LabelSidecar, EmptySourceAndEmptyCloudRoundTrip) {

@@ -4,6 +4,7 @@
 #include <QString>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <vector>
 
@@ -11,6 +12,8 @@
 #include "peduncle/core/io/CloudIO.h"
 
 namespace peduncle::ui {
+
+class JobRunner;
 
 /// The labels being edited on one open cloud: strokes with undo/redo, the unsaved-changes
 /// state, saving (into the cloud file when its format holds labels and nothing would be lost,
@@ -22,6 +25,7 @@ class LabelDocument : public QObject {
  public:
   LabelDocument(const QString& path, std::shared_ptr<core::LoadedCloud> cloud,
                 QObject* parent = nullptr);
+  ~LabelDocument() override;
 
   const QString& path() const { return m_path; }
   core::LoadedCloud& loaded() { return *m_cloud; }
@@ -78,15 +82,25 @@ class LabelDocument : public QObject {
   static QString recoveryPathFor(const QString& cloudPath);
   static QString recoveryFolder();
   /// Writes the recovery file when there are unsaved labels; returns false with `error` set
-  /// when writing failed.
+  /// when writing failed. A cloud of more than asyncRecoveryAbove() points is written on a
+  /// worker from a snapshot of its labels (0.7 s on the GUI thread at 20M points, every few
+  /// strokes): true then means started, and a failure comes later as recoveryFailed().
   bool writeRecovery(QString* error);
+  /// Removes the recovery file, after any write of it still running.
   void removeRecovery() const;
+  /// Tests: blocks until a recovery write on its way has ended.
+  void waitForRecovery() const;
+  static constexpr std::size_t kAsyncRecoveryAbove = 2'000'000;
+  std::size_t asyncRecoveryAbove() const { return m_asyncRecoveryAbove; }
+  void setAsyncRecoveryAbove(std::size_t points) { m_asyncRecoveryAbove = points; }
 
  signals:
   /// Labels of `indices` changed (stroke, undo, redo).
   void labelsChanged(const std::vector<uint32_t>& indices);
   void dirtyChanged(bool dirty);
   void saved(const QString& path);
+  /// A recovery file written on a worker could not be written (the reason, naming the file).
+  void recoveryFailed(const QString& error);
 
  private:
   void pushStep();
@@ -108,6 +122,9 @@ class LabelDocument : public QObject {
   bool m_lastDirty = false;
   bool m_rejectedSidecar = false;
   int m_sinceRecovery = 0;
+  std::size_t m_asyncRecoveryAbove = kAsyncRecoveryAbove;
+  mutable std::optional<uint64_t> m_checksum;  ///< of the positions, which never change
+  std::unique_ptr<JobRunner> m_recoveryRunner;
 };
 
 }  // namespace peduncle::ui

@@ -47,6 +47,9 @@ struct SidecarContents {
 /// Writes the cloud's labels atomically (core AtomicFile): an existing file is replaced whole or
 /// left untouched. Refuses labels outside the LabelSchema and a source containing a line break.
 Status writeSidecar(const std::string& path, const LabeledCloud& cloud, const std::string& source);
+/// The same from contents gathered earlier (a snapshot of the labels, the positions' checksum),
+/// so that the write can run while the cloud's labels go on changing.
+Status writeSidecar(const std::string& path, const SidecarContents& contents);
 
 /// Reads and validates the file on its own (magic, version, header, count of label lines equals
 /// `points`, every label a number and in the LabelSchema). Every error names the file and the
