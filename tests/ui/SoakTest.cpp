@@ -55,6 +55,12 @@ long heapInUseKiB() {
   return static_cast<long>((info.uordblks + info.hblkhd) / 1024);
 }
 
+/// Bytes malloc holds free in its arenas (not given back to the system), in KiB: resident, but
+/// no leak.
+long heapFreeHeldKiB() {
+  return static_cast<long>(mallinfo2().fordblks / 1024);
+}
+
 double soakSeconds() {
   if (const char* s = std::getenv("PEDUNCLE_SOAK_SECONDS"))
     return std::atof(s);
@@ -186,8 +192,11 @@ class SoakTest : public QObject {
       }
       // A line a minute: where the memory goes over a long run.
       if (clock.elapsed() >= nextTrace) {
-        qInfo("%5.0f s: resident %ld KiB, malloc in use %ld KiB, %d strokes, %d switches",
-              clock.elapsed() / 1000.0, residentKiB(), heapInUseKiB(), done[Stroke], done[Switch]);
+        qInfo(
+            "%5.0f s: resident %ld KiB, malloc in use %ld KiB, free in its arenas %ld KiB, "
+            "%d strokes, %d switches",
+            clock.elapsed() / 1000.0, residentKiB(), heapInUseKiB(), heapFreeHeldKiB(),
+            done[Stroke], done[Switch]);
         nextTrace += 60000;
       }
     }
