@@ -1,5 +1,7 @@
 #include "peduncle/ui/MainWindow.h"
 
+#include <malloc.h>
+
 #include <QAction>
 #include <QActionGroup>
 #include <QApplication>
@@ -575,6 +577,10 @@ void MainWindow::onLoaded(const QString& path, std::shared_ptr<core::LoadedCloud
   cancelRegion();
   m_assist->setDocument(nullptr);  // what this cloud taught stays for the next
   delete m_doc;
+  // The closed cloud's memory goes back to the system. Without this malloc kept it as free
+  // blocks in its arenas: over the 30-minute soak the resident set grew by 74 MiB while the
+  // bytes in use stayed flat (switching clouds of different sizes fragments the heap).
+  malloc_trim(0);
   applySchema(path, loaded->cloud);
   m_doc = new LabelDocument(path, loaded, this);
   m_region->setCloud(m_doc->shared());
