@@ -451,6 +451,19 @@ class LabellingTest : public QObject {
       f->view()->renderNow();
     QVERIFY(imageDifference(whole.view()->grabFramebuffer(), big.view()->grabFramebuffer()).second <
             0.01);
+    // Hiding a class: the still frame is found again without it, as the cloud drawn whole
+    // shows it (the back layer where the hidden front was).
+    for (Fixture* f : {&whole, &big})
+      f->view()->setClassVisible(core::kPeduncle, false);
+    QVERIFY(!big.view()->showsVisiblePoints());
+    QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
+    for (Fixture* f : {&whole, &big})
+      f->view()->renderNow();
+    QVERIFY(imageDifference(whole.view()->grabFramebuffer(), big.view()->grabFramebuffer()).second <
+            0.01);
+    for (Fixture* f : {&whole, &big})
+      f->view()->setClassVisible(core::kPeduncle, true);
+    QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
   }
 
   void hiddenClassesAreNeitherDrawnNorPaintedAndDepthShadingDarkens() {

@@ -335,6 +335,8 @@ void CloudView::setClassVisible(uint32_t label, bool visible) {
   else
     m_hidden.insert(label);
   rebuildVisibility();
+  if (isBig())
+    m_settle->start();  // what the hidden points covered is found again
   scheduleRender();
 }
 
@@ -1402,7 +1404,8 @@ std::size_t CloudView::drawnPoints() const {
 }
 
 bool CloudView::showsVisiblePoints() const {
-  return !isBig() || (m_displayStill && m_displayPose == poseKey());
+  return !isBig() ||
+         (m_displayStill && m_displayPose == poseKey() && m_displayGeneration == m_viewGeneration);
 }
 
 std::array<double, 15> CloudView::poseKey() const {
@@ -1465,7 +1468,7 @@ void CloudView::startVisiblePoints() {
   if (!isBig())
     return;
   const auto pose = poseKey();
-  if (m_displayStill && pose == m_displayPose)
+  if (m_displayStill && pose == m_displayPose && m_displayGeneration == m_viewGeneration)
     return;
   if (m_impl->visible && m_impl->visible->pose == pose &&
       m_impl->visible->generation == m_viewGeneration)
@@ -1523,6 +1526,7 @@ void CloudView::takeVisiblePoints() {
   m_selectorDirty = false;
   m_impl->selectorCameraTime = m_impl->renderer->GetActiveCamera()->GetMTime();
   m_displayPose = slot->pose;
+  m_displayGeneration = slot->generation;
   setDisplay(std::move(slot->points), true);
   scheduleRender();
 }

@@ -333,6 +333,7 @@ class CloudView : public QWidget {
   std::array<double, 15> m_displayPose{};
   std::array<double, 15> m_selectorPose{};  ///< the pose m_selector projected
   uint64_t m_viewGeneration = 0;            ///< bumped by what changes visibility besides the pose
+  uint64_t m_displayGeneration = 0;         ///< m_viewGeneration when the still points were found
   QTimer* m_settle = nullptr;
   BrushOverlay* m_overlay = nullptr;
 };
