@@ -1087,8 +1087,7 @@ const core::ScreenSelector& CloudView::updatedSelector(bool waitForSpacing) {
   if (isBig()) {
     // A big cloud's projection comes with its visible points: wait for the one on its way.
     const auto pose = poseKey();
-    if (m_impl->visible && m_impl->visible->pose == pose &&
-        m_impl->visible->generation == m_viewGeneration) {
+    if (visiblePointsOnTheirWay(pose)) {
       m_impl->visibleRunner->wait();
       takeVisiblePoints();
     }
@@ -1100,14 +1099,8 @@ const core::ScreenSelector& CloudView::updatedSelector(bool waitForSpacing) {
       size() != m_selectorSize) {
     static const std::vector<Eigen::Vector3f> kNone;
     const auto& positions = m_cloud ? m_cloud->positions() : kNone;
-    // Points are drawn as squares of pointSize device pixels; splat the z-buffer alike.
-    const double ratio = devicePixelRatioF();
-    const int splat = std::max(1, static_cast<int>(std::lround(m_pointSize / ratio / 2.0)));
-    // Depth tolerance: a small share of the viewing distance (a surface, not what lies behind).
-    const double distance = camera->GetDistance();
-    const float tolerance = static_cast<float>(std::max(0.001, 0.006 * distance));
-    m_selector.setView(positions, viewProjection(), width(), height(), splat, tolerance,
-                       m_shown.empty() ? nullptr : &m_shown);
+    m_selector.setView(positions, viewProjection(), width(), height(), splatRadius(),
+                       depthTolerance(), m_shown.empty() ? nullptr : &m_shown);
     m_impl->selectorCameraTime = camera->GetMTime();
     m_selectorSize = size();
     m_selectorDirty = false;
@@ -1395,6 +1388,22 @@ QImage CloudView::grabFramebuffer() {
   return m_impl->widget->grabFramebuffer();
 }
 
+int CloudView::splatRadius() const {
+  // Points are drawn as squares of pointSize device pixels; splat the z-buffer alike.
+  return std::max(1, static_cast<int>(std::lround(m_pointSize / devicePixelRatioF() / 2.0)));
+}
+
+float CloudView::depthTolerance() const {
+  // A small share of the viewing distance (a surface, not what lies behind).
+  return static_cast<float>(
+      std::max(0.001, 0.006 * m_impl->renderer->GetActiveCamera()->GetDistance()));
+}
+
+bool CloudView::visiblePointsOnTheirWay(const std::array<double, 15>& pose) const {
+  return m_impl->visible && m_impl->visible->pose == pose &&
+         m_impl->visible->generation == m_viewGeneration;
+}
+
 bool CloudView::isBig() const {
   return m_cloud && m_cloud->size() > m_fullDrawLimit;
 }
@@ -1459,8 +1468,7 @@ void CloudView::onRenderStart() {
                    std::back_inserter(moving));
     setDisplay(std::move(moving), false);
   }
-  if (!(m_impl->visible && m_impl->visible->pose == pose &&
-        m_impl->visible->generation == m_viewGeneration))
+  if (!visiblePointsOnTheirWay(pose))
     m_settle->start();
 }
 
@@ -1470,9 +1478,8 @@ void CloudView::startVisiblePoints() {
   const auto pose = poseKey();
   if (m_displayStill && pose == m_displayPose && m_displayGeneration == m_viewGeneration)
     return;
-  if (m_impl->visible && m_impl->visible->pose == pose &&
-      m_impl->visible->generation == m_viewGeneration)
-    return;  // on its way
+  if (visiblePointsOnTheirWay(pose))
+    return;
   takeSurfaceSpacing();
   auto slot = std::make_shared<Impl::Visible>();
   slot->pose = pose;
@@ -1483,12 +1490,10 @@ void CloudView::startVisiblePoints() {
   auto spacing = m_selector.sharedSpacing();
   const Eigen::Matrix4f vp = viewProjection();
   const int w = width(), h = height();
-  // As updatedSelector() does, in widget pixels; a cell is a drawn point's square.
-  const double ratio = devicePixelRatioF();
-  const int splat = std::max(1, static_cast<int>(std::lround(m_pointSize / ratio / 2.0)));
-  const int cell = std::max(1, static_cast<int>(std::lround(m_pointSize / ratio)));
-  const float tolerance = static_cast<float>(
-      std::max(0.001, 0.006 * m_impl->renderer->GetActiveCamera()->GetDistance()));
+  const int splat = splatRadius();
+  const float tolerance = depthTolerance();
+  // A cell is a drawn point's square, in widget pixels.
+  const int cell = std::max(1, static_cast<int>(std::lround(m_pointSize / devicePixelRatioF())));
   m_impl->visibleRunner->start(
       [=](JobRunner::Context& context) {
         core::ScreenSelector selector;

@@ -262,6 +262,11 @@ class CloudView : public QWidget {
   void restyleCutActors();
   void rebuildTruthActors();
   bool isBig() const;
+  /// The selector's z-buffer splat (widget pixels) and depth tolerance for this view.
+  int splatRadius() const;
+  float depthTolerance() const;
+  /// A worker is finding the visible points of `pose` with today's visibility.
+  bool visiblePointsOnTheirWay(const std::array<double, 15>& pose) const;
   /// What a frame's picture depends on besides the cloud: camera, viewport, point size.
   std::array<double, 15> poseKey() const;
   /// Draws only `indices` (ascending) of a big cloud; `still`: the visible points of the pose.
