@@ -436,6 +436,13 @@ class LabellingTest : public QObject {
     QVERIFY(std::count(big.labels().begin() + std::ptrdiff_t(front), big.labels().end(),
                        core::kPeduncle) == 0);
 
+    // Both views drawn now show the same picture (fewer than 1 % of the pixels differ).
+    auto framesAgree = [&] {
+      for (Fixture* f : {&whole, &big})
+        f->view()->renderNow();
+      return imageDifference(whole.view()->grabFramebuffer(), big.view()->grabFramebuffer())
+                 .second < 0.01;
+    };
     // The camera moves: the sample and the last still frame's points, until it stands.
     big.view()->orbit(20);
     big.view()->renderNow();
@@ -447,20 +454,14 @@ class LabellingTest : public QObject {
     big.view()->setColourMode(ui::ColourMode::Labels);
     whole.view()->setColourMode(ui::ColourMode::Labels);
     whole.view()->orbit(20);
-    for (Fixture* f : {&whole, &big})
-      f->view()->renderNow();
-    QVERIFY(imageDifference(whole.view()->grabFramebuffer(), big.view()->grabFramebuffer()).second <
-            0.01);
+    QVERIFY(framesAgree());
     // Hiding a class: the still frame is found again without it, as the cloud drawn whole
     // shows it (the back layer where the hidden front was).
     for (Fixture* f : {&whole, &big})
       f->view()->setClassVisible(core::kPeduncle, false);
     QVERIFY(!big.view()->showsVisiblePoints());
     QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
-    for (Fixture* f : {&whole, &big})
-      f->view()->renderNow();
-    QVERIFY(imageDifference(whole.view()->grabFramebuffer(), big.view()->grabFramebuffer()).second <
-            0.01);
+    QVERIFY(framesAgree());
     for (Fixture* f : {&whole, &big})
       f->view()->setClassVisible(core::kPeduncle, true);
     QTRY_VERIFY_WITH_TIMEOUT(big.view()->showsVisiblePoints(), 10000);
