@@ -176,8 +176,8 @@ class AssistTest : public QObject {
     QCOMPARE(iou(core::kPeduncle), 0.0);
 
     // J labels exactly what core's pickStalk gives for the hovered point and the labels now:
-    // all of the peduncle and none of the labelled fruit. (Here it also runs into the main
-    // stem, whose hue is the stalk's: the limit the README states.)
+    // most of the peduncle, none of the labelled fruit and almost none of the main stem, whose
+    // hue here is the stalk's (the stalk's last millimetres, on the stem's surface, stay).
     const QPoint stalkAt = visibleOf(core::kPeduncle);
     QVERIFY(stalkAt.x() >= 0);
     test::moveMouse(window.view(), stalkAt);
@@ -186,7 +186,7 @@ class AssistTest : public QObject {
     window.findChild<QAction*>("actionAssistStalk")->trigger();
     QTRY_VERIFY_WITH_TIMEOUT(!assist->isBusy(), 30000);
     std::vector<uint32_t> changed;
-    std::size_t peduncleTaken = 0, peduncleAll = 0;
+    std::size_t peduncleTaken = 0, peduncleAll = 0, otherTaken = 0;
     for (uint32_t i = 0; i < truth.size(); ++i) {
       const uint32_t now = window.document()->cloud().labels()[i];
       if (now != withFruit.labels()[i]) {
@@ -196,10 +196,13 @@ class AssistTest : public QObject {
       }
       peduncleAll += truth[i] == core::kPeduncle;
       peduncleTaken += truth[i] == core::kPeduncle && now == core::kPeduncle;
+      otherTaken += truth[i] == core::kOtherPlant && now == core::kPeduncle;
     }
     QVERIFY(changed == expected);
-    QVERIFY2(peduncleTaken >= 0.9 * double(peduncleAll),
+    QVERIFY2(peduncleTaken >= 0.75 * double(peduncleAll),
              qPrintable(QString("%1 of %2").arg(peduncleTaken).arg(peduncleAll)));
+    QVERIFY2(otherTaken <= peduncleTaken / 20,
+             qPrintable(QString("%1 other-plant points").arg(otherTaken)));
     QVERIFY(iou(core::kPepper) >= 0.95);
 
     // Each click is one undo step.

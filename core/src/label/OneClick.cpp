@@ -3,6 +3,9 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_parallel_line.h>
+#include <Eigen/Eigenvalues>
 
 #include <algorithm>
 #include <cmath>
@@ -133,6 +136,122 @@ FruitPick pickFruit(const LabeledCloud& cloud, uint32_t seed, const FruitPickPar
   return pick;
 }
 
+namespace {
+
+/// A cylinder fitted to `points` by least squares: the axis along their principal direction,
+/// its position and the radius by a circle fit (Kasa's) in the plane across it.
+struct Cylinder {
+  Eigen::Vector3f onAxis, axis;
+  float radius = 0;
+  /// Signed distance from the surface, and the position along the axis.
+  float offset(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3f d = p - onAxis;
+    return (d - d.dot(axis) * axis).norm() - radius;
+  }
+  float along(const Eigen::Vector3f& p) const { return (p - onAxis).dot(axis); }
+};
+
+bool fitCylinder(const std::vector<Eigen::Vector3f>& points, Cylinder& c) {
+  if (points.size() < 10)
+    return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : points)
+    mean += p.cast<double>();
+  mean /= double(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points)
+    cov += (p.cast<double>() - mean) * (p.cast<double>() - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(2), u = eig.eigenvectors().col(0),
+                        v = eig.eigenvectors().col(1);
+  // x^2 + y^2 = 2 a x + 2 b y + k in the plane across the axis; r^2 = k + a^2 + b^2.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  for (const auto& p : points) {
+    const Eigen::Vector3d d = p.cast<double>() - mean;
+    const Eigen::Vector3d row(2 * d.dot(u), 2 * d.dot(v), 1);
+    const double q = d.dot(u) * d.dot(u) + d.dot(v) * d.dot(v);
+    A += row * row.transpose();
+    rhs += row * q;
+  }
+  const Eigen::Vector3d sol = A.ldlt().solve(rhs);
+  const double r2 = sol[2] + sol[0] * sol[0] + sol[1] * sol[1];
+  if (!sol.allFinite() || !(r2 > 0))
+    return false;
+  c.onAxis = (mean + sol[0] * u + sol[1] * v).cast<float>();
+  c.axis = axis.cast<float>();
+  c.radius = float(std::sqrt(r2));
+  return true;
+}
+
+/// Which of `grown` lie on the surface of a main stem (StalkPickParams): a mask over the cloud,
+/// empty when the grown points hold no such cylinder. The stem is found as the near-vertical
+/// line with the most grown points within a stem's radius of it (RANSAC), long enough; its
+/// cylinder is then fitted to those points by least squares, the farthest trimmed twice (the
+/// depth noise of fused stems is too large for a fit from normals).
+std::vector<char> stemSurface(const LabeledCloud& cloud, const std::vector<uint32_t>& grown,
+                              const StalkPickParams& params) {
+  if (!(params.stemLength > 0) || grown.size() < 40)
+    return {};
+  const auto& pos = cloud.positions();
+  pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
+  points->reserve(grown.size());
+  for (uint32_t i : grown)
+    points->push_back(pcl::PointXYZ(pos[i].x(), pos[i].y(), pos[i].z()));
+  // Deterministic: PCL seeds the model's sampler with a fixed value unless asked not to.
+  auto model = pcl::make_shared<pcl::SampleConsensusModelParallelLine<pcl::PointXYZ>>(points);
+  model->setAxis(params.up);
+  model->setEpsAngle(params.stemTilt);
+  pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.stemRadius[1]);
+  ransac.setMaxIterations(1000);
+  if (!ransac.computeModel())
+    return {};
+  pcl::Indices inliers;
+  ransac.getInliers(inliers);
+  std::vector<Eigen::Vector3f> band;
+  for (auto k : inliers)
+    band.push_back(pos[grown[std::size_t(k)]]);
+  Cylinder stem;
+  for (int round = 0; round < 3; ++round) {
+    if (!fitCylinder(band, stem))
+      return {};
+    if (round == 2)
+      break;
+    std::vector<float> off;
+    for (const auto& p : band)
+      off.push_back(std::fabs(stem.offset(p)));
+    std::vector<float> sorted = off;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const float keep = std::max(0.002f, 2.5f * sorted[sorted.size() / 2]);
+    std::vector<Eigen::Vector3f> kept;
+    for (std::size_t k = 0; k < band.size(); ++k)
+      if (off[k] <= keep)
+        kept.push_back(band[k]);
+    band.swap(kept);
+  }
+  float lo = 1e9f, hi = -1e9f;
+  std::vector<float> off;
+  for (const auto& p : band) {
+    lo = std::min(lo, stem.along(p));
+    hi = std::max(hi, stem.along(p));
+    off.push_back(std::fabs(stem.offset(p)));
+  }
+  std::nth_element(off.begin(), off.begin() + off.size() / 2, off.end());
+  const float tolerance = std::clamp(2.5f * off[off.size() / 2], 0.0025f, 0.005f);
+  const float tilt = std::acos(std::min(1.0f, std::fabs(stem.axis.dot(params.up.normalized()))));
+  if (band.size() < 30 || hi - lo < params.stemLength || tilt > params.stemTilt ||
+      stem.radius < params.stemRadius[0] || stem.radius > params.stemRadius[1])
+    return {};  // no stem here: nothing longer than a stalk can be, or not shaped like one
+  std::vector<char> surface(cloud.size(), 0);
+  for (uint32_t i : grown) {
+    const float t = stem.along(pos[i]);
+    surface[i] = t >= lo && t <= hi && std::fabs(stem.offset(pos[i])) <= tolerance;
+  }
+  return surface;
+}
+
+}  // namespace
+
 std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
                                 const StalkPickParams& params) {
   if (seed >= cloud.size())
@@ -142,10 +261,22 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(xyz);
   const ColourTest colour(cloud, tree, seed, params.colour);
-  return connected(tree, cloud.size(), seed, params.neighbourRadius, [&](uint32_t k) {
+  auto stalkLike = [&](uint32_t k) {
     return (pos[k] - pos[seed]).norm() <= params.maxLength && free(cloud, seed, k, kPepper) &&
            colour(k);
-  });
+  };
+  auto grown = connected(tree, cloud.size(), seed, params.neighbourRadius, stalkLike);
+  auto stem = stemSurface(cloud, grown, params);
+  if (stem.empty())
+    return grown;
+  // A click on the stem's surface where the stalk meets it: the surface within 1 cm of the
+  // click is no barrier.
+  if (stem[seed])
+    for (uint32_t i : grown)
+      if ((pos[i] - pos[seed]).norm() <= 0.01f)
+        stem[i] = 0;
+  return connected(tree, cloud.size(), seed, params.neighbourRadius,
+                   [&](uint32_t k) { return !stem[k] && stalkLike(k); });
 }
 
 std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,

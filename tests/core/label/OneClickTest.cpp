@@ -159,6 +159,50 @@ TEST(OneClick, OneClickReachesTheTargetsOnMostPaperPresetClouds) {
   EXPECT_GE(stalkIou[6], 0.90);
 }
 
+// The main stem: with the fruit labelled, clicks at a quarter, half and three quarters along
+// the stalk of the paper preset's test clouds, with and without the stem test. Where the
+// stem's hue is near the stalk's, the colour alone runs up and down the stem.
+TEST(OneClick, StalkClickStopsAtTheMainStem) {
+  const auto spec = core::paperPreset();
+  const auto& test = spec.splits.at("50-50").test;
+  std::vector<double> iouWith, iouWithout;
+  std::size_t otherWith = 0, otherWithout = 0;
+  for (std::size_t t = 0; t < test.size() && t < 36; ++t) {
+    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
+                                 [&](const auto& c) { return c.id == test[t]; });
+    ASSERT_NE(it, spec.clouds.end());
+    core::SynthTruth geometry;
+    std::vector<uint32_t> truth;
+    auto cloud = unlabelledPepper(it->params, truth, &geometry);
+    paint(cloud, truth, core::kPepper);
+    for (int q = 1; q <= 3; ++q) {
+      const Eigen::Vector3f at = geometry.stalk[geometry.stalk.size() * std::size_t(q) / 4];
+      const uint32_t click = nearestOf(cloud.positions(), truth, at, core::kPeduncle);
+      core::StalkPickParams colourOnly;
+      colourOnly.stemLength = 0;
+      const auto with = core::pickStalk(cloud, click);
+      const auto without = core::pickStalk(cloud, click, colourOnly);
+      iouWith.push_back(score(truth, with, core::kPeduncle).iou);
+      iouWithout.push_back(score(truth, without, core::kPeduncle).iou);
+      for (uint32_t i : with)
+        otherWith += truth[i] == core::kOtherPlant;
+      for (uint32_t i : without)
+        otherWithout += truth[i] == core::kOtherPlant;
+    }
+  }
+  ASSERT_EQ(iouWith.size(), 108u);
+  std::sort(iouWith.begin(), iouWith.end());
+  std::sort(iouWithout.begin(), iouWithout.end());
+  std::cout << "one-click peduncle IoU over 108 clicks: with the stem test median " << iouWith[54]
+            << ", quartile " << iouWith[27] << ", decile " << iouWith[10]
+            << ", other-plant points taken " << otherWith << "; colour only median "
+            << iouWithout[54] << ", quartile " << iouWithout[27] << ", decile " << iouWithout[10]
+            << ", other-plant points taken " << otherWithout << "\n";
+  EXPECT_GE(iouWith[54], 0.90);
+  EXPECT_GT(iouWith[27], iouWithout[27]);
+  EXPECT_LT(otherWith * 20, otherWithout);
+}
+
 TEST(OneClick, OutOfRangeSeedsPickNothing) {
   const auto cloud = core::generatePepperCloud(pepperParams(1));
   EXPECT_FALSE(core::pickFruit(cloud, uint32_t(cloud.size())).found);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -49,13 +50,25 @@ struct StalkPickParams {
   float neighbourRadius = 0.005f;  ///< metres between consecutive stalk points
   ClickColour colour;
   float maxLength = 0.08f;  ///< metres from the click at most
+  /// The main stem: a cylinder within `stemTilt` radians of `up`, of radius `stemRadius`
+  /// (metres), whose surface reaches at least `stemLength` along its axis in the grown points
+  /// (longer than any stalk: the generator's are 2-6 cm). Found, its surface stops the growth.
+  /// `stemLength` 0: no stem test, the colour alone.
+  Eigen::Vector3f up = Eigen::Vector3f(0, -1, 0);
+  float stemTilt = 0.35f;
+  std::array<float, 2> stemRadius{0.004f, 0.014f};
+  float stemLength = 0.05f;
 };
 
-/// Grows from `seed` through neighbours of the clicked hue, up to `maxLength` from the click.
-/// Points labelled pepper stop the growth unless the click is on one, so once the fruit is
-/// labelled a click on the stalk takes the stalk and the calyx down to the fruit. It does not tell the
-/// main stem from the stalk when their hues are within the tolerance. Returns the points,
-/// sorted; the seed alone when no neighbour matches; empty for a seed out of range.
+/// Grows from `seed` through neighbours of the clicked hue, up to `maxLength` from the click,
+/// and stops at the main stem: where the grown points hold a near-vertical cylinder longer than
+/// a stalk (the line with the most points within a stem's radius, RANSAC, then a least-squares
+/// cylinder), the points on its surface are a barrier and the growth is run again from the seed
+/// without them (the surface within 1 cm of a click on it excepted: the stalk's end). The stalk's
+/// last few millimetres, where it lies on the stem's surface, go with the stem. Points labelled
+/// pepper stop the growth unless the click is on one, so once the fruit is labelled a click on
+/// the stalk takes the stalk and the calyx down to the fruit. Returns the points, sorted; the
+/// seed alone when no neighbour matches; empty for a seed out of range.
 std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
                                 const StalkPickParams& params = {});
 
