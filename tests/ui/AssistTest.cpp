@@ -233,7 +233,10 @@ class AssistTest : public QObject {
     QCOMPARE(assist->datasetCloudsLearnt(), std::size_t(5));
     QVERIFY2(assist->summary().contains("5 cloud(s) of the dataset"),
              qPrintable(assist->summary()));
-    // Every point unlabelled, every point proposed; the fruit and the rest mostly right.
+    // Every point unlabelled, every point proposed; the fruit and the rest mostly right, the
+    // fruit shaped by the one-click tools (and not the green neighbouring fruit the model
+    // proposes pepper in part).
+    QVERIFY2(assist->summary().contains("1 fruit(s) shaped"), qPrintable(assist->summary()));
     QCOMPARE(assist->proposedPoints(), truth.size());
     std::size_t pepper = 0, pepperRight = 0, other = 0, otherRight = 0;
     for (std::size_t i = 0; i < truth.size(); ++i) {
@@ -245,9 +248,9 @@ class AssistTest : public QObject {
         otherRight += assist->proposal()[i] == core::kOtherPlant;
       }
     }
-    QVERIFY2(pepperRight > pepper * 8 / 10,
+    QVERIFY2(pepperRight > pepper * 9 / 10,
              qPrintable(QString("%1 of %2").arg(pepperRight).arg(pepper)));
-    QVERIFY2(otherRight > other * 8 / 10,
+    QVERIFY2(otherRight > other * 9 / 10,
              qPrintable(QString("%1 of %2").arg(otherRight).arg(other)));
   }
 };

@@ -23,6 +23,7 @@ constexpr std::size_t kSessionPerClass = 200;
 struct Proposed {
   std::vector<uint32_t> proposal;  ///< per point, 0 = none
   std::size_t points = 0, supportVectors = 0, trainRows = 0;
+  int fruits = 0;  ///< proposed fruits refined by the one-click tools
   double seconds = 0;
   QString error;
   bool cancelled = false;
@@ -245,11 +246,12 @@ void AssistController::propose() {
   }
   m_pending = false;
   auto features = m_features;
-  std::vector<uint32_t> labels = m_document->cloud().labels();
+  auto snapshot = std::make_shared<const core::LabeledCloud>(m_document->cloud());
   auto session = sessionRows();
   m_fit->start(
-      [features, labels = std::move(labels), session](JobRunner::Context& job) {
+      [features, snapshot, session](JobRunner::Context& job) {
         const auto start = std::chrono::steady_clock::now();
+        const std::vector<uint32_t>& labels = snapshot->labels();
         Proposed out;
         const core::LabelledRows open =
             core::sampleLabelledRows(*features, labels, kClasses, kOpenPerClass);
@@ -273,6 +275,12 @@ void AssistController::propose() {
         out.proposal.assign(labels.size(), 0);
         for (std::size_t k = 0; k < rows.size(); ++k)
           out.proposal[rows[k]] = classes[k];
+        // What the one-click tools would make of each proposed fruit and its stalk.
+        out.fruits = core::refineProposal(*snapshot, out.proposal);
+        if (job.cancelled()) {
+          out.cancelled = true;
+          return out;
+        }
         out.points = rows.size();
         out.supportVectors = model.value().supportVectors();
         out.trainRows = model.value().trainRows();
@@ -283,10 +291,13 @@ void AssistController::propose() {
       [this](Proposed result) {
         if (!result.cancelled) {
           if (result.error.isEmpty()) {
-            m_summary = QString("%1 points proposed (%2 fitted, %3 support vectors, %4 ms)")
+            m_summary = QString(
+                            "%1 points proposed (%2 fitted, %3 support vectors, %4 fruit(s) shaped "
+                            "by the one-click tools, %5 ms)")
                             .arg(result.points)
                             .arg(result.trainRows)
                             .arg(result.supportVectors)
+                            .arg(result.fruits)
                             .arg(int(result.seconds * 1000));
             if (m_datasetLearnt > 0)
               m_summary += QString("; learnt from %1 cloud(s) of the dataset").arg(m_datasetLearnt);

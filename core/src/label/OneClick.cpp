@@ -138,6 +138,10 @@ FruitPick pickFruit(const LabeledCloud& cloud, uint32_t seed, const FruitPickPar
 
 namespace {
 
+/// stemSurface's marks: on the fitted surface (within the fit's noise), or near it (8 mm).
+constexpr char kOnStem = 1, kNearStem = 2;
+constexpr float kNearDistance = 0.008f;
+
 /// A cylinder fitted to `points` by least squares: the axis along their principal direction,
 /// its position and the radius by a circle fit (Kasa's) in the plane across it.
 struct Cylinder {
@@ -244,8 +248,9 @@ std::vector<char> stemSurface(const LabeledCloud& cloud, const std::vector<uint3
     return {};  // no stem here: nothing longer than a stalk can be, or not shaped like one
   std::vector<char> surface(cloud.size(), 0);
   for (uint32_t i : grown) {
-    const float t = stem.along(pos[i]);
-    surface[i] = t >= lo && t <= hi && std::fabs(stem.offset(pos[i])) <= tolerance;
+    const float t = stem.along(pos[i]), d = stem.offset(pos[i]);
+    if (t >= lo - 0.01f && t <= hi + 0.01f && d >= -stem.radius)
+      surface[i] = d <= tolerance ? kOnStem : d <= kNearDistance ? kNearStem : 0;
   }
   return surface;
 }
@@ -266,17 +271,122 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
            colour(k);
   };
   auto grown = connected(tree, cloud.size(), seed, params.neighbourRadius, stalkLike);
-  auto stem = stemSurface(cloud, grown, params);
+  // The stem is looked for among the points of twice the hue tolerance: the stalk's hue may
+  // take only the stem's part next to it, too short to tell it from a stalk.
+  ClickColour wider = params.colour;
+  wider.hueTolerance *= 2;
+  wider.rgbDistance *= 1.5f;
+  const ColourTest widerColour(cloud, tree, seed, wider);
+  const auto around = connected(tree, cloud.size(), seed, params.neighbourRadius, [&](uint32_t k) {
+    return (pos[k] - pos[seed]).norm() <= params.maxLength && free(cloud, seed, k, kPepper) &&
+           widerColour(k);
+  });
+  const auto stem = stemSurface(cloud, around, params);
   if (stem.empty())
     return grown;
-  // A click on the stem's surface where the stalk meets it: the surface within 1 cm of the
-  // click is no barrier.
-  if (stem[seed])
-    for (uint32_t i : grown)
-      if ((pos[i] - pos[seed]).norm() <= 0.01f)
-        stem[i] = 0;
-  return connected(tree, cloud.size(), seed, params.neighbourRadius,
-                   [&](uint32_t k) { return !stem[k] && stalkLike(k); });
+  // The stem's surface is a barrier. A click on it, where the stalk meets the stem, frees the
+  // surface within 1 cm of the click; beyond that the points near the surface, which the
+  // stem's noise puts off it, are a barrier too, so the stalk does not leave through them.
+  const bool onStem = stem[seed] != 0;
+  auto barrier = [&](uint32_t k) {
+    return onStem ? stem[k] != 0 && (pos[k] - pos[seed]).norm() > 0.006f : stem[k] == kOnStem;
+  };
+  auto stalk = connected(tree, cloud.size(), seed, params.neighbourRadius,
+                         [&](uint32_t k) { return !barrier(k) && stalkLike(k); });
+  // Where the stalk meets the stem, its end lies on the stem's surface: the barrier's points
+  // next to the stalk (one step, not grown further) are taken with it.
+  std::vector<char> taken(cloud.size(), 0);
+  for (uint32_t i : stalk)
+    taken[i] = 1;
+  pcl::Indices near;
+  std::vector<float> dist2;
+  const std::size_t grownBefore = stalk.size();
+  for (std::size_t s = 0; s < grownBefore; ++s) {
+    tree.radiusSearch(pcl::index_t(stalk[s]), params.junctionStep, near, dist2);
+    for (auto j : near) {
+      const auto k = static_cast<uint32_t>(j);
+      if (!taken[k] && barrier(k) && stalkLike(k)) {
+        taken[k] = 1;
+        stalk.push_back(k);
+      }
+    }
+  }
+  std::sort(stalk.begin(), stalk.end());
+  return stalk;
+}
+
+int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
+                   std::size_t minFruitPoints) {
+  const std::size_t n = std::min(cloud.size(), proposal.size());
+  const auto& pos = cloud.positions();
+  const auto& labels = cloud.labels();
+  std::vector<uint8_t> done(n, 0);
+  std::vector<uint32_t> picked(n, 0);  // what the clicks take
+  int refined = 0;
+  for (std::size_t start = 0; start < n; ++start) {
+    if (proposal[start] != kPepper || done[start])
+      continue;
+    const auto cluster = proposalCluster(pos, proposal, uint32_t(start));
+    for (uint32_t i : cluster)
+      done[i] = 1;
+    if (cluster.size() < minFruitPoints)
+      continue;
+    // The click: the cluster's point nearest its centre.
+    Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+    for (uint32_t i : cluster)
+      centre += pos[i];
+    centre /= float(cluster.size());
+    const uint32_t click = *std::min_element(cluster.begin(), cluster.end(), [&](auto a, auto b) {
+      return (pos[a] - centre).squaredNorm() < (pos[b] - centre).squaredNorm();
+    });
+    // A click the model disagrees with (a neighbouring fruit of another colour, partly
+    // proposed) is not taken: most of what it labels must have been proposed so.
+    auto agrees = [&](const std::vector<uint32_t>& pick, uint32_t cls) {
+      const auto same = std::count_if(pick.begin(), pick.end(), [&](uint32_t i) {
+        return i < n && (proposal[i] == cls || labels[i] == cls);
+      });
+      return !pick.empty() && 2 * std::size_t(same) >= pick.size();
+    };
+    const FruitPick fruit = pickFruit(cloud, click);
+    if (!fruit.found || !agrees(fruit.points, kPepper))
+      continue;
+    ++refined;
+    LabeledCloud withFruit = cloud;
+    for (uint32_t i : fruit.points) {
+      done[i] = 1;
+      picked[i] = kPepper;
+      if (withFruit.labels()[i] == kUnlabelled)
+        withFruit.labels()[i] = kPepper;
+    }
+    // The stalk: the proposed peduncle point nearest the fruit's top, within two radii of it.
+    const Eigen::Vector3f top = fruit.centre + fruit.radius * FruitPickParams().up;
+    int64_t stalkClick = -1;
+    float nearest = 2 * fruit.radius;
+    for (std::size_t i = 0; i < n; ++i)
+      if (proposal[i] == kPeduncle && !picked[i] && (pos[i] - top).norm() < nearest) {
+        nearest = (pos[i] - top).norm();
+        stalkClick = int64_t(i);
+      }
+    if (stalkClick < 0)
+      continue;
+    const auto stalk = pickStalk(withFruit, uint32_t(stalkClick));
+    if (agrees(stalk, kPeduncle))
+      for (uint32_t i : stalk)
+        if (i < n && !picked[i])
+          picked[i] = kPeduncle;
+  }
+  if (refined == 0)
+    return 0;
+  // Pepper and peduncle where the clicks put them; what else was proposed either is other plant.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (labels[i] != kUnlabelled)
+      continue;
+    if (picked[i])
+      proposal[i] = picked[i];
+    else if (proposal[i] == kPepper || proposal[i] == kPeduncle)
+      proposal[i] = kOtherPlant;
+  }
+  return refined;
 }
 
 std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,

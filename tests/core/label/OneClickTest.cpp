@@ -203,6 +203,75 @@ TEST(OneClick, StalkClickStopsAtTheMainStem) {
   EXPECT_LT(otherWith * 20, otherWithout);
 }
 
+// A proposal as a model trained on a few strokes makes it: the fruit with holes (every fifth
+// point proposed other plant), the stalk run into the stem and the leaves near it (other-plant
+// points within 6 cm of the stalk's middle proposed peduncle). Refined, it is what U and J would
+// label: the fruit whole and the stem off the peduncle. Painted points take no proposal.
+TEST(OneClick, RefinedProposalIsWhatTheOneClickToolsLabel) {
+  const auto spec = core::paperPreset();
+  const auto& test = spec.splits.at("50-50").test;
+  std::vector<double> rawPepper, rawStalk, pepper, stalk;
+  for (std::size_t t = 0; t < test.size() && pepper.size() < 8; t += 4) {
+    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
+                                 [&](const auto& c) { return c.id == test[t]; });
+    ASSERT_NE(it, spec.clouds.end());
+    core::SynthTruth geometry;
+    std::vector<uint32_t> truth;
+    auto cloud = unlabelledPepper(it->params, truth, &geometry);
+    const Eigen::Vector3f middle = geometry.stalk[geometry.stalk.size() / 2];
+    std::vector<uint32_t> proposal = truth;
+    std::size_t fruitSeen = 0;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      if (truth[i] == core::kPepper && ++fruitSeen % 5 == 0)
+        proposal[i] = core::kOtherPlant;
+      if (truth[i] == core::kOtherPlant && (cloud.positions()[i] - middle).norm() < 0.06f)
+        proposal[i] = core::kPeduncle;
+    }
+    // Two painted points: one of the fruit, one of the stem.
+    const uint32_t paintedFruit =
+        nearestOf(cloud.positions(), truth, geometry.fruitCentre, core::kPepper);
+    const uint32_t paintedOther = nearestOf(cloud.positions(), truth, middle, core::kOtherPlant);
+    cloud.labels()[paintedFruit] = core::kPepper;
+    cloud.labels()[paintedOther] = core::kOtherPlant;
+    proposal[paintedFruit] = proposal[paintedOther] = 0;
+    auto iouOf = [&](const std::vector<uint32_t>& p, uint32_t cls) {
+      std::vector<uint32_t> points;
+      for (uint32_t i = 0; i < p.size(); ++i)
+        if (p[i] == cls || cloud.labels()[i] == cls)
+          points.push_back(i);
+      return score(truth, points, cls).iou;
+    };
+    rawPepper.push_back(iouOf(proposal, core::kPepper));
+    rawStalk.push_back(iouOf(proposal, core::kPeduncle));
+    ASSERT_EQ(core::refineProposal(cloud, proposal), 1) << test[t];
+    EXPECT_EQ(proposal[paintedFruit], 0u);
+    EXPECT_EQ(proposal[paintedOther], 0u);
+    pepper.push_back(iouOf(proposal, core::kPepper));
+    stalk.push_back(iouOf(proposal, core::kPeduncle));
+  }
+  ASSERT_EQ(pepper.size(), 8u);
+  for (auto* v : {&rawPepper, &rawStalk, &pepper, &stalk})
+    std::sort(v->begin(), v->end());
+  std::cout << "proposal IoU, raw: pepper median " << rawPepper[4] << ", peduncle " << rawStalk[4]
+            << "; refined: pepper " << pepper[4] << " (lowest " << pepper[0] << "), peduncle "
+            << stalk[4] << " (lowest " << stalk[0] << ")\n";
+  EXPECT_GE(pepper[4], 0.95);
+  EXPECT_GE(stalk[4], 0.90);
+  EXPECT_GT(pepper[4], rawPepper[4]);
+  EXPECT_GT(stalk[4], rawStalk[4]);
+}
+
+TEST(OneClick, AProposalWithoutAFruitStaysAsItWas) {
+  std::vector<uint32_t> truth;
+  auto cloud = unlabelledPepper(pepperParams(1001), truth);
+  std::vector<uint32_t> proposal(truth.size(), core::kOtherPlant);
+  for (std::size_t i = 0; i < truth.size(); i += 50)
+    proposal[i] = core::kPepper;  // scattered: no cluster as large as a fruit
+  const auto before = proposal;
+  EXPECT_EQ(core::refineProposal(cloud, proposal), 0);
+  EXPECT_EQ(proposal, before);
+}
+
 TEST(OneClick, OutOfRangeSeedsPickNothing) {
   const auto cloud = core::generatePepperCloud(pepperParams(1));
   EXPECT_FALSE(core::pickFruit(cloud, uint32_t(cloud.size())).found);

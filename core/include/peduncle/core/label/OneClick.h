@@ -58,6 +58,7 @@ struct StalkPickParams {
   float stemTilt = 0.35f;
   std::array<float, 2> stemRadius{0.004f, 0.014f};
   float stemLength = 0.05f;
+  float junctionStep = 0.005f;  ///< stem points this near the stalk are taken with it
 };
 
 /// Grows from `seed` through neighbours of the clicked hue, up to `maxLength` from the click,
@@ -71,6 +72,18 @@ struct StalkPickParams {
 /// seed alone when no neighbour matches; empty for a seed out of range.
 std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
                                 const StalkPickParams& params = {});
+
+/// The one-click tools run on a proposal (per point, 0 none; only unlabelled points take one):
+/// each proposed fruit, a cluster of proposed pepper (proposalCluster) of at least
+/// `minFruitPoints`, becomes what a click on its middle labels (pickFruit), and the proposed
+/// peduncle above it what a click on its point nearest the fruit's top labels (pickStalk with
+/// that fruit labelled). A click is taken only where the model agrees: at least half of what it
+/// labels was proposed (or painted) that class, so a neighbouring fruit the model calls other
+/// plant in part does not become pepper. When a fruit is taken, the proposed pepper and
+/// peduncle that no click took are proposed other plant, so accepting the proposal gives what
+/// the clicks would; when none is, the proposal stays as it was. Returns the fruits taken.
+int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
+                   std::size_t minFruitPoints = 200);
 
 /// Accept one cluster of a proposal: the points proposed the same class as `seed` that a chain
 /// of such points links to it, with steps no longer than `tolerance` metres (0: three times
