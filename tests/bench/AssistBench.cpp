@@ -3,14 +3,17 @@
 // the unlabelled points with the block scorer (core::ClassProposer), against a reference
 // measured in the same run: a full refit on every labelled point and a full re-score of
 // every point with libsvm's svm_predict. Features are cached per cloud (computed once, not
-// measured): the rows of synthetic peppers repeated to 100K.
+// measured): the rows of synthetic peppers repeated to 100K. The refinement of the proposal by
+// the one-click tools, which follows on the same worker, is timed on its own on a crop-row scene.
 //
 //   ./build/tests/bench/peduncle_bench_assist
 
 #include "RatioReporter.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/detector/ClassProposer.h"
+#include "peduncle/core/label/OneClick.h"
 #include "peduncle/core/synth/Synth.h"
+#include "peduncle/core/synth/SynthDataset.h"
 
 using namespace peduncle;
 
@@ -88,8 +91,34 @@ void BM_FullRetrainAndRescoreLibsvm100K(benchmark::State& state) {
   state.counters["support_vectors"] = double(sv);
 }
 
+/// The proposal's refinement by the one-click tools (core::refineProposal), which runs after
+/// the re-score on the same worker: on the scenes preset's first crop-row scene (several
+/// peppers on one stem), its exact labels as the proposal with every fifth fruit point missing.
+void BM_RefineProposalScene(benchmark::State& state) {
+  static const core::LabeledCloud cloud = [] {
+    const auto spec = core::scenesPreset();
+    core::LabeledCloud c = core::generateCloud(spec.clouds.front().params);
+    return c;
+  }();
+  std::vector<uint32_t> raw = cloud.labels();
+  for (std::size_t i = 0, k = 0; i < raw.size(); ++i)
+    if (raw[i] == core::kPepper && ++k % 5 == 0)
+      raw[i] = core::kOtherPlant;
+  core::LabeledCloud unlabelled = cloud;
+  std::fill(unlabelled.labels().begin(), unlabelled.labels().end(), core::kUnlabelled);
+  int fruits = 0;
+  for (auto _ : state) {
+    auto proposal = raw;
+    fruits = core::refineProposal(unlabelled, proposal);
+    benchmark::DoNotOptimize(proposal.data());
+  }
+  state.counters["points"] = double(cloud.size());
+  state.counters["fruits"] = double(fruits);
+}
+
 }  // namespace
 
+BENCHMARK(BM_RefineProposalScene)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 BENCHMARK(BM_ReproposeAfterStroke100K)->Unit(benchmark::kMillisecond)->Iterations(5)->UseRealTime();
 BENCHMARK(BM_FullRetrainAndRescoreLibsvm100K)
     ->Unit(benchmark::kMillisecond)

@@ -315,20 +315,114 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
   return stalk;
 }
 
+namespace {
+
+/// The points proposed one class, in a kd-tree, and the step that links a cluster of them.
+class ClassClusters {
+ public:
+  ClassClusters(const std::vector<Eigen::Vector3f>& positions,
+                const std::vector<uint32_t>& proposal, uint32_t cls, float tolerance)
+      : m_cloud(new pcl::PointCloud<pcl::PointXYZ>) {
+    const std::size_t n = std::min(positions.size(), proposal.size());
+    for (std::size_t i = 0; i < n; ++i)
+      if (proposal[i] == cls && positions[i].allFinite())
+        m_same.push_back(static_cast<uint32_t>(i));
+    m_cloud->reserve(m_same.size());
+    for (uint32_t i : m_same)
+      m_cloud->push_back(pcl::PointXYZ(positions[i].x(), positions[i].y(), positions[i].z()));
+    m_taken.assign(m_same.size(), 0);
+    if (m_same.empty())
+      return;
+    m_tree.setInputCloud(m_cloud);
+    m_tolerance = tolerance > 0 ? tolerance : medianStep();
+  }
+
+  /// The cluster of proposal index `seed` (empty if it is not of the class or already taken).
+  std::vector<uint32_t> clusterOf(uint32_t seed) {
+    const auto it = std::lower_bound(m_same.begin(), m_same.end(), seed);
+    if (it == m_same.end() || *it != seed)
+      return {};
+    return grow(static_cast<std::size_t>(it - m_same.begin()));
+  }
+  /// Every cluster of the class, each sorted.
+  std::vector<std::vector<uint32_t>> all() {
+    std::vector<std::vector<uint32_t>> out;
+    for (std::size_t k = 0; k < m_same.size(); ++k)
+      if (!m_taken[k])
+        out.push_back(grow(k));
+    return out;
+  }
+
+ private:
+  /// Three times the median distance to the nearest other point of the class (on up to 2,000
+  /// of them; coincident points, as fused views make, do not count): a gap of several spacings
+  /// separates two clusters, the sampling does not. 0 when no point has a distinct neighbour.
+  float medianStep() {
+    std::vector<float> nearest;
+    const std::size_t step = std::max<std::size_t>(1, m_same.size() / 2000);
+    for (std::size_t s = 0; s < m_same.size(); s += step) {
+      const int k = m_tree.nearestKSearch((*m_cloud)[s], 8, m_found, m_d2);
+      for (int j = 1; j < k; ++j)
+        if (m_d2[static_cast<std::size_t>(j)] > 1e-12f) {
+          nearest.push_back(std::sqrt(m_d2[static_cast<std::size_t>(j)]));
+          break;
+        }
+    }
+    if (nearest.empty())
+      return 0;
+    std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
+    return std::max(1e-4f, 3.0f * nearest[nearest.size() / 2]);
+  }
+  /// Grows the cluster of m_same[start]: one radius search per point.
+  std::vector<uint32_t> grow(std::size_t start) {
+    std::vector<std::size_t> stack{start};
+    m_taken[start] = 1;
+    std::vector<uint32_t> out;
+    while (!stack.empty()) {
+      const std::size_t at = stack.back();
+      stack.pop_back();
+      out.push_back(m_same[at]);
+      if (!(m_tolerance > 0))
+        continue;
+      m_tree.radiusSearch((*m_cloud)[at], m_tolerance, m_found, m_d2);
+      for (int k : m_found)
+        if (!m_taken[static_cast<std::size_t>(k)]) {
+          m_taken[static_cast<std::size_t>(k)] = 1;
+          stack.push_back(static_cast<std::size_t>(k));
+        }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  std::vector<uint32_t> m_same;  ///< the class's points; the kd-tree's index k is m_same[k]
+  pcl::PointCloud<pcl::PointXYZ>::Ptr m_cloud;
+  pcl::KdTreeFLANN<pcl::PointXYZ> m_tree;
+  std::vector<uint8_t> m_taken;
+  float m_tolerance = 0;
+  std::vector<int> m_found;
+  std::vector<float> m_d2;
+};
+
+}  // namespace
+
+std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,
+                                      const std::vector<uint32_t>& proposal, uint32_t seed,
+                                      float tolerance) {
+  if (seed >= positions.size() || seed >= proposal.size() || proposal[seed] == 0 ||
+      !positions[seed].allFinite())
+    return {};
+  return ClassClusters(positions, proposal, proposal[seed], tolerance).clusterOf(seed);
+}
+
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    std::size_t minFruitPoints) {
   const std::size_t n = std::min(cloud.size(), proposal.size());
   const auto& pos = cloud.positions();
   const auto& labels = cloud.labels();
-  std::vector<uint8_t> done(n, 0);
   std::vector<uint32_t> picked(n, 0);  // what the clicks take
   int refined = 0;
-  for (std::size_t start = 0; start < n; ++start) {
-    if (proposal[start] != kPepper || done[start])
-      continue;
-    const auto cluster = proposalCluster(pos, proposal, uint32_t(start));
-    for (uint32_t i : cluster)
-      done[i] = 1;
+  for (const auto& cluster : ClassClusters(pos, proposal, kPepper, 0).all()) {
     if (cluster.size() < minFruitPoints)
       continue;
     // The click: the cluster's point nearest its centre.
@@ -353,7 +447,6 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
     ++refined;
     LabeledCloud withFruit = cloud;
     for (uint32_t i : fruit.points) {
-      done[i] = 1;
       picked[i] = kPepper;
       if (withFruit.labels()[i] == kUnlabelled)
         withFruit.labels()[i] = kPepper;
@@ -387,67 +480,6 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
       proposal[i] = kOtherPlant;
   }
   return refined;
-}
-
-std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positions,
-                                      const std::vector<uint32_t>& proposal, uint32_t seed,
-                                      float tolerance) {
-  if (seed >= positions.size() || seed >= proposal.size() || proposal[seed] == 0 ||
-      !positions[seed].allFinite())
-    return {};
-  const uint32_t cls = proposal[seed];
-  std::vector<uint32_t> same;  // the class's points; the kd-tree's index k is same[k]
-  const std::size_t n = std::min(positions.size(), proposal.size());
-  for (std::size_t i = 0; i < n; ++i)
-    if (proposal[i] == cls && positions[i].allFinite())
-      same.push_back(static_cast<uint32_t>(i));
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->reserve(same.size());
-  for (uint32_t i : same)
-    cloud->push_back(pcl::PointXYZ(positions[i].x(), positions[i].y(), positions[i].z()));
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
-  std::vector<int> found;
-  std::vector<float> d2;
-  if (!(tolerance > 0)) {
-    // Three times the median distance to the nearest other point of the class (on up to 2,000
-    // of them; coincident points, as fused views make, do not count): a gap of several
-    // spacings separates two clusters, the sampling does not.
-    std::vector<float> nearest;
-    const std::size_t step = std::max<std::size_t>(1, same.size() / 2000);
-    for (std::size_t s = 0; s < same.size(); s += step) {
-      const int k = tree.nearestKSearch((*cloud)[s], 8, found, d2);
-      for (int j = 1; j < k; ++j)
-        if (d2[static_cast<std::size_t>(j)] > 1e-12f) {
-          nearest.push_back(std::sqrt(d2[static_cast<std::size_t>(j)]));
-          break;
-        }
-    }
-    if (nearest.empty())
-      return {seed};
-    std::nth_element(nearest.begin(), nearest.begin() + nearest.size() / 2, nearest.end());
-    tolerance = std::max(1e-4f, 3.0f * nearest[nearest.size() / 2]);
-  }
-  // Only the seed's cluster is wanted: grow it from the seed, one radius search per point.
-  const auto start =
-      static_cast<std::size_t>(std::lower_bound(same.begin(), same.end(), seed) - same.begin());
-  std::vector<uint8_t> taken(same.size(), 0);
-  std::vector<std::size_t> stack{start};
-  taken[start] = 1;
-  std::vector<uint32_t> out;
-  while (!stack.empty()) {
-    const std::size_t at = stack.back();
-    stack.pop_back();
-    out.push_back(same[at]);
-    tree.radiusSearch((*cloud)[at], tolerance, found, d2);
-    for (int k : found)
-      if (!taken[static_cast<std::size_t>(k)]) {
-        taken[static_cast<std::size_t>(k)] = 1;
-        stack.push_back(static_cast<std::size_t>(k));
-      }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 }  // namespace peduncle::core
