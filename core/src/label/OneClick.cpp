@@ -415,6 +415,39 @@ std::vector<uint32_t> proposalCluster(const std::vector<Eigen::Vector3f>& positi
   return ClassClusters(positions, proposal, proposal[seed], tolerance).clusterOf(seed);
 }
 
+namespace {
+
+/// The points of `cloud` within `radius` of `centre`, in the cloud's order, with `labels`. A
+/// one-click tool whose reach lies inside takes the same points on it as on the whole cloud (its
+/// growth and fits only see points within its reach, in the same order), at a fraction of the
+/// cost on a large cloud.
+struct Crop {
+  LabeledCloud cloud;
+  std::vector<uint32_t> index;  ///< crop point k is cloud point index[k]
+
+  Crop(const LabeledCloud& whole, const std::vector<uint32_t>& labels,
+       const Eigen::Vector3f& centre, float radius) {
+    const auto& pos = whole.positions();
+    for (std::size_t i = 0; i < whole.size(); ++i)
+      if ((pos[i] - centre).squaredNorm() <= radius * radius) {
+        cloud.addPoint(pos[i], whole.colours()[i], labels[i]);
+        index.push_back(uint32_t(i));
+      }
+  }
+  uint32_t local(uint32_t i) const {
+    return uint32_t(std::lower_bound(index.begin(), index.end(), i) - index.begin());
+  }
+  std::vector<uint32_t> global(const std::vector<uint32_t>& points) const {
+    std::vector<uint32_t> out;
+    out.reserve(points.size());
+    for (uint32_t k : points)
+      out.push_back(index[k]);
+    return out;
+  }
+};
+
+}  // namespace
+
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    std::size_t minFruitPoints) {
   const std::size_t n = std::min(cloud.size(), proposal.size());
@@ -441,18 +474,26 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
       });
       return !pick.empty() && 2 * std::size_t(same) >= pick.size();
     };
-    const FruitPick fruit = pickFruit(cloud, click);
+    // The click on a crop that holds its reach: the search radius, and the fitted centre's
+    // reach, which is within a radius of the searched points.
+    const FruitPickParams fruitParams;
+    const float fruitReach = fruitParams.searchRadius +
+                             0.06f * (1 + std::max(fruitParams.reach, fruitParams.topCut)) +
+                             fruitParams.linkRadius;
+    const Crop aroundFruit(cloud, labels, pos[click], fruitReach);
+    FruitPick fruit = pickFruit(aroundFruit.cloud, aroundFruit.local(click), fruitParams);
+    fruit.points = aroundFruit.global(fruit.points);
     if (!fruit.found || !agrees(fruit.points, kPepper))
       continue;
     ++refined;
-    LabeledCloud withFruit = cloud;
+    std::vector<uint32_t> withFruit = labels;
     for (uint32_t i : fruit.points) {
       picked[i] = kPepper;
-      if (withFruit.labels()[i] == kUnlabelled)
-        withFruit.labels()[i] = kPepper;
+      if (withFruit[i] == kUnlabelled)
+        withFruit[i] = kPepper;
     }
     // The stalk: the proposed peduncle point nearest the fruit's top, within two radii of it.
-    const Eigen::Vector3f top = fruit.centre + fruit.radius * FruitPickParams().up;
+    const Eigen::Vector3f top = fruit.centre + fruit.radius * fruitParams.up;
     int64_t stalkClick = -1;
     float nearest = 2 * fruit.radius;
     for (std::size_t i = 0; i < n; ++i)
@@ -462,7 +503,11 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
       }
     if (stalkClick < 0)
       continue;
-    const auto stalk = pickStalk(withFruit, uint32_t(stalkClick));
+    const StalkPickParams stalkParams;
+    const Crop aroundStalk(cloud, withFruit, pos[std::size_t(stalkClick)],
+                           stalkParams.maxLength + stalkParams.neighbourRadius);
+    const auto stalk = aroundStalk.global(
+        pickStalk(aroundStalk.cloud, aroundStalk.local(uint32_t(stalkClick)), stalkParams));
     if (agrees(stalk, kPeduncle))
       for (uint32_t i : stalk)
         if (i < n && !picked[i])
