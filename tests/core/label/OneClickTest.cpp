@@ -60,6 +60,20 @@ void paint(core::LabeledCloud& cloud, const std::vector<uint32_t>& truth, uint32
       cloud.labels()[i] = cls;
 }
 
+/// The paper preset's 50-50 test clouds, in the split's order.
+const std::vector<core::SynthCloudSpec>& paperTestClouds() {
+  static const std::vector<core::SynthCloudSpec> clouds = [] {
+    const auto spec = core::paperPreset();
+    std::vector<core::SynthCloudSpec> out;
+    for (const auto& id : spec.splits.at("50-50").test)
+      for (const auto& c : spec.clouds)
+        if (c.id == id)
+          out.push_back(c);
+    return out;
+  }();
+  return clouds;
+}
+
 core::SynthParams pepperParams(uint64_t seed) {
   core::SynthParams p;
   p.seed = seed;
@@ -121,15 +135,11 @@ TEST(OneClick, StalkClickTakesThePeduncleDownToTheLabelledFruit) {
 // fruit is labelled, as the scripted annotator does. Medians against the IoU targets
 // for one action each; the fruit picks of the old RGB-distance test reached 0.57-0.90 here.
 TEST(OneClick, OneClickReachesTheTargetsOnMostPaperPresetClouds) {
-  const auto spec = core::paperPreset();
-  const auto& test = spec.splits.at("50-50").test;
+  const auto& test = paperTestClouds();
   std::vector<double> fruitIou, stalkIou;
   for (std::size_t t = 0; t < test.size() && fruitIou.size() < 12; t += 3) {
-    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
-                                 [&](const auto& c) { return c.id == test[t]; });
-    ASSERT_NE(it, spec.clouds.end());
     std::vector<uint32_t> truth;
-    auto cloud = unlabelledPepper(it->params, truth);
+    auto cloud = unlabelledPepper(test[t].params, truth);
     const auto& pos = cloud.positions();
     auto centreOf = [&](uint32_t cls) {
       Eigen::Vector3f c = Eigen::Vector3f::Zero();
@@ -163,17 +173,13 @@ TEST(OneClick, OneClickReachesTheTargetsOnMostPaperPresetClouds) {
 // the stalk of the paper preset's test clouds, with and without the stem test. Where the
 // stem's hue is near the stalk's, the colour alone runs up and down the stem.
 TEST(OneClick, StalkClickStopsAtTheMainStem) {
-  const auto spec = core::paperPreset();
-  const auto& test = spec.splits.at("50-50").test;
+  const auto& test = paperTestClouds();
   std::vector<double> iouWith, iouWithout;
   std::size_t otherWith = 0, otherWithout = 0;
   for (std::size_t t = 0; t < test.size() && t < 36; ++t) {
-    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
-                                 [&](const auto& c) { return c.id == test[t]; });
-    ASSERT_NE(it, spec.clouds.end());
     core::SynthTruth geometry;
     std::vector<uint32_t> truth;
-    auto cloud = unlabelledPepper(it->params, truth, &geometry);
+    auto cloud = unlabelledPepper(test[t].params, truth, &geometry);
     paint(cloud, truth, core::kPepper);
     for (int q = 1; q <= 3; ++q) {
       const Eigen::Vector3f at = geometry.stalk[geometry.stalk.size() * std::size_t(q) / 4];
@@ -208,16 +214,12 @@ TEST(OneClick, StalkClickStopsAtTheMainStem) {
 // points within 6 cm of the stalk's middle proposed peduncle). Refined, it is what U and J would
 // label: the fruit whole and the stem off the peduncle. Painted points take no proposal.
 TEST(OneClick, RefinedProposalIsWhatTheOneClickToolsLabel) {
-  const auto spec = core::paperPreset();
-  const auto& test = spec.splits.at("50-50").test;
+  const auto& test = paperTestClouds();
   std::vector<double> rawPepper, rawStalk, pepper, stalk;
   for (std::size_t t = 0; t < test.size() && pepper.size() < 8; t += 4) {
-    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
-                                 [&](const auto& c) { return c.id == test[t]; });
-    ASSERT_NE(it, spec.clouds.end());
     core::SynthTruth geometry;
     std::vector<uint32_t> truth;
-    auto cloud = unlabelledPepper(it->params, truth, &geometry);
+    auto cloud = unlabelledPepper(test[t].params, truth, &geometry);
     const Eigen::Vector3f middle = geometry.stalk[geometry.stalk.size() / 2];
     std::vector<uint32_t> proposal = truth;
     std::size_t fruitSeen = 0;
@@ -243,7 +245,7 @@ TEST(OneClick, RefinedProposalIsWhatTheOneClickToolsLabel) {
     };
     rawPepper.push_back(iouOf(proposal, core::kPepper));
     rawStalk.push_back(iouOf(proposal, core::kPeduncle));
-    ASSERT_EQ(core::refineProposal(cloud, proposal), 1) << test[t];
+    ASSERT_EQ(core::refineProposal(cloud, proposal), 1) << test[t].id;
     EXPECT_EQ(proposal[paintedFruit], 0u);
     EXPECT_EQ(proposal[paintedOther], 0u);
     pepper.push_back(iouOf(proposal, core::kPepper));
