@@ -285,7 +285,7 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
   if (stem.empty())
     return grown;
   // The stem's surface is a barrier. A click on it, where the stalk meets the stem, frees the
-  // surface within 1 cm of the click; beyond that the points near the surface, which the
+  // surface within 6 mm of the click; beyond that the points near the surface (8 mm), which the
   // stem's noise puts off it, are a barrier too, so the stalk does not leave through them.
   const bool onStem = stem[seed] != 0;
   auto barrier = [&](uint32_t k) {

@@ -62,14 +62,16 @@ struct StalkPickParams {
 };
 
 /// Grows from `seed` through neighbours of the clicked hue, up to `maxLength` from the click,
-/// and stops at the main stem: where the grown points hold a near-vertical cylinder longer than
-/// a stalk (the line with the most points within a stem's radius, RANSAC, then a least-squares
-/// cylinder), the points on its surface are a barrier and the growth is run again from the seed
-/// without them (the surface within 1 cm of a click on it excepted: the stalk's end). The stalk's
-/// last few millimetres, where it lies on the stem's surface, go with the stem. Points labelled
-/// pepper stop the growth unless the click is on one, so once the fruit is labelled a click on
-/// the stalk takes the stalk and the calyx down to the fruit. Returns the points, sorted; the
-/// seed alone when no neighbour matches; empty for a seed out of range.
+/// and stops at the main stem: where the points of twice the hue tolerance around the click
+/// hold a near-vertical cylinder longer than a stalk (the line with the most points within a
+/// stem's radius, RANSAC, then a least-squares cylinder), the points on or inside its surface
+/// are a barrier and the growth is run again from the seed without them; the barrier's points
+/// within `junctionStep` of the stalk are then taken with it, not grown from (the stalk's end
+/// lies on the stem). A click on the stem's surface frees the surface within 6 mm of it and
+/// holds the points within 8 mm of the surface too. Points labelled pepper stop the growth
+/// unless the click is on one, so once the fruit is labelled a click on the stalk takes the
+/// stalk and the calyx down to the fruit. Returns the points, sorted; the seed alone when no
+/// neighbour matches; empty for a seed out of range.
 std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
                                 const StalkPickParams& params = {});
 
