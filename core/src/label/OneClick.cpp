@@ -188,6 +188,16 @@ bool fitCylinder(const std::vector<Eigen::Vector3f>& points, Cylinder& c) {
   return true;
 }
 
+/// The median distance of `points` from the cylinder's surface.
+float medianDistance(const std::vector<Eigen::Vector3f>& points, const Cylinder& c) {
+  std::vector<float> d;
+  d.reserve(points.size());
+  for (const auto& p : points)
+    d.push_back(std::fabs(c.offset(p)));
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
 /// Which of `grown` lie on the surface of a main stem (StalkPickParams): a mask over the cloud,
 /// empty when the grown points hold no such cylinder. The stem is found as the near-vertical
 /// line with the most grown points within a stem's radius of it (RANSAC), long enough; its
@@ -221,27 +231,19 @@ std::vector<char> stemSurface(const LabeledCloud& cloud, const std::vector<uint3
       return {};
     if (round == 2)
       break;
-    std::vector<float> off;
-    for (const auto& p : band)
-      off.push_back(std::fabs(stem.offset(p)));
-    std::vector<float> sorted = off;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const float keep = std::max(0.002f, 2.5f * sorted[sorted.size() / 2]);
+    const float keep = std::max(0.002f, 2.5f * medianDistance(band, stem));
     std::vector<Eigen::Vector3f> kept;
-    for (std::size_t k = 0; k < band.size(); ++k)
-      if (off[k] <= keep)
-        kept.push_back(band[k]);
+    for (const auto& p : band)
+      if (std::fabs(stem.offset(p)) <= keep)
+        kept.push_back(p);
     band.swap(kept);
   }
   float lo = 1e9f, hi = -1e9f;
-  std::vector<float> off;
   for (const auto& p : band) {
     lo = std::min(lo, stem.along(p));
     hi = std::max(hi, stem.along(p));
-    off.push_back(std::fabs(stem.offset(p)));
   }
-  std::nth_element(off.begin(), off.begin() + off.size() / 2, off.end());
-  const float tolerance = std::clamp(2.5f * off[off.size() / 2], 0.0025f, 0.005f);
+  const float tolerance = std::clamp(2.5f * medianDistance(band, stem), 0.0025f, 0.005f);
   const float tilt = std::acos(std::min(1.0f, std::fabs(stem.axis.dot(params.up.normalized()))));
   if (band.size() < 30 || hi - lo < params.stemLength || tilt > params.stemTilt ||
       stem.radius < params.stemRadius[0] || stem.radius > params.stemRadius[1])
@@ -265,11 +267,15 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
   auto xyz = detail::toPcl(cloud);
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud(xyz);
-  const ColourTest colour(cloud, tree, seed, params.colour);
-  auto stalkLike = [&](uint32_t k) {
-    return (pos[k] - pos[seed]).norm() <= params.maxLength && free(cloud, seed, k, kPepper) &&
-           colour(k);
+  // What the stalk may take: near the click, not the fruit, of the clicked colour.
+  auto reachable = [&](const ColourTest& colour) {
+    return [&](uint32_t k) {
+      return (pos[k] - pos[seed]).norm() <= params.maxLength && free(cloud, seed, k, kPepper) &&
+             colour(k);
+    };
   };
+  const ColourTest colour(cloud, tree, seed, params.colour);
+  const auto stalkLike = reachable(colour);
   auto grown = connected(tree, cloud.size(), seed, params.neighbourRadius, stalkLike);
   // The stem is looked for among the points of twice the hue tolerance: the stalk's hue may
   // take only the stem's part next to it, too short to tell it from a stalk.
@@ -277,10 +283,8 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
   wider.hueTolerance *= 2;
   wider.rgbDistance *= 1.5f;
   const ColourTest widerColour(cloud, tree, seed, wider);
-  const auto around = connected(tree, cloud.size(), seed, params.neighbourRadius, [&](uint32_t k) {
-    return (pos[k] - pos[seed]).norm() <= params.maxLength && free(cloud, seed, k, kPepper) &&
-           widerColour(k);
-  });
+  const auto around =
+      connected(tree, cloud.size(), seed, params.neighbourRadius, reachable(widerColour));
   const auto stem = stemSurface(cloud, around, params);
   if (stem.empty())
     return grown;
@@ -454,6 +458,23 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
   const auto& pos = cloud.positions();
   const auto& labels = cloud.labels();
   std::vector<uint32_t> picked(n, 0);  // what the clicks take
+  // A click the model disagrees with (a neighbouring fruit of another colour, partly proposed)
+  // is not taken: most of what it labels must have been proposed so.
+  auto agrees = [&](const std::vector<uint32_t>& pick, uint32_t cls) {
+    const auto same = std::count_if(pick.begin(), pick.end(), [&](uint32_t i) {
+      return i < n && (proposal[i] == cls || labels[i] == cls);
+    });
+    return !pick.empty() && 2 * std::size_t(same) >= pick.size();
+  };
+  // Each click runs on a crop that holds its reach. The fruit's: the search radius, and the
+  // fitted centre's reach, which is within the largest fitted radius (6 cm) of the searched
+  // points. The stalk's: its length and one step.
+  const FruitPickParams fruitParams;
+  const float fruitReach = fruitParams.searchRadius +
+                           0.06f * (1 + std::max(fruitParams.reach, fruitParams.topCut)) +
+                           fruitParams.linkRadius;
+  const StalkPickParams stalkParams;
+  const float stalkReach = stalkParams.maxLength + stalkParams.neighbourRadius;
   int refined = 0;
   for (const auto& cluster : ClassClusters(pos, proposal, kPepper, 0).all()) {
     if (cluster.size() < minFruitPoints)
@@ -466,20 +487,6 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
     const uint32_t click = *std::min_element(cluster.begin(), cluster.end(), [&](auto a, auto b) {
       return (pos[a] - centre).squaredNorm() < (pos[b] - centre).squaredNorm();
     });
-    // A click the model disagrees with (a neighbouring fruit of another colour, partly
-    // proposed) is not taken: most of what it labels must have been proposed so.
-    auto agrees = [&](const std::vector<uint32_t>& pick, uint32_t cls) {
-      const auto same = std::count_if(pick.begin(), pick.end(), [&](uint32_t i) {
-        return i < n && (proposal[i] == cls || labels[i] == cls);
-      });
-      return !pick.empty() && 2 * std::size_t(same) >= pick.size();
-    };
-    // The click on a crop that holds its reach: the search radius, and the fitted centre's
-    // reach, which is within a radius of the searched points.
-    const FruitPickParams fruitParams;
-    const float fruitReach = fruitParams.searchRadius +
-                             0.06f * (1 + std::max(fruitParams.reach, fruitParams.topCut)) +
-                             fruitParams.linkRadius;
     const Crop aroundFruit(cloud, labels, pos[click], fruitReach);
     FruitPick fruit = pickFruit(aroundFruit.cloud, aroundFruit.local(click), fruitParams);
     fruit.points = aroundFruit.global(fruit.points);
@@ -503,9 +510,7 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
       }
     if (stalkClick < 0)
       continue;
-    const StalkPickParams stalkParams;
-    const Crop aroundStalk(cloud, withFruit, pos[std::size_t(stalkClick)],
-                           stalkParams.maxLength + stalkParams.neighbourRadius);
+    const Crop aroundStalk(cloud, withFruit, pos[std::size_t(stalkClick)], stalkReach);
     const auto stalk = aroundStalk.global(
         pickStalk(aroundStalk.cloud, aroundStalk.local(uint32_t(stalkClick)), stalkParams));
     if (agrees(stalk, kPeduncle))
