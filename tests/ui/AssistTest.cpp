@@ -16,8 +16,10 @@
 #include "UiTestSupport.h"
 #include "peduncle/core/cloud/LabelSchema.h"
 #include "peduncle/core/io/CloudIO.h"
+#include "peduncle/core/io/TruthFile.h"
 #include "peduncle/core/label/OneClick.h"
 #include "peduncle/core/synth/Synth.h"
+#include "peduncle/core/synth/SynthDataset.h"
 #include "peduncle/ui/AssistController.h"
 #include "peduncle/ui/CloudView.h"
 #include "peduncle/ui/LabelDocument.h"
@@ -209,6 +211,40 @@ class AssistTest : public QObject {
     window.findChild<QAction*>("actionUndo")->trigger();
     QVERIFY(window.document()->cloud().labels() == withFruit.labels());
     QVERIFY(iou(core::kPepper) >= 0.95);
+  }
+
+  void anUnlabelledSceneIsProposedItsFruitsByTheirShape() {
+    // The first cloud of a session, nothing labelled anywhere: no model can be trained, and the
+    // proposal is the fruits found by their shape, their stalks, and the rest other plant.
+    const auto spec = core::scenesPreset();
+    const std::string& id = spec.splits.at("50-50").test.front();
+    const auto it = std::find_if(spec.clouds.begin(), spec.clouds.end(),
+                                 [&](const core::SynthCloudSpec& c) { return c.id == id; });
+    QVERIFY(it != spec.clouds.end());
+    core::CloudTruth cuts;
+    core::LabeledCloud cloud = core::generateCloud(it->params, &cuts);
+    const std::vector<uint32_t> truth = cloud.labels();
+    std::fill(cloud.labels().begin(), cloud.labels().end(), core::kUnlabelled);
+    test::TempDir dir;
+    ui::MainWindow window;
+    QVERIFY(openWritten(window, dir, "scene.ply", cloud));
+    auto* assist = window.assist();
+    window.findChild<QAction*>("actionAssistPropose")->setChecked(true);
+    QTRY_VERIFY_WITH_TIMEOUT(assist->proposedPoints() > 0 && assist->isIdle(), 120000);
+    QVERIFY2(assist->summary().contains("found by their shape"), qPrintable(assist->summary()));
+    QCOMPARE(assist->proposedPoints(), cloud.size());
+    QCOMPARE(assist->acceptAll(), cloud.size());
+    const auto& labels = window.document()->cloud().labels();
+    std::size_t both = 0, either = 0;
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      both += labels[i] == core::kPepper && truth[i] == core::kPepper;
+      either += labels[i] == core::kPepper || truth[i] == core::kPepper;
+    }
+    const double iou = double(both) / double(std::max<std::size_t>(1, either));
+    QVERIFY2(iou >= 0.6, qPrintable(QString("pepper IoU %1 of %2 peppers: %3")
+                                        .arg(iou)
+                                        .arg(cuts.peppers.size())
+                                        .arg(assist->summary())));
   }
 
   void aDatasetsLabelledCloudsProposeForAnUnlabelledOne() {

@@ -2,6 +2,7 @@
 
 #include <QFileInfo>
 #include <QTimer>
+#include <algorithm>
 #include <chrono>
 
 #include "JobRunner.h"
@@ -24,6 +25,8 @@ struct Proposed {
   std::vector<uint32_t> proposal;  ///< per point, 0 = none
   std::size_t points = 0, supportVectors = 0, trainRows = 0;
   int fruits = 0;  ///< proposed fruits refined by the one-click tools
+  /// No model could be trained (why): the proposal is the fruits found by their shape.
+  QString noModel;
   double seconds = 0;
   QString error;
   bool cancelled = false;
@@ -260,6 +263,19 @@ void AssistController::propose() {
         if (!model.ok()) {
           out.cancelled = model.error().isCancelled();
           out.error = QString::fromStdString(model.error().message());
+          if (out.cancelled)
+            return out;
+          // No model yet (the first cloud of a session): the fruits found by their shape.
+          out.fruits = core::proposeByShape(*snapshot, out.proposal);
+          out.cancelled = job.cancelled();
+          if (out.fruits > 0) {
+            out.noModel = std::move(out.error);
+            out.error.clear();
+            out.points = std::size_t(std::count_if(out.proposal.begin(), out.proposal.end(),
+                                                   [](uint32_t c) { return c != 0; }));
+            out.seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          }
           return out;
         }
         // Re-score only what may take a proposal: the unlabelled points.
@@ -290,7 +306,15 @@ void AssistController::propose() {
       },
       [this](Proposed result) {
         if (!result.cancelled) {
-          if (result.error.isEmpty()) {
+          if (!result.noModel.isEmpty()) {
+            m_summary = QString(
+                            "No model yet (%1): %2 fruit(s) found by their shape, their stalks "
+                            "by the one-click tool, the rest proposed other plant (%3 ms)")
+                            .arg(result.noModel)
+                            .arg(result.fruits)
+                            .arg(int(result.seconds * 1000));
+            setProposal(std::move(result.proposal));
+          } else if (result.error.isEmpty()) {
             m_summary = QString(
                             "%1 points proposed (%2 fitted, %3 support vectors, %4 fruit(s) shaped "
                             "by the one-click tools, %5 ms)")

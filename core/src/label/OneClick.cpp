@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "features/FeatureBlocks.h"
 #include "peduncle/core/cloud/LabelSchema.h"
@@ -450,6 +451,13 @@ struct Crop {
   }
 };
 
+/// The reach of a fruit click: the search radius, and the fitted centre's reach, which is
+/// within the largest fitted radius (6 cm) of the searched points. A crop of this radius around
+/// the click holds everything the click can take.
+float fruitReachOf(const FruitPickParams& p) {
+  return p.searchRadius + 0.06f * (1 + std::max(p.reach, p.topCut)) + p.linkRadius;
+}
+
 }  // namespace
 
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
@@ -466,13 +474,10 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
     });
     return !pick.empty() && 2 * std::size_t(same) >= pick.size();
   };
-  // Each click runs on a crop that holds its reach. The fruit's: the search radius, and the
-  // fitted centre's reach, which is within the largest fitted radius (6 cm) of the searched
-  // points. The stalk's: its length and one step.
+  // Each click runs on a crop that holds its reach: the fruit's (fruitReachOf), the stalk's
+  // length and one step.
   const FruitPickParams fruitParams;
-  const float fruitReach = fruitParams.searchRadius +
-                           0.06f * (1 + std::max(fruitParams.reach, fruitParams.topCut)) +
-                           fruitParams.linkRadius;
+  const float fruitReach = fruitReachOf(fruitParams);
   const StalkPickParams stalkParams;
   const float stalkReach = stalkParams.maxLength + stalkParams.neighbourRadius;
   int refined = 0;
@@ -530,6 +535,238 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
       proposal[i] = kOtherPlant;
   }
   return refined;
+}
+
+namespace {
+
+/// A cell of the centre votes: its grid coordinates relative to the cloud's lower corner and
+/// the radius step, packed in one integer (20 bits an axis; further cells are not voted for).
+constexpr int kCellBits = 20;
+/// Larger clouds are not searched: their normals alone would take most of a minute.
+constexpr std::size_t kMaxFindPoints = 1000000;
+int64_t cellKey(const Eigen::Vector3i& c, int radiusStep) {
+  return (int64_t(radiusStep) << (3 * kCellBits)) | (int64_t(c.z()) << (2 * kCellBits)) |
+         (int64_t(c.y()) << kCellBits) | int64_t(c.x());
+}
+
+}  // namespace
+
+namespace {
+/// Least-squares sphere through `points` (algebraic: |p|^2 = 2 c.p + d). False for a
+/// degenerate set or a radius outside (0, 1 m); `centre` and `radius` are kept then.
+bool refitSphere(const std::vector<Eigen::Vector3f>& pos, const std::vector<uint32_t>& points,
+                 Eigen::Vector3f& centre, float& radius) {
+  if (points.size() < 10)
+    return false;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (uint32_t i : points)
+    mean += pos[i].cast<double>();
+  mean /= double(points.size());
+  Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+  for (uint32_t i : points) {
+    const Eigen::Vector3d p = pos[i].cast<double>() - mean;
+    const Eigen::Vector4d row(2 * p.x(), 2 * p.y(), 2 * p.z(), 1);
+    ata += row * row.transpose();
+    atb += row * p.squaredNorm();
+  }
+  const Eigen::Vector4d x = ata.ldlt().solve(atb);
+  const double r2 = x[3] + x.head<3>().squaredNorm();
+  if (!x.allFinite() || !(r2 > 0) || r2 >= 1)
+    return false;
+  centre = (x.head<3>() + mean).cast<float>();
+  radius = float(std::sqrt(r2));
+  return true;
+}
+
+}  // namespace
+
+std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindParams& params) {
+  std::vector<FruitPick> fruits;
+  const std::size_t n = cloud.size();
+  if (n < params.minPoints || n > kMaxFindPoints)
+    return fruits;
+  const auto& pos = cloud.positions();
+  std::size_t fallbacks = 0;
+  const auto hood = detail::pclNeighbourhood(cloud, params.normalRadius, fallbacks, false);
+  // Votes: every point (a stride through a large cloud) for the centre a sphere of each radius
+  // step through it would have, on both sides of its surface (no sensor needed).
+  Eigen::Vector3f lower = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  for (const auto& p : pos)
+    if (p.allFinite())
+      lower = lower.cwiseMin(p);
+  lower -= Eigen::Vector3f::Constant(params.radius[1] + params.voteCell);
+  const std::size_t stride = std::max<std::size_t>(1, n / 200000);  // a bounded vote count
+  const int steps =
+      1 + int(std::floor((params.radius[1] - params.radius[0]) / params.radiusStep + 1e-4f));
+  std::vector<std::pair<int64_t, uint32_t>> votes;  // cell, voter
+  votes.reserve(n / stride * std::size_t(steps) * 2);
+  const float limit = float(1 << kCellBits) - 2;
+  for (std::size_t i = 0; i < n; i += stride) {
+    const auto& nm = (*hood.normals)[i];
+    const Eigen::Vector3f normal(nm.normal_x, nm.normal_y, nm.normal_z);
+    if (!pos[i].allFinite() || !normal.allFinite() || fallbacks == n)
+      continue;
+    for (int r = 0; r < steps; ++r)
+      for (float side : {-1.0f, 1.0f}) {
+        const Eigen::Vector3f c =
+            (pos[i] + side * (params.radius[0] + float(r) * params.radiusStep) * normal - lower) /
+            params.voteCell;
+        if ((c.array() < 1).any() || (c.array() > limit).any())
+          continue;
+        votes.emplace_back(cellKey(c.cast<int>(), r), uint32_t(i));
+      }
+  }
+  std::sort(votes.begin(), votes.end());
+  // Each cell's votes, and the sum over it and its 26 neighbours for the cells worth it.
+  struct Cell {
+    int64_t key;
+    int votes;
+    uint32_t voter;
+  };
+  std::vector<Cell> cells;
+  for (std::size_t k = 0; k < votes.size();) {
+    std::size_t e = k;
+    while (e < votes.size() && votes[e].first == votes[k].first)
+      ++e;
+    cells.push_back({votes[k].first, int(e - k), votes[k + (e - k) / 2].second});
+    k = e;
+  }
+  auto votesAt = [&](int64_t key) {
+    const auto it = std::lower_bound(cells.begin(), cells.end(), key,
+                                     [](const Cell& c, int64_t v) { return c.key < v; });
+    return it != cells.end() && it->key == key ? it->votes : 0;
+  };
+  const int64_t mask = (int64_t(1) << kCellBits) - 1;
+  const int needed = std::max(1, params.minVotes / int(stride));
+  struct Peak {
+    int votes;
+    Eigen::Vector3f centre;
+    float radius;
+    uint32_t voter;
+  };
+  std::vector<Peak> peaks;
+  for (const Cell& cell : cells) {
+    if (27 * cell.votes < needed)
+      continue;
+    const Eigen::Vector3i c(int(cell.key & mask), int((cell.key >> kCellBits) & mask),
+                            int((cell.key >> (2 * kCellBits)) & mask));
+    const int r = int(cell.key >> (3 * kCellBits));
+    int sum = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          sum += votesAt(cellKey(c + Eigen::Vector3i(dx, dy, dz), r));
+    if (sum >= needed)
+      peaks.push_back(
+          {sum, lower + (c.cast<float>() + Eigen::Vector3f::Constant(0.5f)) * params.voteCell,
+           params.radius[0] + float(r) * params.radiusStep, cell.voter});
+  }
+  std::stable_sort(peaks.begin(), peaks.end(),
+                   [](const Peak& a, const Peak& b) { return a.votes > b.votes; });
+  // Strongest first: a click at the voter, kept when it is the voted sphere.
+  std::vector<uint8_t> taken(n, 0);
+  std::vector<Eigen::Vector3f> tried;
+  const float reach = fruitReachOf(params.pick);
+  constexpr std::size_t kMaxTries = 40;  // bounds the time on a cloud of many sphere-like parts
+  for (const Peak& peak : peaks) {
+    if (tried.size() >= kMaxTries)
+      break;
+    if (taken[peak.voter] || std::any_of(tried.begin(), tried.end(), [&](const Eigen::Vector3f& t) {
+          return (t - peak.centre).norm() < params.radius[0];
+        }))
+      continue;
+    tried.push_back(peak.centre);
+    // A sphere's points all vote for its centre; a plane or a stem at that distance has many
+    // more points near the centre than votes for it. Cheap, before the click's fit.
+    pcl::Indices near;
+    std::vector<float> dist2;
+    const pcl::PointXYZ at(peak.centre.x(), peak.centre.y(), peak.centre.z());
+    const auto around = std::size_t(
+        hood.tree->radiusSearch(at, double(peak.radius + params.voteCell), near, dist2));
+    if (float(peak.votes) * float(stride) < params.minVoteDensity * float(around))
+      continue;
+    const Crop crop(cloud, cloud.labels(), pos[peak.voter], reach);
+    FruitPick fruit = pickFruit(crop.cloud, crop.local(peak.voter), params.pick);
+    if (!fruit.found || fruit.points.size() < params.minPoints ||
+        (fruit.centre - peak.centre).norm() > params.centreShift)
+      continue;
+    fruit.points = crop.global(fruit.points);
+    // The share of its points whose normal points at the centre, of the sphere fitted again to
+    // those (the first fit saw any touching leaf of the fruit's colour too).
+    auto pointingAtCentre = [&] {
+      std::vector<uint32_t> out;
+      for (uint32_t i : fruit.points) {
+        const auto& nm = (*hood.normals)[i];
+        const Eigen::Vector3f along =
+            fruit.radius * Eigen::Vector3f(nm.normal_x, nm.normal_y, nm.normal_z);
+        if (std::min((pos[i] + along - fruit.centre).norm(),
+                     (pos[i] - along - fruit.centre).norm()) <=
+            params.normalAgreement * fruit.radius)
+          out.push_back(i);
+      }
+      return out;
+    };
+    std::size_t consistent = pointingAtCentre().size();
+    if (refitSphere(pos, pointingAtCentre(), fruit.centre, fruit.radius))
+      consistent = pointingAtCentre().size();
+    const std::size_t before = std::count_if(fruit.points.begin(), fruit.points.end(),
+                                             [&](uint32_t i) { return taken[i] != 0; });
+    const float size = float(fruit.points.size());
+    if (float(consistent) < params.minConsistent * size ||
+        float(peak.votes) * float(stride) < params.minVoteShare * size ||
+        fruit.radius < 0.9f * params.radius[0] || fruit.radius > 1.1f * params.radius[1] ||
+        2 * before >= fruit.points.size())
+      continue;
+    for (uint32_t i : fruit.points)
+      taken[i] = 1;
+    fruits.push_back(std::move(fruit));
+  }
+  return fruits;
+}
+
+int proposeByShape(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
+                   const FruitFindParams& params) {
+  const std::size_t n = cloud.size();
+  proposal.assign(n, 0);
+  const auto fruits = findFruits(cloud, params);
+  if (fruits.empty())
+    return 0;
+  const auto& pos = cloud.positions();
+  const auto& labels = cloud.labels();
+  std::vector<uint32_t> withFruits = labels;
+  for (const auto& fruit : fruits)
+    for (uint32_t i : fruit.points)
+      if (withFruits[i] == kUnlabelled)
+        withFruits[i] = kPepper;
+  std::vector<uint32_t> picked(n, 0);
+  for (std::size_t i = 0; i < n; ++i)
+    if (withFruits[i] == kPepper && labels[i] == kUnlabelled)
+      picked[i] = kPepper;
+  // The stalk: a click on the unlabelled point nearest each fruit's top, within half a radius.
+  const StalkPickParams stalkParams;
+  const float stalkReach = stalkParams.maxLength + stalkParams.neighbourRadius;
+  for (const auto& fruit : fruits) {
+    const Eigen::Vector3f top = fruit.centre + fruit.radius * params.pick.up;
+    int64_t click = -1;
+    float nearest = 0.5f * fruit.radius;
+    for (std::size_t i = 0; i < n; ++i)
+      if (withFruits[i] == kUnlabelled && (pos[i] - top).norm() < nearest) {
+        nearest = (pos[i] - top).norm();
+        click = int64_t(i);
+      }
+    if (click < 0)
+      continue;
+    const Crop around(cloud, withFruits, pos[std::size_t(click)], stalkReach);
+    for (uint32_t i :
+         around.global(pickStalk(around.cloud, around.local(uint32_t(click)), stalkParams)))
+      if (labels[i] == kUnlabelled && !picked[i])
+        picked[i] = kPeduncle;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (labels[i] == kUnlabelled)
+      proposal[i] = picked[i] ? picked[i] : kOtherPlant;
+  return int(fruits.size());
 }
 
 }  // namespace peduncle::core

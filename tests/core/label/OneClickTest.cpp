@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 
 #include "peduncle/core/cloud/LabelSchema.h"
+#include "peduncle/core/io/TruthFile.h"
 #include "peduncle/core/label/OneClick.h"
 #include "peduncle/core/synth/Synth.h"
 #include "peduncle/core/synth/SynthDataset.h"
@@ -311,4 +313,96 @@ TEST(OneClick, AcceptOneClusterTakesTheLinkedPointsOfTheSeedsClassOnly) {
   EXPECT_TRUE(core::proposalCluster(positions, proposal, 301).empty());
   // A tolerance past the gap joins the two stalk grids.
   EXPECT_EQ(core::proposalCluster(positions, proposal, 55, 0.04f).size(), 200u);
+}
+
+namespace {
+
+/// The scenes preset's 50-50 test clouds, the first `count` of them.
+std::vector<core::SynthCloudSpec> sceneTestClouds(std::size_t count) {
+  const auto spec = core::scenesPreset();
+  std::vector<core::SynthCloudSpec> out;
+  for (const auto& id : spec.splits.at("50-50").test)
+    for (const auto& c : spec.clouds)
+      if (c.id == id && out.size() < count)
+        out.push_back(c);
+  return out;
+}
+
+}  // namespace
+
+TEST(OneClick, FruitsAreFoundByTheirShapeInMultiPepperScenes) {
+  std::size_t peppers = 0, found = 0, proposedPepper = 0, rightPepper = 0;
+  for (const auto& spec : sceneTestClouds(4)) {
+    core::CloudTruth cuts;
+    auto cloud = core::generateCloud(spec.params, &cuts);
+    const auto truth = cloud.labels();
+    std::fill(cloud.labels().begin(), cloud.labels().end(), core::kUnlabelled);
+    // One painted point stays as it is.
+    cloud.labels()[0] = core::kOtherPlant;
+    std::vector<uint32_t> proposal;
+    const int fruits = core::proposeByShape(cloud, proposal);
+    ASSERT_EQ(proposal.size(), cloud.size());
+    EXPECT_EQ(proposal[0], 0u) << spec.id;
+    EXPECT_GT(fruits, 0) << spec.id;
+    // Each pepper of the truth: its points (nearest fruit centre), found when most are proposed.
+    std::vector<std::size_t> total(cuts.peppers.size(), 0), covered(cuts.peppers.size(), 0);
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      if (proposal[i] == core::kPepper) {
+        ++proposedPepper;
+        rightPepper += truth[i] == core::kPepper;
+      }
+      if (truth[i] != core::kPepper)
+        continue;
+      std::size_t best = 0;
+      for (std::size_t k = 1; k < cuts.peppers.size(); ++k)
+        if ((cloud.positions()[i] - cuts.peppers[k].fruitCentre).norm() <
+            (cloud.positions()[i] - cuts.peppers[best].fruitCentre).norm())
+          best = k;
+      ++total[best];
+      covered[best] += proposal[i] == core::kPepper;
+    }
+    for (std::size_t k = 0; k < total.size(); ++k) {
+      ++peppers;
+      found += 2 * covered[k] > total[k];
+    }
+    // No proposed class where a point is painted; every unlabelled point has one.
+    for (std::size_t i = 1; i < proposal.size(); ++i)
+      ASSERT_NE(proposal[i], 0u) << spec.id << " point " << i;
+  }
+  const double precision = double(rightPepper) / double(std::max<std::size_t>(1, proposedPepper));
+  std::cout << "found by shape: " << found << " of " << peppers << " peppers, "
+            << "proposed pepper " << precision << " right\n";
+  EXPECT_GE(4 * found, 3 * peppers);  // measured 14 of 15
+  EXPECT_GE(precision, 0.85);         // measured 0.95
+}
+
+TEST(OneClick, ASphereIsFoundAndAPlaneIsNot) {
+  // A red ball of 4 cm radius seen from the sensor (the cap facing it, 2 mm spacing) before a
+  // green plane 3 cm behind it: one fruit, of the ball's radius, on the ball's points only.
+  core::LabeledCloud cloud;
+  const Eigen::Vector3f centre(0.1f, -0.2f, 0.6f);
+  for (float y = -0.15f; y <= 0.15f; y += 0.002f)
+    for (float x = -0.15f; x <= 0.15f; x += 0.002f)
+      cloud.addPoint(centre + Eigen::Vector3f(x, y, 0.07f), core::Rgb{40, 150, 40});
+  const std::size_t plane = cloud.size();
+  for (float t = 0; t < 1.5f; t += 0.05f)
+    for (float a = 0; a < 2 * 3.14159f; a += 0.05f / std::max(0.05f, std::sin(t))) {
+      const Eigen::Vector3f d(std::sin(t) * std::cos(a), std::sin(t) * std::sin(a), -std::cos(t));
+      cloud.addPoint(centre + 0.04f * d, core::Rgb{200, 30, 20});
+    }
+  const auto fruits = core::findFruits(cloud);
+  ASSERT_EQ(fruits.size(), 1u);
+  EXPECT_NEAR(fruits[0].radius, 0.04f, 0.003f);
+  EXPECT_LT((fruits[0].centre - centre).norm(), 0.005f);
+  ASSERT_FALSE(fruits[0].points.empty());
+  EXPECT_GE(fruits[0].points.front(), plane);
+  EXPECT_GE(fruits[0].points.size(), (cloud.size() - plane) * 9 / 10);
+
+  core::LabeledCloud flat;
+  for (std::size_t i = 0; i < plane; ++i)
+    flat.addPoint(cloud.positions()[i], cloud.colours()[i]);
+  EXPECT_TRUE(core::findFruits(flat).empty());
+  std::vector<uint32_t> proposal{1, 2, 3};
+  EXPECT_EQ(core::proposeByShape(flat, proposal), 0);
+  EXPECT_EQ(proposal, std::vector<uint32_t>(flat.size(), 0u));
 }

@@ -87,6 +87,45 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    std::size_t minFruitPoints = 200);
 
+/// Fruits found by their shape, with no label and no model: what the first cloud of a session
+/// is proposed before anything is labelled.
+struct FruitFindParams {
+  float normalRadius = 0.010f;                  ///< metres of the surface normals' fits
+  std::array<float, 2> radius{0.025f, 0.060f};  ///< a fruit's radius (fitFruitSphere's)
+  float radiusStep = 0.005f;                    ///< between the radii each point votes for
+  float voteCell = 0.010f;                      ///< metres of a cell of the centre votes
+  int minVotes = 150;  ///< votes a centre needs (a cell and its 26 neighbours)
+  /// ...and per point within its radius and a cell of it, at least (a plane at that distance
+  /// has several times more points there than votes for the centre).
+  float minVoteDensity = 0.5f;
+  std::size_t minPoints = 150;  ///< a found fruit's points at least
+  float centreShift = 0.025f;   ///< metres the click's fitted centre may lie from the voted one
+  /// Of a found fruit's points, the share whose normal points at its centre (within this many
+  /// radii: `normalAgreement`) at least. A leaf of the fruit's colour the click ran into has
+  /// its own normals.
+  float normalAgreement = 0.4f;
+  float minConsistent = 0.5f;
+  /// Votes for its centre per point of the fruit, at least: a sphere's points all vote for its
+  /// centre (about one each), a bent leaf's or a stem's spread theirs.
+  float minVoteShare = 0.75f;
+  FruitPickParams pick;
+};
+/// Finds fruits by their shape: every point votes for the centres a sphere through it would
+/// have (along its surface normal, both ways, one vote per radius step: a Hough transform),
+/// and each centre with enough votes, strongest first, is "clicked": pickFruit at one of its
+/// voters. A click is a fruit when its fitted sphere is near the voted centre, of a fruit's
+/// radius, with votes for about as many points as it labels and with most of its points'
+/// normals pointing at its centre; centres near one tried, or on a found fruit, are not tried
+/// again (40 tries at most). Returns the fruits found, each with what the click labels and the
+/// sphere fitted to its points that point at the centre. A cloud of more than a million points
+/// is not searched (empty).
+std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindParams& params = {});
+/// A proposal with no model (per point, as refineProposal's): the fruits findFruits finds
+/// pepper, the stalk above each what a click on the point nearest the fruit's top labels
+/// (pickStalk, the fruits labelled), every other unlabelled point other plant. Returns the
+/// fruits found; none: the proposal is all zero.
+int proposeByShape(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
+                   const FruitFindParams& params = {});
 /// Accept one cluster of a proposal: the points proposed the same class as `seed` that a chain
 /// of such points links to it, with steps no longer than `tolerance` metres (0: three times
 /// the median spacing of those points, measured on a sample). Sorted; empty when `seed` has no
