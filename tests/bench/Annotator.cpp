@@ -580,9 +580,13 @@ struct Annotator::Impl {
     }
   }
 
+  /// Until the proposal is current: on a loaded machine a refit can take tens of seconds, and
+  /// choosing from a stale proposal would make the counts depend on the machine.
   void waitForAssist() {
-    for (int k = 0; k < 3000 && !w.assist()->isIdle(); ++k)
+    for (int k = 0; k < 60000 && !w.assist()->isIdle(); ++k)
       QTest::qWait(10);
+    if (!w.assist()->isIdle())
+      std::fprintf(stderr, "annotator: the assist was still busy after 600 s\n");
   }
 
   std::vector<Candidate> candidates() {
@@ -763,10 +767,30 @@ CloudOutcome Annotator::annotate(const std::string& id, const std::vector<uint32
           (c.gain == best->gain && s.setupCost(c) < s.setupCost(*best)))
         best = &c;
     if (best && best->gain >= kMinGain) {
-      if (m_verbose)
-        std::fprintf(stderr, "  %s step %d: kind %d class %u gain %.4f (wrong %ld) r %d %+d\n",
+      if (m_verbose) {
+        double acceptAll = -1;
+        for (const auto& c : all)
+          if (c.kind == Kind::AcceptAll)
+            acceptAll = c.gain;
+        if (acceptAll >= 0) {  // the proposal against the truth, and the dock's summary
+          const auto& proposal = m_window.assist()->proposal();
+          long in[4] = {0, 0, 0, 0}, un[4] = {0, 0, 0, 0};
+          for (std::size_t i = 0; i < proposal.size(); ++i)
+            for (uint32_t c = 1; c <= 3; ++c) {
+              in[c] += proposal[i] == c && truth[i] == c;
+              un[c] += proposal[i] == c || truth[i] == c;
+            }
+          std::fprintf(stderr, "  proposal IoU %.3f %.3f %.3f; %s\n",
+                       double(in[1]) / std::max(1L, un[1]), double(in[2]) / std::max(1L, un[2]),
+                       double(in[3]) / std::max(1L, un[3]),
+                       m_window.assist()->summary().toStdString().c_str());
+        }
+        std::fprintf(stderr,
+                     "  %s step %d: kind %d class %u gain %.4f (wrong %ld) r %d %+d; accept-all "
+                     "%.4f\n",
                      id.c_str(), s.out.actions, int(best->kind), best->cls, best->gain,
-                     s.wrongPoints(), m_window.view()->brushRadius(), best->radiusSteps);
+                     s.wrongPoints(), m_window.view()->brushRadius(), best->radiusSteps, acceptAll);
+      }
       s.perform(*best);
       if (m_verbose)
         std::fprintf(stderr, "    -> wrong %ld (path %zu, tool %d)\n", s.wrongPoints(),

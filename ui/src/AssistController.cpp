@@ -308,7 +308,7 @@ void AssistController::propose() {
         if (!result.cancelled) {
           if (!result.noModel.isEmpty()) {
             m_summary = QString(
-                            "No model yet (%1): %2 fruit(s) found by their shape, their stalks "
+                            "No model yet: %1. %2 fruit(s) found by their shape, their stalks "
                             "by the one-click tool, the rest proposed other plant (%3 ms)")
                             .arg(result.noModel)
                             .arg(result.fruits)
