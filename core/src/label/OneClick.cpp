@@ -465,7 +465,8 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
   const std::size_t n = std::min(cloud.size(), proposal.size());
   const auto& pos = cloud.positions();
   const auto& labels = cloud.labels();
-  std::vector<uint32_t> picked(n, 0);  // what the clicks take
+  std::vector<uint32_t> picked(n, 0);                     // what the clicks take
+  std::vector<std::pair<Eigen::Vector3f, float>> bodies;  // the taken fruits' centres and reach
   // A click the model disagrees with (a neighbouring fruit of another colour, partly proposed)
   // is not taken: most of what it labels must have been proposed so.
   auto agrees = [&](const std::vector<uint32_t>& pick, uint32_t cls) {
@@ -498,6 +499,7 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
     if (!fruit.found || !agrees(fruit.points, kPepper))
       continue;
     ++refined;
+    bodies.emplace_back(fruit.centre, fruitParams.reach * fruit.radius);
     std::vector<uint32_t> withFruit = labels;
     for (uint32_t i : fruit.points) {
       picked[i] = kPepper;
@@ -525,13 +527,19 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
   }
   if (refined == 0)
     return 0;
-  // Pepper and peduncle where the clicks put them; what else was proposed either is other plant.
+  // Pepper and peduncle where the clicks put them; what else was proposed either is other plant,
+  // but for proposed pepper within a taken fruit's reach: the part of a fruit of two colours
+  // that the click's hue left out.
+  auto inBody = [&](std::size_t i) {
+    return std::any_of(bodies.begin(), bodies.end(),
+                       [&](const auto& b) { return (pos[i] - b.first).norm() <= b.second; });
+  };
   for (std::size_t i = 0; i < n; ++i) {
     if (labels[i] != kUnlabelled)
       continue;
     if (picked[i])
       proposal[i] = picked[i];
-    else if (proposal[i] == kPepper || proposal[i] == kPeduncle)
+    else if (proposal[i] == kPeduncle || (proposal[i] == kPepper && !inBody(i)))
       proposal[i] = kOtherPlant;
   }
   return refined;

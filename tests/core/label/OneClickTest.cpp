@@ -265,6 +265,32 @@ TEST(OneClick, RefinedProposalIsWhatTheOneClickToolsLabel) {
   EXPECT_GT(stalk[4], rawStalk[4]);
 }
 
+TEST(OneClick, ARefinedProposalKeepsBothColoursOfAMixedFruit) {
+  // A red-and-green pepper proposed exactly: the click in its middle takes one hue, and the
+  // proposed pepper of the other within the fruit's reach stays pepper.
+  std::vector<double> iou;
+  for (uint64_t seed : {11u, 12u, 13u, 14u, 15u, 16u}) {
+    core::SynthParams params = pepperParams(seed);
+    params.colour = core::PepperColour::Mixed;
+    std::vector<uint32_t> truth;
+    auto cloud = unlabelledPepper(params, truth);
+    std::vector<uint32_t> proposal = truth;
+    if (core::refineProposal(cloud, proposal) == 0)
+      continue;
+    std::vector<uint32_t> pepper;
+    for (uint32_t i = 0; i < proposal.size(); ++i)
+      if (proposal[i] == core::kPepper)
+        pepper.push_back(i);
+    iou.push_back(score(truth, pepper, core::kPepper).iou);
+  }
+  ASSERT_GE(iou.size(), 4u);
+  std::sort(iou.begin(), iou.end());
+  std::cout << "mixed fruits, refined pepper IoU: lowest " << iou.front() << ", median "
+            << iou[iou.size() / 2] << "\n";
+  // Measured: lowest 0.986; 0.963 when the other colour became other plant.
+  EXPECT_GE(iou.front(), 0.975);
+}
+
 TEST(OneClick, AProposalWithoutAFruitStaysAsItWas) {
   std::vector<uint32_t> truth;
   auto cloud = unlabelledPepper(pepperParams(1001), truth);
