@@ -83,7 +83,9 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
 /// labels was proposed (or painted) that class, so a neighbouring fruit the model calls other
 /// plant in part does not become pepper. When a fruit is taken, the proposed pepper and
 /// peduncle that no click took are proposed other plant, so accepting the proposal gives what
-/// the clicks would; when none is, the proposal stays as it was. Returns the fruits taken.
+/// the clicks would, but for proposed pepper within a taken fruit's reach (`reach` fitted radii
+/// of its centre): the second colour of a fruit of two, which the click's hue leaves out. When
+/// no fruit is taken, the proposal stays as it was. Returns the fruits taken.
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    std::size_t minFruitPoints = 200);
 
