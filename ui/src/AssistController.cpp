@@ -4,6 +4,7 @@
 #include <QTimer>
 #include <algorithm>
 #include <chrono>
+#include <set>
 
 #include "JobRunner.h"
 #include "peduncle/core/cloud/LabelSchema.h"
@@ -263,9 +264,11 @@ void AssistController::propose() {
         if (!model.ok()) {
           out.cancelled = model.error().isCancelled();
           out.error = QString::fromStdString(model.error().message());
-          if (out.cancelled)
-            return out;
-          // No model yet (the first cloud of a session): the fruits found by their shape.
+          std::set<uint32_t> classes(open.labels.begin(), open.labels.end());
+          classes.insert(earlier.labels.begin(), earlier.labels.end());
+          if (out.cancelled || classes.size() >= 2)
+            return out;  // a real failure, not the lack of a second class
+          // No model yet (nothing labelled of two classes): the fruits found by their shape.
           out.fruits = core::proposeByShape(*snapshot, out.proposal);
           out.cancelled = job.cancelled();
           if (out.fruits > 0) {

@@ -462,7 +462,9 @@ float fruitReachOf(const FruitPickParams& p) {
 
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    std::size_t minFruitPoints) {
-  const std::size_t n = std::min(cloud.size(), proposal.size());
+  if (proposal.size() != cloud.size())
+    return 0;  // not a proposal for this cloud
+  const std::size_t n = cloud.size();
   const auto& pos = cloud.positions();
   const auto& labels = cloud.labels();
   std::vector<uint32_t> picked(n, 0);                     // what the clicks take
@@ -548,8 +550,10 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
 namespace {
 
 /// A cell of the centre votes: its grid coordinates relative to the cloud's lower corner and
-/// the radius step, packed in one integer (20 bits an axis; further cells are not voted for).
+/// the radius step, packed in one integer (20 bits an axis, further cells are not voted for;
+/// the radius step in the 3 bits above them, so at most 8 steps).
 constexpr int kCellBits = 20;
+constexpr int kMaxRadiusSteps = 8;
 /// Larger clouds are not searched: their normals alone would take most of a minute.
 constexpr std::size_t kMaxFindPoints = 1000000;
 int64_t cellKey(const Eigen::Vector3i& c, int radiusStep) {
@@ -592,7 +596,12 @@ bool refitSphere(const std::vector<Eigen::Vector3f>& pos, const std::vector<uint
 std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindParams& params) {
   std::vector<FruitPick> fruits;
   const std::size_t n = cloud.size();
-  if (n < params.minPoints || n > kMaxFindPoints)
+  const int steps =
+      params.radiusStep > 0
+          ? 1 + int(std::floor((params.radius[1] - params.radius[0]) / params.radiusStep + 1e-4f))
+          : 0;
+  if (n < params.minPoints || n > kMaxFindPoints || !(params.voteCell > 0) ||
+      !(params.radius[0] > 0) || steps < 1 || steps > kMaxRadiusSteps)
     return fruits;
   const auto& pos = cloud.positions();
   std::size_t fallbacks = 0;
@@ -605,9 +614,7 @@ std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindPara
       lower = lower.cwiseMin(p);
   lower -= Eigen::Vector3f::Constant(params.radius[1] + params.voteCell);
   const std::size_t stride = std::max<std::size_t>(1, n / 200000);  // a bounded vote count
-  const int steps =
-      1 + int(std::floor((params.radius[1] - params.radius[0]) / params.radiusStep + 1e-4f));
-  std::vector<std::pair<int64_t, uint32_t>> votes;  // cell, voter
+  std::vector<std::pair<int64_t, uint32_t>> votes;                  // cell, voter
   votes.reserve(n / stride * std::size_t(steps) * 2);
   const float limit = float(1 << kCellBits) - 2;
   for (std::size_t i = 0; i < n; i += stride) {
@@ -620,7 +627,7 @@ std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindPara
         const Eigen::Vector3f c =
             (pos[i] + side * (params.radius[0] + float(r) * params.radiusStep) * normal - lower) /
             params.voteCell;
-        if ((c.array() < 1).any() || (c.array() > limit).any())
+        if (!((c.array() >= 1).all() && (c.array() <= limit).all()))  // NaN too
           continue;
         votes.emplace_back(cellKey(c.cast<int>(), r), uint32_t(i));
       }

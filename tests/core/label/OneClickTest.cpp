@@ -300,6 +300,11 @@ TEST(OneClick, AProposalWithoutAFruitStaysAsItWas) {
   const auto before = proposal;
   EXPECT_EQ(core::refineProposal(cloud, proposal), 0);
   EXPECT_EQ(proposal, before);
+  // A proposal of another cloud's size is not this cloud's: left as it is.
+  std::vector<uint32_t> shorter(truth.begin(), truth.begin() + truth.size() / 2);
+  const auto shorterBefore = shorter;
+  EXPECT_EQ(core::refineProposal(cloud, shorter), 0);
+  EXPECT_EQ(shorter, shorterBefore);
 }
 
 TEST(OneClick, OutOfRangeSeedsPickNothing) {
@@ -423,6 +428,16 @@ TEST(OneClick, ASphereIsFoundAndAPlaneIsNot) {
   ASSERT_FALSE(fruits[0].points.empty());
   EXPECT_GE(fruits[0].points.front(), plane);
   EXPECT_GE(fruits[0].points.size(), (cloud.size() - plane) * 9 / 10);
+
+  // Parameters that allow no vote find nothing (no crash, no undefined shift).
+  for (float step : {0.0f, -0.005f, 0.004f}) {  // 0.004: 9 radius steps, more than the key holds
+    core::FruitFindParams bad;
+    bad.radiusStep = step;
+    EXPECT_TRUE(core::findFruits(cloud, bad).empty()) << step;
+  }
+  core::FruitFindParams noCell;
+  noCell.voteCell = 0;
+  EXPECT_TRUE(core::findFruits(cloud, noCell).empty());
 
   core::LabeledCloud flat;
   for (std::size_t i = 0; i < plane; ++i)

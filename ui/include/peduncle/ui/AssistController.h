@@ -25,7 +25,9 @@ class LabelDocument;
 ///   points re-proposed, on a worker. acceptAll() labels the proposed points, one undo step
 ///   (acceptCluster() one connected cluster of one class);
 ///   a painted label is never overwritten (only points still unlabelled take a proposal).
-///   reject() drops the proposal until the labels change again.
+///   reject() drops the proposal until the labels change again. Before two classes are
+///   labelled anywhere (no model), the proposal is core::proposeByShape's: the fruits found by
+///   their shape, their stalks, the rest other plant.
 /// - a new cloud (PageDown) is pre-proposed with the model of everything labelled so far as
 ///   soon as its features are ready; with a dataset open, its labelled clouds count too.
 /// - one-click fruit and one-click peduncle (core::pickFruit, core::pickStalk) on a worker;

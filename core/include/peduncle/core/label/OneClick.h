@@ -85,7 +85,8 @@ std::vector<uint32_t> pickStalk(const LabeledCloud& cloud, uint32_t seed,
 /// peduncle that no click took are proposed other plant, so accepting the proposal gives what
 /// the clicks would, but for proposed pepper within a taken fruit's reach (`reach` fitted radii
 /// of its centre): the second colour of a fruit of two, which the click's hue leaves out. When
-/// no fruit is taken, the proposal stays as it was. Returns the fruits taken.
+/// no fruit is taken, or the proposal is not of the cloud's size, the proposal stays as it was.
+/// Returns the fruits taken.
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    std::size_t minFruitPoints = 200);
 
@@ -119,13 +120,16 @@ struct FruitFindParams {
 /// radius, with votes for about as many points as it labels and with most of its points'
 /// normals pointing at its centre; centres near one tried, or on a found fruit, are not tried
 /// again (40 tries at most). Returns the fruits found, each with what the click labels and the
-/// sphere fitted to its points that point at the centre. A cloud of more than a million points
-/// is not searched (empty).
+/// sphere fitted again to its points that point at the centre (the click's own fit when that
+/// fit fails). A cloud of more than a million points, or parameters that allow no vote (a
+/// radius step or cell of no size, an empty radius range, more than 8 radius steps), find
+/// nothing.
 std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindParams& params = {});
 /// A proposal with no model (per point, as refineProposal's): the fruits findFruits finds
-/// pepper, the stalk above each what a click on the point nearest the fruit's top labels
-/// (pickStalk, the fruits labelled), every other unlabelled point other plant. Returns the
-/// fruits found; none: the proposal is all zero.
+/// pepper, the stalk above each what a click labels on the unlabelled point outside the fruits
+/// nearest the fruit's top, within half a radius of it (pickStalk, the fruits labelled), every
+/// other unlabelled point other plant. Returns the fruits found; none: the proposal is all
+/// zero.
 int proposeByShape(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
                    const FruitFindParams& params = {});
 /// Accept one cluster of a proposal: the points proposed the same class as `seed` that a chain
