@@ -40,6 +40,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
+find_package(liblzf REQUIRED)  # binary_compressed PCD
 # PCL through wrapper targets peduncle::pcl_<component> (see core/PclTargets.cmake).
 include(core/PclTargets.cmake)
 

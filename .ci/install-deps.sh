@@ -9,7 +9,7 @@ PACKAGES=(
   build-essential cmake pkg-config git clang-format
   # libraries
   libpcl-dev libvtk9-qt-dev qtbase5-dev libqt5charts5-dev libqt5opengl5-dev libeigen3-dev
-  libsvm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libpng-dev
+  libsvm-dev libcli11-dev nlohmann-json3-dev zlib1g-dev libpng-dev liblzf-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev python3 python3-sklearn
   # the Python module (pybind11 + numpy), its tests and example; the Debian package (cpack)

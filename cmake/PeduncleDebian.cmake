@@ -30,7 +30,7 @@ if(PEDUNCLE_PYTHON_VERSION)
 endif()
 # What building against the installed library (CMake or pkg-config) needs.
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS
-    "libpcl-dev (>= 1.13), libeigen3-dev, libsvm-dev, nlohmann-json3-dev, qtbase5-dev, python3-open3d, python3-matplotlib")
+    "libpcl-dev (>= 1.13), libeigen3-dev, libsvm-dev, liblzf-dev, nlohmann-json3-dev, qtbase5-dev, python3-open3d, python3-matplotlib")
 set(CPACK_RESOURCE_FILE_LICENSE "${PROJECT_SOURCE_DIR}/LICENSE")
 # One package of everything installed (runtime and development components together).
 set(CPACK_DEB_COMPONENT_INSTALL OFF)

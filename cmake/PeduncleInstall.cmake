@@ -57,7 +57,7 @@ install(FILES "${PROJECT_SOURCE_DIR}/cmake/PeduncleLibsvm.cmake"
 # prefix is found from the .pc file's own folder, so an install under any --prefix works.
 file(RELATIVE_PATH PEDUNCLE_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 set(PEDUNCLE_PC_PCL "")
-foreach(component common io features filters search kdtree sample_consensus octree)
+foreach(component common search kdtree sample_consensus octree)
   string(APPEND PEDUNCLE_PC_PCL " pcl_${component}")
 endforeach()
 configure_file("${PROJECT_SOURCE_DIR}/cmake/peduncle-core.pc.in"

@@ -100,9 +100,9 @@ target_include_directories(peduncle_core PUBLIC "$<BUILD_INTERFACE:${CMAKE_CURRE
                                          PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
 target_link_libraries(peduncle_core
   PUBLIC Eigen3::Eigen
-  PRIVATE $<BUILD_INTERFACE:peduncle_warnings> nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_io peduncle::pcl_features
-          peduncle::pcl_filters peduncle::pcl_search peduncle::pcl_kdtree
-          peduncle::pcl_sample_consensus
+  PRIVATE $<BUILD_INTERFACE:peduncle_warnings> nlohmann_json::nlohmann_json peduncle::pcl_common peduncle::pcl_search
+          peduncle::pcl_kdtree peduncle::pcl_sample_consensus
+          liblzf::liblzf  # binary_compressed PCD
           PNG::PNG      # the RGB-D frames' PNGs
           ZLIB::ZLIB    # checks a PNG's image stream before libpng decodes it
           libsvm::svm

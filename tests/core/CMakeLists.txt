@@ -51,7 +51,7 @@ add_executable(peduncle_core_tests
 target_include_directories(peduncle_core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src/pose
                            ${PROJECT_SOURCE_DIR}/core/src)
 target_link_libraries(peduncle_core_tests PRIVATE peduncle_core peduncle_test_support
-  peduncle_warnings peduncle::pcl_io VTK::IOImage ZLIB::ZLIB libsvm::svm nlohmann_json::nlohmann_json
+  peduncle_warnings peduncle::pcl_io peduncle::pcl_features peduncle::pcl_filters VTK::IOImage ZLIB::ZLIB libsvm::svm nlohmann_json::nlohmann_json
   GTest::gtest_main)
 gtest_discover_tests(peduncle_core_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS core ${PEDUNCLE_TEST_PROPERTIES})

@@ -1,8 +1,5 @@
 #include "peduncle/core/features/GeometryFeatures.h"
 
-#include <pcl/features/normal_3d_omp.h>
-#include <pcl/features/pfh.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -10,6 +7,14 @@
 
 #include "features/FeatureBlocks.h"
 #include "features/PointTree.h"
+
+// PCL's normal estimation compiled here from its headers rather than linked from
+// libpcl_features: that library (and libpcl_io, whose LZF the PCD reader had used) made every
+// start of the command line about 0.1 s slower, binding symbols nothing calls. The same
+// source, so the same normals (GeometryFeaturesTest compares them with the library's).
+#define PCL_NO_PRECOMPILE
+#include <pcl/features/normal_3d_omp.h>
+#undef PCL_NO_PRECOMPILE
 
 namespace peduncle::core {
 
@@ -180,21 +185,6 @@ void copyHistograms(const Row& row, int bins, FeatureMatrix& fm, int& col) {
   col += bins;
 }
 
-/// Runs one of PCL's histogram estimators (FPFH-33, PFH-125) over the neighbourhood at `radius`
-/// and appends its histogram columns.
-template <typename Estimator>
-void writeHistograms(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& col) {
-  Estimator estimator;
-  estimator.setInputCloud(c.xyz);
-  estimator.setInputNormals(c.normals);
-  estimator.setSearchMethod(c.tree);
-  estimator.setRadiusSearch(radius);
-  typename Estimator::PointCloudOut hist;
-  estimator.compute(hist);
-  copyHistograms([&](std::size_t i) { return hist[i].histogram; },
-                 Estimator::PointCloudOut::PointType::descriptorSize(), fm, col);
-}
-
 /// pcl::computePairFeatures (PCL 1.13, features/src/pfh.cpp) restated operation for operation on
 /// the same Eigen types, so that it compiles to the same SSE arithmetic as libpcl_features
 /// (which has no FMA: GeometryFeaturesTest compares the histograms bit for bit), inlined where
@@ -238,6 +228,42 @@ inline void pairFeatures(const Eigen::Vector4f& p1, const Eigen::Vector4f& n1,
   f1 = std::atan2(w.dot(n2Copy), n1Copy.dot(n2Copy));
 }
 
+/// The neighbours of each point at one radius (the point itself included) and their squared
+/// distances, as PCL's estimators search for them: the shared search's lists when it holds
+/// that radius, else a search of the tree (none for a point that is not finite: PCL skips it).
+/// One per thread.
+class NeighbourLists {
+ public:
+  NeighbourLists(const PclNeighbourhood& c, double radius)
+      : m_c(c), m_radius(radius), m_shared(dynamic_cast<const SharedRadiusSearch*>(c.tree.get())) {
+    if (m_shared && !m_shared->holds(*c.xyz, radius))
+      m_shared = nullptr;
+  }
+  std::pair<const pcl::Indices*, const std::vector<float>*> of(std::ptrdiff_t i) {
+    const auto at = static_cast<std::size_t>(i);
+    if (m_shared)
+      return {&m_shared->indicesOf(at), &m_shared->squaredOf(at)};
+    m_found.clear();
+    m_squared.clear();
+    if (pcl::isFinite((*m_c.xyz)[at]))
+      m_c.tree->radiusSearch(*m_c.xyz, static_cast<pcl::index_t>(i), m_radius, m_found, m_squared,
+                             0);
+    return {&m_found, &m_squared};
+  }
+
+ private:
+  const PclNeighbourhood& m_c;
+  double m_radius;
+  const SharedRadiusSearch* m_shared;
+  pcl::Indices m_found;
+  std::vector<float> m_squared;
+};
+
+/// PCL's histogram bin of a feature at `position` in [0, 1): floor(bins x position), clamped.
+inline int histogramBin(double position, int bins) {
+  return std::clamp(static_cast<int>(std::floor(bins * position)), 0, bins - 1);
+}
+
 /// FPFH-33 at `radius` as PCL 1.13's FPFHEstimationOMP computes it over the same search: the
 /// same pair features (pcl::computePairFeatures), binned, weighted by the inverse squared
 /// distance and normalised in the same float and double arithmetic in the same order, so the
@@ -251,34 +277,15 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
   const auto& xyz = *c.xyz;
   const auto& normals = *c.normals;
   const auto n = static_cast<std::ptrdiff_t>(xyz.size());
-  const auto* shared = dynamic_cast<const SharedRadiusSearch*>(c.tree.get());
-  if (shared && !shared->holds(xyz, radius))
-    shared = nullptr;
   std::vector<float> spfh(xyz.size() * kRow, 0.0f), fpfh(xyz.size() * kRow, 0.0f);
   const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));  // PCL's d_pi_
 #pragma omp parallel
   {
-    pcl::Indices found;
-    std::vector<float> squared;
-    // The neighbours of point i (itself included) and their squared distances.
-    const auto neighbours =
-        [&](std::ptrdiff_t i) -> std::pair<const pcl::Indices*, const std::vector<float>*> {
-      if (shared)
-        return {&shared->indicesOf(static_cast<std::size_t>(i)),
-                &shared->squaredOf(static_cast<std::size_t>(i))};
-      found.clear();
-      squared.clear();
-      if (pcl::isFinite(xyz[static_cast<std::size_t>(i)]))  // PCL skips the others
-        c.tree->radiusSearch(xyz, static_cast<pcl::index_t>(i), radius, found, squared, 0);
-      return {&found, &squared};
-    };
-    const auto bin = [](double position, int bins) {
-      return std::clamp(static_cast<int>(std::floor(bins * position)), 0, bins - 1);
-    };
+    NeighbourLists lists(c, radius);
     // The simplified point feature histograms (PCL's computePointSPFHSignature).
 #pragma omp for schedule(dynamic, 256)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-      const auto [indices, distances] = neighbours(i);
+      const auto [indices, distances] = lists.of(i);
       if (indices->empty())
         continue;
       const Eigen::Vector4f p = xyz[static_cast<std::size_t>(i)].getVector4fMap();
@@ -291,15 +298,15 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
         float f1, f2, f3;
         pairFeatures(p, np, xyz[static_cast<std::size_t>(q)].getVector4fMap(),
                      normals[static_cast<std::size_t>(q)].getNormalVector4fMap(), f1, f2, f3);
-        row[bin((f1 + M_PI) * dPi, kBins)] += increment;
-        row[kBins + bin((f2 + 1.0) * 0.5, kBins)] += increment;
-        row[2 * kBins + bin((f3 + 1.0) * 0.5, kBins)] += increment;
+        row[histogramBin((f1 + M_PI) * dPi, kBins)] += increment;
+        row[kBins + histogramBin((f2 + 1.0) * 0.5, kBins)] += increment;
+        row[2 * kBins + histogramBin((f3 + 1.0) * 0.5, kBins)] += increment;
       }
     }
     // Their weighted sums (PCL's weightPointSPFHSignature).
 #pragma omp for schedule(dynamic, 256)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
-      const auto [indices, distances] = neighbours(i);
+      const auto [indices, distances] = lists.of(i);
       if (indices->empty())
         continue;
       float* h = fpfh.data() + static_cast<std::size_t>(i) * kRow;
@@ -326,7 +333,50 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
   copyHistograms([&](std::size_t i) { return fpfh.data() + i * kRow; }, kRow, fm, col);
 }
 
-using PfhEstimator = pcl::PFHEstimation<pcl::PointXYZ, pcl::Normal, pcl::PFHSignature125>;
+/// PFH-125 at `radius` as PCL 1.13's PFHEstimation computes it (computePointPFHSignature, no
+/// cache): every pair of a point's neighbours (itself included), the later one of the search's
+/// order first, gives the pair features (a degenerate pair counts as zeros, as PCL's member
+/// computePairFeatures reports every pair as computed); f1, f2 and f3 in 5 bins each index one
+/// of 125 bins, each pair adding 100 / pairs. A sum of equal increments, so the same histograms
+/// to the bit in any order of points (GeometryFeaturesTest compares them with PCL's); the
+/// points run in parallel where PCL's estimator runs on one thread.
+void writePfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& col) {
+  constexpr int kSplit = 5, kRow = kSplit * kSplit * kSplit;
+  const auto& xyz = *c.xyz;
+  const auto& normals = *c.normals;
+  const auto n = static_cast<std::ptrdiff_t>(xyz.size());
+  std::vector<float> pfh(xyz.size() * kRow, 0.0f);
+  const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));  // PCL's d_pi_
+#pragma omp parallel
+  {
+    NeighbourLists lists(c, radius);
+#pragma omp for schedule(dynamic, 64)
+    for (std::ptrdiff_t i = 0; i < n; ++i) {
+      const pcl::Indices& indices = *lists.of(i).first;
+      if (indices.size() < 2)
+        continue;  // no pair: zeros
+      const float increment =
+          100.0f / static_cast<float>(indices.size() * (indices.size() - 1) / 2);
+      float* h = pfh.data() + static_cast<std::size_t>(i) * kRow;
+      for (std::size_t a = 0; a < indices.size(); ++a) {
+        const auto pa = static_cast<std::size_t>(indices[a]);
+        const Eigen::Vector4f p = xyz[pa].getVector4fMap();
+        const Eigen::Vector4f np = normals[pa].getNormalVector4fMap();
+        for (std::size_t b = 0; b < a; ++b) {
+          const auto pb = static_cast<std::size_t>(indices[b]);
+          float f1, f2, f3;
+          pairFeatures(p, np, xyz[pb].getVector4fMap(), normals[pb].getNormalVector4fMap(), f1, f2,
+                       f3);
+          const int index = histogramBin((f1 + M_PI) * dPi, kSplit) +
+                            kSplit * histogramBin((f2 + 1.0) * 0.5, kSplit) +
+                            kSplit * kSplit * histogramBin((f3 + 1.0) * 0.5, kSplit);
+          h[index] += increment;
+        }
+      }
+    }
+  }
+  copyHistograms([&](std::size_t i) { return pfh.data() + i * kRow; }, kRow, fm, col);
+}
 
 }  // namespace
 
@@ -360,7 +410,7 @@ Status writeGeometryColumns(GeometryFeature geometry, const PclNeighbourhood& cl
       break;
     case GeometryFeature::Pfh125:
       reportProgress(progress, 0.35, "PFH-125");
-      writeHistograms<PfhEstimator>(cloud, featureRadius, fm, col);
+      writePfh(cloud, featureRadius, fm, col);
       break;
     case GeometryFeature::None:
       break;

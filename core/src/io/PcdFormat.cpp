@@ -1,6 +1,6 @@
-// PCD reading and writing: ascii, binary and binary_compressed (LZF, through PCL).
+// PCD reading and writing: ascii, binary and binary_compressed (LZF, through liblzf).
 
-#include <pcl/io/lzf.h>
+#include <liblzf/lzf.h>
 
 #include <algorithm>
 #include <cctype>
@@ -309,8 +309,8 @@ Result<LoadedCloud> readPcd(const std::string& path, const char* data, std::size
                    ErrorKind::Format};
     decompressed.resize(rawSize);
     if (rawSize > 0) {
-      const unsigned int got = pcl::lzfDecompress(body + 8, compressedSize, decompressed.data(),
-                                                  static_cast<unsigned int>(rawSize));
+      const unsigned int got = lzf_decompress(body + 8, compressedSize, decompressed.data(),
+                                              static_cast<unsigned int>(rawSize));
       if (got != rawSize)
         return Error{path, "binary_compressed body is corrupt (LZF decompression failed)",
                      ErrorKind::Format};
@@ -544,8 +544,8 @@ Status writePcd(const std::string& path, const LabeledCloud& cloud, const WriteO
     std::vector<char> packed(raw.size() + raw.size() / 16 + 64);
     unsigned int packedSize = 0;
     if (!raw.empty()) {
-      packedSize = pcl::lzfCompress(raw.data(), static_cast<unsigned int>(raw.size()),
-                                    packed.data(), static_cast<unsigned int>(packed.size()));
+      packedSize = lzf_compress(raw.data(), static_cast<unsigned int>(raw.size()), packed.data(),
+                                static_cast<unsigned int>(packed.size()));
       if (packedSize == 0)
         return "LZF compression failed";
     }
@@ -669,8 +669,8 @@ Status patchPcdLabels(const std::string& path, const char* data, std::size_t siz
       return Error{path, "the binary_compressed body does not match its header", ErrorKind::Format};
     compressedSize = words[0];
     raw.resize(needed);
-    if (needed && pcl::lzfDecompress(body + 8, words[0], raw.data(),
-                                     static_cast<unsigned int>(needed)) != needed)
+    if (needed &&
+        lzf_decompress(body + 8, words[0], raw.data(), static_cast<unsigned int>(needed)) != needed)
       return Error{path, "binary_compressed body is corrupt (LZF decompression failed)",
                    ErrorKind::Format};
   }
@@ -705,8 +705,8 @@ Status patchPcdLabels(const std::string& path, const char* data, std::size_t siz
   std::string packed(out.size() + out.size() / 16 + 64, '\0');
   unsigned int packedSize = 0;
   if (!out.empty()) {
-    packedSize = pcl::lzfCompress(out.data(), static_cast<unsigned int>(out.size()), packed.data(),
-                                  static_cast<unsigned int>(packed.size()));
+    packedSize = lzf_compress(out.data(), static_cast<unsigned int>(out.size()), packed.data(),
+                              static_cast<unsigned int>(packed.size()));
     if (packedSize == 0)
       return Error{path, "LZF compression failed", ErrorKind::Internal};
   }
