@@ -126,15 +126,33 @@ void LabelDocument::recount(const std::vector<uint32_t>& indices,
     return;
   }
   const auto& labels = m_cloud->cloud.labels();
+  // Runs of points that went from one label to the same other are counted as one change of
+  // the map (a stroke of a million points is a few runs).
+  uint32_t from = 0, to = 0;
+  std::size_t run = 0;
+  const auto flush = [&] {
+    if (run == 0)
+      return;
+    auto old = m_counts.find(from);
+    if (old != m_counts.end()) {
+      old->second -= std::min(old->second, run);
+      if (old->second == 0)
+        m_counts.erase(old);
+    }
+    m_counts[to] += run;
+    run = 0;
+  };
   for (std::size_t k = 0; k < indices.size(); ++k) {
     const uint32_t i = indices[k];
     if (i >= labels.size() || labels[i] == before[k])
       continue;
-    auto old = m_counts.find(before[k]);
-    if (old != m_counts.end() && --old->second == 0)
-      m_counts.erase(old);
-    ++m_counts[labels[i]];
+    if (run && (before[k] != from || labels[i] != to))
+      flush();
+    from = before[k];
+    to = labels[i];
+    ++run;
   }
+  flush();
 }
 
 bool LabelDocument::undo() {

@@ -7,6 +7,8 @@ namespace peduncle::core {
 std::size_t LabelHistory::apply(std::vector<uint32_t>& labels, const std::vector<uint32_t>& indices,
                                 uint32_t label, const std::vector<uint32_t>& locked) {
   Step step;
+  step.indices.reserve(indices.size());
+  step.before.reserve(indices.size());
   for (uint32_t i : indices) {
     if (i >= labels.size())
       continue;

@@ -123,48 +123,98 @@ void ScreenSelector::setView(const std::vector<Eigen::Vector3f>& positions,
     m_depth.clear();  // selects nothing
     m_pixelStart.assign(1, 0);
     m_pixelPoints.clear();
+    m_pixelVisible.clear();
     return;
   }
   for (const auto& other : others)
     for (std::size_t p = 0; p < pixels; ++p)
       m_depth[p] = std::min(m_depth[p], other[p]);
   others.clear();
+  // Points per pixel, the visible ones first: a query takes those of a pixel inside its shape
+  // without looking at a point.
   std::vector<uint32_t> counts(pixels + 1, 0);
+  m_pixelVisible.assign(pixels, 0);
+  const auto visible = [&](std::size_t i) {
+    return m_pointDepth[i] <= m_depth[pixelOf[i]] + m_tolerance;
+  };
   for (std::size_t i = 0; i < n; ++i)
-    if (pixelOf[i] != UINT32_MAX)
+    if (pixelOf[i] != UINT32_MAX) {
       ++counts[pixelOf[i] + 1];
+      m_pixelVisible[pixelOf[i]] += visible(i);
+    }
   for (std::size_t p = 0; p < pixels; ++p)
     counts[p + 1] += counts[p];
   m_pixelStart = counts;
   m_pixelPoints.assign(counts[pixels], 0);
-  std::vector<uint32_t> fill(counts.begin(), counts.end() - 1);
+  std::vector<uint32_t> front(counts.begin(), counts.end() - 1), back(pixels);
+  for (std::size_t p = 0; p < pixels; ++p)
+    back[p] = front[p] + m_pixelVisible[p];
   for (std::size_t i = 0; i < n; ++i)
-    if (pixelOf[i] != UINT32_MAX)
-      m_pixelPoints[fill[pixelOf[i]]++] = static_cast<uint32_t>(i);
+    if (pixelOf[i] != UINT32_MAX) {
+      auto& slot = visible(i) ? front[pixelOf[i]] : back[pixelOf[i]];
+      m_pixelPoints[slot++] = static_cast<uint32_t>(i);
+    }
 }
 
-template <typename Inside>
+namespace {
+
+/// Sorts distinct indices. Many of them (a brush over millions of points) go through a bitmap
+/// of their range, read back in order: a few milliseconds where std::sort took tens.
+void sortDistinct(std::vector<uint32_t>& v) {
+  if (v.size() < 4096) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  const uint32_t first = *lo;
+  const std::size_t words = (std::size_t(*hi) - first) / 64 + 1;
+  if (words > 16 * v.size()) {
+    std::sort(v.begin(), v.end());
+    return;
+  }
+  std::vector<uint64_t> bits(words, 0);
+  for (uint32_t i : v)
+    bits[(i - first) >> 6] |= uint64_t{1} << ((i - first) & 63);
+  std::size_t k = 0;
+  for (std::size_t w = 0; w < words; ++w)
+    for (uint64_t b = bits[w]; b != 0; b &= b - 1)
+      v[k++] = first + static_cast<uint32_t>(w * 64) + static_cast<uint32_t>(__builtin_ctzll(b));
+  v.resize(k);
+}
+
+}  // namespace
+
+template <typename Inside, typename WholeInside>
 std::vector<uint32_t> ScreenSelector::select(int x0, int y0, int x1, int y1, bool through,
-                                             Inside&& inside) const {
+                                             Inside&& inside, WholeInside&& wholeInside) const {
   std::vector<uint32_t> out;
   x0 = std::max(x0, 0);
   y0 = std::max(y0, 0);
   x1 = std::min(x1, m_width - 1);
   y1 = std::min(y1, m_height - 1);
+  std::size_t most = 0;  // what the pixels hold: out never grows twice
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
       const std::size_t p = static_cast<std::size_t>(y) * m_width + x;
-      const float nearest = m_depth[p];
-      for (uint32_t k = m_pixelStart[p]; k < m_pixelStart[p + 1]; ++k) {
-        const uint32_t i = m_pixelPoints[k];
-        if (!inside(m_pixel[i]))
-          continue;
-        if (!through && m_pointDepth[i] > nearest + m_tolerance)
-          continue;
-        out.push_back(i);
-      }
+      most += through ? m_pixelStart[p + 1] - m_pixelStart[p] : m_pixelVisible[p];
     }
-  std::sort(out.begin(), out.end());
+  out.reserve(most);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const std::size_t p = static_cast<std::size_t>(y) * m_width + x;
+      const uint32_t begin = m_pixelStart[p];
+      const uint32_t end = through ? m_pixelStart[p + 1] : begin + m_pixelVisible[p];
+      if (begin == end)
+        continue;
+      if (wholeInside(x, y)) {
+        out.insert(out.end(), m_pixelPoints.begin() + begin, m_pixelPoints.begin() + end);
+        continue;
+      }
+      for (uint32_t k = begin; k < end; ++k)
+        if (inside(m_pixel[m_pixelPoints[k]]))
+          out.push_back(m_pixelPoints[k]);
+    }
+  sortDistinct(out);
   return out;
 }
 
@@ -173,11 +223,20 @@ std::vector<uint32_t> ScreenSelector::selectCircle(float cx, float cy, float rad
   if (m_depth.empty())
     return {};
   const float r2 = radius * radius;
+  // A pixel is inside when its four corners are, with a margin for the rounding of the points'
+  // own test (the circle is convex): its points are then taken untested.
+  const double whole = double(radius) * (1.0 - 1e-4) - 1e-3;
+  const double whole2 = whole > 0 ? whole * whole : -1.0;
   return select(
       static_cast<int>(std::floor(cx - radius)), static_cast<int>(std::floor(cy - radius)),
       static_cast<int>(std::ceil(cx + radius)), static_cast<int>(std::ceil(cy + radius)),
       throughSurface,
-      [&](const Eigen::Vector2f& q) { return (q - Eigen::Vector2f(cx, cy)).squaredNorm() <= r2; });
+      [&](const Eigen::Vector2f& q) { return (q - Eigen::Vector2f(cx, cy)).squaredNorm() <= r2; },
+      [&](int x, int y) {
+        const double dx = std::max(std::abs(x - double(cx)), std::abs(x + 1 - double(cx)));
+        const double dy = std::max(std::abs(y - double(cy)), std::abs(y + 1 - double(cy)));
+        return dx * dx + dy * dy <= whole2;
+      });
 }
 
 std::vector<uint32_t> ScreenSelector::selectPolygon(const std::vector<Eigen::Vector2f>& polygon,
@@ -189,20 +248,21 @@ std::vector<uint32_t> ScreenSelector::selectPolygon(const std::vector<Eigen::Vec
     lo = lo.cwiseMin(v);
     hi = hi.cwiseMax(v);
   }
+  const auto inside = [&](const Eigen::Vector2f& q) {
+    // Even-odd rule.
+    bool in = false;
+    for (std::size_t a = 0, b = polygon.size() - 1; a < polygon.size(); b = a++) {
+      const auto& pa = polygon[a];
+      const auto& pb = polygon[b];
+      if ((pa.y() > q.y()) != (pb.y() > q.y()) &&
+          q.x() < (pb.x() - pa.x()) * (q.y() - pa.y()) / (pb.y() - pa.y()) + pa.x())
+        in = !in;
+    }
+    return in;
+  };
   return select(static_cast<int>(std::floor(lo.x())), static_cast<int>(std::floor(lo.y())),
                 static_cast<int>(std::ceil(hi.x())), static_cast<int>(std::ceil(hi.y())),
-                throughSurface, [&](const Eigen::Vector2f& q) {
-                  // Even-odd rule.
-                  bool in = false;
-                  for (std::size_t a = 0, b = polygon.size() - 1; a < polygon.size(); b = a++) {
-                    const auto& pa = polygon[a];
-                    const auto& pb = polygon[b];
-                    if ((pa.y() > q.y()) != (pb.y() > q.y()) &&
-                        q.x() < (pb.x() - pa.x()) * (q.y() - pa.y()) / (pb.y() - pa.y()) + pa.x())
-                      in = !in;
-                  }
-                  return in;
-                });
+                throughSurface, inside, [](int, int) { return false; });  // every point tested
 }
 
 std::vector<uint32_t> ScreenSelector::visiblePoints(int cell) const {
@@ -217,10 +277,10 @@ std::vector<uint32_t> ScreenSelector::visiblePoints(int cell) const {
       for (int y = y0; y < std::min(m_height, y0 + cell); ++y)
         for (int x = x0; x < std::min(m_width, x0 + cell); ++x) {
           const std::size_t p = static_cast<std::size_t>(y) * m_width + x;
-          for (uint32_t k = m_pixelStart[p]; k < m_pixelStart[p + 1]; ++k) {
+          for (uint32_t k = m_pixelStart[p]; k < m_pixelStart[p] + m_pixelVisible[p]; ++k) {
             const uint32_t i = m_pixelPoints[k];
             const float d = m_pointDepth[i];
-            if (d <= m_depth[p] + m_tolerance && d < bestDepth) {
+            if (d < bestDepth) {
               bestDepth = d;
               best = i;
             }

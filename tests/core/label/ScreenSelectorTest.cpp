@@ -374,3 +374,53 @@ TEST(ScreenSelector, VisiblePointsAreOnePerCoveredCellOfTheFrontSurface) {
     EXPECT_LT(shown.size(), front / (cell == 1 ? 1 : 3));
   }
 }
+
+/// A brush takes the points of the pixels wholly inside its circle without testing each one,
+/// and sorts many through a bitmap: what it takes must be what testing every point would. A
+/// lasso tests every point, so the brush's circle lies between the lassos of the 720-gons
+/// inscribed in it and drawn around it, on the front alone and through the surface.
+TEST(ScreenSelector, ABrushTakesWhatALassoOfItsCircleTakes) {
+  std::vector<Eigen::Vector3f> points;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> across(-0.05f, 0.05f), jitter(-0.002f, 0.002f);
+  for (float z : {0.4f, 0.41f, 0.5f})
+    for (int k = 0; k < 150000; ++k)
+      points.emplace_back(across(rng), across(rng), z + jitter(rng));
+  std::shuffle(points.begin(), points.end(), rng);  // indices unrelated to pixels
+  const Eigen::Matrix4f vp = test::sensorViewProjection(800, 600);
+  core::ScreenSelector s;
+  s.setView(points, vp, 800, 600, 1, 0.005f);
+  const auto polygon = [](float cx, float cy, float r) {
+    std::vector<Eigen::Vector2f> v;
+    for (int k = 0; k < 720; ++k) {
+      const double a = 2 * M_PI * k / 720;
+      v.emplace_back(cx + r * std::cos(a), cy + r * std::sin(a));
+    }
+    return v;
+  };
+  const double around = 1.0 / std::cos(M_PI / 720);
+  std::size_t largest = 0;
+  for (bool through : {false, true})
+    for (float r : {0.7f, 3.0f, 17.5f, 60.0f, 150.0f})
+      for (const Eigen::Vector2f& c :
+           {Eigen::Vector2f(400.5f, 300.5f), Eigen::Vector2f(371.25f, 288.8f),
+            Eigen::Vector2f(455.9f, 250.1f)}) {
+        SCOPED_TRACE("r " + std::to_string(r) + " at " + std::to_string(c.x()) + ", " +
+                     std::to_string(c.y()) + (through ? " through" : ""));
+        const auto brush = s.selectCircle(c.x(), c.y(), r, through);
+        ASSERT_TRUE(std::adjacent_find(brush.begin(), brush.end(),
+                                       [](uint32_t a, uint32_t b) { return a >= b; }) ==
+                    brush.end())
+            << "not ascending and distinct";
+        const auto inner = s.selectPolygon(polygon(c.x(), c.y(), r * 0.99999f), through);
+        const auto outer =
+            s.selectPolygon(polygon(c.x(), c.y(), float(r * around) * 1.00001f), through);
+        EXPECT_TRUE(std::includes(brush.begin(), brush.end(), inner.begin(), inner.end()))
+            << brush.size() << " taken, " << inner.size() << " inside";
+        EXPECT_TRUE(std::includes(outer.begin(), outer.end(), brush.begin(), brush.end()))
+            << brush.size() << " taken, " << outer.size() << " within the outer polygon";
+        EXPECT_LE(outer.size() - inner.size(), 2u + outer.size() / 10000);
+        largest = std::max(largest, brush.size());
+      }
+  EXPECT_GT(largest, 20000u);  // the bitmap's sort is exercised
+}

@@ -68,15 +68,21 @@ class ScreenSelector {
   int height() const { return m_height; }
 
  private:
-  template <typename Inside>
-  std::vector<uint32_t> select(int x0, int y0, int x1, int y1, bool through, Inside&& inside) const;
+  /// The points of the pixels in [x0, x1] x [y0, y1] for which inside(position) holds (those of
+  /// a pixel for which wholeInside(x, y) holds, all of it inside, untested), ascending.
+  template <typename Inside, typename WholeInside>
+  std::vector<uint32_t> select(int x0, int y0, int x1, int y1, bool through, Inside&& inside,
+                               WholeInside&& wholeInside) const;
 
   int m_width = 0, m_height = 0;
   float m_tolerance = 0.01f;
   std::shared_ptr<const std::vector<float>> m_spacing;  ///< per point, world units (or none)
   std::vector<float> m_depth;          ///< z-buffer, view depth per pixel (splatted)
   std::vector<uint32_t> m_pixelStart;  ///< CSR over pixels: points whose centre falls in it
+  /// Each pixel's points in ascending order, those on the visible surface (within the depth
+  /// tolerance of the pixel's nearest) first, m_pixelVisible[p] of them.
   std::vector<uint32_t> m_pixelPoints;
+  std::vector<uint32_t> m_pixelVisible;
   std::vector<float> m_pointDepth;       ///< per point (NaN when behind the camera or off screen)
   std::vector<Eigen::Vector2f> m_pixel;  ///< per point, sub-pixel position
 };
