@@ -35,20 +35,26 @@ namespace detail {
 
 std::vector<Eigen::Vector3f> pointHsv(const LabeledCloud& cloud) {
   std::vector<Eigen::Vector3f> hsv(cloud.size());
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    hsv[i] = rgbToHsv(cloud.colours()[i]);
+  const auto n = static_cast<std::ptrdiff_t>(cloud.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t i = 0; i < n; ++i)
+    hsv[static_cast<std::size_t>(i)] = rgbToHsv(cloud.colours()[static_cast<std::size_t>(i)]);
   return hsv;
 }
 
 void writeColourColumns(ColourFeature colour, const std::vector<Eigen::Vector3f>& hsv,
                         FeatureMatrix& fm, int& col) {
   const auto n = static_cast<Eigen::Index>(hsv.size());
+  // In parallel: these are the first columns written, so the matrix's pages are first touched
+  // here.
   if (colour == ColourFeature::Hsv) {
+#pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i)
       fm.values.row(i).segment<3>(col) = hsv[static_cast<std::size_t>(i)];
     col += 3;
   } else if (colour == ColourFeature::CircularHue) {
     // Hue as a point on the circle, so red hues near 0 and 360 degrees are neighbours.
+#pragma omp parallel for schedule(static)
     for (Eigen::Index i = 0; i < n; ++i) {
       const auto& c = hsv[static_cast<std::size_t>(i)];
       const double h = c[0] * kPi / 180.0;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "features/FeatureBlocks.h"
@@ -166,6 +167,8 @@ pcl::PointCloud<pcl::Normal>::Ptr normalsFor(const pcl::PointCloud<pcl::PointXYZ
 /// empty one becomes zeros.
 template <typename Row>
 void copyHistograms(const Row& row, int bins, FeatureMatrix& fm, int& col) {
+  std::size_t fallbacks = 0;
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
   for (Eigen::Index i = 0; i < fm.rows(); ++i) {
     const float* h = row(static_cast<std::size_t>(i));
     bool finite = true;
@@ -176,12 +179,13 @@ void copyHistograms(const Row& row, int bins, FeatureMatrix& fm, int& col) {
     }
     if (!finite || sum <= 0.0f) {
       fm.values.row(i).segment(col, bins).setZero();
-      ++fm.fallbackHistograms;
+      ++fallbacks;
     } else {
       for (int b = 0; b < bins; ++b)
         fm.values(i, col + b) = h[b];
     }
   }
+  fm.fallbackHistograms += fallbacks;
   col += bins;
 }
 
@@ -277,7 +281,10 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
   const auto& xyz = *c.xyz;
   const auto& normals = *c.normals;
   const auto n = static_cast<std::ptrdiff_t>(xyz.size());
-  std::vector<float> spfh(xyz.size() * kRow, 0.0f), fpfh(xyz.size() * kRow, 0.0f);
+  // Zeroed row by row by the thread that fills it: its pages are first touched there, in
+  // parallel, not all at once before.
+  const std::unique_ptr<float[]> spfh(new float[xyz.size() * kRow]),
+      fpfh(new float[xyz.size() * kRow]);
   const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));  // PCL's d_pi_
 #pragma omp parallel
   {
@@ -285,13 +292,14 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
     // The simplified point feature histograms (PCL's computePointSPFHSignature).
 #pragma omp for schedule(dynamic, 256)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
+      float* row = spfh.get() + static_cast<std::size_t>(i) * kRow;
+      std::fill(row, row + kRow, 0.0f);
       const auto [indices, distances] = lists.of(i);
       if (indices->empty())
         continue;
       const Eigen::Vector4f p = xyz[static_cast<std::size_t>(i)].getVector4fMap();
       const Eigen::Vector4f np = normals[static_cast<std::size_t>(i)].getNormalVector4fMap();
       const float increment = 100.0f / static_cast<float>(indices->size() - 1);
-      float* row = spfh.data() + static_cast<std::size_t>(i) * kRow;
       for (const pcl::index_t q : *indices) {
         if (q == i)
           continue;
@@ -306,16 +314,17 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
     // Their weighted sums (PCL's weightPointSPFHSignature).
 #pragma omp for schedule(dynamic, 256)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
+      float* h = fpfh.get() + static_cast<std::size_t>(i) * kRow;
+      std::fill(h, h + kRow, 0.0f);
       const auto [indices, distances] = lists.of(i);
       if (indices->empty())
         continue;
-      float* h = fpfh.data() + static_cast<std::size_t>(i) * kRow;
       double sum[3] = {0.0, 0.0, 0.0};
       for (std::size_t k = 0; k < indices->size(); ++k) {
         if ((*distances)[k] == 0)
           continue;
         const float weight = 1.0f / (*distances)[k];
-        const float* row = spfh.data() + static_cast<std::size_t>((*indices)[k]) * kRow;
+        const float* row = spfh.get() + static_cast<std::size_t>((*indices)[k]) * kRow;
         for (int f = 0; f < 3; ++f)
           for (int b = f * kBins; b < (f + 1) * kBins; ++b) {
             const float value = row[b] * weight;
@@ -330,7 +339,7 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
       }
     }
   }
-  copyHistograms([&](std::size_t i) { return fpfh.data() + i * kRow; }, kRow, fm, col);
+  copyHistograms([&](std::size_t i) { return fpfh.get() + i * kRow; }, kRow, fm, col);
 }
 
 /// PFH-125 at `radius` as PCL 1.13's PFHEstimation computes it (computePointPFHSignature, no
@@ -345,19 +354,20 @@ void writePfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& 
   const auto& xyz = *c.xyz;
   const auto& normals = *c.normals;
   const auto n = static_cast<std::ptrdiff_t>(xyz.size());
-  std::vector<float> pfh(xyz.size() * kRow, 0.0f);
-  const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));  // PCL's d_pi_
+  const std::unique_ptr<float[]> pfh(new float[xyz.size() * kRow]);  // zeroed row by row
+  const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));        // PCL's d_pi_
 #pragma omp parallel
   {
     NeighbourLists lists(c, radius);
 #pragma omp for schedule(dynamic, 64)
     for (std::ptrdiff_t i = 0; i < n; ++i) {
+      float* h = pfh.get() + static_cast<std::size_t>(i) * kRow;
+      std::fill(h, h + kRow, 0.0f);
       const pcl::Indices& indices = *lists.of(i).first;
       if (indices.size() < 2)
         continue;  // no pair: zeros
       const float increment =
           100.0f / static_cast<float>(indices.size() * (indices.size() - 1) / 2);
-      float* h = pfh.data() + static_cast<std::size_t>(i) * kRow;
       for (std::size_t a = 0; a < indices.size(); ++a) {
         const auto pa = static_cast<std::size_t>(indices[a]);
         const Eigen::Vector4f p = xyz[pa].getVector4fMap();
@@ -375,7 +385,7 @@ void writePfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& 
       }
     }
   }
-  copyHistograms([&](std::size_t i) { return pfh.data() + i * kRow; }, kRow, fm, col);
+  copyHistograms([&](std::size_t i) { return pfh.get() + i * kRow; }, kRow, fm, col);
 }
 
 }  // namespace
