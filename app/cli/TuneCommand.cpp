@@ -31,6 +31,7 @@ struct TuneCliOptions {
   std::vector<int> degrees;
   int folds = 3, threads = 0;
   std::size_t maxSamples = 0;
+  std::size_t screen = 0, screenKeep = 0;
   uint32_t seed = 1;
   PreprocessFlags pre;
   FeatureFlags feat;
@@ -52,6 +53,17 @@ nlohmann::ordered_json bestJson(const core::TuneResult& res,
   j["rows"] = res.rows.size();
   j["resumed_rows"] = res.resumed;
   j["folds"] = core::tuneFolds(t);
+  if (!res.refitted.empty()) {
+    nlohmann::ordered_json screen;
+    screen["samples"] = t.screenSamples;
+    auto& kept = screen["refitted"] = nlohmann::ordered_json::array();
+    for (const auto& c : res.refitted)
+      kept.push_back({{"kernel", core::kernelName(c.kernel)},
+                      {"gamma", c.gamma},
+                      {"C", c.C},
+                      {"degree", c.degree}});
+    j["screening"] = screen;
+  }
   j["best_model"] = res.bestModelPath;
   return j;
 }
@@ -61,7 +73,13 @@ void printBest(const core::TuneResult& res, const nlohmann::ordered_json& j,
   std::cout << "best: " << j["kernel"].get<std::string>() << " gamma " << res.best.gamma << " C "
             << res.best.C << ": mean validation AUC " << res.bestMeanAucPr << ", AP "
             << res.bestMeanAveragePrecision << " (" << res.rows.size() << " fits, " << res.resumed
-            << " resumed)\nwrote " << out << "/tune.csv, heatmap.png, best.model\n";
+            << " resumed)\n";
+  if (j.contains("screening"))
+    std::cout << "screened: every cell on " << j["screening"]["samples"].get<std::size_t>()
+              << " points a fold, the best " << j["screening"]["refitted"].size()
+              << " cells again on the full sample (the others' rows in tune.csv are their "
+                 "screening rows: max_samples says which)\n";
+  std::cout << "wrote " << out << "/tune.csv, heatmap.png, best.model\n";
 }
 
 /// The end of a sweep, local or collected: the heat maps into `out`, then the best cell as JSON
@@ -188,9 +206,16 @@ int runTuneCommand(const TuneCliOptions& o) {
   t.folds = o.folds;
   t.threads = o.threads;
   t.maxSamples = o.maxSamples;
+  t.screenSamples = o.screen;
+  t.screenKeep = o.screenKeep;
   t.seed = o.seed;
   t.balance = o.balance;
   t.outDir = o.out;
+  if (!o.cluster.plan.empty() && o.screen > 0) {
+    std::cerr << "peduncle tune: --screen runs here, not as a plan: a plan's cells are each "
+                 "fitted on the full sample\n";
+    return kExitUsage;
+  }
   if (!o.cluster.plan.empty()) {
     core::TunePlan plan;
     plan.options = t;
@@ -263,6 +288,12 @@ void addTuneCommand(CLI::App& app, Runner& run) {
   sub->add_option("--folds", opts->folds, "folds grouped by cloud, at least 2 (default 3)")
       ->check(CLI::Range(2, 1000));
   sub->add_option("--max-samples", opts->maxSamples, "cap fitting points per fit (stratified)");
+  sub->add_option("--screen", opts->screen,
+                  "screen first: fit every cell on N points a fold, then only the best "
+                  "--screen-keep cells on --max-samples; the best cell is the best of those "
+                  "(successive halving; default 0: off)");
+  sub->add_option("--screen-keep", opts->screenKeep,
+                  "cells screening keeps (default max(3, cells / 8))");
   sub->add_option("--seed", opts->seed, "seed of folds and samples (default 1)");
   sub->add_option("--threads", opts->threads, "grid cells in parallel (default: all cores)");
   opts->feat.add(sub);

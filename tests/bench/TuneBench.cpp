@@ -8,10 +8,16 @@
 //                                            # split, generated here; --max-samples 2000
 //   peduncle_bench_tune --dataset DIR/manifest.json --split 50-50 --max-samples 15000
 //                                            # the figure: the split's 36 clouds
-//   options: --clouds N (the first N training clouds), --kernels linear,rbf,poly,
-//   --gammas LIST and --Cs LIST (a smaller grid than the paper's 16 settings per kernel)
+//   options: --clouds N (the first N training clouds, 0: all), --kernels linear,rbf,poly,
+//   --gammas LIST and --Cs LIST (a smaller grid than the paper's 16 settings per kernel),
+//   --screen N [--screen-keep K]: the sweep screens every cell on N points a fold first and
+//   refits the best K (`tune --screen`); then the refitted cells' rows are compared with the
+//   reference's, and the best cell with the reference's best
+//   peduncle_bench_tune --dataset DIR/manifest.json --split 50-50 --clouds 0 --max-samples 15000
+//       --screen 2000                         # the 3x, as measured (one line)
 // Wall and CPU seconds are both printed: on a loaded machine the CPU ratio is the steadier one,
 // the wall ratio is what both cores buy.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -50,7 +56,7 @@ std::vector<double> numbers(const std::string& list) {
 
 int main(int argc, char** argv) {
   std::string manifest, split = "50-50", kernels = "linear,rbf,poly";
-  std::size_t clouds = 12, maxSamples = 2000;
+  std::size_t clouds = 12, maxSamples = 2000, screen = 0, screenKeep = 0;
   std::vector<double> gammas, Cs;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
@@ -68,6 +74,10 @@ int main(int argc, char** argv) {
       gammas = numbers(value);
     else if (flag == "--Cs")
       Cs = numbers(value);
+    else if (flag == "--screen")
+      screen = std::stoul(value);
+    else if (flag == "--screen-keep")
+      screenKeep = std::stoul(value);
     else {
       std::fprintf(stderr, "unknown option %s\n", flag.c_str());
       return 1;
@@ -148,6 +158,8 @@ int main(int argc, char** argv) {
 
   // Ours: the sweep as `peduncle tune` runs it.
   o.outDir = dir.file("sweep");
+  o.screenSamples = screen;
+  o.screenKeep = screenKeep;
   t0 = std::chrono::steady_clock::now();
   cpu0 = cpuSeconds();
   auto swept = core::runTune(o);
@@ -156,24 +168,45 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", swept.error().message().c_str());
     return 2;
   }
-  std::size_t differing = 0;
+  // Every row (without screening) or every refitted cell's row must be the reference's.
+  const auto& refitted = swept.value().refitted;
+  std::size_t differing = 0, compared = 0;
   for (std::size_t k = 0; k < alone.size(); ++k) {
     const auto& a = swept.value().rows[k];
     const auto& b = reference.value().rows[k];
+    if (!refitted.empty() && std::find(refitted.begin(), refitted.end(), b.cell) == refitted.end())
+      continue;
+    ++compared;
     differing += !(a.cell == b.cell) || a.fold != b.fold || a.aucPr != b.aucPr ||
                  a.averagePrecision != b.averagePrecision || a.supportVectors != b.supportVectors;
+  }
+  if (!refitted.empty()) {
+    // Where the reference's ranking put the cells screening kept.
+    const auto means = core::meanAucPerCell(o.cells, reference.value().rows);
+    std::vector<std::size_t> order(o.cells.size());
+    for (std::size_t c = 0; c < order.size(); ++c)
+      order[c] = c;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return means[a] > means[b]; });
+    std::printf("screening on %zu points kept %zu cells; their ranks in the reference:", screen,
+                refitted.size());
+    for (const auto& cell : refitted)
+      for (std::size_t r = 0; r < order.size(); ++r)
+        if (o.cells[order[r]] == cell)
+          std::printf(" %zu", r + 1);
+    std::printf("\n");
   }
   const auto& best = swept.value().best;
   const bool sameBest = best == reference.value().best;
   std::printf("reference (one after another, 1 thread): %.1f s wall, %.1f s CPU\n",
               referenceSeconds, referenceCpu);
-  std::printf("sweep (shared kernels, %u cores):        %.1f s wall, %.1f s CPU\n", cores,
-              sweepSeconds, sweepCpu);
+  std::printf("sweep (shared kernels, %u cores%s):        %.1f s wall, %.1f s CPU\n", cores,
+              screen ? ", screened" : "", sweepSeconds, sweepCpu);
   std::printf("ratio sweep / reference: wall %.3f (%.2fx faster), CPU %.3f\n",
               sweepSeconds / referenceSeconds, referenceSeconds / sweepSeconds,
               sweepCpu / referenceCpu);
   std::printf("rows differing: %zu of %zu; best cell %s gamma %g C %g, mean AUC %.6f (%s)\n",
-              differing, alone.size(), core::kernelName(best.kernel), best.gamma, best.C,
+              differing, compared, core::kernelName(best.kernel), best.gamma, best.C,
               swept.value().bestMeanAucPr, sameBest ? "the same" : "NOT the same");
   return differing == 0 && sameBest ? 0 : 3;
 }

@@ -53,8 +53,8 @@ JOB=$("$PEDUNCLE" tune --json --plan "$WORK/plan" "${GRID[@]}" --max-samples "$M
   { cat "$WORK/collect.err"; exit 1; }
 t3=$(now)
 
-cut -d, -f1-7,9 "$WORK/local/tune.csv" >"$WORK/a"
-cut -d, -f1-7,9 "$WORK/plan/tune.csv" >"$WORK/b"
+cut -d, -f1-7,9- "$WORK/local/tune.csv" >"$WORK/a"
+cut -d, -f1-7,9- "$WORK/plan/tune.csv" >"$WORK/b"
 same=$(cmp -s "$WORK/a" "$WORK/b" && echo "equal row for row" || echo "DIFFERENT")
 
 python3 - "$WORK" "$t0" "$t1" "$t2" "$t3" "$SLOTS" "$MAX" "$same" <<'EOF'

@@ -22,7 +22,7 @@ const std::string kGrid = " --dataset " + test::quote(kManifest) +
                           " --split 50-50 --kernels rbf,linear --gammas 0.01,0.1 --Cs 1,10 "
                           "--folds 3 --max-samples 1500";
 
-/// tune.csv without its fit_seconds column (the 8th): what must match row for row.
+/// tune.csv without its fit_seconds column (the 8th of 10): what must match row for row.
 std::vector<std::string> rowsWithoutTimes(const std::string& csv) {
   std::vector<std::string> rows;
   std::istringstream in(test::readBytes(csv));
@@ -33,7 +33,7 @@ std::vector<std::string> rowsWithoutTimes(const std::string& csv) {
     std::string x;
     while (std::getline(ss, x, ','))
       f.push_back(x);
-    if (f.size() == 9)
+    if (f.size() == 10)
       f.erase(f.begin() + 7);
     std::string joined;
     for (const auto& v : f)

@@ -93,8 +93,8 @@ JOB2=$(echo "$OUT" | awk '/Submitted batch job/ {print $4}')
   fail "--collect after the resubmit: $(cat "$WORK/collect2.err")"
 
 # Row for row: every column but fit_seconds (the 8th).
-cut -d, -f1-7,9 "$WORK/local/tune.csv" >"$WORK/local.rows"
-cut -d, -f1-7,9 "$WORK/plan/tune.csv" >"$WORK/plan.rows"
+cut -d, -f1-7,9- "$WORK/local/tune.csv" >"$WORK/local.rows"
+cut -d, -f1-7,9- "$WORK/plan/tune.csv" >"$WORK/plan.rows"
 [ "$(wc -l <"$WORK/local.rows")" = 19 ] || fail "local tune.csv has $(wc -l <"$WORK/local.rows") lines, not 1 + 6 x 3"
 diff "$WORK/local.rows" "$WORK/plan.rows" || fail "tune.csv differs from the local run's"
 for key in kernel gamma C mean_auc_pr; do

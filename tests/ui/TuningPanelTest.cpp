@@ -12,10 +12,12 @@
 #include <QImage>
 #include <QPushButton>
 #include <QSignalSpy>
+#include <QSpinBox>
 #include <QStandardPaths>
 #include <QSurfaceFormat>
 #include <QToolTip>
 #include <QtTest/QtTest>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -398,6 +400,47 @@ class TuningPanelTest : public QObject {
     QVERIFY(!panel.loadCollected(QString::fromStdString(m_dir->file("no-plan")), &error));
     QVERIFY2(error.contains("plan.json"), qPrintable(error));
     QCOMPARE(panel.heatMap(core::Kernel::Rbf)->finishedCount(), 4);
+  }
+
+  void screeningRefitsTheBestCellsAndChoosesAmongThem() {
+    // 9 cells screened on 200 points a fold, the best 3 fitted again on 800: every cell has
+    // one row a fold (a refitted cell's screening row replaced), the best is one of the three
+    // and the one core's screened run picks.
+    ui::TuningPanel panel;
+    smallGrid(panel);
+    panel.setGrid({0.001, 0.01, 0.1}, {1, 10, 100});
+    auto* screen = panel.findChild<QSpinBox*>("tuneScreen");
+    QVERIFY(screen);
+    screen->setValue(200);
+    QSignalSpy finished(&panel, &ui::TuningPanel::finished);
+    panel.start();
+    QVERIFY(finished.wait(120000));
+    QCOMPARE(finished.first().at(0).toBool(), false);
+    QCOMPARE(panel.rows().size(), std::size_t(9 * 2));
+    std::vector<core::TuneCell> refitted;
+    for (const auto& r : panel.rows()) {
+      QVERIFY(r.maxSamples == 800 || r.maxSamples == 200);
+      if (r.maxSamples == 800 && r.fold == 0)
+        refitted.push_back(r.cell);
+    }
+    QCOMPARE(refitted.size(), std::size_t(3));
+    QCOMPARE(panel.heatMap(core::Kernel::Rbf)->finishedCount(), 9);
+    core::TuneCell best;
+    double auc = 0;
+    QVERIFY(panel.bestCell(&best, &auc));
+    QVERIFY(std::find(refitted.begin(), refitted.end(), best) != refitted.end());
+
+    auto options = panel.tuneOptions();
+    QVERIFY(options.ok());
+    core::TuneOptions o = options.value();
+    QCOMPARE(o.screenSamples, std::size_t(200));
+    o.outDir = m_dir->file("core-screened");
+    o.cacheDir = m_cache.toStdString();
+    auto direct = core::runTune(o);
+    QVERIFY2(direct.ok(), direct.ok() ? "" : direct.error().message().c_str());
+    QVERIFY(direct.value().refitted == refitted);
+    QVERIFY(direct.value().best == best);
+    QCOMPARE(direct.value().bestMeanAucPr, auc);
   }
 
   void cancelKeepsFinishedCellsAndThePanelStaysUsable() {

@@ -53,20 +53,23 @@ bool TuneHeatMap::validCell(int gammaIndex, int cIndex) const {
 }
 
 void TuneHeatMap::setResults(const std::vector<double>& means,
-                             const std::vector<std::vector<double>>& foldAucs, double lo,
-                             double hi) {
+                             const std::vector<std::vector<double>>& foldAucs, double lo, double hi,
+                             const std::vector<double>& bestOf) {
   // This map's best: the grid's best rule (first of the highest) over its own cells only.
-  std::vector<double> mine(means.size(), std::nan(""));
+  const std::vector<double>& candidates = bestOf.size() == means.size() ? bestOf : means;
+  std::vector<double> mine(means.size(), std::nan("")), mineBest(means.size(), std::nan(""));
   for (std::size_t r = 0; r < m_layout.cell.size(); ++r)
     for (std::size_t c = 0; c < m_layout.cell[r].size(); ++c) {
       const std::ptrdiff_t index = m_layout.cell[r][c];
       const bool known = index >= 0 && static_cast<std::size_t>(index) < means.size();
-      if (known)
+      if (known) {
         mine[static_cast<std::size_t>(index)] = means[static_cast<std::size_t>(index)];
+        mineBest[static_cast<std::size_t>(index)] = candidates[static_cast<std::size_t>(index)];
+      }
       const bool hasFolds = index >= 0 && static_cast<std::size_t>(index) < foldAucs.size();
       m_folds[r][c] = hasFolds ? foldAucs[static_cast<std::size_t>(index)] : std::vector<double>{};
     }
-  m_spec = plot::tuneHeatmapSpec(m_layout, mine, lo, hi, core::bestMeanIndex(mine));
+  m_spec = plot::tuneHeatmapSpec(m_layout, mine, lo, hi, core::bestMeanIndex(mineBest));
   m_spec.hatchMissing = true;
   update();
   if (m_hover.x() >= 0 && QToolTip::isVisible() && underMouse())

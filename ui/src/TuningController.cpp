@@ -38,6 +38,7 @@ bool TuningController::start(core::TuneOptions options, QString* error) {
   options.outDir = outDir->path().toStdString();
   m_outDir = outDir;
   m_cells = options.cells;
+  m_maxSamples = options.maxSamples;
   m_runFolds = core::tuneFolds(options);
   m_rows.clear();
   struct Outcome {
@@ -80,6 +81,7 @@ bool TuningController::loadCollected(const QString& planDir, core::PlanStatus* s
   }
   auto& c = collection.value();
   m_cells = c.plan.options.cells;
+  m_maxSamples = c.plan.options.maxSamples;
   m_runFolds = core::tuneFolds(c.plan.options);
   m_rows.clear();
   for (const auto& row : c.rows)
@@ -106,10 +108,13 @@ void TuningController::addRow(const core::TuneRow& row) {
                           r.fold);
   };
   const auto key = std::make_pair(index, row.fold);
-  m_rows.insert(
+  const auto at =
       std::upper_bound(m_rows.begin(), m_rows.end(), key,
-                       [&](const auto& k, const core::TuneRow& r) { return k < position(r); }),
-      row);
+                       [&](const auto& k, const core::TuneRow& r) { return k < position(r); });
+  if (at != m_rows.begin() && position(*(at - 1)) == key)
+    *(at - 1) = row;  // the cell refitted after screening: its full row replaces the other
+  else
+    m_rows.insert(at, row);
   emit rowAdded(row, static_cast<int>(index));
 }
 
@@ -129,8 +134,18 @@ std::vector<double> TuningController::cellMeans() const {
   return means;
 }
 
+std::vector<double> TuningController::candidateMeans() const {
+  auto means = cellMeans();
+  for (const auto& r : m_rows)  // a screening row's cell is not a candidate
+    if (r.maxSamples != m_maxSamples && r.maxSamples != core::TuneRow::kAnyCap)
+      for (std::size_t c = 0; c < m_cells.size(); ++c)
+        if (m_cells[c] == r.cell)
+          means[c] = std::nan("");
+  return means;
+}
+
 bool TuningController::bestCell(core::TuneCell* cell, double* meanAuc) const {
-  const auto means = cellMeans();
+  const auto means = candidateMeans();
   const auto best = core::bestMeanIndex(means);
   if (best < 0)
     return false;

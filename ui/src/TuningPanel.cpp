@@ -95,8 +95,21 @@ TuningPanel::TuningPanel(QWidget* parent)
   m_maxSamples->setSpecialValueText(tr("all"));
   m_maxSamples->setSuffix(tr(" points"));
   m_maxSamples->setToolTip(tr("Cap on fitting points per fit (stratified sample); all = no cap"));
+  m_screen = new QSpinBox(this);
+  m_screen->setObjectName("tuneScreen");
+  m_screen->setRange(0, 100000000);
+  m_screen->setSingleStep(500);
+  m_screen->setSpecialValueText(tr("off"));
+  m_screen->setPrefix(tr("screen on "));
+  m_screen->setSuffix(tr(" points first"));
+  m_screen->setToolTip(
+      tr("Successive halving: every cell is first fitted on this many points a fold, and only "
+         "the best eighth of the cells (at least 3) again on the full sample; the best cell is "
+         "the best of those. The other cells show their screening AUC. Off = every cell on the "
+         "full sample"));
   auto* sampleRow = new QHBoxLayout;
   sampleRow->addWidget(m_maxSamples);
+  sampleRow->addWidget(m_screen);
   sampleRow->addStretch(1);
   form->addRow(tr("Per fit"), sampleRow);
   outer->addLayout(form);
@@ -351,6 +364,7 @@ core::Result<core::TuneOptions> TuningPanel::tuneOptions() const {
   t.balance = m_config.train.svm.balance;
   t.seed = m_config.train.seed;
   t.maxSamples = maxSamples();
+  t.screenSamples = static_cast<std::size_t>(m_screen->value());
   t.folds = folds();
   t.threads = m_threads;
   switch (gridPreset()) {
@@ -482,8 +496,9 @@ void TuningPanel::refreshHeatMaps() {
       lo = std::min(lo, m);
       hi = std::max(hi, m);
     }
+  const auto candidates = m_controller->candidateMeans();
   for (auto* map : m_maps)
-    map->setResults(means, folds, lo, hi);
+    map->setResults(means, folds, lo, hi, candidates);
   if (isRunning() && !m_controller->isCancelling()) {
     std::size_t done = 0;
     for (double m : means)
@@ -529,6 +544,7 @@ void TuningPanel::updateControls() {
   m_folds->setEnabled(!running && !m_validate->isChecked());
   m_validate->setEnabled(!running);
   m_maxSamples->setEnabled(!running);
+  m_screen->setEnabled(!running);
   m_exportCsv->setEnabled(!rows().empty() || !m_maps.empty());
   m_exportPng->setEnabled(!m_maps.empty());
   m_exportPlan->setEnabled(!running && m_dataset && m_split->count() > 0 && anyKernel);

@@ -395,6 +395,7 @@ ordered_json rowToJson(const TuneRow& r) {
   j["average_precision"] = r.averagePrecision;
   j["fit_seconds"] = r.fitSeconds;
   j["support_vectors"] = r.supportVectors;
+  j["max_samples"] = r.maxSamples;
   j["fit_clouds"] = r.fitClouds;
   j["validation_clouds"] = r.validationClouds;
   return j;
@@ -408,6 +409,8 @@ TuneRow rowFromJson(const nlohmann::json& r, const TuneCell& cell) {
   row.averagePrecision = numberOrNan(r.at("average_precision"));
   row.fitSeconds = r.at("fit_seconds").get<double>();
   row.supportVectors = jsonInteger<std::size_t>(r.at("support_vectors"));
+  row.maxSamples = r.contains("max_samples") ? jsonInteger<std::size_t>(r.at("max_samples"))
+                                             : TuneRow::kAnyCap;  // a cell of an older plan
   row.fitClouds = r.at("fit_clouds").get<std::vector<std::string>>();
   row.validationClouds = r.at("validation_clouds").get<std::vector<std::string>>();
   return row;

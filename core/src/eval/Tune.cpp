@@ -186,6 +186,7 @@ std::vector<TuneRow> readTuneCsv(const std::string& csv) {
       r.fitSeconds = std::stod(field);
       std::getline(ss, field, ',');
       r.supportVectors = std::stoul(field);
+      r.maxSamples = std::getline(ss, field, ',') ? std::stoul(field) : TuneRow::kAnyCap;
     } catch (const std::exception&) {
       continue;  // a damaged row is simply recomputed
     }
@@ -196,13 +197,14 @@ std::vector<TuneRow> readTuneCsv(const std::string& csv) {
 
 Status writeTuneCsv(const std::string& csv, const std::vector<TuneRow>& rows) {
   return writeFileAtomically(csv, [&](std::ostream& out) -> std::string {
-    out << "kernel,gamma,C,degree,fold,auc_pr,average_precision,fit_seconds,support_vectors\n";
+    out << "kernel,gamma,C,degree,fold,auc_pr,average_precision,fit_seconds,support_vectors,"
+           "max_samples\n";
     char buf[256];
     for (const auto& r : rows) {
       const int n =
-          std::snprintf(buf, sizeof(buf), "%s,%.17g,%.17g,%d,%d,%.17g,%.17g,%.6f,%zu\n",
+          std::snprintf(buf, sizeof(buf), "%s,%.17g,%.17g,%d,%d,%.17g,%.17g,%.6f,%zu,%zu\n",
                         kernelName(r.cell.kernel), r.cell.gamma, r.cell.C, r.cell.degree, r.fold,
-                        r.aucPr, r.averagePrecision, r.fitSeconds, r.supportVectors);
+                        r.aucPr, r.averagePrecision, r.fitSeconds, r.supportVectors, r.maxSamples);
       out.write(buf, n);
     }
     return {};
@@ -322,6 +324,7 @@ Result<TuneRow> tuneRowOf(const TuneOptions& o, const TuneInputs& in, const Tune
   }
   row.fitSeconds = model.value().training.seconds;
   row.supportVectors = model.value().supportVectors();
+  row.maxSamples = o.maxSamples;
   return row;
 }
 
@@ -345,22 +348,29 @@ std::size_t tuneKernelMemory(const TuneOptions& o) {
 }
 
 Result<TuneResult> finishTune(const TuneOptions& o, const TuneInputs& in,
-                              const std::vector<TuneRow>& rows, Progress* progress) {
+                              const std::vector<TuneRow>& rows, Progress* progress,
+                              const std::vector<TuneCell>* candidates) {
   // Rows in grid order, so the CSV reads the same however they were computed.
   TuneResult result;
   std::vector<TuneRow> ordered;
   for (const auto& c : o.cells)
     for (int f = 0; f < in.folds; ++f)
       for (const auto& r : rows)
-        if (r.cell == c && r.fold == f)
+        if (r.cell == c && r.fold == f) {
           ordered.push_back(r);
+          if (r.maxSamples == TuneRow::kAnyCap)  // recorded without its cap: this run's
+            ordered.back().maxSamples = o.maxSamples;
+        }
   result.rows = ordered;
   if (auto st = writeTuneCsv(o.outDir + "/tune.csv", ordered); !st.ok())
     return st.error();
 
-  const auto means = meanAucPerCell(o.cells, ordered);
+  const std::vector<TuneCell>& pool = candidates ? *candidates : o.cells;
+  if (pool.empty())
+    return Error{"", "no cell to choose the best from", ErrorKind::Invalid};
+  const auto means = meanAucPerCell(pool, ordered);
   const auto best = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, bestMeanIndex(means)));
-  result.best = o.cells[best];
+  result.best = pool[best];
   result.bestMeanAucPr = means[best];
   double ap = 0;
   int n = 0;
@@ -386,20 +396,25 @@ Result<TuneResult> finishTune(const TuneOptions& o, const TuneInputs& in,
   return result;
 }
 
-Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
-  SubProgress featureProgress(progress, 0.0, 0.2);
-  auto prepared = prepareTuneInputs(o, featureProgress.get());
-  if (!prepared.ok())
-    return prepared.error();
-  const TuneInputs& in = prepared.value();
-  const int folds = in.folds;
+namespace {
 
-  // Resume: rows already in tune.csv for this grid are kept.
-  const std::string csv = o.outDir + "/tune.csv";
-  std::size_t resumed = 0;
+/// Every cell of `o.cells` on every fold, fitted on at most o.maxSamples points: cells that
+/// differ only in C share a kernel matrix, groups run side by side. `csv` is rewritten as rows
+/// arrive and its rows for this grid and cap are resumed (counted in `resumed`). Progress goes
+/// from `from` to `to`.
+Result<std::vector<TuneRow>> fitGrid(const TuneOptions& o, const TuneInputs& in,
+                                     const std::string& csv, Progress* progress, double from,
+                                     double to, const TuneRowCallback& onRow,
+                                     std::size_t& resumed) {
+  const int folds = in.folds;
+  // Resume: rows already in the CSV for this grid and cap are kept (a row of an older file,
+  // which did not record its cap, is taken as of this one).
   std::map<std::string, TuneRow> done;
-  for (const auto& r : readTuneCsv(csv))
-    done[rowKey(r.cell, r.fold)] = r;
+  for (auto r : readTuneCsv(csv))
+    if (r.maxSamples == o.maxSamples || r.maxSamples == TuneRow::kAnyCap) {
+      r.maxSamples = o.maxSamples;
+      done[rowKey(r.cell, r.fold)] = r;
+    }
   struct Task {
     std::size_t cell;
     int fold;
@@ -491,7 +506,7 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
               onRow(row.value());
             const std::size_t n = ++finished;
             reportProgress(
-                progress, 0.2 + 0.7 * double(n) / double(tasks.size()),
+                progress, from + (to - from) * double(n) / double(tasks.size()),
                 std::string("Grid ") + std::to_string(n) + "/" + std::to_string(tasks.size()));
           },
           progress);
@@ -508,9 +523,74 @@ Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneR
     writeTuneCsv(csv, rows);  // keep the finished cells
     return Error::cancelled();
   }
-  auto result = finishTune(o, in, rows, progress);
-  if (result.ok())
+  return rows;
+}
+
+}  // namespace
+
+std::vector<TuneCell> screenedCells(const std::vector<TuneCell>& cells,
+                                    const std::vector<TuneRow>& rows, std::size_t keep) {
+  if (keep == 0)
+    keep = std::max<std::size_t>(3, cells.size() / 8);
+  const auto means = meanAucPerCell(cells, rows);
+  std::vector<std::size_t> order;
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    if (!std::isnan(means[c]))
+      order.push_back(c);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return means[a] > means[b]; });
+  order.resize(std::min(order.size(), keep));
+  std::sort(order.begin(), order.end());
+  std::vector<TuneCell> kept;
+  for (std::size_t c : order)
+    kept.push_back(cells[c]);
+  return kept;
+}
+
+Result<TuneResult> runTune(const TuneOptions& o, Progress* progress, const TuneRowCallback& onRow) {
+  SubProgress featureProgress(progress, 0.0, 0.2);
+  auto prepared = prepareTuneInputs(o, featureProgress.get());
+  if (!prepared.ok())
+    return prepared.error();
+  const TuneInputs& in = prepared.value();
+  const std::string csv = o.outDir + "/tune.csv";
+  std::size_t resumed = 0;
+  const bool screening =
+      o.screenSamples > 0 && (o.maxSamples == 0 || o.screenSamples < o.maxSamples);
+  if (!screening) {
+    auto rows = fitGrid(o, in, csv, progress, 0.2, 0.9, onRow, resumed);
+    if (!rows.ok())
+      return rows.error();
+    auto result = finishTune(o, in, rows.value(), progress);
+    if (result.ok())
+      result.value().resumed = resumed;
+    return result;
+  }
+  // Screening: the whole grid on a small sample (its own CSV, resumable), then the cells it
+  // keeps on the full one.
+  TuneOptions screen = o;
+  screen.maxSamples = o.screenSamples;
+  screen.screenSamples = 0;
+  auto first = fitGrid(screen, in, o.outDir + "/screen.csv", progress, 0.2, 0.45, onRow, resumed);
+  if (!first.ok())
+    return first.error();
+  TuneOptions refit = o;
+  refit.cells = screenedCells(o.cells, first.value(), o.screenKeep);
+  if (refit.cells.empty())
+    return Error{"", "screening kept no cell: no fit of the screening sample gave a score",
+                 ErrorKind::Invalid};
+  auto second = fitGrid(refit, in, csv, progress, 0.45, 0.9, onRow, resumed);
+  if (!second.ok())
+    return second.error();
+  std::vector<TuneRow> rows = std::move(second).value();
+  for (const auto& r : first.value())
+    if (std::find(refit.cells.begin(), refit.cells.end(), r.cell) == refit.cells.end())
+      rows.push_back(r);
+  auto result = finishTune(o, in, rows, progress, &refit.cells);
+  if (result.ok()) {
     result.value().resumed = resumed;
+    result.value().refitted = refit.cells;
+  }
   return result;
 }
 

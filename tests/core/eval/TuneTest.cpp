@@ -130,6 +130,7 @@ TEST(TuneGrid, CsvRoundTripsTheRows) {
   rows[0].averagePrecision = 0.123456789012345678;
   rows[0].fitSeconds = 1.25;
   rows[0].supportVectors = 321;
+  rows[0].maxSamples = 15000;
   rows[1].cell = {core::Kernel::Linear, 0.0, 1e-3, 3};
   rows[1].fold = 1;
   rows[2].cell = {core::Kernel::Poly, 1, 10, 4};
@@ -144,8 +145,17 @@ TEST(TuneGrid, CsvRoundTripsTheRows) {
     EXPECT_EQ(back[i].averagePrecision, rows[i].averagePrecision);
     EXPECT_NEAR(back[i].fitSeconds, rows[i].fitSeconds, 1e-6);
     EXPECT_EQ(back[i].supportVectors, rows[i].supportVectors);
+    EXPECT_EQ(back[i].maxSamples, rows[i].maxSamples);
   }
   EXPECT_TRUE(core::readTuneCsv(dir.file("missing.csv")).empty());
+  // A table of before the max_samples column: its rows are of any cap.
+  test::writeBytes(dir.file("old.csv"),
+                   "kernel,gamma,C,degree,fold,auc_pr,average_precision,fit_seconds,"
+                   "support_vectors\nrbf,0.01,100,3,0,0.5,0.5,1.0,10\n");
+  const auto old = core::readTuneCsv(dir.file("old.csv"));
+  ASSERT_EQ(old.size(), 1u);
+  EXPECT_EQ(old[0].maxSamples, core::TuneRow::kAnyCap);
+  EXPECT_EQ(old[0].supportVectors, 10u);
 }
 
 TEST_F(Tuning, SharedCacheFolderServesRunsInOtherFolders) {
@@ -331,4 +341,80 @@ TEST_F(Tuning, SweepRowsAndBestCellAreThoseOfTheCellsOneAfterAnother) {
   ASSERT_TRUE(unshared.ok());
   for (std::size_t k = 0; k < alone.size(); ++k)
     EXPECT_EQ(unshared.value().rows[k].aucPr, alone[k].aucPr);
+}
+
+TEST_F(Tuning, ScreeningRefitsTheBestScreenedCellsExactlyAndPicksAmongThem) {
+  // Every cell on a 200-point sample first; the 4 best again on 900 points, each row the one
+  // that cell fitted on its own gives; the best cell is the best of those four, here also the
+  // best of the whole grid fitted on 900 points.
+  options.cells = core::customGrid({core::Kernel::Linear, core::Kernel::Rbf, core::Kernel::Poly},
+                                   {0.001, 0.01, 0.1}, {1, 10, 100}, {});
+  options.folds = 3;
+  options.maxSamples = 900;
+  options.screenSamples = 200;
+  options.screenKeep = 4;
+  auto swept = core::runTune(options);
+  ASSERT_TRUE(swept.ok()) << swept.error().message();
+  const auto& refitted = swept.value().refitted;
+  ASSERT_EQ(refitted.size(), 4u);
+
+  auto in = core::prepareTuneInputs(options);
+  ASSERT_TRUE(in.ok());
+  const int folds = in.value().folds;
+  core::TuneOptions small = options;
+  small.maxSamples = 200;
+  std::vector<core::TuneRow> screening, full;
+  for (const auto& cell : options.cells)
+    for (int f = 0; f < folds; ++f) {
+      auto s = core::computeTuneRow(small, in.value(), cell, f);
+      auto b = core::computeTuneRow(options, in.value(), cell, f);
+      ASSERT_TRUE(s.ok() && b.ok());
+      screening.push_back(s.value());
+      full.push_back(b.value());
+    }
+  // The kept cells are the screening's best four.
+  const auto expected = core::screenedCells(options.cells, screening, 4);
+  EXPECT_TRUE(refitted == expected);
+  // Rows: the kept cells' on 900 points, the others' their screening rows, each as alone.
+  ASSERT_EQ(swept.value().rows.size(), full.size());
+  for (std::size_t k = 0; k < full.size(); ++k) {
+    const auto& got = swept.value().rows[k];
+    const bool kept = std::find(refitted.begin(), refitted.end(), got.cell) != refitted.end();
+    const auto& want = kept ? full[k] : screening[k];
+    EXPECT_TRUE(got.cell == want.cell);
+    EXPECT_EQ(got.fold, want.fold);
+    EXPECT_EQ(got.maxSamples, kept ? 900u : 200u);
+    EXPECT_EQ(got.aucPr, want.aucPr) << core::kernelName(got.cell.kernel) << " " << got.cell.gamma
+                                     << " " << got.cell.C << " fold " << got.fold;
+    EXPECT_EQ(got.supportVectors, want.supportVectors);
+  }
+  // The best: the best of the four on 900 points, and on this data the grid's best too.
+  const auto keptMeans = core::meanAucPerCell(refitted, full);
+  const auto best = core::bestMeanIndex(keptMeans);
+  ASSERT_GE(best, 0);
+  EXPECT_TRUE(swept.value().best == refitted[static_cast<std::size_t>(best)]);
+  EXPECT_EQ(swept.value().bestMeanAucPr, keptMeans[static_cast<std::size_t>(best)]);
+  const auto allMeans = core::meanAucPerCell(options.cells, full);
+  EXPECT_TRUE(swept.value().best ==
+              options.cells[static_cast<std::size_t>(core::bestMeanIndex(allMeans))]);
+  // tune.csv says which rows are screening rows, and a rerun resumes every row.
+  std::size_t screeningRows = 0;
+  for (const auto& r : core::readTuneCsv(options.outDir + "/tune.csv"))
+    screeningRows += r.maxSamples == 200;
+  EXPECT_EQ(screeningRows, (options.cells.size() - 4) * std::size_t(folds));
+  const std::string csv = test::readBytes(options.outDir + "/tune.csv");
+  int refits = 0;
+  auto again = core::runTune(options, nullptr, [&](const core::TuneRow&) { ++refits; });
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(refits, 0);
+  EXPECT_TRUE(again.value().best == swept.value().best);
+  EXPECT_EQ(test::readBytes(options.outDir + "/tune.csv"), csv);
+  // Without screening into the same folder, the screened-out cells are fitted on 900 points.
+  options.screenSamples = 0;
+  refits = 0;
+  auto exhaustive = core::runTune(options, nullptr, [&](const core::TuneRow&) { ++refits; });
+  ASSERT_TRUE(exhaustive.ok());
+  EXPECT_EQ(refits, int((options.cells.size() - 4) * std::size_t(folds)));
+  for (std::size_t k = 0; k < full.size(); ++k)
+    EXPECT_EQ(exhaustive.value().rows[k].aucPr, full[k].aucPr);
 }

@@ -32,9 +32,11 @@ class TuneHeatMap : public QWidget {
 
   /// Results over the whole grid the layout indexes into: per grid cell the mean validation
   /// AUC (NaN = not finished) and its AUC per fold (one entry per fold, NaN = not yet); colours
-  /// on [lo, hi]. The best finished cell of this map is outlined.
+  /// on [lo, hi]. The best finished cell of this map is outlined: the best of `bestOf` (means
+  /// of the cells that may be the best, NaN for the others; empty: `means`).
   void setResults(const std::vector<double>& means,
-                  const std::vector<std::vector<double>>& foldAucs, double lo, double hi);
+                  const std::vector<std::vector<double>>& foldAucs, double lo, double hi,
+                  const std::vector<double>& bestOf = {});
 
   /// The cell's mean validation AUC; NaN when it is not finished (or not in the grid).
   double value(int gammaIndex, int cIndex) const;

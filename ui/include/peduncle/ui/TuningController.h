@@ -39,13 +39,17 @@ class TuningController : public QObject {
   bool isCancelling() const;
 
   /// The grid of the current (or last) run, its folds and the fits finished so far, one
-  /// core::TuneRow per cell and fold, in grid order.
+  /// core::TuneRow per cell and fold, in grid order. With screening (TuneOptions::
+  /// screenSamples) a cell's screening row is replaced by its full one when it is refitted.
   const std::vector<core::TuneCell>& cells() const { return m_cells; }
   int runFolds() const { return m_runFolds; }
   const std::vector<core::TuneRow>& rows() const { return m_rows; }
   /// Mean validation AUC per cell of cells() (NaN until all its folds are in).
   std::vector<double> cellMeans() const;
-  /// The best finished cell; false when none has finished.
+  /// cellMeans() of the cells fitted on the run's full sample, NaN for the others (a
+  /// screened-out cell's rows are of the screening sample): the best is chosen from these.
+  std::vector<double> candidateMeans() const;
+  /// The best finished cell (of candidateMeans()); false when none has finished.
   bool bestCell(core::TuneCell* cell, double* meanAuc) const;
 
  signals:
@@ -57,6 +61,7 @@ class TuningController : public QObject {
 
  private:
   void addRow(const core::TuneRow& row);
+  std::size_t m_maxSamples = 0;  ///< the run's cap: rows of a smaller one are screening rows
 
   std::vector<core::TuneCell> m_cells;
   int m_runFolds = 0;

@@ -149,6 +149,7 @@ class TuningPanel : public QWidget {
   QComboBox* m_grid = nullptr;
   QSpinBox* m_folds = nullptr;
   QSpinBox* m_maxSamples = nullptr;
+  QSpinBox* m_screen = nullptr;  ///< TuneOptions::screenSamples (0: off)
   QPushButton* m_run = nullptr;
   QPushButton* m_cancel = nullptr;
   QProgressBar* m_progress = nullptr;

@@ -49,6 +49,13 @@ struct TuneOptions {
   bool standardise = false;
   bool balance = false;
   std::size_t maxSamples = 0;  ///< cap on fitting points per cell and fold (stratified)
+  /// Screening (successive halving; 0: off, every cell is fitted on maxSamples points): every
+  /// cell is first fitted on `screenSamples` points a fold (the same stratified sampling), and
+  /// only the `screenKeep` cells of the best mean validation AUC (0: max(3, cells / 8)) are
+  /// fitted again on maxSamples, as without screening; the best cell is the best of those.
+  /// The other cells' rows are their screening rows (TuneRow::maxSamples says which).
+  std::size_t screenSamples = 0;
+  std::size_t screenKeep = 0;
   uint32_t seed = 1;
   /// Which class is positive and which are negative or skipped, in fitting and scoring (the
   /// paper's: peduncle against pepper and other plant), and a user schema's class names for
@@ -77,6 +84,11 @@ struct TuneRow {
   int fold = 0;
   double aucPr = 0, averagePrecision = 0, fitSeconds = 0;
   std::size_t supportVectors = 0;
+  /// The cap on fitting points it was fitted with (TuneOptions::maxSamples, or screenSamples
+  /// for a screening row; 0: no cap). kAnyCap for a row of an older tune.csv, which did not
+  /// record it.
+  std::size_t maxSamples = 0;
+  static constexpr std::size_t kAnyCap = ~std::size_t{0};
   /// Cloud ids fitted on and validated on (rows computed in this run; not stored in tune.csv).
   std::vector<std::string> fitClouds, validationClouds;
 };
@@ -86,6 +98,9 @@ struct TuneResult {
   std::size_t resumed = 0;    ///< rows read back from an earlier tune.csv
   TuneCell best;
   double bestMeanAucPr = 0, bestMeanAveragePrecision = 0;
+  /// With screening: the cells fitted again on maxSamples, in grid order (the best is one of
+  /// them); empty without.
+  std::vector<TuneCell> refitted;
   std::string bestModelPath;
 };
 
@@ -122,10 +137,17 @@ Result<TuneInputs> prepareTuneInputs(const TuneOptions& options, Progress* progr
 /// the held-out clouds. An error names the kernel.
 Result<TuneRow> computeTuneRow(const TuneOptions& options, const TuneInputs& inputs,
                                const TuneCell& cell, int fold, Progress* progress = nullptr);
-/// Orders `rows` by the grid, writes outDir/tune.csv, picks the best cell and trains it on all
-/// training clouds into outDir/best.model.
+/// Orders `rows` by the grid, writes outDir/tune.csv, picks the best cell (of `candidates`
+/// when given, else of the whole grid) and trains it on all training clouds into
+/// outDir/best.model.
 Result<TuneResult> finishTune(const TuneOptions& options, const TuneInputs& inputs,
-                              const std::vector<TuneRow>& rows, Progress* progress = nullptr);
+                              const std::vector<TuneRow>& rows, Progress* progress = nullptr,
+                              const std::vector<TuneCell>* candidates = nullptr);
+
+/// The cells screening keeps: the `keep` (0: max(3, cells / 8)) of the highest mean AUC over
+/// `rows`, in grid order (ties: the earlier cell); cells without rows are not kept.
+std::vector<TuneCell> screenedCells(const std::vector<TuneCell>& cells,
+                                    const std::vector<TuneRow>& rows, std::size_t keep);
 
 /// Mean validation AUC per distinct cell, in the order of `cells`.
 std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
@@ -136,9 +158,11 @@ std::vector<double> meanAucPerCell(const std::vector<TuneCell>& cells,
 std::ptrdiff_t bestMeanIndex(const std::vector<double>& means);
 
 /// tune.csv: one line per row (kernel, gamma, C, degree, fold, auc_pr, average_precision,
-/// fit_seconds, support_vectors), doubles printed to round-trip; written atomically.
+/// fit_seconds, support_vectors, max_samples), doubles printed to round-trip; written
+/// atomically.
 Status writeTuneCsv(const std::string& path, const std::vector<TuneRow>& rows);
-/// Reads tune.csv; damaged lines are skipped, a missing file gives no rows.
+/// Reads tune.csv; damaged lines are skipped, a missing file gives no rows; a file without the
+/// max_samples column gives rows of TuneRow::kAnyCap.
 std::vector<TuneRow> readTuneCsv(const std::string& path);
 
 /// How a grid is drawn as heat maps: one per kernel (and poly degree), in the order linear,
