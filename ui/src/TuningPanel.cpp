@@ -99,7 +99,7 @@ TuningPanel::TuningPanel(QWidget* parent)
   m_screen->setObjectName("tuneScreen");
   m_screen->setRange(0, 100000000);
   m_screen->setSingleStep(500);
-  m_screen->setSpecialValueText(tr("off"));
+  m_screen->setSpecialValueText(tr("no screening"));
   m_screen->setPrefix(tr("screen on "));
   m_screen->setSuffix(tr(" points first"));
   m_screen->setToolTip(
@@ -455,7 +455,16 @@ void TuningPanel::runEnded(bool cancelled, const QString& error) {
   } else {
     m_progress->setValue(m_progress->maximum());
     m_progress->setFormat(tr("Done"));
-    updateStatus(tr("Done: %1 cells, %2 folds.").arg(cells().size()).arg(runFolds()));
+    std::size_t refitted = 0;
+    for (double m : m_controller->candidateMeans())
+      refitted += !std::isnan(m);
+    QString screened;
+    if (refitted < done)
+      screened = tr(" Screened: %1 cells refitted on the full sample, the others show their "
+                    "screening AUC.")
+                     .arg(refitted);
+    updateStatus(
+        tr("Done: %1 cells, %2 folds.%3").arg(cells().size()).arg(runFolds()).arg(screened));
   }
   updateControls();
   if (!error.isEmpty())
