@@ -458,6 +458,30 @@ float fruitReachOf(const FruitPickParams& p) {
   return p.searchRadius + 0.06f * (1 + std::max(p.reach, p.topCut)) + p.linkRadius;
 }
 
+/// The stalk click above a fruit: the one-click stalk tool (default parameters) at the point
+/// nearest `top` of those `eligible` accepts, nearer than `within`, on a crop of the stalk's
+/// reach (its length and one step) with `labels`; the points it takes as indices of `cloud`.
+/// Empty when no point is that near.
+template <typename Eligible>
+std::vector<uint32_t> stalkAtTop(const LabeledCloud& cloud, const std::vector<uint32_t>& labels,
+                                 const Eigen::Vector3f& top, float within,
+                                 const Eligible& eligible) {
+  const auto& pos = cloud.positions();
+  int64_t click = -1;
+  float nearest = within;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (eligible(i) && (pos[i] - top).norm() < nearest) {
+      nearest = (pos[i] - top).norm();
+      click = int64_t(i);
+    }
+  if (click < 0)
+    return {};
+  const StalkPickParams params;
+  const Crop around(cloud, labels, pos[std::size_t(click)],
+                    params.maxLength + params.neighbourRadius);
+  return around.global(pickStalk(around.cloud, around.local(uint32_t(click)), params));
+}
+
 }  // namespace
 
 int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
@@ -478,11 +502,9 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
     return !pick.empty() && 2 * std::size_t(same) >= pick.size();
   };
   // Each click runs on a crop that holds its reach: the fruit's (fruitReachOf), the stalk's
-  // length and one step.
+  // (stalkAtTop).
   const FruitPickParams fruitParams;
   const float fruitReach = fruitReachOf(fruitParams);
-  const StalkPickParams stalkParams;
-  const float stalkReach = stalkParams.maxLength + stalkParams.neighbourRadius;
   int refined = 0;
   for (const auto& cluster : ClassClusters(pos, proposal, kPepper, 0).all()) {
     if (cluster.size() < minFruitPoints)
@@ -509,19 +531,9 @@ int refineProposal(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
         withFruit[i] = kPepper;
     }
     // The stalk: the proposed peduncle point nearest the fruit's top, within two radii of it.
-    const Eigen::Vector3f top = fruit.centre + fruit.radius * fruitParams.up;
-    int64_t stalkClick = -1;
-    float nearest = 2 * fruit.radius;
-    for (std::size_t i = 0; i < n; ++i)
-      if (proposal[i] == kPeduncle && !picked[i] && (pos[i] - top).norm() < nearest) {
-        nearest = (pos[i] - top).norm();
-        stalkClick = int64_t(i);
-      }
-    if (stalkClick < 0)
-      continue;
-    const Crop aroundStalk(cloud, withFruit, pos[std::size_t(stalkClick)], stalkReach);
-    const auto stalk = aroundStalk.global(
-        pickStalk(aroundStalk.cloud, aroundStalk.local(uint32_t(stalkClick)), stalkParams));
+    const auto stalk =
+        stalkAtTop(cloud, withFruit, fruit.centre + fruit.radius * fruitParams.up, 2 * fruit.radius,
+                   [&](std::size_t i) { return proposal[i] == kPeduncle && !picked[i]; });
     if (agrees(stalk, kPeduncle))
       for (uint32_t i : stalk)
         if (i < n && !picked[i])
@@ -722,8 +734,9 @@ std::vector<FruitPick> findFruits(const LabeledCloud& cloud, const FruitFindPara
       }
       return out;
     };
-    std::size_t consistent = pointingAtCentre().size();
-    if (refitSphere(pos, pointingAtCentre(), fruit.centre, fruit.radius))
+    const std::vector<uint32_t> pointing = pointingAtCentre();
+    std::size_t consistent = pointing.size();
+    if (refitSphere(pos, pointing, fruit.centre, fruit.radius))
       consistent = pointingAtCentre().size();
     const std::size_t before = std::count_if(fruit.points.begin(), fruit.points.end(),
                                              [&](uint32_t i) { return taken[i] != 0; });
@@ -747,7 +760,6 @@ int proposeByShape(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
   const auto fruits = findFruits(cloud, params);
   if (fruits.empty())
     return 0;
-  const auto& pos = cloud.positions();
   const auto& labels = cloud.labels();
   std::vector<uint32_t> withFruits = labels;
   for (const auto& fruit : fruits)
@@ -759,25 +771,12 @@ int proposeByShape(const LabeledCloud& cloud, std::vector<uint32_t>& proposal,
     if (withFruits[i] == kPepper && labels[i] == kUnlabelled)
       picked[i] = kPepper;
   // The stalk: a click on the unlabelled point nearest each fruit's top, within half a radius.
-  const StalkPickParams stalkParams;
-  const float stalkReach = stalkParams.maxLength + stalkParams.neighbourRadius;
-  for (const auto& fruit : fruits) {
-    const Eigen::Vector3f top = fruit.centre + fruit.radius * params.pick.up;
-    int64_t click = -1;
-    float nearest = 0.5f * fruit.radius;
-    for (std::size_t i = 0; i < n; ++i)
-      if (withFruits[i] == kUnlabelled && (pos[i] - top).norm() < nearest) {
-        nearest = (pos[i] - top).norm();
-        click = int64_t(i);
-      }
-    if (click < 0)
-      continue;
-    const Crop around(cloud, withFruits, pos[std::size_t(click)], stalkReach);
-    for (uint32_t i :
-         around.global(pickStalk(around.cloud, around.local(uint32_t(click)), stalkParams)))
+  for (const auto& fruit : fruits)
+    for (uint32_t i : stalkAtTop(cloud, withFruits, fruit.centre + fruit.radius * params.pick.up,
+                                 0.5f * fruit.radius,
+                                 [&](std::size_t i) { return withFruits[i] == kUnlabelled; }))
       if (labels[i] == kUnlabelled && !picked[i])
         picked[i] = kPeduncle;
-  }
   for (std::size_t i = 0; i < n; ++i)
     if (labels[i] == kUnlabelled)
       proposal[i] = picked[i] ? picked[i] : kOtherPlant;
