@@ -263,6 +263,9 @@ class NeighbourLists {
   std::vector<float> m_squared;
 };
 
+/// 1 / 2 pi in float, as PCL's histogram estimators keep it (d_pi_).
+constexpr float kPclDPi = 1.0f / (2.0f * static_cast<float>(M_PI));
+
 /// PCL's histogram bin of a feature at `position` in [0, 1): floor(bins x position), clamped.
 inline int histogramBin(double position, int bins) {
   return std::clamp(static_cast<int>(std::floor(bins * position)), 0, bins - 1);
@@ -285,7 +288,6 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
   // parallel, not all at once before.
   const std::unique_ptr<float[]> spfh(new float[xyz.size() * kRow]),
       fpfh(new float[xyz.size() * kRow]);
-  const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));  // PCL's d_pi_
 #pragma omp parallel
   {
     NeighbourLists lists(c, radius);
@@ -306,7 +308,7 @@ void writeFpfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int&
         float f1, f2, f3;
         pairFeatures(p, np, xyz[static_cast<std::size_t>(q)].getVector4fMap(),
                      normals[static_cast<std::size_t>(q)].getNormalVector4fMap(), f1, f2, f3);
-        row[histogramBin((f1 + M_PI) * dPi, kBins)] += increment;
+        row[histogramBin((f1 + M_PI) * kPclDPi, kBins)] += increment;
         row[kBins + histogramBin((f2 + 1.0) * 0.5, kBins)] += increment;
         row[2 * kBins + histogramBin((f3 + 1.0) * 0.5, kBins)] += increment;
       }
@@ -355,7 +357,6 @@ void writePfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& 
   const auto& normals = *c.normals;
   const auto n = static_cast<std::ptrdiff_t>(xyz.size());
   const std::unique_ptr<float[]> pfh(new float[xyz.size() * kRow]);  // zeroed row by row
-  const float dPi = 1.0f / (2.0f * static_cast<float>(M_PI));        // PCL's d_pi_
 #pragma omp parallel
   {
     NeighbourLists lists(c, radius);
@@ -377,7 +378,7 @@ void writePfh(const PclNeighbourhood& c, double radius, FeatureMatrix& fm, int& 
           float f1, f2, f3;
           pairFeatures(p, np, xyz[pb].getVector4fMap(), normals[pb].getNormalVector4fMap(), f1, f2,
                        f3);
-          const int index = histogramBin((f1 + M_PI) * dPi, kSplit) +
+          const int index = histogramBin((f1 + M_PI) * kPclDPi, kSplit) +
                             kSplit * histogramBin((f2 + 1.0) * 0.5, kSplit) +
                             kSplit * kSplit * histogramBin((f3 + 1.0) * 0.5, kSplit);
           h[index] += increment;
