@@ -33,6 +33,7 @@ add_library(peduncle_core
   src/detector/RbfKernel.h
   src/detector/RbfKernelAvx2.cpp
   src/detector/RbfKernelAvx2F32.cpp
+  src/detector/RbfKernelAvx512F32.cpp
   src/detector/RbfKernelGeneric.cpp
   src/detector/Sampling.cpp
   src/detector/Training.cpp
@@ -108,10 +109,14 @@ target_link_libraries(peduncle_core
           libsvm::svm
           OpenMP::OpenMP_CXX)
 set_target_properties(peduncle_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The RBF kernel is built three times and chosen at run time (BatchPredictor checks the CPU):
-# float32 and double AVX2+FMA, and the portable double one.
+# The RBF kernel is built four times and chosen at run time (BatchPredictor checks the CPU):
+# float32 AVX-512F, float32 and double AVX2+FMA, and the portable double one.
 set_source_files_properties(src/detector/RbfKernelAvx2.cpp src/detector/RbfKernelAvx2F32.cpp
                             PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-O3")
+# GCC 12's own avx512fintrin.h reads an "undefined" vector before writing it (a known false
+# -Wmaybe-uninitialized in the header's casts): not in our code.
+set_source_files_properties(src/detector/RbfKernelAvx512F32.cpp
+                            PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx2;-mfma;-O3;-Wno-maybe-uninitialized")
 set_source_files_properties(src/detector/RbfKernelGeneric.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 # These restate PCL's and FLANN's float arithmetic to give their results to the bit: no fused
 # multiply-adds there, whatever flags a build adds (GCC contracts by default when FMA is on).

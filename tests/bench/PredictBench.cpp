@@ -12,10 +12,11 @@
 // paper-config magnitudes (H in degrees, S and V in 0..1, FPFH blocks summing to 100), so the
 // kernel values are spread as in a trained model; the cost depends only on the counts.
 //
-// Kernels: "avx2-f32" (float32, 8 lanes, the default where the CPU has AVX2+FMA) against
-// "avx2" (double, 4 lanes) in the same run, besides libsvm. GFLOP/s counts the dot products'
-// 2 x 36 flops per point and support vector (the exp and the rest not counted), against the
-// machine's limit printed at the start: cores x FMA pipes x lanes x 2 flops x clock.
+// Kernels: the default ("avx512-f32", float32, 16 lanes, where the CPU has AVX-512F; else
+// "avx2-f32", 8 lanes) against "avx2-f32" (BM_Avx2F32...) and "avx2" (double, 4 lanes) in the
+// same run, besides libsvm. GFLOP/s counts the dot products' 2 x 36 flops per point and support
+// vector (the exp and the rest not counted), against the machine's limit printed at the start:
+// cores x FMA pipes x lanes x 2 flops x clock.
 
 #include <omp.h>
 
@@ -82,12 +83,16 @@ void libsvmLoop(benchmark::State& state, const core::FeatureMatrix& rows, int th
   state.counters["threads"] = n;
 }
 
+enum class Path { Fastest, Avx2F32, Double };
+
 void batched(benchmark::State& state, const core::FeatureMatrix& rows, int threads,
-             bool useDouble = false) {
+             Path path = Path::Fastest) {
   core::BatchPredictor p(fixture().model);
   p.setThreads(threads);
-  if (useDouble)
+  if (path == Path::Double)
     p.useDoubleKernel();
+  if (path == Path::Avx2F32)
+    p.useAvx2Kernel();
   for (auto _ : state)
     benchmark::DoNotOptimize(p.decision(rows));
   state.SetLabel(p.path());
@@ -131,10 +136,16 @@ void BM_Batched6094OneCore(benchmark::State& s) {
   batched(s, fixture().small, 1);
 }
 void BM_Double6094AllCores(benchmark::State& s) {
-  batched(s, fixture().small, 0, true);
+  batched(s, fixture().small, 0, Path::Double);
 }
 void BM_Double6094OneCore(benchmark::State& s) {
-  batched(s, fixture().small, 1, true);
+  batched(s, fixture().small, 1, Path::Double);
+}
+void BM_Avx2F326094AllCores(benchmark::State& s) {
+  batched(s, fixture().small, 0, Path::Avx2F32);
+}
+void BM_Avx2F326094OneCore(benchmark::State& s) {
+  batched(s, fixture().small, 1, Path::Avx2F32);
 }
 void BM_Batched100kOneCore(benchmark::State& s) {
   batched(s, fixture().large, 1);
@@ -157,6 +168,8 @@ BENCHMARK(BM_Batched6094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->U
 BENCHMARK(BM_Batched6094AllCores)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_Double6094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_Double6094AllCores)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Avx2F326094OneCore)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
+BENCHMARK(BM_Avx2F326094AllCores)->Unit(benchmark::kMillisecond)->MinTime(1.0)->UseRealTime();
 BENCHMARK(BM_Libsvm100kOneCore)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
@@ -177,19 +190,27 @@ BENCHMARK(BM_Batched100kAllCores)->Unit(benchmark::kMillisecond)->Iterations(3)-
 int main(int argc, char** argv) {
   std::printf("model: %zu support vectors, %d features, RBF gamma 0.01\n",
               fixture().model.supportVectors(), fixture().model.dimension());
-  // AVX2 FMA: two 256-bit FMA pipes a core (Zen 2, Haswell and later), 8 float lanes each.
+  // Two FMA pipes a core, 8 float lanes each with AVX2 (Zen 2, Haswell and later), 16 with
+  // AVX-512 where the pipes are 512 bits wide (Zen 5 server parts, Intel's with two FMA units;
+  // Zen 4 splits a 512-bit FMA in two, so its limit is the AVX2 one).
   const double ghz = cpuMhz() / 1000.0;
   const int cores = omp_get_max_threads();
+  __builtin_cpu_init();
+  const bool avx512 = __builtin_cpu_supports("avx512f");
+  const int lanes = avx512 ? 16 : 8;
   std::printf(
-      "arithmetic limit (float32 AVX2 FMA): %d cores x 2 pipes x 8 lanes x 2 flops x "
-      "%.3f GHz = %.1f GFLOP/s (double: half)\n",
-      cores, ghz, cores * 2 * 8 * 2 * ghz);
+      "arithmetic limit (float32 %s FMA): %d cores x 2 pipes x %d lanes x 2 flops x "
+      "%.3f GHz = %.1f GFLOP/s (AVX2: %.1f)\n",
+      avx512 ? "AVX-512" : "AVX2", cores, lanes, ghz, cores * 2 * lanes * 2 * ghz,
+      cores * 2 * 8 * 2 * ghz);
   // Threads-equal pairs only: one core against one core, all against all.
   return bench::runWithRatios(argc, argv,
                               {{"BM_Batched6094OneCore", "BM_Libsvm6094OneCore"},
                                {"BM_Batched6094AllCores", "BM_Libsvm6094AllCores"},
                                {"BM_Batched6094OneCore", "BM_Double6094OneCore"},
                                {"BM_Batched6094AllCores", "BM_Double6094AllCores"},
+                               {"BM_Batched6094OneCore", "BM_Avx2F326094OneCore"},
+                               {"BM_Batched6094AllCores", "BM_Avx2F326094AllCores"},
                                {"BM_Batched100kOneCore", "BM_Libsvm100kOneCore"},
                                {"BM_Batched100kAllCores", "BM_Libsvm100kAllCores"}});
 }

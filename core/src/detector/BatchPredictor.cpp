@@ -20,6 +20,11 @@ bool cpuHasAvx2Fma() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
+/// libgcc's check covers the operating system too (it saves the ZMM registers: XCR0).
+bool cpuHasAvx512f() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx512f");
+}
 }  // namespace
 
 BatchPredictor::BatchPredictor(const Model& model) : m_model(model) {
@@ -58,7 +63,7 @@ BatchPredictor::BatchPredictor(const Model& model) : m_model(model) {
       m_coef[j] = svm->sv_coef[0][j];
     }
     if (cpuHasAvx2Fma()) {
-      m_rbf = RbfKernel::Avx2F32;
+      m_rbf = cpuHasAvx512f() ? RbfKernel::Avx512F32 : RbfKernel::Avx2F32;
       buildGroups(all);
     }
   } else if (svm->param.kernel_type == LINEAR) {
@@ -148,16 +153,22 @@ void BatchPredictor::buildGroups(const std::vector<double>& dense) {
 }
 
 void BatchPredictor::useDoubleKernel() {
-  if (m_rbf == RbfKernel::Avx2F32)
+  if (m_rbf == RbfKernel::Avx2F32 || m_rbf == RbfKernel::Avx512F32)
     m_rbf = RbfKernel::Avx2;
+}
+
+void BatchPredictor::useAvx2Kernel() {
+  if (m_rbf == RbfKernel::Avx512F32)
+    m_rbf = RbfKernel::Avx2F32;
 }
 
 const char* BatchPredictor::path() const {
   switch (m_kind) {
     case Kind::Rbf:
-      return m_rbf == RbfKernel::Avx2F32 ? "avx2-f32"
-             : m_rbf == RbfKernel::Avx2  ? "avx2"
-                                         : "generic";
+      return m_rbf == RbfKernel::Avx512F32 ? "avx512-f32"
+             : m_rbf == RbfKernel::Avx2F32 ? "avx2-f32"
+             : m_rbf == RbfKernel::Avx2    ? "avx2"
+                                           : "generic";
     case Kind::Linear:
       return "linear";
     case Kind::Libsvm:
@@ -230,7 +241,9 @@ std::vector<double> BatchPredictor::decision(const float* rows, std::size_t coun
             s += x[static_cast<std::size_t>(p) * d + k] * m_weights[k];
           f[p] = s;
         }
-      } else if (m_rbf == RbfKernel::Avx2F32) {
+      } else if (m_rbf == RbfKernel::Avx2F32 || m_rbf == RbfKernel::Avx512F32) {
+        const auto f32 = m_rbf == RbfKernel::Avx512F32 ? &detail::avx512f32::rbfAccumulate
+                                                       : &detail::avx2f32::rbfAccumulate;
         for (const SvGroup& g : m_groups) {
           detail::RbfBlockF32 blk;
           blk.x = x.data();
@@ -244,7 +257,7 @@ std::vector<double> BatchPredictor::decision(const float* rows, std::size_t coun
           blk.svCount = g.count;
           blk.gamma = static_cast<float>(m_gamma);
           blk.out = f.data();
-          detail::avx2f32::rbfAccumulate(blk);
+          f32(blk);
         }
       } else {
         for (std::size_t j0 = 0; j0 < m_svPadded; j0 += kSvChunk) {

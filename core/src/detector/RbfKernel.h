@@ -51,6 +51,10 @@ namespace avx2f32 {
 /// Needs AVX2 and FMA (BatchPredictor checks the CPU).
 void rbfAccumulate(const RbfBlockF32& block);
 }  // namespace avx2f32
+namespace avx512f32 {
+/// Needs AVX-512F (BatchPredictor checks the CPU and the operating system).
+void rbfAccumulate(const RbfBlockF32& block);
+}  // namespace avx512f32
 namespace avx2 {
 void rbfAccumulate(const RbfBlock& block);
 }

@@ -1,8 +1,8 @@
-// The batched predictor against libsvm's svm_predict_values, for each RBF kernel (float32 AVX2,
-// double AVX2, portable double): on >= 10,000 points with a random model of >= 5,000 support
-// vectors, and on toy scenes' features with a model trained on another scene (paper config):
-// |df| <= 1e-4 max(1, |f|) everywhere, the same sign where |f| > 1e-3, and the same PR AUC (the
-// same ranking) to 1e-6.
+// The batched predictor against libsvm's svm_predict_values, for each RBF kernel (the fastest the
+// CPU has: float32 AVX-512 where it has AVX-512F; float32 AVX2, double AVX2, portable double): on
+// >= 10,000 points with a random model of >= 5,000 support vectors, and on toy scenes' features
+// with a model trained on another scene (paper config): |df| <= 1e-4 max(1, |f|) everywhere, the
+// same sign where |f| > 1e-3, and the same PR AUC (the same ranking) to 1e-6.
 
 #include <gtest/gtest.h>
 
@@ -21,9 +21,11 @@ using namespace peduncle;
 
 namespace {
 
-enum class Kernel { Fastest, Double, Portable };
+enum class Kernel { Fastest, Avx2F32, Double, Portable };
 
 void choose(core::BatchPredictor& predictor, Kernel kernel) {
+  if (kernel == Kernel::Avx2F32)
+    predictor.useAvx2Kernel();
   if (kernel == Kernel::Double)
     predictor.useDoubleKernel();
   if (kernel == Kernel::Portable)
@@ -151,11 +153,13 @@ TEST_P(BatchPredictorAgreement, AgreesWithLibsvmWithATrainedModelOnItsTestScenes
 }
 
 INSTANTIATE_TEST_SUITE_P(Kernels, BatchPredictorAgreement,
-                         ::testing::Values(Kernel::Fastest, Kernel::Double, Kernel::Portable),
+                         ::testing::Values(Kernel::Fastest, Kernel::Avx2F32, Kernel::Double,
+                                           Kernel::Portable),
                          [](const auto& p) {
-                           return p.param == Kernel::Fastest  ? "fastest"
-                                  : p.param == Kernel::Double ? "double"
-                                                              : "portable";
+                           return p.param == Kernel::Fastest   ? "fastest"
+                                  : p.param == Kernel::Avx2F32 ? "avx2f32"
+                                  : p.param == Kernel::Double  ? "double"
+                                                               : "portable";
                          });
 
 TEST(BatchPredictor, ThreadCountDoesNotChangeScores) {

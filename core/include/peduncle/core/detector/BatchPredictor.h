@@ -9,11 +9,11 @@
 namespace peduncle::core {
 
 /// Scores many points at once. RBF: blocked |x|^2 + |s|^2 - 2 x.s with a vectorised exp, on all
-/// cores: in float32 with AVX2+FMA when the CPU has them (the support vectors in compact groups,
-/// each stored relative to its own centre so float's rounding stays far below libsvm's
-/// tolerance; the weighted sum in double), else in double (portable). Linear: one dot product
-/// with the folded weight vector. Other kernels fall back to libsvm's svm_predict_values per
-/// point (in parallel). Scores are libsvm's decision values, positive = peduncle.
+/// cores: in float32 with AVX-512F or AVX2+FMA when the CPU has them (the support vectors in
+/// compact groups, each stored relative to its own centre so float's rounding stays far below
+/// libsvm's tolerance; the weighted sum in double), else in double (portable). Linear: one dot
+/// product with the folded weight vector. Other kernels fall back to libsvm's svm_predict_values
+/// per point (in parallel). Scores are libsvm's decision values, positive = peduncle.
 class BatchPredictor {
  public:
   explicit BatchPredictor(const Model& model);
@@ -26,7 +26,7 @@ class BatchPredictor {
 
   /// False when the kernel has no batched path (poly, sigmoid).
   bool batched() const { return m_kind != Kind::Libsvm; }
-  /// "avx2-f32", "avx2", "generic", "linear" or "libsvm".
+  /// "avx512-f32", "avx2-f32", "avx2", "generic", "linear" or "libsvm".
   const char* path() const;
   /// Limit the threads used (0 = all cores).
   void setThreads(int threads) { m_threads = threads; }
@@ -34,10 +34,12 @@ class BatchPredictor {
   void usePortableKernel() { m_rbf = RbfKernel::Generic; }
   /// Use the double AVX2+FMA kernel instead of the float32 one (where the CPU has AVX2+FMA).
   void useDoubleKernel();
+  /// Use the float32 AVX2 kernel instead of the AVX-512 one (where the CPU has AVX-512F).
+  void useAvx2Kernel();
 
  private:
   enum class Kind { Rbf, Linear, Libsvm };
-  enum class RbfKernel { Avx2F32, Avx2, Generic };
+  enum class RbfKernel { Avx512F32, Avx2F32, Avx2, Generic };
   /// One compact group of support vectors for the float32 kernel.
   struct SvGroup {
     std::size_t first = 0;   ///< offset into m_groupNorm / m_groupCoef (x dim into m_groupSvT)
