@@ -172,7 +172,9 @@ void sortDistinct(std::vector<uint32_t>& v) {
     std::sort(v.begin(), v.end());
     return;
   }
-  std::vector<uint64_t> bits(words, 0);
+  // Kept between calls: a fresh bitmap of megabytes costs its page faults on every brush move.
+  thread_local std::vector<uint64_t> bits;
+  bits.assign(words, 0);
   for (uint32_t i : v)
     bits[(i - first) >> 6] |= uint64_t{1} << ((i - first) & 63);
   std::size_t k = 0;
