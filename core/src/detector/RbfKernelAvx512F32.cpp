@@ -49,33 +49,9 @@ inline __m512 kernelOf(__m512 acc, __m512 xNorm, __m512 svNorm, __m512 minusGamm
   return expNonPositive(_mm512_mul_ps(minusGamma, _mm512_max_ps(d, _mm512_setzero_ps())));
 }
 
-/// scratch = float(x - centre) row by row, then the rows' squared norms (from the float values,
-/// summed in double), as the AVX2 kernel computes them.
-void centre(const RbfBlockF32& b) {
-  const int d = b.dim, d8 = d / 8 * 8;
-  float* xNorm = b.scratch + static_cast<std::size_t>(b.rows) * d;
-  for (int p = 0; p < b.rows; ++p) {
-    const double* x = b.x + static_cast<std::size_t>(p) * d;
-    float* out = b.scratch + static_cast<std::size_t>(p) * d;
-    __m512d norm = _mm512_setzero_pd();
-    int k = 0;
-    for (; k < d8; k += 8) {
-      const __m256 v =
-          _mm512_cvtpd_ps(_mm512_sub_pd(_mm512_loadu_pd(x + k), _mm512_loadu_pd(b.centre + k)));
-      _mm256_storeu_ps(out + k, v);
-      const __m512d w = _mm512_cvtps_pd(v);
-      norm = _mm512_fmadd_pd(w, w, norm);
-    }
-    double tail = 0;
-    for (; k < d; ++k) {
-      out[k] = static_cast<float>(x[k] - b.centre[k]);
-      tail += double(out[k]) * double(out[k]);
-    }
-    xNorm[p] = static_cast<float>(_mm512_reduce_add_pd(norm) + tail);
-  }
-}
-
 }  // namespace
+
+#include "RbfKernelF32Centre.inc"
 
 void rbfAccumulate(const RbfBlockF32& b) {
   static_assert(kRbfTileRows == 4 && kRbfF32TileCols == 16,
