@@ -211,6 +211,11 @@ int runTuneCommand(const TuneCliOptions& o) {
   t.seed = o.seed;
   t.balance = o.balance;
   t.outDir = o.out;
+  if (o.screen > 0 && o.maxSamples > 0 && o.screen >= o.maxSamples) {
+    std::cerr << "peduncle tune: --screen " << o.screen << " must be below --max-samples "
+              << o.maxSamples << " (the screening sample is the smaller one)\n";
+    return kExitUsage;
+  }
   if (!o.cluster.plan.empty() && o.screen > 0) {
     std::cerr << "peduncle tune: --screen runs here, not as a plan: a plan's cells are each "
                  "fitted on the full sample\n";

@@ -8,6 +8,7 @@
 #include "CliRunner.h"
 #include "TestSupport.h"
 #include "peduncle/core/detector/Model.h"
+#include "peduncle/core/eval/Tune.h"
 #include "peduncle/core/io/Dataset.h"
 
 using namespace peduncle;
@@ -87,6 +88,37 @@ TEST(DatasetCli, TuneWritesTableHeatmapAndBestModelAndResumes) {
   auto again = test::runCli(args);
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_EQ(nlohmann::json::parse(again.out)["resumed_rows"], 18);
+}
+
+TEST(DatasetCli, TuneScreenRefitsTheBestCellsAndSaysWhich) {
+  TempDir dir;
+  const std::string manifest = std::string(PEDUNCLE_SOURCE_DIR) + "/datasets/sample/manifest.json";
+  const std::string grid = " --dataset " + test::quote(manifest) +
+                           " --split 50-50 --kernels rbf --gammas 0.001,0.01,0.1 --Cs 1,10,100 "
+                           "--folds 3 --max-samples 1500";
+  auto r = test::runCli("tune --json --out " + test::quote(dir.path().string()) + grid +
+                        " --screen 300");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("screening")) << r.out;
+  EXPECT_EQ(j["screening"]["samples"], 300);
+  const auto& refitted = j["screening"]["refitted"];
+  ASSERT_EQ(refitted.size(), 3u);  // max(3, 9 cells / 8)
+  bool bestRefitted = false;
+  for (const auto& c : refitted)
+    bestRefitted = bestRefitted || (c["gamma"] == j["gamma"] && c["C"] == j["C"]);
+  EXPECT_TRUE(bestRefitted) << r.out;
+  std::size_t full = 0, screening = 0;
+  for (const auto& row : core::readTuneCsv(dir.file("tune.csv"))) {
+    full += row.maxSamples == 1500;
+    screening += row.maxSamples == 300;
+  }
+  EXPECT_EQ(full, 3u * 3u);
+  EXPECT_EQ(screening, 6u * 3u);
+  // A screening sample no smaller than the full one is refused, naming the flag.
+  auto bad = test::runCli("tune --out " + test::quote(dir.file("bad")) + grid + " --screen 1500");
+  EXPECT_EQ(bad.code, 1) << bad.err;
+  EXPECT_NE(bad.err.find("--screen"), std::string::npos) << bad.err;
 }
 
 TEST(DatasetCli, ConfigBestAndExplicitFlagsOverrideIt) {
