@@ -195,8 +195,8 @@ int main(int argc, char** argv) {
   // Zen 4 splits a 512-bit FMA in two, so its limit is the AVX2 one).
   const double ghz = cpuMhz() / 1000.0;
   const int cores = omp_get_max_threads();
-  __builtin_cpu_init();
-  const bool avx512 = __builtin_cpu_supports("avx512f");
+  // The limit of the kernel that runs: the predictor's own choice, not a second CPU check.
+  const bool avx512 = std::string(core::BatchPredictor(fixture().model).path()) == "avx512-f32";
   const int lanes = avx512 ? 16 : 8;
   std::printf(
       "arithmetic limit (float32 %s FMA): %d cores x 2 pipes x %d lanes x 2 flops x "
